@@ -1,0 +1,24 @@
+"""FMU layer: build our C plants into FMUs, load any Co-Simulation FMU, step it fast.
+
+Public API
+----------
+resolve_fmu, build_fmu, build_all, list_models, fmu_hash, validate, extract_fmu, FmuSlave
+"""
+
+from __future__ import annotations
+
+from .archive import extract_fmu, fmu_hash
+from .build import build_all, build_fmu, list_models, resolve_fmu
+from .slave import FmuSlave
+from .validation import validate
+
+__all__ = [
+    "FmuSlave",
+    "build_all",
+    "build_fmu",
+    "extract_fmu",
+    "fmu_hash",
+    "list_models",
+    "resolve_fmu",
+    "validate",
+]

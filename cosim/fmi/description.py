@@ -1,0 +1,111 @@
+"""What the master needs to know about an FMU, read once from its modelDescription."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+from cosim.errors import FmuError
+
+_REAL_TYPES = ("Real", "Float64")
+_SETTABLE = ("parameter", "structuralParameter", "input")
+
+
+@dataclass(frozen=True)
+class FmuInterface:
+    """Ports, units and capabilities of a Co-Simulation FMU.
+
+    Attributes
+    ----------
+    model_name, fmi_version, model_identifier, token
+        From the model description; ``fmi_version`` is ``"2.0"`` or ``"3.0"``,
+        ``token`` is the GUID (FMI 2.0) or instantiation token (FMI 3.0).
+    input_names, output_names : list of str
+        Real / Float64 scalar variables with causality input / output, declared order.
+    input_refs, output_refs : list of int
+        Their value references.
+    units : dict
+        Variable name -> unit string ('' if none), for every variable.
+    start_values : dict
+        Declared start values (float) of the inputs and outputs that have one.
+    can_rollback : bool
+        ``canGetAndSetFMUstate``.
+    output_feedthrough : bool
+        True if any output depends on any input (missing ``dependencies`` = all).
+    default_step : float or None
+        ``DefaultExperiment/@stepSize`` in s.
+    settable : dict
+        Name -> FMPy variable, for every parameter and input that can be set.
+    """
+
+    model_name: str
+    fmi_version: str
+    model_identifier: str
+    token: str
+    input_names: list[str]
+    output_names: list[str]
+    input_refs: list[int]
+    output_refs: list[int]
+    units: dict[str, str]
+    start_values: dict[str, float]
+    can_rollback: bool
+    output_feedthrough: bool
+    default_step: float | None
+    settable: dict[str, Any] = field(repr=False)
+
+
+def _unit(variable: Any) -> str:
+    if getattr(variable, "unit", None):
+        return str(variable.unit)
+    declared = getattr(variable, "declaredType", None)
+    if declared is not None and getattr(declared, "unit", None):
+        return str(declared.unit)
+    return ""
+
+
+def read_interface(md: Any, where: str) -> FmuInterface:
+    """Build an :class:`FmuInterface` from an FMPy ``ModelDescription``.
+
+    Parameters
+    ----------
+    md : fmpy.model_description.ModelDescription
+    where : str
+        Name of the FMU for error messages.
+    """
+    if md.coSimulation is None:
+        raise FmuError(f"FMU '{where}' has no Co-Simulation interface (model exchange only)")
+    version = str(md.fmiVersion)
+    if not (version.startswith("2.") or version.startswith("3.")):
+        raise FmuError(f"FMU '{where}' has unsupported fmiVersion '{version}' (need 2.0 or 3.0)")
+    inputs = [v for v in md.modelVariables if v.causality == "input" and v.type in _REAL_TYPES and not v.dimensions]
+    outputs = [v for v in md.modelVariables if v.causality == "output" and v.type in _REAL_TYPES and not v.dimensions]
+    start = {}
+    for v in inputs + outputs:
+        if v.start is not None:
+            start[v.name] = float(v.start)
+    input_set = {id(v) for v in md.modelVariables if v.causality == "input"}
+    feedthrough = False
+    for unknown in md.outputs:
+        deps = unknown.dependencies
+        if deps is None:
+            feedthrough = feedthrough or bool(input_set)
+        elif any(id(d) in input_set for d in deps):
+            feedthrough = True
+    step = md.defaultExperiment.stepSize if md.defaultExperiment is not None else None
+    token = md.guid if version.startswith("2.") else md.instantiationToken
+    return FmuInterface(
+        model_name=str(md.modelName),
+        fmi_version="2.0" if version.startswith("2.") else "3.0",
+        model_identifier=md.coSimulation.modelIdentifier,
+        token=str(token),
+        input_names=[v.name for v in inputs],
+        output_names=[v.name for v in outputs],
+        input_refs=[int(v.valueReference) for v in inputs],
+        output_refs=[int(v.valueReference) for v in outputs],
+        units={v.name: _unit(v) for v in md.modelVariables},
+        start_values=start,
+        can_rollback=bool(md.coSimulation.canGetAndSetFMUstate),
+        output_feedthrough=feedthrough,
+        default_step=float(step) if step is not None else None,
+        settable={v.name: v for v in md.modelVariables if v.causality in _SETTABLE},
+    )

@@ -1,0 +1,312 @@
+"""FmuSlave: the hot-path adapter for FMI 2.0 and 3.0 Co-Simulation FMUs.
+
+FMPy reads the model description and loads the library; the per-step calls
+(``set_inputs``, ``do_step``, ``get_outputs``) go straight to the C function
+pointers with arguments built once in :meth:`FmuSlave.bind`.  The function
+objects are fresh handles without ``argtypes`` (ctypes then skips per-argument
+conversion); every argument passed is therefore already a ctypes object of
+the exact C type.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import logging
+from collections.abc import Mapping
+from ctypes import POINTER, byref, c_double, c_int, c_size_t, c_uint, c_void_p
+from pathlib import Path
+from types import TracebackType
+from typing import Any
+
+import numpy as np
+from fmpy import read_model_description
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import FMU2Slave
+from fmpy.fmi3 import FMU3Slave
+
+from cosim.errors import ConfigError, FmiCallError, FmuError
+
+from .archive import extract_fmu
+from .description import FmuInterface, read_interface
+from .parameters import apply_parameters, check_parameters
+from .callbacks import fmi2_callbacks, fmi3_log_callback
+
+log = logging.getLogger(__name__)
+
+Value = float | int | bool | str
+
+
+class FmuSlave:
+    """One instance of a Co-Simulation FMU, stepped through raw ctypes calls.
+
+    Parameters
+    ----------
+    path : Path or str
+        The ``.fmu`` file (extracted into the cache, keyed by its hash).
+    instance_name : str
+        Name of this instance (used in errors and log messages).
+    parameters : mapping, optional
+        Parameter (or input start) values by variable name, applied in :meth:`setup`.
+
+    Notes
+    -----
+    Life cycle: ``__init__`` (load) -> :meth:`bind` -> :meth:`setup` -> per step
+    :meth:`set_inputs`, :meth:`do_step`, :meth:`get_outputs` -> :meth:`terminate`.
+    Status Warning is logged and ignored; Discard, Error and Fatal raise
+    :class:`~cosim.errors.FmiCallError`.
+    """
+
+    def __init__(self, path: Path | str, instance_name: str,
+                 parameters: Mapping[str, Value] | None = None) -> None:
+        self.path = Path(path)
+        self.instance_name = instance_name
+        if not self.path.is_file():
+            raise FmuError(f"FMU '{instance_name}': file {self.path} not found")
+        self._unzip = extract_fmu(self.path)
+        md = read_model_description(str(self._unzip / "modelDescription.xml"))
+        self.interface: FmuInterface = read_interface(md, instance_name)
+        itf = self.interface
+        self.model_name = itf.model_name
+        self.fmi_version = itf.fmi_version
+        self.input_names = list(itf.input_names)
+        self.output_names = list(itf.output_names)
+        self.units = dict(itf.units)
+        self.start_values = dict(itf.start_values)
+        self.can_rollback = itf.can_rollback
+        self.output_feedthrough = itf.output_feedthrough
+        self.default_step = itf.default_step
+        self.parameters = dict(parameters or {})
+        check_parameters(itf, self.parameters, instance_name)
+        cls = FMU2Slave if self.fmi_version == "2.0" else FMU3Slave
+        try:
+            self._fmu = cls(guid=itf.token, unzipDirectory=str(self._unzip),
+                            modelIdentifier=itf.model_identifier, instanceName=instance_name)
+        except Exception as exc:  # FMPy raises bare Exception for load failures
+            raise FmuError(f"FMU '{instance_name}': cannot load library: {exc}") from exc
+        self._is3 = self.fmi_version == "3.0"
+        p = "fmi3" if self._is3 else "fmi2"
+        dll = self._fmu.dll
+        # Fresh function objects (dll[name]) so FMPy's argtypes stay untouched.
+        self._set_fn = dll[f"{p}SetFloat64" if self._is3 else "fmi2SetReal"]
+        self._get_fn = dll[f"{p}GetFloat64" if self._is3 else "fmi2GetReal"]
+        self._step_fn = dll[f"{p}DoStep"]
+        self._getst_fn = dll[f"{p}GetFMUState" if self._is3 else "fmi2GetFMUstate"]
+        self._setst_fn = dll[f"{p}SetFMUState" if self._is3 else "fmi2SetFMUstate"]
+        self._freest_fn = dll[f"{p}FreeFMUState" if self._is3 else "fmi2FreeFMUstate"]
+        self._set_name = f"{p}SetFloat64" if self._is3 else "fmi2SetReal"
+        self._get_name = f"{p}GetFloat64" if self._is3 else "fmi2GetReal"
+        self._step_name = f"{p}DoStep"
+        self._c = c_void_p()
+        self._t = c_double(0.0)
+        self._h = c_double(0.0)
+        self._no_prior = ctypes.c_bool(False) if self.fmi_version == "3.0" else c_int(0)
+        self._event = ctypes.c_bool(False)
+        self._terminate_flag = ctypes.c_bool(False)
+        self._early = ctypes.c_bool(False)
+        self._last_time = c_double(0.0)
+        self._step3_tail = (byref(self._event), byref(self._terminate_flag),
+                            byref(self._early), byref(self._last_time))
+        self._inputs: np.ndarray | None = None
+        self._outputs: np.ndarray | None = None
+        self._set_args: tuple[Any, ...] = ()
+        self._get_args: tuple[Any, ...] = ()
+        self._states: dict[int, tuple[c_void_p, float]] = {}
+        self._keep: list[Any] = []
+        self._instantiated = False
+        self._loaded = True
+        self.time = 0.0
+        self.terminated_by_fmu = False
+
+    # ---- binding --------------------------------------------------------------------
+    def bind(self, inputs: np.ndarray, outputs: np.ndarray) -> None:
+        """Bind the float64 buffers that the per-step calls read and write.
+
+        Parameters
+        ----------
+        inputs : ndarray, shape (len(input_names),), float64, C-contiguous
+            Read by :meth:`set_inputs`; may be a view into a larger buffer.
+        outputs : ndarray, shape (len(output_names),), float64, C-contiguous
+            Written by :meth:`get_outputs`.
+        """
+        for label, arr, names in (("inputs", inputs, self.input_names),
+                                  ("outputs", outputs, self.output_names)):
+            if not isinstance(arr, np.ndarray) or arr.dtype != np.float64 or arr.ndim != 1 \
+                    or not arr.flags.c_contiguous or arr.shape[0] != len(names):
+                raise FmuError(
+                    f"FMU '{self.instance_name}': {label} buffer must be a C-contiguous float64 "
+                    f"1-D array of length {len(names)} ({', '.join(names)})")
+        if not outputs.flags.writeable:
+            raise FmuError(f"FMU '{self.instance_name}': outputs buffer is read-only")
+        self._inputs, self._outputs = inputs, outputs
+        n_in, n_out = len(self.input_names), len(self.output_names)
+        in_vr = (c_uint * max(n_in, 1))(*self.interface.input_refs)
+        out_vr = (c_uint * max(n_out, 1))(*self.interface.output_refs)
+        in_ptr = inputs.ctypes.data_as(POINTER(c_double))
+        out_ptr = outputs.ctypes.data_as(POINTER(c_double))
+        self._keep = [in_vr, out_vr, in_ptr, out_ptr]
+        if self._is3:
+            self._set_args = (self._c, in_vr, c_size_t(n_in), in_ptr, c_size_t(n_in))
+            self._get_args = (self._c, out_vr, c_size_t(n_out), out_ptr, c_size_t(n_out))
+        else:
+            self._set_args = (self._c, in_vr, c_size_t(n_in), in_ptr)
+            self._get_args = (self._c, out_vr, c_size_t(n_out), out_ptr)
+
+    # ---- life cycle -----------------------------------------------------------------
+    def setup(self, start_time: float, stop_time: float | None = None) -> None:
+        """Instantiate, initialize and read the initial outputs.
+
+        Parameters
+        ----------
+        start_time : float
+            Start of the simulation in s.
+        stop_time : float, optional
+            End of the simulation in s, passed to the FMU when given.
+        """
+        if self._inputs is None:
+            raise FmuError(f"FMU '{self.instance_name}': bind() must be called before setup()")
+        fmu = self._fmu
+        try:
+            if self._is3:
+                self._log3 = fmi3_log_callback(self.instance_name)
+                fmu.instantiate(logMessage=self._log3)
+                self._instantiated = True
+                self._c.value = fmu.component
+                apply_parameters(fmu, self.interface, self.parameters)
+                fmu.enterInitializationMode(startTime=start_time, stopTime=stop_time)
+            else:
+                self._callbacks = fmi2_callbacks(self.instance_name)
+                fmu.instantiate(callbacks=self._callbacks)
+                self._instantiated = True
+                self._c.value = fmu.component
+                fmu.setupExperiment(startTime=start_time, stopTime=stop_time)
+                apply_parameters(fmu, self.interface, self.parameters)
+                fmu.enterInitializationMode()
+            self.time = float(start_time)
+            if self.input_names:
+                self.set_inputs()
+            fmu.exitInitializationMode()
+        except FMICallException as exc:
+            raise FmiCallError(self.instance_name, exc.function, float(start_time),
+                               int(getattr(exc, "status", 3))) from exc
+        except (ConfigError, FmiCallError):
+            raise
+        except Exception as exc:  # FMPy's instantiate raises bare Exception
+            raise FmuError(f"FMU '{self.instance_name}': setup failed: {exc}") from exc
+        self.get_outputs()
+
+    def _status(self, status: int, function: str, time: float) -> None:
+        if status == 1:
+            log.warning("FMU '%s': %s returned Warning at t=%.9g s", self.instance_name, function, time)
+            return
+        raise FmiCallError(self.instance_name, function, time, status)
+
+    # ---- hot path -------------------------------------------------------------------
+    def set_inputs(self) -> None:
+        """Write the bound input buffer into the FMU (one SetReal/SetFloat64 call)."""
+        status = self._set_fn(*self._set_args)
+        if status:
+            self._status(status, self._set_name, self.time)
+
+    def get_outputs(self) -> None:
+        """Read the FMU outputs into the bound output buffer (one GetReal/GetFloat64 call)."""
+        status = self._get_fn(*self._get_args)
+        if status:
+            self._status(status, self._get_name, self.time)
+
+    def do_step(self, t: float, h: float) -> None:
+        """Advance the FMU from t to t + h (both in s).
+
+        For FMI 3.0, ``eventHandlingNeeded`` is logged (Co-Simulation without
+        event mode has nothing to handle) and ``terminateSimulation`` sets
+        :attr:`terminated_by_fmu` and raises.
+        """
+        self._t.value = t
+        self._h.value = h
+        if self._is3:
+            status = self._step_fn(self._c, self._t, self._h, self._no_prior, *self._step3_tail)
+            if status:
+                self._status(status, self._step_name, t)
+            if self._terminate_flag.value:
+                self.terminated_by_fmu = True
+                raise FmiCallError(self.instance_name, "fmi3DoStep(terminateSimulation)", t, 4)
+            if self._early.value:
+                raise FmiCallError(self.instance_name, "fmi3DoStep(earlyReturn)", t, 2)
+        else:
+            status = self._step_fn(self._c, self._t, self._h, self._no_prior)
+            if status:
+                self._status(status, self._step_name, t)
+        self.time = t + h
+
+    # ---- FMU state ------------------------------------------------------------------
+    def get_state(self, into: c_void_p | None = None) -> c_void_p:
+        """Snapshot the FMU state.
+
+        Parameters
+        ----------
+        into : handle, optional
+            A handle from an earlier call, overwritten in place (no allocation).
+
+        Returns
+        -------
+        handle
+            Opaque; pass to :meth:`set_state`, release with :meth:`free_state`.
+        """
+        if not self.can_rollback:
+            raise FmuError(f"FMU '{self.instance_name}' cannot get and set its state")
+        handle = into if into is not None else c_void_p()
+        status = self._getst_fn(self._c, byref(handle))
+        if status:
+            self._status(status, "fmi3GetFMUState" if self._is3 else "fmi2GetFMUstate", self.time)
+        self._states[id(handle)] = (handle, self.time)
+        return handle
+
+    def set_state(self, handle: c_void_p) -> None:
+        """Restore a state from :meth:`get_state` (also restores :attr:`time`)."""
+        status = self._setst_fn(self._c, handle)
+        if status:
+            self._status(status, "fmi3SetFMUState" if self._is3 else "fmi2SetFMUstate", self.time)
+        entry = self._states.get(id(handle))
+        if entry is not None:
+            self.time = entry[1]
+
+    def free_state(self, handle: c_void_p) -> None:
+        """Release a state handle."""
+        if self._states.pop(id(handle), None) is None or not handle:
+            return
+        status = self._freest_fn(self._c, byref(handle))
+        if status:
+            self._status(status, "fmi3FreeFMUState" if self._is3 else "fmi2FreeFMUstate", self.time)
+
+    def terminate(self) -> None:
+        """Terminate, free the instance and unload the library; idempotent."""
+        if not self._loaded:
+            return
+        fmu = self._fmu
+        try:
+            if self._instantiated:
+                for handle, _ in list(self._states.values()):
+                    try:
+                        self.free_state(handle)
+                    except FmiCallError:
+                        pass
+                try:
+                    fmu.terminate()
+                except Exception as exc:  # a failed FMU may refuse; still free it
+                    log.debug("FMU '%s': terminate failed: %s", self.instance_name, exc)
+                fmu.freeInstance()
+            else:
+                fmu.freeLibrary()
+        finally:
+            self._instantiated = False
+            self._loaded = False
+            self._states.clear()
+
+    def __enter__(self) -> FmuSlave:
+        return self
+
+    def __exit__(self, exc_type: type[BaseException] | None, exc: BaseException | None,
+                 tb: TracebackType | None) -> None:
+        self.terminate()
+
+    def __repr__(self) -> str:
+        return f"FmuSlave({self.instance_name!r}, {self.model_name!r}, FMI {self.fmi_version})"

@@ -1,0 +1,173 @@
+/* plant.c -- fixed-step integration, time index and counter-based noise.
+ *
+ * Communication steps of any length are supported.  A step is cut at the
+ * internal grid t0 + j*dt: full substeps in between and partial substeps at
+ * either end.  Positions within 1e-8 substeps of a grid point snap to it, so
+ * steps that are multiples of dt up to round-off stay on the grid.
+ *
+ * Noise (Euler-Maruyama): the Wiener increment of full substep j, stream k is
+ * W = sqrt(dt) * N1(seed, j, k).  A partial substep from fraction a to b of
+ * substep j uses the Brownian-bridge interpolation
+ *     B(f) = f * W + sqrt(dt * f * (1 - f)) * N2(seed, j, k),
+ * increment B(b) - B(a), so the pieces of a split substep sum exactly to W
+ * (B(0) = 0, B(1) = W) and a rolled-back, repeated step replays the same
+ * increments.  For one split point B(f) has the exact bridge law; for several
+ * split points inside the same substep the pieces are consistent but share
+ * N2, so they are not independent bridge increments (an O(dt) approximation
+ * that only matters inside a single internal substep).
+ */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "plant.h"
+
+#define PLANT_SNAP 1e-8 /* substeps */
+
+double plant_time(const PlantState *s)
+{
+    return s->t0 + ((double)s->j + s->frac) * MODEL_DT(s);
+}
+
+void plant_start(PlantState *s, double t0)
+{
+    s->t0 = t0;
+    s->j = 0;
+    s->frac = 0.0;
+}
+
+static uint64_t splitmix64(uint64_t z)
+{
+    z += 0x9E3779B97F4A7C15ULL;
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+    return z ^ (z >> 31);
+}
+
+void plant_normal_pair(uint64_t seed, uint64_t j, uint32_t stream, double *n1, double *n2)
+{
+    const double two_pi = 6.283185307179586476925286766559;
+    uint64_t key = splitmix64(splitmix64(splitmix64(seed) ^ j) ^ (uint64_t)stream);
+    uint64_t a = splitmix64(key);
+    uint64_t b = splitmix64(key ^ 0xD1B54A32D192ED03ULL);
+    double u1 = (double)((a >> 11) + 1) * 0x1.0p-53; /* (0, 1]: log is finite */
+    double u2 = (double)(b >> 11) * 0x1.0p-53;       /* [0, 1) */
+    double rad = sqrt(-2.0 * log(u1));
+    *n1 = rad * cos(two_pi * u2);
+    *n2 = rad * sin(two_pi * u2);
+}
+
+static void rk4(PlantState *s, double t, double h)
+{
+    double k1[MODEL_NX], k2[MODEL_NX], k3[MODEL_NX], k4[MODEL_NX], y[MODEL_NX];
+    int n;
+    model_derivatives(s, t, s->x, k1);
+    for (n = 0; n < MODEL_NX; n++) y[n] = s->x[n] + 0.5 * h * k1[n];
+    model_derivatives(s, t + 0.5 * h, y, k2);
+    for (n = 0; n < MODEL_NX; n++) y[n] = s->x[n] + 0.5 * h * k2[n];
+    model_derivatives(s, t + 0.5 * h, y, k3);
+    for (n = 0; n < MODEL_NX; n++) y[n] = s->x[n] + h * k3[n];
+    model_derivatives(s, t + h, y, k4);
+    for (n = 0; n < MODEL_NX; n++)
+        s->x[n] += h / 6.0 * (k1[n] + 2.0 * k2[n] + 2.0 * k3[n] + k4[n]);
+}
+
+static double bridge(double f, double w, double z, double dt)
+{
+    if (f <= 0.0) return 0.0;
+    if (f >= 1.0) return w;
+    return f * w + sqrt(dt * f * (1.0 - f)) * z;
+}
+
+/* Integrate substep s->j from fraction a to fraction b (0 <= a < b <= 1). */
+static void advance_piece(PlantState *s, double a, double b)
+{
+    const double dt = MODEL_DT(s);
+    const double h = (b - a) * dt;
+    const double t = s->t0 + ((double)s->j + a) * dt;
+    double g[MODEL_NX], f[MODEL_NX];
+    int n;
+    if (!model_diffusion(s, t, s->x, g)) {
+        rk4(s, t, h);
+        return;
+    }
+    model_derivatives(s, t, s->x, f);
+    for (n = 0; n < MODEL_NX; n++) {
+        double db = 0.0;
+        if (g[n] != 0.0) {
+            double n1, n2, w;
+            plant_normal_pair((uint64_t)MODEL_SEED(s), (uint64_t)s->j, (uint32_t)n, &n1, &n2);
+            w = sqrt(dt) * n1;
+            db = bridge(b, w, n2, dt) - bridge(a, w, n2, dt);
+        }
+        s->x[n] += f[n] * h + g[n] * db;
+    }
+}
+
+int plant_do_step(PlantState *s, double tc, double h, char *msg, size_t msg_size)
+{
+    const double dt = MODEL_DT(s);
+    const double t = plant_time(s);
+    const double tol = PLANT_SNAP * dt + 1e-12 * fabs(t);
+    double end, left, nfull;
+    int64_t n;
+
+    if (fabs(tc - t) > tol) {
+        snprintf(msg, msg_size,
+                 "doStep at currentCommunicationPoint=%.17g s but the FMU is at t=%.17g s",
+                 tc, t);
+        return 1;
+    }
+    if (!(h >= 0.0) || !isfinite(h)) {
+        snprintf(msg, msg_size, "communicationStepSize=%.17g s must be >= 0", h);
+        return 1;
+    }
+    end = s->frac + h / dt;
+    nfull = floor(end + PLANT_SNAP);
+    left = end - nfull;
+    if (left < PLANT_SNAP) left = 0.0;
+
+    if (nfull < 1.0) {
+        if (left > s->frac) advance_piece(s, s->frac, left);
+        s->frac = left;
+    } else {
+        if (s->frac < 1.0) advance_piece(s, s->frac, 1.0);
+        s->j++;
+        for (n = 1; n < (int64_t)nfull; n++) {
+            advance_piece(s, 0.0, 1.0);
+            s->j++;
+        }
+        if (left > 0.0) advance_piece(s, 0.0, left);
+        s->frac = left;
+    }
+    model_outputs(s);
+    return 0;
+}
+
+int plant_get_real(const PlantState *s, uint32_t vr, double *value)
+{
+    if (vr >= MODEL_NR) return 1;
+    *value = s->r[vr];
+    return 0;
+}
+
+int plant_set_real(PlantState *s, uint32_t vr, double value)
+{
+    if (vr >= MODEL_NR) return 1;
+    s->r[vr] = value;
+    return 0;
+}
+
+int plant_get_int(const PlantState *s, uint32_t vr, int32_t *value)
+{
+    if (vr < MODEL_NR || vr >= MODEL_NR + MODEL_NI) return 1;
+    *value = s->i[vr - MODEL_NR];
+    return 0;
+}
+
+int plant_set_int(PlantState *s, uint32_t vr, int32_t value)
+{
+    if (vr < MODEL_NR || vr >= MODEL_NR + MODEL_NI) return 1;
+    s->i[vr - MODEL_NR] = value;
+    return 0;
+}
