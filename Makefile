@@ -1,0 +1,35 @@
+# cosim: two commands do everything on a fresh machine.
+#   make reproduce   venv + install + build FMUs + run every shipped pipeline into reports/
+#   make test        venv + install + build FMUs + the whole test suite
+PYTHON ?= python3.11
+VENV   := .venv
+PY     := $(VENV)/bin/python
+STAMP  := $(VENV)/.installed
+
+.PHONY: venv fmus test reproduce bench clean
+
+$(STAMP): pyproject.toml
+	@command -v $(PYTHON) >/dev/null 2>&1 || { echo "error: $(PYTHON) not found" >&2; exit 2; }
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -e '.[test]'
+	touch $(STAMP)
+
+venv: $(STAMP)
+
+fmus: venv
+	$(VENV)/bin/cosim fmus build
+
+test: fmus
+	$(VENV)/bin/lint-imports
+	$(PY) -m pytest -q
+
+reproduce: fmus
+	$(VENV)/bin/cosim reproduce --out reports
+
+bench: fmus
+	$(PY) benchmarks/step_overhead.py
+	$(PY) benchmarks/pipeline_overhead.py
+
+clean:
+	rm -rf $(VENV) build .fmu-cache

@@ -1,0 +1,337 @@
+"""The block API: ports, parameters, states and the calls the master makes.
+
+A block is a Python object the master steps together with the FMUs. Its life:
+
+1. ``__init__(name, **parameters)`` validates parameters against the class's
+   :class:`Param` declarations and fixes the port sizes (``inputs``/``outputs``).
+2. The master binds ``self.u`` and ``self.y``: attribute namespaces of float64
+   numpy views, one per port (``self.u.e``, ``self.y.force``), and ``self.x``,
+   the continuous state vector (length ``n_continuous``).
+3. ``start(t0)`` resets discrete state; ``initial_state()`` gives ``x(t0)``.
+4. Each communication step at a sample hit: ``output(t)`` writes ``self.y`` from
+   ``self.u``, ``self.x`` and discrete state; after every block has produced its
+   outputs and the signals are recorded, ``update(t)`` advances discrete state.
+5. Between grid points the master integrates ``derivatives(t, x)`` with the inputs
+   held, for blocks with continuous states.
+
+Rollback: the master calls ``snapshot()`` before a step and ``restore(snap)`` when
+it repeats the step (event location). The default copies the attributes named in
+``state_fields``; blocks with other mutable state override both.
+
+Events: a block with a continuous-time condition overrides ``event_indicator(t)``
+(returns a float that is < 0 while nothing happens and >= 0 once the condition
+holds); the master locates the crossing inside the step and calls ``output`` at
+the located time, where the block acts (e.g. transmits) and calls ``emit``.
+"""
+
+from __future__ import annotations
+
+import copy
+from dataclasses import dataclass, field
+from typing import Any, Callable, ClassVar, Iterable
+
+import numpy as np
+
+from cosim.errors import ConfigError
+
+
+@dataclass(frozen=True)
+class Port:
+    """An input or output of a block.
+
+    Parameters
+    ----------
+    name : str
+        Port name, a Python identifier.
+    size : int
+        Number of float64 elements.
+    unit : str
+        Unit of every element ('' if dimensionless or mixed).
+    doc : str
+        One line of documentation.
+    """
+
+    name: str
+    size: int = 1
+    unit: str = ""
+    doc: str = ""
+
+
+_MISSING = object()
+
+
+@dataclass(frozen=True)
+class Param:
+    """A typed, documented block parameter.
+
+    Parameters
+    ----------
+    name : str
+        Parameter name as written in a pipeline.
+    kind : str
+        One of ``float``, ``int``, ``bool``, ``str``, ``vector`` (1-D float array),
+        ``matrix`` (2-D float array), ``any`` (left as given, e.g. nested lists).
+    default : Any
+        Default value; omit for a required parameter.
+    doc : str
+        What it means, with its unit.
+    unit : str
+        Unit, '' if dimensionless.
+    choices : tuple, optional
+        Allowed values for ``str`` (and ``int``) parameters.
+    """
+
+    name: str
+    kind: str = "float"
+    default: Any = _MISSING
+    doc: str = ""
+    unit: str = ""
+    choices: tuple | None = None
+
+    @property
+    def required(self) -> bool:
+        return self.default is _MISSING
+
+    def convert(self, value: Any, where: str) -> Any:
+        """Convert ``value`` to this parameter's kind, or raise ConfigError."""
+        try:
+            if self.kind == "float":
+                if isinstance(value, bool):
+                    raise TypeError("bool given")
+                out: Any = float(value)
+            elif self.kind == "int":
+                if isinstance(value, bool) or float(value) != int(value):
+                    raise TypeError("not an integer")
+                out = int(value)
+            elif self.kind == "bool":
+                if not isinstance(value, (bool, np.bool_)):
+                    raise TypeError("not true/false")
+                out = bool(value)
+            elif self.kind == "str":
+                if not isinstance(value, str):
+                    raise TypeError("not a string")
+                out = value
+            elif self.kind == "vector":
+                out = np.atleast_1d(np.asarray(value, dtype=float))
+                if out.ndim != 1:
+                    raise TypeError(f"expected a 1-D list, got shape {out.shape}")
+            elif self.kind == "matrix":
+                out = np.asarray(value, dtype=float)
+                if out.ndim == 0:
+                    out = out.reshape(1, 1)
+                elif out.ndim == 1:
+                    out = out.reshape(1, -1)
+                if out.ndim != 2:
+                    raise TypeError(f"expected a 2-D list, got shape {out.shape}")
+            elif self.kind == "any":
+                out = value
+            else:  # pragma: no cover - programming error in a block declaration
+                raise TypeError(f"unknown parameter kind {self.kind!r}")
+        except (TypeError, ValueError) as exc:
+            raise ConfigError(
+                f"parameter '{self.name}' expects {self.kind}, got {value!r} ({exc})", key=where
+            ) from None
+        if self.choices is not None and out not in self.choices:
+            raise ConfigError(
+                f"parameter '{self.name}' must be one of {list(self.choices)}, got {out!r}",
+                key=where,
+            )
+        return out
+
+
+class PortViews:
+    """Attribute access to the numpy views of a block's ports (``self.u.e``)."""
+
+    def __init__(self, views: dict[str, np.ndarray]) -> None:
+        self.__dict__.update(views)
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        return self.__dict__[name]
+
+    def names(self) -> list[str]:
+        return list(self.__dict__)
+
+
+EmitFn = Callable[[str, str, float, float], None]
+
+
+class Block:
+    """Base class of every cosim block. See the module docstring for the protocol.
+
+    Class attributes to declare
+    ---------------------------
+    kind : str
+        Registry name, e.g. ``"trigger.beets"``.
+    params : tuple of Param
+        Declared parameters.
+    state_fields : tuple of str
+        Attributes that make up the discrete state (copied by ``snapshot``).
+
+    Instance attributes the subclass sets in ``setup``
+    -------------------------------------------------
+    inputs, outputs : tuple of Port
+    period : float or None
+        Sample period in s (a multiple of the communication step), None = every step.
+    feedthrough : bool
+        True if some output depends on the current inputs (used for the
+        Gauss–Seidel order and algebraic-loop detection).
+    n_continuous : int
+        Number of continuous states integrated by the master.
+    """
+
+    kind: ClassVar[str] = ""
+    params: ClassVar[tuple[Param, ...]] = ()
+    state_fields: ClassVar[tuple[str, ...]] = ()
+
+    def __init__(self, name: str, **parameters: Any) -> None:
+        self.name = name
+        self.p = self._resolve_parameters(parameters)
+        self.inputs: tuple[Port, ...] = ()
+        self.outputs: tuple[Port, ...] = ()
+        self.period: float | None = None
+        self.feedthrough: bool = True
+        self.n_continuous: int = 0
+        self.u = PortViews({})
+        self.y = PortViews({})
+        self.x = np.zeros(0)
+        self._emit: EmitFn | None = None
+        self._time = 0.0
+        self.setup()
+        self._check_ports()
+
+    # ----------------------------------------------------------- declaration
+    def setup(self) -> None:
+        """Set ports, period, feedthrough and n_continuous from ``self.p``."""
+
+    @classmethod
+    def describe(cls) -> str:
+        """First line of the class docstring."""
+        doc = (cls.__doc__ or "").strip().splitlines()
+        return doc[0] if doc else ""
+
+    def _resolve_parameters(self, given: dict[str, Any]) -> dict[str, Any]:
+        declared = {p.name: p for p in self.params}
+        unknown = sorted(set(given) - set(declared))
+        if unknown:
+            raise ConfigError(
+                f"block '{self.name}' ({self.kind}) has no parameter {', '.join(map(repr, unknown))}; "
+                f"parameters are: {', '.join(declared) or '(none)'}",
+                key=f"{self.name}.parameters.{unknown[0]}",
+            )
+        out: dict[str, Any] = {}
+        for name, spec in declared.items():
+            where = f"{self.name}.parameters.{name}"
+            if name in given:
+                out[name] = spec.convert(given[name], where)
+            elif spec.required:
+                raise ConfigError(
+                    f"block '{self.name}' ({self.kind}) needs parameter '{name}': {spec.doc}",
+                    key=where,
+                )
+            else:
+                out[name] = copy.deepcopy(spec.default)
+        return out
+
+    def _check_ports(self) -> None:
+        names = [p.name for p in self.inputs] + [p.name for p in self.outputs]
+        dup = {n for n in names if names.count(n) > 1}
+        if dup:  # pragma: no cover - programming error in a block
+            raise TypeError(f"block {self.kind}: duplicate port names {sorted(dup)}")
+        for port in (*self.inputs, *self.outputs):
+            if port.size < 1:
+                raise ConfigError(
+                    f"block '{self.name}' ({self.kind}): port '{port.name}' has size {port.size}",
+                    key=f"{self.name}",
+                )
+
+    def input_port(self, name: str) -> Port | None:
+        return next((p for p in self.inputs if p.name == name), None)
+
+    def output_port(self, name: str) -> Port | None:
+        return next((p for p in self.outputs if p.name == name), None)
+
+    def may_leave_unconnected(self, port: str) -> bool:
+        """Whether input ``port`` may stay unconnected (blocks: never)."""
+        return False
+
+    # ----------------------------------------------------------- master calls
+    def bind(
+        self,
+        inputs: dict[str, np.ndarray],
+        outputs: dict[str, np.ndarray],
+        emit: EmitFn | None = None,
+    ) -> None:
+        """Called by the master with the port views (and the event sink)."""
+        self.u = PortViews(inputs)
+        self.y = PortViews(outputs)
+        self._emit = emit
+
+    def start(self, t0: float) -> None:
+        """Reset discrete state at the start time t0 (s)."""
+
+    def initial_state(self) -> np.ndarray:
+        """Continuous state at t0, shape (n_continuous,)."""
+        return np.zeros(self.n_continuous)
+
+    def output(self, t: float) -> None:
+        """Write ``self.y`` at time t (s) from ``self.u``, ``self.x`` and discrete state."""
+
+    def update(self, t: float) -> None:
+        """Advance discrete state at the sample hit t (s), after all outputs."""
+
+    def derivatives(self, t: float, x: np.ndarray) -> np.ndarray:
+        """dx/dt at time t for continuous state x (inputs held), shape (n_continuous,)."""
+        return np.zeros(self.n_continuous)
+
+    def event_indicator(self, t: float) -> float | None:
+        """Continuous-time event condition: < 0 idle, >= 0 fire. None: no such condition."""
+        return None
+
+    has_event_indicator: ClassVar[bool] = False
+    """Set True by blocks that override ``event_indicator`` (the master checks it once)."""
+
+    def finish(self, t: float) -> None:
+        """Called once after the last step (release resources)."""
+
+    # ----------------------------------------------------------- rollback
+    def snapshot(self) -> Any:
+        """Copy of the discrete state (the attributes in ``state_fields``)."""
+        return tuple(_copy_value(getattr(self, f)) for f in self.state_fields)
+
+    def restore(self, snap: Any) -> None:
+        """Put back a state returned by ``snapshot``."""
+        for f, v in zip(self.state_fields, snap):
+            setattr(self, f, _copy_value(v))
+
+    # ----------------------------------------------------------- events
+    def emit(self, t: float, kind: str, value: float = float("nan")) -> None:
+        """Record an event (transmission, fault onset, detection, ...) at time t (s)."""
+        if self._emit is not None:
+            self._emit(self.name, kind, float(t), float(value))
+
+    def exposed(self) -> dict[str, str]:
+        """Named quantities of interest a report may plot, mapped to output port names."""
+        return {}
+
+
+def _copy_value(v: Any) -> Any:
+    if isinstance(v, np.ndarray):
+        return v.copy()
+    if isinstance(v, (int, float, bool, str, type(None))):
+        return v
+    return copy.deepcopy(v)
+
+
+def vector_ports(spec: Iterable[tuple[str, int, str]]) -> tuple[Port, ...]:
+    """Shorthand: ``vector_ports([("u", 2, "N")])`` -> ``(Port("u", 2, "N"),)``."""
+    return tuple(Port(n, s, unit) for n, s, unit in spec)
+
+
+@dataclass(frozen=True)
+class BlockInfo:
+    """What ``cosim blocks`` shows for one registered block."""
+
+    kind: str
+    cls: type[Block]
+    summary: str
+    params: tuple[Param, ...] = field(default=())

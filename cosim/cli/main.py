@@ -1,0 +1,138 @@
+"""``cosim``: the command-line entry point.
+
+Exit codes: 0 ok, 1 runtime failure, 2 usage or configuration error,
+3 finished but some runs failed.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import traceback
+from pathlib import Path
+
+import click
+
+from cosim import __version__
+from cosim.errors import CosimError
+
+
+class CosimGroup(click.Group):
+    """Maps CosimError to a one-line message and its exit code (traceback with --verbose)."""
+
+    def invoke(self, ctx: click.Context):  # noqa: D102
+        try:
+            return super().invoke(ctx)
+        except CosimError as exc:
+            if ctx.obj and ctx.obj.get("verbose"):
+                traceback.print_exc()
+            click.echo(f"error: {exc}", err=True)
+            sys.exit(exc.exit_code)
+
+
+@click.group(cls=CosimGroup)
+@click.version_option(__version__, prog_name="cosim")
+@click.option("--verbose", is_flag=True, help="Show tracebacks.")
+@click.pass_context
+def main(ctx: click.Context, verbose: bool) -> None:
+    """FMI co-simulation and experiment pipelines for control research."""
+    ctx.ensure_object(dict)
+    ctx.obj["verbose"] = verbose
+
+
+@main.command()
+@click.argument("pipeline", type=click.Path(dir_okay=False, path_type=Path))
+@click.option("--set", "sets", multiple=True, metavar="PATH=VALUE", help="Override a value (repeatable).")
+@click.option("--json", "as_json", is_flag=True, help="Print the parsed pipeline summary as JSON.")
+def check(pipeline: Path, sets: tuple[str, ...], as_json: bool) -> None:
+    """Validate PIPELINE without running it (builds the FMUs and checks the system)."""
+    from cosim.pipeline import prepare
+    from cosim.pipeline.build import build_system
+    from cosim.pipeline.model import SystemSpec
+
+    spec, runs = prepare(pipeline, list(sets))
+    from cosim.pipeline.loader import load_pipeline
+
+    _spec, pos = load_pipeline(pipeline, list(sets))
+    checked = set()
+    for r in runs:
+        key = json.dumps(r.system, sort_keys=True)
+        if key not in checked:
+            checked.add(key)
+            build_system(SystemSpec.model_validate(r.system), Path(r.base_dir), str(pipeline),
+                         pos if r.variant in ("base",) or not spec.variants else None)
+    info = {"pipeline": spec.name, "runs": len(runs), "variants": sorted({r.variant for r in runs}),
+            "systems_checked": len(checked)}
+    if as_json:
+        click.echo(json.dumps(info))
+    else:
+        click.echo(f"{pipeline}: ok ({spec.name}: {len(runs)} run(s), "
+                   f"variants {', '.join(info['variants'])})")
+
+
+@main.command()
+@click.argument("pipeline", type=click.Path(dir_okay=False, path_type=Path))
+@click.option("--out", type=click.Path(file_okay=False, path_type=Path), default=Path("results"),
+              show_default=True, help="Result root; results go to OUT/<pipeline name>/.")
+@click.option("--set", "sets", multiple=True, metavar="PATH=VALUE", help="Override a value (repeatable).")
+@click.option("--executor", type=click.Choice(["local", "dask", "serial"]), default="local", show_default=True)
+@click.option("--workers", type=int, default=None, help="Worker processes (local) [default: one per core].")
+@click.option("--scheduler", default=None, help="Dask scheduler address tcp://HOST:PORT (dask).")
+@click.option("--force", is_flag=True, help="Recompute runs that are already stored.")
+@click.option("--json", "as_json", is_flag=True, help="Print a machine-readable summary on stdout.")
+@click.option("--no-report", is_flag=True, help="Do not write report.md.")
+@click.pass_context
+def run(ctx: click.Context, pipeline: Path, out: Path, sets: tuple[str, ...], executor: str,
+        workers: int | None, scheduler: str | None, force: bool, as_json: bool, no_report: bool) -> None:
+    """Run every run of PIPELINE that is not stored yet, then write the report."""
+    from cosim.cli.running import run_command
+
+    code = run_command(pipeline, out, list(sets), executor, workers, scheduler, force, as_json,
+                       not no_report, ctx.obj.get("verbose", False))
+    sys.exit(code)
+
+
+@main.command()
+@click.argument("name", required=False)
+def blocks(name: str | None) -> None:
+    """List the registered blocks, or show one block's ports and parameters."""
+    from cosim.blocks import all_blocks, block_class
+
+    if name is None:
+        infos = all_blocks()
+        width = max((len(i.kind) for i in infos), default=10)
+        for info in infos:
+            click.echo(f"{info.kind:<{width}}  {info.summary}")
+        return
+    cls = block_class(name)
+    click.echo(f"{cls.kind}: {cls.describe()}")
+    doc = (cls.__doc__ or "").strip().splitlines()[1:]
+    if doc:
+        click.echo("\n".join(doc).rstrip())
+    click.echo("\nparameters:")
+    for p in cls.params:
+        default = "(required)" if p.required else repr(p.default.tolist() if hasattr(p.default, "tolist") else p.default)
+        unit = f" [{p.unit}]" if p.unit else ""
+        click.echo(f"  {p.name} ({p.kind}{unit}) = {default}  {p.doc}")
+
+
+@main.command()
+def schema() -> None:
+    """Print the JSON Schema of pipeline files (for editor validation)."""
+    from cosim.pipeline.model import PipelineSpec
+
+    click.echo(json.dumps(PipelineSpec.model_json_schema(), indent=2))
+
+
+def _register_optional() -> None:
+    try:
+        from cosim.cli.fmus import fmus
+    except ImportError:  # pragma: no cover
+        return
+    main.add_command(fmus)
+
+
+_register_optional()
+
+if __name__ == "__main__":  # pragma: no cover
+    main()

@@ -1,0 +1,314 @@
+"""The master algorithm: fixed communication step, Gauss–Seidel outputs, event location.
+
+One communication step [t_k, t_k + H]:
+
+1. *Advance*: every FMU input is refreshed from the bus and set, every FMU does
+   ``doStep(t_k, H)``, continuous block states are integrated with their inputs
+   held, then FMU outputs are read back (Jacobi between FMUs: each sees the
+   others' values at t_k).
+2. *Events*: where some block has a continuous-time condition (``event_indicator``)
+   and every FMU can roll back, the indicators are probed at t_k + H. If one
+   fired, the step is rolled back (FMU state, block state, bus) and bisected to
+   ``event_tolerance``; the system then advances to the located time t*, every
+   every-step block produces its outputs at t* (where the trigger acts), and the
+   rest of the step is taken from t* on, possibly with further events. Where an
+   FMU cannot roll back, the condition is checked on the grid only and those events
+   are marked ``localized=False``.
+3. *Outputs* at t_{k+1} in topological order of the direct-feedthrough graph,
+   only for components with a sample hit; *record*; then discrete ``update``.
+
+Time is ``start + k * H`` with an integer k, never accumulated.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Callable
+
+import numpy as np
+
+from cosim.blocks.base import Block
+from cosim.errors import CosimError, SimulationError
+from cosim.master.bus import Bus
+from cosim.master.experiment import Event, Experiment, SimulationResult
+from cosim.master.integrate import ContinuousStates
+from cosim.system import FmuComponent, System
+
+
+def _period_multiple(name: str, period: float | None, step: float) -> int:
+    if period is None:
+        return 1
+    m = period / step
+    mi = int(round(m))
+    if mi < 1 or abs(m - mi) > 1e-9 * max(1.0, m):
+        raise SimulationError(
+            f"component '{name}': period {period} s is not a multiple of the communication step {step} s")
+    return mi
+
+
+class Master:
+    """Co-simulate a checked :class:`System` over an :class:`Experiment`.
+
+    Parameters
+    ----------
+    system : System
+    experiment : Experiment
+    """
+
+    def __init__(self, system: System, experiment: Experiment) -> None:
+        self.system = system
+        self.exp = experiment
+        if experiment.step <= 0 or experiment.stop <= experiment.start:
+            raise SimulationError("experiment needs step > 0 and stop > start")
+        self.bus = Bus(system)
+        self.events: list[Event] = []
+        self.fmus: list[FmuComponent] = system.fmus()
+        self.blocks: list[Block] = system.blocks()
+        self.cont = ContinuousStates(self.blocks, experiment.integrator, experiment.substeps)
+        self.ct_blocks = [b for b in self.blocks if b.has_event_indicator and b.period is None]
+        self.can_locate = all(f.can_rollback for f in self.fmus)
+        self.locate = bool(self.ct_blocks) and self.can_locate
+        self._grid_only = {b.name for b in self.ct_blocks} if not self.can_locate else set()
+        for b in self.blocks:
+            b.bind(b.u.__dict__, b.y.__dict__, emit=self._emit)
+        self.rec_idx, self.rec_names = self.bus.record_indices(tuple(experiment.record))
+        self._build_schedule()
+        self._fmu_states: list[Any] = [None] * len(self.fmus)
+
+    # ------------------------------------------------------------------ set-up
+    def _emit(self, component: str, kind: str, time: float, value: float) -> None:
+        self.events.append(Event(time, component, kind, value, component not in self._grid_only))
+
+    def _build_schedule(self) -> None:
+        H = self.exp.step
+        comps = self.system.components
+        out_ops: list[tuple[int, Callable[[float], None], str]] = []
+        every_ops: list[tuple[Callable[[float], None], str]] = []
+        self.ct_index: dict[str, int] = {}
+        for name in self.system.order:
+            comp = comps[name]
+            binding = self.bus.inputs[name]
+            if isinstance(comp, FmuComponent):
+                if comp.feedthrough:
+                    op = self._fmu_feedthrough_op(comp, binding.gather)
+                    out_ops.append((1, op, f"{name}.set/get"))
+                    every_ops.append((op, f"{name}.set/get"))
+                continue
+            m = _period_multiple(name, comp.period, H)
+            fn = comp.output
+            if binding.gather is not None:
+                fn = _chain(binding.gather, comp.output)
+            out_ops.append((m, fn, f"{name}.output"))
+            if m == 1:
+                every_ops.append((fn, f"{name}.output"))
+        self.out_ops = out_ops
+        self.every_ops = every_ops
+        self.upd_ops = [(_period_multiple(b.name, b.period, H), b.update, f"{b.name}.update")
+                        for b in self.blocks if type(b).update is not Block.update]
+        # FMU advance: gather+set inputs of all, step all, then read outputs of all
+        self.pre_step: list[Callable[[], None]] = []
+        for f in self.fmus:
+            g = self.bus.inputs[f.name].gather
+            if g is not None:
+                self.pre_step.append(g)
+            self.pre_step.append(f.slave.set_inputs)
+        self.do_steps = [f.slave.do_step for f in self.fmus]
+        self.post_step = [f.slave.get_outputs for f in self.fmus]
+
+    @staticmethod
+    def _fmu_feedthrough_op(comp: FmuComponent, gather: Callable[[], None] | None) -> Callable[[float], None]:
+        set_in, get_out = comp.slave.set_inputs, comp.slave.get_outputs
+
+        def op(t: float) -> None:
+            if gather is not None:
+                gather()
+            set_in()
+            get_out()
+        return op
+
+    def _setup(self) -> None:
+        t0 = self.exp.start
+        for f in self.fmus:
+            n_out = len(f.slave.output_names)
+            f.slave.bind(self.bus.inputs[f.name].buffer, self.bus.fmu_output_view(f.name, n_out))
+            f.slave.setup(t0, self.exp.stop)
+        for b in self.blocks:
+            b.start(t0)
+        self.cont.initialize()
+
+    # ------------------------------------------------------------------ stepping
+    def _advance(self, t: float, h: float) -> None:
+        for fn in self.pre_step:
+            fn()
+        for step in self.do_steps:
+            step(t, h)
+        if self.cont.n:
+            self.cont.advance(t, h)
+        for fn in self.post_step:
+            fn()
+
+    def _snapshot(self) -> tuple:
+        for i, f in enumerate(self.fmus):
+            self._fmu_states[i] = f.slave.get_state(self._fmu_states[i])
+        return (self.bus.values.copy(), [b.snapshot() for b in self.blocks],
+                self.cont.x.copy(), len(self.events))
+
+    def _restore(self, snap: tuple) -> None:
+        bus, blocks, x, n_ev = snap
+        for i, f in enumerate(self.fmus):
+            f.slave.set_state(self._fmu_states[i])
+        self.bus.values[:] = bus
+        for b, s in zip(self.blocks, blocks):
+            b.restore(s)
+        self.cont.x[:] = x
+        del self.events[n_ev:]
+
+    def _probe_pass(self, t: float, grid_k: int | None) -> bool:
+        """Run the output pass up to every trigger and report whether one fires."""
+        saved = [b.snapshot() for b in self.blocks]
+        n_ev = len(self.events)
+        fired = False
+        ct_ids = {id(b) for b in self.ct_blocks}
+        comps = self.system.components
+        for m, fn, label in self.out_ops:
+            if grid_k is None:
+                if m != 1:
+                    continue
+            elif grid_k % m:
+                continue
+            owner = comps[label.split(".", 1)[0]]
+            if id(owner) in ct_ids:
+                g = self.bus.inputs[owner.name]
+                if g.gather is not None:
+                    g.gather()
+                val = owner.event_indicator(t)
+                if val is not None and val >= 0:
+                    fired = True
+                    break
+            fn(t)
+        for b, s in zip(self.blocks, saved):
+            b.restore(s)
+        del self.events[n_ev:]
+        return fired
+
+    def _step_with_events(self, k: int) -> None:
+        """Advance from t_k to t_{k+1}, locating continuous-time events inside."""
+        H, t0, tol = self.exp.step, self.exp.start, self.exp.event_tolerance
+        ta = t0 + k * H
+        tb = t0 + (k + 1) * H
+        for _ in range(self.exp.max_events_per_step + 1):
+            snap = self._snapshot()
+            self._advance(ta, tb - ta)
+            if not self._probe_pass(tb, k + 1):
+                return
+            lo, hi = ta, tb
+            while hi - lo > tol:
+                mid = 0.5 * (lo + hi)
+                self._restore(snap)
+                self._advance(ta, mid - ta)
+                if self._probe_pass(mid, None):
+                    hi = mid
+                else:
+                    lo = mid
+            if tb - hi <= tol:
+                # the crossing is at the grid point itself: let the grid pass act there
+                self._restore(snap)
+                self._advance(ta, tb - ta)
+                return
+            self._restore(snap)
+            self._advance(ta, hi - ta)
+            for fn, _label in self.every_ops:
+                fn(hi)
+            ta = hi
+        raise SimulationError(f"more than {self.exp.max_events_per_step} events inside the step "
+                              f"starting at t={t0 + k * H:.9g} s (Zeno behaviour?)")
+
+    # ------------------------------------------------------------------ run
+    def run(self) -> SimulationResult:
+        """Simulate and return the recorded signals and events.
+
+        Raises
+        ------
+        FmiCallError
+            An FMU returned a status above OK (names FMU, function, time, status).
+        SimulationError
+            A block raised, or a signal became non-finite (names block and time).
+        """
+        exp = self.exp
+        H, t0, N = exp.step, exp.start, exp.n_steps
+        every = max(1, exp.record_every)
+        rows = list(range(0, N + 1, every))
+        if rows[-1] != N:
+            rows.append(N)
+        rec = np.empty((len(rows), self.rec_idx.size))
+        rec_k = np.array(rows)
+        rec_idx = self.rec_idx
+        bus = self.bus.values
+        out_ops, upd_ops = self.out_ops, self.upd_ops
+        advance = self._advance
+        r = 0
+        k = 0
+        t = t0
+        label = "setup"
+        try:
+            self._setup()
+            for k in range(N + 1):
+                t = t0 + k * H
+                if k:
+                    if self.locate:
+                        label = "event location"
+                        self._step_with_events(k - 1)
+                    else:
+                        label = "doStep"
+                        advance(t0 + (k - 1) * H, H)
+                for m, fn, label in out_ops:
+                    if m == 1 or k % m == 0:
+                        fn(t)
+                if r < rec_k.size and rec_k[r] == k:
+                    np.take(bus, rec_idx, out=rec[r])
+                    r += 1
+                if k == N:
+                    break
+                for m, fn, label in upd_ops:
+                    if m == 1 or k % m == 0:
+                        fn(t)
+                if k % 1000 == 0 and not np.isfinite(bus).all():
+                    self._raise_non_finite(t)
+            if not np.isfinite(bus).all():
+                self._raise_non_finite(t)
+            for b in self.blocks:
+                b.finish(t)
+        except CosimError:
+            raise
+        except Exception as exc:
+            raise SimulationError(f"{label} failed at t={t:.9g} s: {type(exc).__name__}: {exc}") from exc
+        finally:
+            self._terminate()
+        return SimulationResult(t0 + rec_k * H, list(self.rec_names), rec, list(self.events))
+
+    def _raise_non_finite(self, t: float) -> None:
+        bad = np.flatnonzero(~np.isfinite(self.bus.values))
+        names = [f"{c}.{p}[{e}]" for (c, p), ix in self.bus.out_index.items()
+                 for e, i in enumerate(ix) if i in set(bad.tolist())]
+        raise SimulationError(f"non-finite value in {', '.join(names[:5])} at t={t:.9g} s")
+
+    def _terminate(self) -> None:
+        for i, f in enumerate(self.fmus):
+            if self._fmu_states[i] is not None:
+                try:
+                    f.slave.free_state(self._fmu_states[i])
+                except CosimError:
+                    pass
+                self._fmu_states[i] = None
+            f.slave.terminate()
+
+
+def _chain(first: Callable[[], None], second: Callable[[float], None]) -> Callable[[float], None]:
+    def op(t: float) -> None:
+        first()
+        second(t)
+    return op
+
+
+def simulate(system: System, experiment: Experiment) -> SimulationResult:
+    """Run one co-simulation; see :class:`Master`."""
+    return Master(system, experiment).run()

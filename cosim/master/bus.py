@@ -1,0 +1,150 @@
+"""The signal bus: one float64 array holding every output of every component.
+
+Output ports are slices of the bus. An input port is a view of its source when
+the source elements are one contiguous, increasing range (no copy at all);
+otherwise its elements are gathered from the bus just before the consumer runs.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+from cosim.blocks.base import Block
+from cosim.system import FmuComponent, System, parse_ref
+from cosim.errors import ConfigError
+
+
+@dataclass
+class InputBinding:
+    """The input vector of one component and how it is refreshed from the bus."""
+
+    buffer: np.ndarray            # contiguous input vector (view of the bus when aliased)
+    gather: Callable[[], None] | None  # refresh from the bus, None when aliased or no inputs
+
+
+def _contiguous(idx: np.ndarray) -> bool:
+    return idx.size > 0 and bool(np.all(np.diff(idx) == 1))
+
+
+class Bus:
+    """Lay out the bus of a checked :class:`System` and bind every component to it."""
+
+    def __init__(self, system: System) -> None:
+        self.system = system
+        self.out_index: dict[tuple[str, str], np.ndarray] = {}
+        size = 0
+        for name, comp in system.components.items():
+            if isinstance(comp, FmuComponent):
+                n = len(comp.slave.output_names)
+                for lay in comp.out_layout:
+                    self.out_index[(name, lay.port.name)] = size + np.array(lay.positions, dtype=np.intp)
+                size += n
+            else:
+                for port in comp.outputs:
+                    self.out_index[(name, port.name)] = np.arange(size, size + port.size, dtype=np.intp)
+                    size += port.size
+        self.values = np.zeros(size)
+        self.inputs: dict[str, InputBinding] = {}
+        for name, comp in system.components.items():
+            self.inputs[name] = self._bind_inputs(name, comp)
+
+    # ------------------------------------------------------------------ inputs
+    def _source_indices(self, name: str, comp) -> tuple[np.ndarray, list[tuple[str, int, int]]]:
+        """Bus index of each element of the component's input vector (-1 unconnected)."""
+        if isinstance(comp, FmuComponent):
+            n = len(comp.slave.input_names)
+            layout = [(lay.port.name, lay.positions) for lay in comp.in_layout]
+        else:
+            n, layout, off = 0, [], 0
+            for port in comp.inputs:
+                layout.append((port.name, tuple(range(off, off + port.size))))
+                off += port.size
+            n = off
+        src = np.full(n, -1, dtype=np.intp)
+        ports = []
+        for pname, positions in layout:
+            for de, s_comp, s_port, se in self.system.sources.get((name, pname), []):
+                src[positions[de]] = self.out_index[(s_comp, s_port)][se]
+            ports.append((pname, positions[0] if positions else 0, len(positions)))
+        return src, ports
+
+    def _bind_inputs(self, name: str, comp) -> InputBinding:
+        src, ports = self._source_indices(name, comp)
+        bus = self.values
+        if src.size == 0:
+            binding = InputBinding(np.zeros(0), None)
+        elif np.all(src >= 0) and _contiguous(src):
+            binding = InputBinding(bus[src[0]:src[-1] + 1], None)
+        else:
+            buf = np.zeros(src.size)
+            if isinstance(comp, FmuComponent):
+                for pos in range(src.size):
+                    buf[pos] = comp.input_start(pos)
+            connected = np.flatnonzero(src >= 0)
+            if connected.size == src.size:
+                def gather(buf=buf, src=src, bus=bus) -> None:
+                    np.take(bus, src, out=buf)
+            else:
+                sel = src[connected]
+
+                def gather(buf=buf, pos=connected, sel=sel, bus=bus) -> None:
+                    buf[pos] = bus[sel]
+            binding = InputBinding(buf, gather)
+        if isinstance(comp, Block):
+            views = {p: binding.buffer[off:off + size] for p, off, size in ports}
+            outs = {p.name: bus[self.out_index[(name, p.name)][0]:self.out_index[(name, p.name)][-1] + 1]
+                    for p in comp.outputs}
+            comp.bind(views, outs)
+        return binding
+
+    def fmu_output_view(self, name: str, n: int) -> np.ndarray:
+        """The contiguous bus slice holding all outputs of FMU ``name``."""
+        comp = self.system.components[name]
+        if not comp.out_layout:
+            return np.zeros(0)
+        first = min(int(self.out_index[(name, lay.port.name)].min()) for lay in comp.out_layout)
+        return self.values[first:first + n]
+
+    # ------------------------------------------------------------------ recording
+    def record_indices(self, refs: tuple[str, ...]) -> tuple[np.ndarray, list[str]]:
+        """Bus indices and column names for the signals to record (all outputs if empty)."""
+        names: list[str] = []
+        idx: list[int] = []
+        if not refs:
+            for (comp, port), ix in self.out_index.items():
+                for e, i in enumerate(ix):
+                    names.append(f"{comp}.{port}[{e}]")
+                    idx.append(int(i))
+            return np.array(idx, dtype=np.intp), names
+        for text in refs:
+            try:
+                ref = parse_ref(text)
+            except ValueError as exc:
+                raise ConfigError(str(exc), key="experiment.record") from None
+            comp = self.system.components.get(ref.component)
+            if comp is None:
+                raise ConfigError(f"cannot record '{text}': no component '{ref.component}'",
+                                  key="experiment.record")
+            port = comp.output_port(ref.port)
+            if port is not None:
+                ix = self.out_index[(ref.component, ref.port)]
+                elements = ref.elements(port.size)
+                sel = [(e, int(ix[e])) for e in elements if 0 <= e < port.size]
+            else:
+                port = comp.input_port(ref.port)
+                if port is None:
+                    ports = [p.name for p in (*comp.outputs, *comp.inputs)]
+                    raise ConfigError(f"cannot record '{text}': '{ref.component}' has no port "
+                                      f"'{ref.port}' (ports: {', '.join(ports)})", key="experiment.record")
+                driven = {de: self.out_index[(sc, sp)][se]
+                          for de, sc, sp, se in self.system.sources.get((ref.component, ref.port), [])}
+                sel = [(e, int(driven[e])) for e in ref.elements(port.size) if e in driven]
+            if not sel:
+                raise ConfigError(f"cannot record '{text}': no element selected", key="experiment.record")
+            for e, i in sel:
+                names.append(f"{ref.component}.{ref.port}[{e}]")
+                idx.append(i)
+        return np.array(idx, dtype=np.intp), names

@@ -1,0 +1,68 @@
+"""Turn a resolved run configuration into a checked System and an Experiment."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from cosim.blocks import block_class
+from cosim.errors import ConfigError, ConfigErrors, CosimError
+from cosim.fmi import fmu_hash, resolve_fmu
+from cosim.master import Experiment
+from cosim.pipeline.loader import Pos, _locate
+from cosim.pipeline.model import BlockComponentSpec, ExperimentSpec, FmuComponentSpec, SystemSpec
+from cosim.system import Component, FmuComponent, System
+
+
+def _where(pos: dict[tuple, Pos] | None, file: str, path: tuple) -> dict[str, Any]:
+    if not pos:
+        return {"file": file or None}
+    f, ln, col = _locate(pos, path, file)
+    return {"file": f, "line": ln, "column": col}
+
+
+def fmu_paths(system: SystemSpec, base_dir: Path) -> dict[str, Path]:
+    """Component name -> built/extracted .fmu path, for every FMU component."""
+    return {name: resolve_fmu(c.fmu, base_dir) for name, c in system.components.items()
+            if isinstance(c, FmuComponentSpec)}
+
+
+def build_system(system: SystemSpec, base_dir: Path, file: str = "",
+                 pos: dict[tuple, Pos] | None = None) -> System:
+    """Instantiate every component and check the graph; all problems reported at once."""
+    comps: dict[str, Component] = {}
+    errors: list[ConfigError] = []
+    for name, spec in system.components.items():
+        path = ("system", "components", name)
+        try:
+            if isinstance(spec, FmuComponentSpec):
+                fmu = resolve_fmu(spec.fmu, base_dir)
+                comps[name] = FmuComponent(name, fmu, {**spec.parameters, **spec.start}, fmu_ref=spec.fmu)
+            else:
+                assert isinstance(spec, BlockComponentSpec)
+                cls = block_class(spec.block, key=".".join(path + ("block",)))
+                comps[name] = cls(name, **spec.parameters)
+        except ConfigError as exc:
+            sub = tuple(exc.key.split(".")[1:]) if exc.key and exc.key.startswith(name + ".") else ("block",)
+            errors.append(ConfigError(exc.message, key=".".join(path + sub), **_where(pos, file, path + sub)))
+        except CosimError as exc:
+            errors.append(ConfigError(str(exc), key=".".join(path), **_where(pos, file, path)))
+    if errors:
+        raise ConfigErrors(errors)
+    try:
+        return System(comps, system.connections)
+    except ConfigError as exc:
+        raise ConfigError(exc.message, key="system.connections",
+                          **_where(pos, file, ("system", "connections"))) from None
+
+
+def build_experiment(exp: ExperimentSpec) -> Experiment:
+    """The master's frozen Experiment from the validated spec."""
+    return Experiment(start=exp.start, stop=exp.stop, step=exp.step, record=tuple(exp.record),
+                      record_every=exp.record_every, event_tolerance=exp.event_tolerance,
+                      integrator=exp.integrator, substeps=exp.substeps)
+
+
+def hashes(paths: dict[str, Path]) -> dict[str, str]:
+    """Component name -> FMU content hash."""
+    return {name: fmu_hash(p) for name, p in paths.items()}

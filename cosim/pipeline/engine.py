@@ -1,0 +1,100 @@
+"""Run a whole pipeline: expand, skip finished runs, execute, store, consolidate."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable
+
+from cosim.fmi import FmuSlave, fmu_hash, resolve_fmu
+from cosim.pipeline.execute import RunOutcome, execute_run, metric_specs
+from cosim.pipeline.loader import load_pipeline
+from cosim.pipeline.model import FmuComponentSpec, PipelineSpec
+from cosim.pipeline.overrides import parse_set
+from cosim.pipeline.runs import RunSpec, expand_runs, fmu_refs
+from cosim.results import ResultStore
+
+
+@dataclass
+class PipelineRun:
+    """Summary of one pipeline execution."""
+
+    name: str
+    out_dir: Path
+    total: int
+    ran: int = 0
+    skipped: int = 0
+    failed: list[dict[str, Any]] = field(default_factory=list)
+
+    @property
+    def exit_code(self) -> int:
+        return 3 if self.failed else 0
+
+    def summary(self) -> dict[str, Any]:
+        return {"pipeline": self.name, "out": str(self.out_dir), "runs": self.total, "ran": self.ran,
+                "skipped": self.skipped, "failed": len(self.failed),
+                "failures": [{"run_id": f["run_id"], "variant": f["variant"], "error": f["error"]}
+                             for f in self.failed]}
+
+
+def prepare(path: str | Path, sets: list[str] | None = None) -> tuple[PipelineSpec, list[RunSpec]]:
+    """Load, validate and expand a pipeline file (this also builds the FMUs it names)."""
+    path = Path(path)
+    spec, _pos = load_pipeline(path, sets)
+    base_dir = path.resolve().parent
+    hashes, params = {}, {}
+    for ref in sorted(fmu_refs(spec)):
+        hashes[ref] = fmu_hash(resolve_fmu(ref, base_dir))
+    comps = dict(spec.system.components) if spec.system else {}
+    for v in spec.variants.values():
+        comps.update({k: c for k, c in v.components.items() if c is not None})
+    for name, c in comps.items():
+        if isinstance(c, FmuComponentSpec):
+            params[name] = set(getattr(FmuSlave(resolve_fmu(c.fmu, base_dir), name), "parameter_names", ()))
+    runs = expand_runs(spec, base_dir, [parse_set(s) for s in sets or []], hashes, params)
+    return spec, runs
+
+
+def run_pipeline(path: str | Path, out: str | Path, sets: list[str] | None = None, force: bool = False,
+                 executor: Callable[..., Any] | None = None,
+                 on_result: Callable[[RunOutcome], None] | None = None,
+                 verbose: bool = False) -> PipelineRun:
+    """Execute every run of the pipeline at ``path`` that is not stored yet.
+
+    Parameters
+    ----------
+    path : pipeline YAML; out : result root (results go to ``out/<name>/``)
+    sets : ``--set`` overrides; force : recompute finished runs
+    executor : callable(runs, metrics, on_outcome, verbose) that executes runs; serial when None
+    """
+    spec, runs = prepare(path, sets)
+    store = ResultStore(Path(out) / spec.name)
+    summary = PipelineRun(spec.name, store.root, len(runs))
+    todo = []
+    for r in runs:
+        if force:
+            store.discard_run(r.run_id)
+        rec = store.run_done(r.run_id)
+        if rec is not None and rec.get("status") == "ok":
+            summary.skipped += 1
+        else:
+            todo.append(r)
+    metrics = metric_specs(spec.metrics)
+
+    def collect(outcome: RunOutcome) -> None:
+        store.write_run(outcome.record, outcome.signals, outcome.events, outcome.metrics)
+        summary.ran += 1
+        if outcome.record["status"] != "ok":
+            summary.failed.append(outcome.record)
+        if on_result is not None:
+            on_result(outcome)
+
+    try:
+        if executor is None:
+            for r in todo:
+                collect(execute_run(r, metrics, verbose))
+        else:
+            executor(todo, metrics, collect, verbose)
+    finally:
+        store.finalize([r.run_id for r in runs])
+    return summary

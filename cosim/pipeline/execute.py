@@ -1,0 +1,72 @@
+"""Execute one resolved run: build, simulate, compute metrics. Used by every executor."""
+
+from __future__ import annotations
+
+import time
+import traceback
+from dataclasses import dataclass
+from datetime import datetime, timezone
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+import cosim
+from cosim.errors import CosimError
+from cosim.master import Master
+from cosim.metrics import MetricSpec, compute_metrics
+from cosim.pipeline.build import build_experiment, build_system
+from cosim.pipeline.model import ExperimentSpec, MetricConfig, SystemSpec
+from cosim.pipeline.runs import RunSpec
+
+
+@dataclass
+class RunOutcome:
+    """What one run produced (tables are None for a failed run)."""
+
+    record: dict[str, Any]
+    signals: pd.DataFrame | None
+    events: pd.DataFrame | None
+    metrics: pd.DataFrame | None
+
+
+def metric_specs(configs: list[MetricConfig]) -> list[MetricSpec]:
+    """The metrics layer's specs from the pipeline's metric entries."""
+    return [MetricSpec(name=m.name, kind=m.kind, signal=m.signal, reference=m.reference,
+                       options=dict(m.options)) for m in configs]
+
+
+def _now() -> str:
+    return datetime.now(timezone.utc).isoformat(timespec="seconds")
+
+
+def execute_run(run: RunSpec, metrics: list[MetricSpec], verbose: bool = False) -> RunOutcome:
+    """Run one configuration; a failure becomes a ``failed`` record, never an exception."""
+    started = _now()
+    t0 = time.perf_counter()
+    record: dict[str, Any] = {
+        "run_id": run.run_id, "pipeline": run.pipeline, "variant": run.variant, "seed": run.seed,
+        "params": run.params_json(), "status": "ok", "error": "",
+        "fmu_hashes": __import__("json").dumps(run.fmu_hashes, sort_keys=True),
+        "cosim_version": cosim.__version__, "started": started,
+    }
+    signals = events = table = None
+    try:
+        system = build_system(SystemSpec.model_validate(run.system), Path(run.base_dir))
+        experiment = build_experiment(ExperimentSpec.model_validate(run.experiment))
+        result = Master(system, experiment).run()
+        signals = result.signals_frame(run.run_id)
+        events = result.events_frame(run.run_id)
+        if metrics:
+            table = compute_metrics(signals, events, metrics)
+            table.insert(1, "variant", run.variant)
+    except CosimError as exc:
+        record.update(status="failed", error=str(exc).splitlines()[0])
+        if verbose:
+            record["traceback"] = traceback.format_exc()
+    except Exception as exc:  # a bug or a block that raised outside the master
+        record.update(status="failed", error=f"{type(exc).__name__}: {exc}".splitlines()[0])
+        record["traceback"] = traceback.format_exc()
+    record["wall_s"] = time.perf_counter() - t0
+    record["finished"] = _now()
+    return RunOutcome(record, signals, events, table)

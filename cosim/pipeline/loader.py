@@ -1,0 +1,181 @@
+"""Read pipeline YAML (YAML 1.2 via ruamel.yaml) into a validated :class:`PipelineSpec`.
+
+Every problem of a file is reported at once, each as ``file:line:column: key.path: message``.
+"""
+
+from __future__ import annotations
+
+import copy
+from pathlib import Path
+from typing import Any
+
+from pydantic import ValidationError
+from ruamel.yaml import YAML
+from ruamel.yaml.comments import CommentedMap, CommentedSeq
+from ruamel.yaml.error import MarkedYAMLError
+
+from cosim.errors import ConfigError, ConfigErrors
+from cosim.pipeline.model import PipelineSpec
+
+Pos = tuple[str, int | None, int | None]
+
+
+def _yaml() -> YAML:
+    y = YAML(typ="rt")
+    y.version = (1, 2)
+    return y
+
+
+def _plain(node: Any) -> Any:
+    if isinstance(node, CommentedMap):
+        return {str(k): _plain(v) for k, v in node.items()}
+    if isinstance(node, CommentedSeq):
+        return [_plain(v) for v in node]
+    if hasattr(node, "__float__") and type(node).__name__ == "ScalarFloat":
+        return float(node)
+    if type(node).__name__ in ("ScalarInt",) or (isinstance(node, int) and not isinstance(node, bool)):
+        return int(node)
+    if isinstance(node, str):
+        return str(node)
+    return node
+
+
+def _positions(node: Any, file: str, path: tuple = (), out: dict | None = None) -> dict[tuple, Pos]:
+    """Map every key path of a ruamel tree to (file, line, column), 1-based."""
+    out = {} if out is None else out
+    if isinstance(node, CommentedMap):
+        if not path:
+            out[path] = (file, node.lc.line + 1, node.lc.col + 1)
+        for k, v in node.items():
+            try:
+                ln, col = node.lc.key(k)
+                out[path + (str(k),)] = (file, ln + 1, col + 1)
+            except (KeyError, TypeError):
+                out[path + (str(k),)] = out.get(path, (file, None, None))
+            _positions(v, file, path + (str(k),), out)
+    elif isinstance(node, CommentedSeq):
+        for i, v in enumerate(node):
+            try:
+                ln, col = node.lc.item(i)
+                out[path + (i,)] = (file, ln + 1, col + 1)
+            except (KeyError, TypeError, IndexError):
+                out[path + (i,)] = out.get(path, (file, None, None))
+            _positions(v, file, path + (i,), out)
+    return out
+
+
+def read_yaml(path: Path) -> tuple[dict[str, Any], dict[tuple, Pos]]:
+    """Plain data and key positions of one YAML file (ConfigError on syntax errors)."""
+    try:
+        text = path.read_text()
+    except OSError as exc:
+        raise ConfigError(f"cannot read pipeline: {exc.strerror}", file=str(path)) from None
+    try:
+        tree = _yaml().load(text)
+    except MarkedYAMLError as exc:
+        mark = exc.problem_mark
+        raise ConfigError(f"YAML syntax error: {exc.problem}", file=str(path),
+                          line=mark.line + 1 if mark else None, column=mark.column + 1 if mark else None) from None
+    if not isinstance(tree, CommentedMap):
+        raise ConfigError("a pipeline file must be a mapping (name:, system:, experiment:, ...)", file=str(path))
+    return _plain(tree), _positions(tree, str(path))
+
+
+def _merge(base: Any, over: Any) -> Any:
+    if isinstance(base, dict) and isinstance(over, dict):
+        out = dict(base)
+        for k, v in over.items():
+            out[k] = _merge(base[k], v) if k in base else v
+        return out
+    return copy.deepcopy(over)
+
+
+def _locate(pos: dict[tuple, Pos], loc: tuple, default: str) -> Pos:
+    for n in range(len(loc), -1, -1):
+        if loc[:n] in pos:
+            return pos[loc[:n]]
+    return (default, None, None)
+
+
+def _key_path(loc: tuple) -> str:
+    out = ""
+    for part in loc:
+        if isinstance(part, int):
+            out += f"[{part}]"
+        else:
+            out += ("." if out else "") + str(part)
+    return out
+
+
+def _clean_loc(loc: tuple) -> tuple:
+    # pydantic adds the union tag ('fmu'/'block') and function names into loc; drop them
+    return tuple(p for p in loc if p not in ("fmu", "block", "function-after[_equal_lengths(), list[any]]")
+                 and not (isinstance(p, str) and ("[" in p and "]" in p and "(" in p)))
+
+
+def load_document(path: Path) -> tuple[dict[str, Any], dict[tuple, Pos]]:
+    """The merged document (after ``extends``) and positions of every key."""
+    data, pos = read_yaml(path)
+    ext = data.get("extends")
+    if ext:
+        base_path = (path.parent / str(ext)).resolve()
+        if not base_path.is_file():
+            p = pos.get(("extends",), (str(path), None, None))
+            raise ConfigError(f"extends: file '{ext}' not found", file=p[0], line=p[1], column=p[2], key="extends")
+        base, base_pos = load_document(base_path)
+        base.pop("name", None)
+        base.pop("extends", None)
+        data = _merge(base, data)
+        base_pos.update(pos)
+        pos = base_pos
+    return data, pos
+
+
+def validate(data: dict[str, Any], pos: dict[tuple, Pos], file: str) -> PipelineSpec:
+    """Validate plain data; every problem reported at once with its position."""
+    try:
+        spec = PipelineSpec.model_validate(data)
+    except ValidationError as exc:
+        errors = []
+        for err in exc.errors():
+            loc = _clean_loc(tuple(err["loc"]))
+            f, ln, col = _locate(pos, loc, file)
+            msg = err["msg"]
+            if err["type"] == "extra_forbidden":
+                msg = "unknown key"
+            elif err["type"] == "missing":
+                msg = "required key missing"
+            errors.append(ConfigError(msg, file=f, line=ln, column=col, key=_key_path(loc)))
+        raise ConfigErrors(errors) from None
+    problems = []
+    if spec.system is None:
+        problems.append(ConfigError("required key missing (here or in the extended file)", file=file,
+                                    line=1, column=1, key="system"))
+    if spec.experiment is None:
+        problems.append(ConfigError("required key missing (here or in the extended file)", file=file,
+                                    line=1, column=1, key="experiment"))
+    if problems:
+        raise ConfigErrors(problems)
+    return spec
+
+
+def load_pipeline(path: str | Path, overrides: list[str] | None = None) -> tuple[PipelineSpec, dict[tuple, Pos]]:
+    """Read, merge, apply ``--set`` overrides and validate a pipeline file.
+
+    Parameters
+    ----------
+    path : str or Path
+    overrides : list of str
+        ``path=value`` strings; the value is parsed as YAML 1.2 (``1e-3`` is a number).
+    """
+    path = Path(path)
+    data, pos = load_document(path)
+    from cosim.pipeline.overrides import apply_set, parse_set
+
+    for text in overrides or []:
+        key, value = parse_set(text)
+        try:
+            apply_set(data, key, value)
+        except ConfigError as exc:
+            raise ConfigError(exc.message, key=f"--set {key}") from None
+    return validate(data, pos, str(path)), pos

@@ -1,0 +1,161 @@
+"""The pipeline document as pydantic models (the configuration boundary).
+
+Unknown keys are rejected everywhere; a component is an FMU (``fmu:``) or a
+block (``block:``), discriminated by which key it has.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Any, Literal, Union
+
+from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag, field_validator
+
+
+class Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=False)
+
+
+class FmuComponentSpec(Strict):
+    """An FMU instance: a model under ``fmus/`` or a path to any FMI 2.0/3.0 CS ``.fmu``."""
+
+    fmu: str = Field(description="model name under fmus/ or path to a .fmu (relative to the pipeline file)")
+    parameters: dict[str, Any] = Field(default_factory=dict, description="parameter values set before initialisation")
+    start: dict[str, float] = Field(default_factory=dict, description="start values of variables (inputs listed here may stay unconnected)")
+
+
+class BlockComponentSpec(Strict):
+    """A Python block: a registry name (``trigger.beets``) or ``package.module:Class``."""
+
+    block: str = Field(description="registry name or package.module:Class")
+    parameters: dict[str, Any] = Field(default_factory=dict, description="block parameters (see `cosim blocks NAME`)")
+
+
+def _component_tag(v: Any) -> str:
+    if isinstance(v, dict):
+        return "fmu" if "fmu" in v else "block"
+    return "fmu" if isinstance(v, FmuComponentSpec) else "block"
+
+
+ComponentSpec = Annotated[
+    Union[Annotated[FmuComponentSpec, Tag("fmu")], Annotated[BlockComponentSpec, Tag("block")]],
+    Discriminator(_component_tag),
+]
+
+
+class SystemSpec(Strict):
+    """Components and connections ``a.y -> b.u`` (indices: ``a.y[0]``, ``a.y[0:2]``)."""
+
+    components: dict[str, ComponentSpec] = Field(description="name -> FMU or block")
+    connections: list[str] = Field(default_factory=list, description="'src.port -> dst.port' strings")
+
+
+class ExperimentSpec(Strict):
+    """Time grid, recorded signals and master options of every run."""
+
+    start: float = Field(0.0, description="start time, s")
+    stop: float = Field(description="stop time, s")
+    step: float = Field(description="communication step H, s", gt=0)
+    record: list[str] = Field(default_factory=list, description="signals to record; empty = all outputs")
+    record_every: int = Field(1, ge=1, description="record every n-th grid point")
+    event_tolerance: float = Field(1e-9, gt=0, description="event location tolerance, s")
+    integrator: Literal["rk4", "euler"] = Field("rk4", description="scheme for continuous block states")
+    substeps: int = Field(1, ge=1, description="integrator substeps per communication step")
+
+
+class VariantSpec(Strict):
+    """Named overrides of the base system (``beets`` / ``periodic``, with / without compensation)."""
+
+    description: str = ""
+    set: dict[str, Any] = Field(default_factory=dict, description="dotted path -> value, e.g. ctrl.K or experiment.stop")
+    components: dict[str, Union[ComponentSpec, None]] = Field(
+        default_factory=dict, description="components to add or replace (null removes one)")
+    connections: list[str] | None = Field(None, description="replaces the connection list")
+    add_connections: list[str] = Field(default_factory=list)
+    remove_connections: list[str] = Field(default_factory=list)
+
+
+class UniformSpec(Strict):
+    uniform: tuple[float, float]
+
+
+class ChoiceSpec(Strict):
+    choice: list[Any]
+
+
+class RandomSweepSpec(Strict):
+    """``samples`` points drawn with their own ``seed``."""
+
+    samples: int = Field(ge=1)
+    seed: int = 0
+    parameters: dict[str, Union[UniformSpec, ChoiceSpec]]
+
+
+class SweepSpec(Strict):
+    """Parameter sweep; the grid, zip and random parts combine as a product."""
+
+    grid: dict[str, list[Any]] = Field(default_factory=dict, description="cartesian product")
+    zip: dict[str, list[Any]] = Field(default_factory=dict, description="lists of equal length, taken together")
+    random: RandomSweepSpec | None = None
+
+    @field_validator("zip")
+    @classmethod
+    def _equal_lengths(cls, v: dict[str, list[Any]]) -> dict[str, list[Any]]:
+        lengths = {k: len(x) for k, x in v.items()}
+        if len(set(lengths.values())) > 1:
+            raise ValueError(f"zip lists must have equal lengths, got {lengths}")
+        return v
+
+
+class MetricConfig(Strict):
+    """One metric computed per run (see ``cosim.metrics``)."""
+
+    name: str
+    kind: str
+    signal: str | None = None
+    reference: Union[str, float, None] = None
+    options: dict[str, Any] = Field(default_factory=dict)
+
+
+class ClaimConfig(Strict):
+    """A scorecard row: a claim of the paper, its value, what we measure and the test."""
+
+    name: str
+    paper: Union[str, float, None] = None
+    measured: str = Field(description="expression over aggregated metrics, e.g. mean(trigger_count)")
+    variant: str | None = None
+    test: str | None = Field(None, description="e.g. '< 0.05', 'within 10%', 'true' (qualitative)")
+    tolerance: float | None = None
+    note: str = ""
+
+
+class FigureConfig(Strict):
+    kind: str
+    signals: list[str] = Field(default_factory=list)
+    reference: str | None = None
+    title: str = ""
+    options: dict[str, Any] = Field(default_factory=dict)
+
+
+class ReportSpec(Strict):
+    title: str | None = None
+    intro: str = ""
+    figures: list[FigureConfig] = Field(default_factory=list)
+    tables: list[list[str]] = Field(default_factory=list, description="metric names per table")
+    scorecard: list[ClaimConfig] = Field(default_factory=list)
+    notes: list[str] = Field(default_factory=list)
+
+
+class PipelineSpec(Strict):
+    """A whole pipeline file."""
+
+    name: str = Field(pattern=r"^[A-Za-z0-9_.-]+$")
+    description: str = ""
+    extends: str | None = Field(None, description="YAML file whose system (and experiment) this one starts from")
+    system: SystemSpec | None = None
+    experiment: ExperimentSpec | None = None
+    variants: dict[str, VariantSpec] = Field(default_factory=dict)
+    sweep: SweepSpec | None = None
+    seeds: Union[int, list[int], None] = Field(None, description="count (0..n-1) or explicit list")
+    seed_targets: list[str] | None = Field(None, description="components receiving the run seed; default all with a 'seed' parameter")
+    metrics: list[MetricConfig] = Field(default_factory=list)
+    report: ReportSpec = Field(default_factory=ReportSpec)

@@ -1,0 +1,210 @@
+"""Expand a pipeline into runs: variants x sweep points x seeds, each with a stable id."""
+
+from __future__ import annotations
+
+import copy
+import hashlib
+import itertools
+import json
+import zlib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from cosim.blocks import block_class
+from cosim.errors import ConfigError
+from cosim.pipeline.model import (ChoiceSpec, FmuComponentSpec, PipelineSpec, SweepSpec, SystemSpec,
+                                  ExperimentSpec, UniformSpec)
+from cosim.pipeline.overrides import apply_set
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """One fully resolved run.
+
+    Attributes
+    ----------
+    run_id : str
+        16 hex characters hashed from the resolved configuration and FMU hashes.
+    variant : str
+    point : dict
+        Sweep values of this run (dotted path -> value).
+    seed : int or None
+    system : dict, experiment : dict
+        The resolved documents (plain data, JSON-serialisable).
+    base_dir : str
+        Folder of the pipeline file (relative FMU paths resolve against it).
+    """
+
+    run_id: str
+    pipeline: str
+    variant: str
+    point: dict[str, Any]
+    seed: int | None
+    system: dict[str, Any]
+    experiment: dict[str, Any]
+    base_dir: str
+    fmu_hashes: dict[str, str] = field(default_factory=dict)
+
+    def params_json(self) -> str:
+        return json.dumps({"point": self.point, "seed": self.seed}, sort_keys=True, default=_json_default)
+
+
+def _json_default(v: Any) -> Any:
+    if isinstance(v, np.generic):
+        return v.item()
+    if isinstance(v, np.ndarray):
+        return v.tolist()
+    raise TypeError(f"not JSON serialisable: {type(v).__name__}")
+
+
+def sweep_points(sweep: SweepSpec | None) -> list[dict[str, Any]]:
+    """The sweep as a list of {dotted path: value} (one empty point when no sweep)."""
+    if sweep is None:
+        return [{}]
+    parts: list[list[dict[str, Any]]] = []
+    if sweep.grid:
+        keys = list(sweep.grid)
+        parts.append([dict(zip(keys, vals)) for vals in itertools.product(*sweep.grid.values())])
+    if sweep.zip:
+        keys = list(sweep.zip)
+        parts.append([dict(zip(keys, vals)) for vals in zip(*sweep.zip.values())])
+    if sweep.random is not None:
+        rng = np.random.default_rng(sweep.random.seed)
+        pts = []
+        for _ in range(sweep.random.samples):
+            pt: dict[str, Any] = {}
+            for key, dist in sweep.random.parameters.items():
+                if isinstance(dist, UniformSpec):
+                    pt[key] = float(rng.uniform(*dist.uniform))
+                else:
+                    assert isinstance(dist, ChoiceSpec)
+                    pt[key] = dist.choice[int(rng.integers(len(dist.choice)))]
+            pts.append(pt)
+        parts.append(pts)
+    out = []
+    for combo in itertools.product(*parts):
+        merged: dict[str, Any] = {}
+        for p in combo:
+            merged.update(p)
+        out.append(merged)
+    return out or [{}]
+
+
+def seed_list(seeds: int | list[int] | None) -> list[int | None]:
+    if seeds is None:
+        return [None]
+    if isinstance(seeds, int):
+        return list(range(seeds))
+    return list(seeds)
+
+
+def component_seed(seed: int, component: str) -> int:
+    """Seed handed to one component: decorrelated across components, stable across runs."""
+    return (seed * 1_000_003 + zlib.crc32(component.encode())) % (2**31 - 1)
+
+
+def _has_seed_parameter(name: str, comp: dict[str, Any], fmu_params: dict[str, set[str]]) -> bool:
+    if "block" in comp:
+        try:
+            cls = block_class(comp["block"])
+        except ConfigError:
+            return False
+        return any(p.name == "seed" for p in cls.params)
+    return "seed" in fmu_params.get(name, set())
+
+
+def _apply_variant(system: dict[str, Any], variant: dict[str, Any], name: str) -> None:
+    comps = system.setdefault("components", {})
+    for cname, cspec in (variant.get("components") or {}).items():
+        if cspec is None:
+            comps.pop(cname, None)
+        else:
+            comps[cname] = copy.deepcopy(cspec)
+    if variant.get("connections") is not None:
+        system["connections"] = list(variant["connections"])
+    conns = system.setdefault("connections", [])
+    norm = [c.replace(" ", "") for c in conns]
+    for c in variant.get("remove_connections") or []:
+        if c.replace(" ", "") not in norm:
+            raise ConfigError(f"variant '{name}' removes connection '{c}' that does not exist",
+                              key=f"variants.{name}.remove_connections")
+        i = norm.index(c.replace(" ", ""))
+        conns.pop(i)
+        norm.pop(i)
+    conns.extend(variant.get("add_connections") or [])
+
+
+def expand_runs(spec: PipelineSpec, base_dir: Path, sets: list[tuple[str, Any]] | None = None,
+                fmu_hashes: dict[str, str] | None = None,
+                fmu_params: dict[str, set[str]] | None = None) -> list[RunSpec]:
+    """Every run of the pipeline, in a deterministic order (variant, point, seed).
+
+    Parameters
+    ----------
+    spec : PipelineSpec
+    base_dir : Path
+        Folder of the pipeline file.
+    sets : list of (path, value)
+        Command-line overrides, applied last to every run.
+    fmu_hashes : dict
+        FMU reference (as written in ``fmu:``) -> content hash; part of the run id.
+    fmu_params : dict
+        Component name -> its FMU's parameter names (to find ``seed`` parameters).
+    """
+    assert spec.system is not None and spec.experiment is not None
+    base = {"system": spec.system.model_dump(mode="json"), "experiment": spec.experiment.model_dump(mode="json")}
+    variants = {k: v.model_dump(mode="json", exclude_unset=True) for k, v in spec.variants.items()} or {"base": {}}
+    points = sweep_points(spec.sweep)
+    seeds = seed_list(spec.seeds)
+    runs = []
+    for vname, variant in variants.items():
+        for point in points:
+            for seed in seeds:
+                doc = copy.deepcopy(base)
+                _apply_variant(doc["system"], variant, vname)
+                for key, value in (variant.get("set") or {}).items():
+                    apply_set(doc, key, value)
+                for key, value in point.items():
+                    apply_set(doc, key, value)
+                if seed is not None:
+                    comps = doc["system"]["components"]
+                    targets = spec.seed_targets if spec.seed_targets is not None else [
+                        n for n, c in comps.items() if _has_seed_parameter(n, c, fmu_params or {})]
+                    for t in targets:
+                        if t not in comps:
+                            raise ConfigError(f"seed target '{t}' is not a component", key="seed_targets")
+                        comps[t].setdefault("parameters", {})["seed"] = component_seed(seed, t)
+                for key, value in sets or []:
+                    apply_set(doc, key, value)
+                # validate the resolved documents (a variant may break them)
+                try:
+                    system = SystemSpec.model_validate(doc["system"]).model_dump(mode="json")
+                    experiment = ExperimentSpec.model_validate(doc["experiment"]).model_dump(mode="json")
+                except Exception as exc:
+                    raise ConfigError(f"variant '{vname}' point {point}: {exc}".splitlines()[0] + " ...",
+                                      key=f"variants.{vname}") from None
+                refs = {n: c["fmu"] for n, c in system["components"].items() if "fmu" in c}
+                hashes = {n: (fmu_hashes or {}).get(r, "") for n, r in refs.items()}
+                blob = json.dumps({"system": system, "experiment": experiment, "seed": seed,
+                                   "fmu": hashes}, sort_keys=True, default=_json_default)
+                run_id = hashlib.sha256(blob.encode()).hexdigest()[:16]
+                runs.append(RunSpec(run_id, spec.name, vname, point, seed, system, experiment,
+                                    str(base_dir), hashes))
+    ids = [r.run_id for r in runs]
+    if len(set(ids)) != len(ids):
+        dup = next(i for i in ids if ids.count(i) > 1)
+        twins = [f"{r.variant}{r.point}" for r in runs if r.run_id == dup]
+        raise ConfigError(f"runs {' and '.join(twins)} resolve to the same configuration", key="variants")
+    return runs
+
+
+def fmu_refs(spec: PipelineSpec) -> set[str]:
+    """Every FMU reference of the base system and of all variants."""
+    refs = {c.fmu for c in (spec.system.components.values() if spec.system else [])
+            if isinstance(c, FmuComponentSpec)}
+    for v in spec.variants.values():
+        refs |= {c.fmu for c in v.components.values() if isinstance(c, FmuComponentSpec)}
+    return refs
