@@ -1,0 +1,221 @@
+"""Linear blocks: gain, sum, integrator, state space and transfer function."""
+
+from __future__ import annotations
+
+from typing import ClassVar
+
+import control
+import numpy as np
+
+from cosim.blocks.base import Block, Param, Port
+from cosim.blocks.registry import register
+from cosim.blocks.sources import param_error
+
+
+@register
+class Gain(Block):
+    """Matrix gain y = K u; u has K's columns, y its rows."""
+
+    kind = "gain"
+    params = (Param("K", "matrix", doc="gain matrix, shape (p, m); a scalar is 1x1", unit=""),)
+
+    def setup(self) -> None:
+        K = self.p["K"]
+        if K.size == 0:
+            raise param_error(self, "K", "is empty")
+        self._K = np.ascontiguousarray(K)
+        self.inputs = (Port("u", K.shape[1], "", "input, shape (m,)"),)
+        self.outputs = (Port("y", K.shape[0], "", "K u, shape (p,)"),)
+        self.feedthrough = True
+
+    def output(self, t: float) -> None:
+        np.matmul(self._K, self.u.u, out=self.y.y)
+
+
+@register
+class Sum(Block):
+    """Signed sum y = s1 u1 + s2 u2 + ... of equally sized inputs u1..un."""
+
+    kind = "sum"
+    params = (
+        Param("signs", "any", "++", "one sign per input: a string like '+-' or a list of +1/-1", ""),
+        Param("size", "int", 1, "size of every input and of the output", ""),
+    )
+
+    def setup(self) -> None:
+        signs = self.p["signs"]
+        if isinstance(signs, str):
+            if not signs or set(signs) - {"+", "-"}:
+                raise param_error(self, "signs", f"must be made of '+' and '-', got {signs!r}")
+            values = [1.0 if c == "+" else -1.0 for c in signs]
+        else:
+            try:
+                values = [float(s) for s in signs]
+            except (TypeError, ValueError):
+                raise param_error(self, "signs", f"must be a string or a list of +1/-1, got {signs!r}") from None
+            if not values or any(v not in (1.0, -1.0) for v in values):
+                raise param_error(self, "signs", f"must be a non-empty list of +1/-1, got {signs!r}")
+        if self.p["size"] < 1:
+            raise param_error(self, "size", f"must be >= 1, got {self.p['size']}")
+        n = self.p["size"]
+        self._signs = tuple(values)
+        self._names = tuple(f"u{i + 1}" for i in range(len(values)))
+        self.inputs = tuple(Port(name, n, "", f"summand {name}") for name in self._names)
+        self.outputs = (Port("y", n, "", "signed sum"),)
+        self.feedthrough = True
+
+    def bind(self, inputs, outputs, emit=None) -> None:  # type: ignore[override]
+        super().bind(inputs, outputs, emit)
+        self._terms = tuple(zip(self._signs, (inputs[n] for n in self._names)))
+
+    def output(self, t: float) -> None:
+        y = self.y.y
+        (s0, u0), *rest = self._terms
+        np.multiply(u0, s0, out=y)
+        for s, u in rest:
+            if s > 0:
+                np.add(y, u, out=y)
+            else:
+                np.subtract(y, u, out=y)
+
+
+@register
+class Integrator(Block):
+    """Continuous integrator dx/dt = u, y = x."""
+
+    kind = "integrator"
+    params = (Param("x0", "vector", 0.0, "initial state, shape (n,); sets the size", ""),)
+
+    def setup(self) -> None:
+        self._x0 = np.atleast_1d(np.asarray(self.p["x0"], dtype=float)).copy()
+        n = len(self._x0)
+        self.inputs = (Port("u", n, "", "rate of change of y"),)
+        self.outputs = (Port("y", n, "", "integral of u plus x0"),)
+        self.feedthrough = False
+        self.n_continuous = n
+
+    def initial_state(self) -> np.ndarray:
+        return self._x0.copy()
+
+    def output(self, t: float) -> None:
+        self.y.y[:] = self.x
+
+    def derivatives(self, t: float, x: np.ndarray) -> np.ndarray:
+        return self.u.u.copy()
+
+
+_SS_COMMON = (
+    Param("dt", "float", 0.0, "sample period of a discrete-time system; 0 = continuous time", "s"),
+    Param("x0", "vector", None, "initial state, shape (n,); default zeros", ""),
+)
+
+
+@register
+class StateSpace(Block):
+    """Linear state space dx/dt = A x + B u (or x+ = A x + B u with dt), y = C x + D u."""
+
+    kind = "state_space"
+    params = (
+        Param("A", "matrix", doc="state matrix, shape (n, n); [] for a static gain", unit=""),
+        Param("B", "matrix", doc="input matrix, shape (n, m)", unit=""),
+        Param("C", "matrix", doc="output matrix, shape (p, n)", unit=""),
+        Param("D", "matrix", None, "feedthrough matrix, shape (p, m); default zeros", ""),
+        *_SS_COMMON,
+    )
+    state_fields: ClassVar[tuple[str, ...]] = ("_xd",)
+
+    def matrices(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray | None]:
+        """(A, B, C, D) from the parameters; D may be None (zeros)."""
+        return self.p["A"], self.p["B"], self.p["C"], self.p["D"]
+
+    def setup(self) -> None:
+        A, B, C, D = self.matrices()
+        n = A.shape[0] if A.size else 0
+        A = A.reshape(n, n) if n == 0 else A
+        if A.shape != (n, n):
+            raise param_error(self, "A", f"must be square, got shape {A.shape}")
+        if n == 0:
+            if D is None:
+                raise param_error(self, "D", "is needed when A is empty (static gain)")
+            p, m = D.shape
+            B, C = np.zeros((0, m)), np.zeros((p, 0))
+        else:
+            if B.shape[0] != n:
+                raise param_error(self, "B", f"must have {n} rows (as A), got shape {B.shape}")
+            if C.shape[1] != n:
+                raise param_error(self, "C", f"must have {n} columns (as A), got shape {C.shape}")
+            m, p = B.shape[1], C.shape[0]
+            if D is None:
+                D = np.zeros((p, m))
+            elif D.shape != (p, m):
+                raise param_error(self, "D", f"must have shape {(p, m)}, got {D.shape}")
+        x0 = self.p["x0"]
+        if x0 is None:
+            x0 = np.zeros(n)
+        elif x0.shape != (n,):
+            raise param_error(self, "x0", f"must have {n} elements, got {x0.size}")
+        dt = self.p["dt"]
+        if not np.isfinite(dt) or dt < 0:
+            raise param_error(self, "dt", f"must be >= 0, got {dt}")
+        self._A, self._B, self._C, self._D = (np.ascontiguousarray(M, dtype=float) for M in (A, B, C, D))
+        self._x0 = np.asarray(x0, dtype=float).copy()
+        self._has_D = bool(np.any(self._D != 0))
+        self.discrete = dt > 0
+        self.inputs = (Port("u", m, "", "input, shape (m,)"),)
+        self.outputs = (Port("y", p, "", "C x + D u, shape (p,)"),)
+        self.feedthrough = self._has_D
+        self.period = dt if self.discrete else None
+        self.n_continuous = 0 if self.discrete else n
+        self._xd = self._x0.copy() if self.discrete else np.zeros(0)
+
+    def start(self, t0: float) -> None:
+        if self.discrete:
+            self._xd = self._x0.copy()
+
+    def initial_state(self) -> np.ndarray:
+        return np.zeros(0) if self.discrete else self._x0.copy()
+
+    def output(self, t: float) -> None:
+        y = self.y.y
+        x = self._xd if self.discrete else self.x
+        np.matmul(self._C, x, out=y)
+        if self._has_D:
+            y += self._D @ self.u.u
+
+    def update(self, t: float) -> None:
+        if self.discrete:
+            self._xd = self._A @ self._xd + self._B @ self.u.u
+
+    def derivatives(self, t: float, x: np.ndarray) -> np.ndarray:
+        return self._A @ x + self._B @ self.u.u
+
+
+@register
+class TransferFunction(StateSpace):
+    """SISO transfer function num(s)/den(s) (num(z)/den(z) with dt), realised by control.tf2ss."""
+
+    kind = "transfer_function"
+    params = (
+        Param("num", "vector", doc="numerator coefficients, highest power first", unit=""),
+        Param("den", "vector", doc="denominator coefficients, highest power first", unit=""),
+        *_SS_COMMON,
+    )
+
+    def matrices(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray | None]:
+        num, den = self.p["num"], self.p["den"]
+        if len(den) == 0 or not np.any(den != 0):
+            raise param_error(self, "den", f"must have a non-zero coefficient, got {den.tolist()}")
+        den = np.trim_zeros(den, "f")
+        num = np.trim_zeros(num, "f")
+        if len(num) == 0:
+            num = np.zeros(1)
+        if len(num) > len(den):
+            raise param_error(
+                self, "num", f"has degree {len(num) - 1} > {len(den) - 1} of den (improper)"
+            )
+        try:
+            ss = control.tf2ss(num.tolist(), den.tolist())
+        except Exception as exc:  # python-control raises several types for bad polynomials
+            raise param_error(self, "num", f"cannot be realised with den: {exc}") from None
+        return (np.asarray(ss.A, float), np.asarray(ss.B, float),
+                np.asarray(ss.C, float), np.asarray(ss.D, float))

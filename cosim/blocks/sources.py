@@ -1,0 +1,161 @@
+"""Reference sources: constant, step, sine and table (no inputs, output ``y``)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from cosim.blocks.base import Block, Param, Port
+from cosim.blocks.registry import register
+from cosim.errors import ConfigError
+
+
+def param_error(block: Block, param: str, message: str) -> ConfigError:
+    """A ConfigError that names the block, its kind and the parameter."""
+    return ConfigError(
+        f"block '{block.name}' ({block.kind}): parameter '{param}' {message}",
+        key=f"{block.name}.parameters.{param}",
+    )
+
+
+def broadcast_vectors(block: Block, **vectors: np.ndarray) -> tuple[int, list[np.ndarray]]:
+    """Broadcast 1-D parameters of size 1 or n to a common size n.
+
+    Returns the size and the broadcast copies in the order given; raises a
+    ConfigError naming the first parameter whose size does not fit.
+    """
+    # Defaults bypass Param.convert, so normalise here.
+    vectors = {k: np.atleast_1d(np.asarray(v, dtype=float)) for k, v in vectors.items()}
+    n = 1
+    for name, v in vectors.items():
+        if len(v) == 1:
+            continue
+        if n == 1:
+            n, first = len(v), name
+        elif len(v) != n:
+            raise param_error(block, name, f"has {len(v)} elements but '{first}' has {n}")
+    return n, [np.broadcast_to(v, (n,)).astype(float) for v in vectors.values()]
+
+
+class Source(Block):
+    """Base of the time sources: no inputs, one output ``y``, no feedthrough."""
+
+    unit_doc = "reference value"
+
+    def _set_output(self, size: int, unit: str = "") -> None:
+        self.inputs = ()
+        self.outputs = (Port("y", size, unit, self.unit_doc),)
+        self.feedthrough = False
+        self.period = None
+
+
+@register
+class Constant(Source):
+    """Constant vector y = value."""
+
+    kind = "constant"
+    params = (Param("value", "vector", doc="output value, shape (n,)", unit=""),)
+
+    def setup(self) -> None:
+        self._value = self.p["value"].copy()
+        self._set_output(len(self._value))
+
+    def output(self, t: float) -> None:
+        self.y.y[:] = self._value
+
+
+@register
+class Step(Source):
+    """Step y = initial for t < time, final for t >= time."""
+
+    kind = "step"
+    params = (
+        Param("initial", "vector", 0.0, "value before the step, shape (n,) or scalar", ""),
+        Param("final", "vector", 1.0, "value from the step time on, shape (n,) or scalar", ""),
+        Param("time", "float", 0.0, "step time (the output is 'final' at t = time)", "s"),
+    )
+
+    def setup(self) -> None:
+        n, (self._initial, self._final) = broadcast_vectors(
+            self, initial=self.p["initial"], final=self.p["final"]
+        )
+        self._t_step = self.p["time"]
+        self._set_output(n)
+
+    def output(self, t: float) -> None:
+        self.y.y[:] = self._final if t >= self._t_step else self._initial
+
+
+@register
+class Sine(Source):
+    """Sinusoid y = offset + amplitude sin(omega t + phase)."""
+
+    kind = "sine"
+    params = (
+        Param("amplitude", "vector", 1.0, "amplitude, shape (n,) or scalar", ""),
+        Param("omega", "float", 1.0, "angular frequency", "rad/s"),
+        Param("phase", "vector", 0.0, "phase at t = 0, shape (n,) or scalar", "rad"),
+        Param("offset", "vector", 0.0, "constant added, shape (n,) or scalar", ""),
+    )
+
+    def setup(self) -> None:
+        n, (self._amp, self._phase, self._offset) = broadcast_vectors(
+            self, amplitude=self.p["amplitude"], phase=self.p["phase"], offset=self.p["offset"]
+        )
+        self._omega = self.p["omega"]
+        self._set_output(n)
+
+    def output(self, t: float) -> None:
+        y = self.y.y
+        np.sin(self._omega * t + self._phase, out=y)
+        y *= self._amp
+        y += self._offset
+
+
+@register
+class Table(Source):
+    """Tabulated signal: linear or previous-value interpolation, held outside the table."""
+
+    kind = "table"
+    params = (
+        Param("times", "vector", doc="breakpoints, non-decreasing (repeat one for a jump)", unit="s"),
+        Param("values", "matrix", doc="values, shape (len(times), n); one row per breakpoint", unit=""),
+        Param("interpolation", "str", "linear", "between breakpoints: linear | previous", "",
+              choices=("linear", "previous")),
+        Param("extrapolation", "str", "hold", "outside the table: hold the end value", "",
+              choices=("hold",)),
+    )
+
+    def setup(self) -> None:
+        times = self.p["times"]
+        values = self.p["values"]
+        if len(times) == 0:
+            raise param_error(self, "times", "is empty")
+        if np.any(~np.isfinite(times)) or np.any(np.diff(times) < 0):
+            raise param_error(self, "times", "must be finite and non-decreasing")
+        if values.shape[0] != len(times) and values.shape == (1, len(times)):
+            values = values.T  # a flat list gives one scalar per breakpoint
+        if values.shape[0] != len(times):
+            raise param_error(
+                self, "values", f"has {values.shape[0]} rows, expected one per time ({len(times)})"
+            )
+        self._times = times.copy()
+        self._values = np.ascontiguousarray(values)
+        dt = np.diff(times)
+        dv = np.diff(values, axis=0)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            slopes = np.where(dt[:, None] > 0, dv / np.where(dt > 0, dt, 1.0)[:, None], 0.0)
+        self._slopes = slopes
+        self._linear = self.p["interpolation"] == "linear"
+        self._set_output(values.shape[1])
+
+    def output(self, t: float) -> None:
+        times = self._times
+        i = int(np.searchsorted(times, t, side="right")) - 1
+        if i < 0:
+            self.y.y[:] = self._values[0]
+        elif i >= len(times) - 1 or not self._linear:
+            self.y.y[:] = self._values[i]
+        else:
+            y = self.y.y
+            np.multiply(self._slopes[i], t - times[i], out=y)
+            y += self._values[i]
