@@ -12,7 +12,7 @@ from cosim.pipeline.loader import load_pipeline
 from cosim.pipeline.model import FmuComponentSpec, PipelineSpec
 from cosim.pipeline.overrides import parse_set
 from cosim.pipeline.runs import RunSpec, expand_runs, fmu_refs
-from cosim.results import ResultStore
+from cosim.results import ResultStore, write_json
 
 
 @dataclass
@@ -80,6 +80,9 @@ def run_pipeline(path: str | Path, out: str | Path, sets: list[str] | None = Non
         else:
             todo.append(r)
     metrics = metric_specs(spec.metrics)
+    # what `cosim report DIR` needs to re-render without the YAML file
+    write_json({"spec": spec.model_dump(mode="json"), "source": str(Path(path).resolve()),
+                "run_ids": [r.run_id for r in runs]}, store.root / "pipeline.json")
 
     def collect(outcome: RunOutcome) -> None:
         store.write_run(outcome.record, outcome.signals, outcome.events, outcome.metrics)
