@@ -9,7 +9,7 @@ import numpy as np
 
 from cosim.blocks.base import Block, Param, Port
 from cosim.blocks.registry import register
-from cosim.blocks.sources import param_error
+from cosim.blocks.sources import is_sample_hit, param_error
 
 
 @register
@@ -167,8 +167,10 @@ class StateSpace(Block):
         self.period = dt if self.discrete else None
         self.n_continuous = 0 if self.discrete else n
         self._xd = self._x0.copy() if self.discrete else np.zeros(0)
+        self._t0 = 0.0
 
     def start(self, t0: float) -> None:
+        self._t0 = t0
         if self.discrete:
             self._xd = self._x0.copy()
 
@@ -176,6 +178,8 @@ class StateSpace(Block):
         return np.zeros(0) if self.discrete else self._x0.copy()
 
     def output(self, t: float) -> None:
+        if self.discrete and not is_sample_hit(t, self._t0, self.period):
+            return  # between hits the output is held
         y = self.y.y
         x = self._xd if self.discrete else self.x
         np.matmul(self._C, x, out=y)
@@ -183,7 +187,7 @@ class StateSpace(Block):
             y += self._D @ self.u.u
 
     def update(self, t: float) -> None:
-        if self.discrete:
+        if self.discrete and is_sample_hit(t, self._t0, self.period):
             self._xd = self._A @ self._xd + self._B @ self.u.u
 
     def derivatives(self, t: float, x: np.ndarray) -> np.ndarray:

@@ -8,7 +8,7 @@ import numpy as np
 
 from cosim.blocks.base import Block, Param, Port
 from cosim.blocks.registry import register
-from cosim.blocks.sources import param_error
+from cosim.blocks.sources import is_sample_hit, param_error
 
 _DRAW_BLOCK = 1024  # packets whose loss draws are generated together
 
@@ -73,6 +73,7 @@ class NetworkChannel(Block):
 
     def start(self, t0: float) -> None:
         n = self.p["size"]
+        self._t0 = t0
         self._k = 0
         self._ring = np.zeros((max(self._delay, 1), n))
         self._last = self._initial.copy()
@@ -98,7 +99,9 @@ class NetworkChannel(Block):
 
     def output(self, t: float) -> None:
         k, d = self._k, self._delay
-        if d == 0 or k >= d:
+        if not is_sample_hit(t, self._t0, self.period):
+            pass  # between hits the receiver holds
+        elif d == 0 or k >= d:
             sent = k - d
             if self.is_lost(sent):
                 self.lost += 1
@@ -110,6 +113,8 @@ class NetworkChannel(Block):
         self.y.y[:] = self._last
 
     def update(self, t: float) -> None:
+        if not is_sample_hit(t, self._t0, self.period):
+            return
         if self._delay > 0:
             # Sent after every output of this step, so u is this step's value.
             self._encode(self.u.u, self._ring[self._k % self._delay])

@@ -8,7 +8,7 @@ import numpy as np
 
 from cosim.blocks.base import Block, Param, Port
 from cosim.blocks.registry import register
-from cosim.blocks.sources import broadcast_vectors, param_error
+from cosim.blocks.sources import broadcast_vectors, is_sample_hit, param_error
 
 
 @register
@@ -66,11 +66,13 @@ class SampleHold(Block):
         self.feedthrough = True
         self.period = period
         self._held = np.zeros(n)
+        self._t0 = 0.0
 
     def start(self, t0: float) -> None:
+        self._t0 = t0
         self._held = np.zeros(self.p["size"])
 
     def output(self, t: float) -> None:
-        # The master calls output only at sample hits, so every call samples.
-        self._held[:] = self.u.u
+        if is_sample_hit(t, self._t0, self.period):
+            self._held[:] = self.u.u
         self.y.y[:] = self._held

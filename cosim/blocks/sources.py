@@ -36,6 +36,18 @@ def broadcast_vectors(block: Block, **vectors: np.ndarray) -> tuple[int, list[np
     return n, [np.broadcast_to(v, (n,)).astype(float) for v in vectors.values()]
 
 
+def is_sample_hit(t: float, t0: float, period: float | None) -> bool:
+    """Whether t (s) lies on the sample grid t0 + k*period (always true for period None).
+
+    Sampled blocks use it to ignore ``output`` calls between their hits (the master
+    may evaluate every-step outputs at a located event time inside a step).
+    """
+    if period is None:
+        return True
+    n = (t - t0) / period
+    return abs(n - round(n)) <= 1e-9 * max(1.0, abs(n))
+
+
 class Source(Block):
     """Base of the time sources: no inputs, one output ``y``, no feedthrough."""
 

@@ -19,7 +19,7 @@ import numpy as np
 
 from cosim.blocks.base import Block, Param, Port
 from cosim.blocks.registry import register
-from cosim.blocks.sources import param_error
+from cosim.blocks.sources import is_sample_hit, param_error
 
 _SIZE = Param("size", "int", 1, "size of the transmitted signal", "")
 _NORM = Param("norm", "str", "2", "vector norm used by the condition: 2 | inf", "", choices=("2", "inf"))
@@ -46,12 +46,14 @@ class Trigger(Block):
         self.count = 0
         self._started = False
         self.norm_kind = self.p.get("norm", "2")
+        self._t0 = 0.0
         self.configure()
 
     def configure(self) -> None:
         """Subclass hook: read the rule's parameters, set period and indicator mode."""
 
     def start(self, t0: float) -> None:
+        self._t0 = t0
         self._held = np.zeros(self.p["size"])
         self.count = 0
         self._started = False
@@ -81,6 +83,9 @@ class Trigger(Block):
         raise NotImplementedError
 
     def output(self, t: float) -> None:
+        if self.period is not None and not is_sample_hit(t, self._t0, self.period):
+            self.y.y[:] = self._held  # between hits a sampled trigger only holds
+            return
         if not self._started or self.condition(t) >= 0.0:
             self.transmit(t)
         self.y.y[:] = self._held

@@ -86,3 +86,14 @@ def test_bad_parameters(params, bad):
         make(**params)
     assert "net" in str(info.value) and f"'{bad}'" in str(info.value)
     assert info.value.key == f"net.parameters.{bad}"
+
+
+def test_calls_between_hits_hold_and_do_not_consume_packets():
+    b = make(period=0.1, delay=1)
+    h = Harness(b, h=0.1)
+    h.step(u=[1.0])
+    h.set_inputs(u=[2.0])
+    b.output(0.05)
+    b.update(0.05)
+    assert h.y["y"].tolist() == [0.0] and b._k == 1
+    assert h.step(u=[3.0])["y"].tolist() == [1.0]  # packet 0, not the off-grid 2.0

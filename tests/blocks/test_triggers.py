@@ -114,3 +114,20 @@ def test_bad_parameters(kind, params, bad):
     with pytest.raises(ConfigError) as info:
         make(kind, **params)
     assert "trig" in str(info.value) and f"'{bad}'" in str(info.value)
+
+
+@pytest.mark.parametrize(
+    "kind, params",
+    [("trigger.periodic", {"period": 0.1}), ("trigger.send_on_delta", {"delta": 0.1, "period": 0.1})],
+)
+def test_sampled_trigger_ignores_calls_between_hits(kind, params):
+    # the master may evaluate every-step outputs at a located event time inside a step
+    b = make(kind, **params)
+    h = Harness(b)
+    h.set_inputs(u=[1.0])
+    b.output(0.0)
+    h.set_inputs(u=[5.0])
+    b.output(0.037)
+    assert b.count == 1 and h.y["y"].tolist() == [1.0]
+    b.output(0.1)
+    assert b.count == 2 and h.y["y"].tolist() == [5.0]
