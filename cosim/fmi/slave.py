@@ -63,7 +63,10 @@ class FmuSlave:
         if not self.path.is_file():
             raise FmuError(f"FMU '{instance_name}': file {self.path} not found")
         self._unzip = extract_fmu(self.path)
-        md = read_model_description(str(self._unzip / "modelDescription.xml"))
+        try:
+            md = read_model_description(str(self._unzip / "modelDescription.xml"))
+        except Exception as exc:  # FMPy raises ValidationError or bare Exception
+            raise FmuError(f"FMU '{instance_name}' ({self.path.name}): {exc}") from exc
         self.interface: FmuInterface = read_interface(md, instance_name)
         itf = self.interface
         self.model_name = itf.model_name
