@@ -228,8 +228,10 @@ class Block:
                     f"block '{self.name}' ({self.kind}) needs parameter '{name}': {spec.doc}",
                     key=where,
                 )
+            elif spec.default is None:
+                out[name] = None
             else:
-                out[name] = copy.deepcopy(spec.default)
+                out[name] = spec.convert(copy.deepcopy(spec.default), where)
         return out
 
     def _check_ports(self) -> None:

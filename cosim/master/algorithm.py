@@ -98,7 +98,7 @@ class Master:
             if binding.gather is not None:
                 fn = _chain(binding.gather, comp.output)
             out_ops.append((m, fn, f"{name}.output"))
-            if m == 1:
+            if comp.period is None:  # sampled blocks never act between their hits
                 every_ops.append((fn, f"{name}.output"))
         self.out_ops = out_ops
         self.every_ops = every_ops
@@ -170,12 +170,12 @@ class Master:
         ct_ids = {id(b) for b in self.ct_blocks}
         comps = self.system.components
         for m, fn, label in self.out_ops:
+            owner = comps[label.split(".", 1)[0]]
             if grid_k is None:
-                if m != 1:
+                if owner.period is not None:
                     continue
             elif grid_k % m:
                 continue
-            owner = comps[label.split(".", 1)[0]]
             if id(owner) in ct_ids:
                 g = self.bus.inputs[owner.name]
                 if g.gather is not None:
