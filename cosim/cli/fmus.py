@@ -1,0 +1,85 @@
+"""``cosim fmus``: build, list, inspect and validate FMUs."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import click
+
+
+@click.group("fmus")
+def fmus() -> None:
+    """Build, list, inspect and validate the plant FMUs."""
+
+
+@fmus.command("build")
+@click.argument("models", nargs=-1)
+@click.option("--force", is_flag=True, help="Recompile even if the cache is up to date.")
+def build(models: tuple[str, ...], force: bool) -> None:
+    """Build MODELS (default: every plant under fmus/) and print the FMU paths."""
+    from cosim.fmi import build_fmu, list_models
+
+    for model in models or tuple(list_models()):
+        click.echo(f"{model}\t{build_fmu(model, force=force)}")
+
+
+@fmus.command("list")
+@click.option("--json", "as_json", is_flag=True, help="Machine-readable output.")
+def list_(as_json: bool) -> None:
+    """List the plants under fmus/."""
+    from cosim.fmi import list_models
+
+    models = list_models()
+    click.echo(json.dumps(models) if as_json else "\n".join(models))
+
+
+@fmus.command("info")
+@click.argument("ref")
+@click.option("--json", "as_json", is_flag=True, help="Machine-readable output.")
+def info(ref: str, as_json: bool) -> None:
+    """Show ports, units and capabilities of REF (a plant name or a .fmu path)."""
+    from cosim.fmi import FmuSlave, fmu_hash, resolve_fmu
+
+    path = resolve_fmu(ref, Path.cwd())
+    slave = FmuSlave(path, ref)
+    try:
+        data = {
+            "path": str(path), "hash": fmu_hash(path), "model_name": slave.model_name,
+            "fmi_version": slave.fmi_version,
+            "inputs": {n: slave.units.get(n, "") for n in slave.input_names},
+            "outputs": {n: slave.units.get(n, "") for n in slave.output_names},
+            "parameters": sorted(n for n, v in slave.interface.settable.items()
+                                 if v.causality != "input"),
+            "can_rollback": slave.can_rollback, "output_feedthrough": slave.output_feedthrough,
+            "default_step": slave.default_step,
+        }
+    finally:
+        slave.terminate()
+    if as_json:
+        click.echo(json.dumps(data))
+        return
+    for key, value in data.items():
+        if isinstance(value, dict):
+            value = ", ".join(f"{n} [{u}]" if u else n for n, u in value.items()) or "-"
+        elif isinstance(value, list):
+            value = ", ".join(value) or "-"
+        click.echo(f"{key:<19}{value}")
+
+
+@fmus.command("validate")
+@click.argument("refs", nargs=-1)
+def validate(refs: tuple[str, ...]) -> None:
+    """Validate REFS (default: every plant); exits 1 if any has problems."""
+    from cosim.fmi import list_models, resolve_fmu
+    from cosim.fmi import validate as validate_fmu
+
+    failed = 0
+    for ref in refs or tuple(list_models()):
+        problems = validate_fmu(resolve_fmu(ref, Path.cwd()))
+        click.echo(f"{ref}: {'ok' if not problems else f'{len(problems)} problem(s)'}")
+        for problem in problems:
+            click.echo(f"  {problem}")
+        failed += bool(problems)
+    if failed:
+        raise click.ClickException(f"{failed} FMU(s) failed validation")
