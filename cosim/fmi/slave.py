@@ -117,8 +117,8 @@ class FmuSlave:
         self._keep: list[Any] = []
         self._instantiated = False
         self._loaded = True
-        self.time = 0.0
         self.terminated_by_fmu = False
+        self.do_step = self._do_step3 if self._is3 else self._do_step2  # type: ignore[method-assign]
 
     # ---- binding --------------------------------------------------------------------
     def bind(self, inputs: np.ndarray, outputs: np.ndarray) -> None:
@@ -184,7 +184,7 @@ class FmuSlave:
                 fmu.setupExperiment(startTime=start_time, stopTime=stop_time)
                 apply_parameters(fmu, self.interface, self.parameters)
                 fmu.enterInitializationMode()
-            self.time = float(start_time)
+            self._set_time(float(start_time))
             if self.input_names:
                 self.set_inputs()
             fmu.exitInitializationMode()
@@ -219,26 +219,40 @@ class FmuSlave:
     def do_step(self, t: float, h: float) -> None:
         """Advance the FMU from t to t + h (both in s).
 
-        For FMI 3.0, ``eventHandlingNeeded`` is logged (Co-Simulation without
-        event mode has nothing to handle) and ``terminateSimulation`` sets
-        :attr:`terminated_by_fmu` and raises.
+        For FMI 3.0, ``eventHandlingNeeded`` is ignored (Co-Simulation without
+        event mode has nothing to handle), ``terminateSimulation`` sets
+        :attr:`terminated_by_fmu` and raises, as does an unrequested early return.
         """
+        # Replaced per instance in __init__ by _do_step2 / _do_step3.
+        raise NotImplementedError
+
+    def _do_step2(self, t: float, h: float) -> None:
         self._t.value = t
         self._h.value = h
-        if self._is3:
-            status = self._step_fn(self._c, self._t, self._h, self._no_prior, *self._step3_tail)
-            if status:
-                self._status(status, self._step_name, t)
-            if self._terminate_flag.value:
-                self.terminated_by_fmu = True
-                raise FmiCallError(self.instance_name, "fmi3DoStep(terminateSimulation)", t, 4)
-            if self._early.value:
-                raise FmiCallError(self.instance_name, "fmi3DoStep(earlyReturn)", t, 2)
-        else:
-            status = self._step_fn(self._c, self._t, self._h, self._no_prior)
-            if status:
-                self._status(status, self._step_name, t)
-        self.time = t + h
+        status = self._step_fn(self._c, self._t, self._h, self._no_prior)
+        if status:
+            self._status(status, "fmi2DoStep", t)
+
+    def _do_step3(self, t: float, h: float) -> None:
+        self._t.value = t
+        self._h.value = h
+        status = self._step_fn(self._c, self._t, self._h, self._no_prior, *self._step3_tail)
+        if status:
+            self._status(status, "fmi3DoStep", t)
+        if self._terminate_flag.value:
+            self.terminated_by_fmu = True
+            raise FmiCallError(self.instance_name, "fmi3DoStep(terminateSimulation)", t, 4)
+        if self._early.value:
+            raise FmiCallError(self.instance_name, "fmi3DoStep(earlyReturn)", t, 2)
+
+    @property
+    def time(self) -> float:
+        """Time in s the FMU has reached (end of the last step, as far as this adapter knows)."""
+        return self._t.value + self._h.value
+
+    def _set_time(self, t: float) -> None:
+        self._t.value = t
+        self._h.value = 0.0
 
     # ---- FMU state ------------------------------------------------------------------
     def get_state(self, into: c_void_p | None = None) -> c_void_p:
@@ -270,7 +284,7 @@ class FmuSlave:
             self._status(status, "fmi3SetFMUState" if self._is3 else "fmi2SetFMUstate", self.time)
         entry = self._states.get(id(handle))
         if entry is not None:
-            self.time = entry[1]
+            self._set_time(entry[1])
 
     def free_state(self, handle: c_void_p) -> None:
         """Release a state handle."""
