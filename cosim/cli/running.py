@@ -1,20 +1,54 @@
-"""``cosim run``: execute a pipeline, print progress and the summary."""
+"""``cosim run``: execute a pipeline, show progress, print the summary.
+
+Exit codes: 0 ok, 1 runtime failure, 2 configuration error, 3 some runs failed,
+130 interrupted (Ctrl-C).
+"""
 
 from __future__ import annotations
 
 import json
-import sys
+import traceback
 from pathlib import Path
+from typing import Any
 
 import click
+
+from cosim.errors import CosimError
 
 
 def run_command(pipeline: Path, out: Path, sets: list[str], executor: str, workers: int | None,
                 scheduler: str | None, force: bool, as_json: bool, report: bool, verbose: bool) -> int:
-    """Run the pipeline; return the exit code (0 ok, 3 some runs failed)."""
+    """Run the pipeline; return the exit code."""
+    from cosim.cli.progress import RunProgress
     from cosim.pipeline import run_pipeline
+    from cosim.pipeline.executors import make_executor
 
-    summary = run_pipeline(pipeline, out, sets, force=force, verbose=verbose)
+    state: dict[str, Any] = {}
+
+    try:
+        runner = make_executor(executor, workers, scheduler)
+        with RunProgress() as progress:
+            def on_start(summary: Any, todo: int) -> None:
+                state["summary"] = summary
+                progress.start(summary, todo)
+
+            summary = run_pipeline(pipeline, out, sets, force=force, executor=runner,
+                                   on_result=progress.advance, verbose=verbose, on_start=on_start)
+    except KeyboardInterrupt:
+        s = state.get("summary")
+        done = f"{s.ran} run(s) finished and stored, " if s is not None else ""
+        click.echo(f"interrupted: {done}rerun the same command to complete the rest", err=True)
+        return 130
+    except CosimError as exc:
+        if verbose:
+            traceback.print_exc()
+        click.echo(f"error: {exc}", err=True)
+        return exc.exit_code
+    except Exception as exc:  # a bug: one line, the traceback with --verbose
+        if verbose:
+            traceback.print_exc()
+        click.echo(f"error: {type(exc).__name__}: {exc} (--verbose for the traceback)", err=True)
+        return 1
     if report:
         try:
             from cosim.report import write_report
@@ -27,7 +61,10 @@ def run_command(pipeline: Path, out: Path, sets: list[str], executor: str, worke
         click.echo(json.dumps(info))
     else:
         click.echo(f"{info['pipeline']}: {info['runs']} run(s), {info['ran']} ran, "
-                   f"{info['skipped']} already stored, {info['failed']} failed -> {info['out']}")
-        for f in info["failures"]:
-            click.echo(f"  failed {f['run_id']} ({f['variant']}): {f['error']}", err=True)
+                   f"{info['skipped']} already stored, {info['failed']} failed "
+                   f"in {info['wall_s']:.1f} s -> {info['out']}")
+    for f in summary.failed:
+        click.echo(f"  failed {f['run_id']} ({f['variant']}): {f['error']}", err=True)
+        if verbose and f.get("traceback"):
+            click.echo(f["traceback"].rstrip(), err=True)
     return summary.exit_code

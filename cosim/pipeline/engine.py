@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
@@ -25,6 +26,8 @@ class PipelineRun:
     ran: int = 0
     skipped: int = 0
     failed: list[dict[str, Any]] = field(default_factory=list)
+    wall_s: float = 0.0
+    interrupted: bool = False
 
     @property
     def exit_code(self) -> int:
@@ -34,7 +37,8 @@ class PipelineRun:
         return {"pipeline": self.name, "out": str(self.out_dir), "runs": self.total, "ran": self.ran,
                 "skipped": self.skipped, "failed": len(self.failed),
                 "failures": [{"run_id": f["run_id"], "variant": f["variant"], "error": f["error"]}
-                             for f in self.failed]}
+                             for f in self.failed],
+                "wall_s": round(self.wall_s, 3), "interrupted": self.interrupted}
 
 
 def prepare(path: str | Path, sets: list[str] | None = None) -> tuple[PipelineSpec, list[RunSpec]]:
@@ -58,15 +62,23 @@ def prepare(path: str | Path, sets: list[str] | None = None) -> tuple[PipelineSp
 def run_pipeline(path: str | Path, out: str | Path, sets: list[str] | None = None, force: bool = False,
                  executor: Callable[..., Any] | None = None,
                  on_result: Callable[[RunOutcome], None] | None = None,
-                 verbose: bool = False) -> PipelineRun:
+                 verbose: bool = False,
+                 on_start: Callable[[PipelineRun, int], None] | None = None) -> PipelineRun:
     """Execute every run of the pipeline at ``path`` that is not stored yet.
 
     Parameters
     ----------
     path : pipeline YAML; out : result root (results go to ``out/<name>/``)
     sets : ``--set`` overrides; force : recompute finished runs
-    executor : callable(runs, metrics, on_outcome, verbose) that executes runs; serial when None
+    executor : callable(runs, metrics, on_outcome, verbose) that executes runs
+        (see :mod:`cosim.pipeline.executors`); serial in this process when None
+    on_result : called in this process with each outcome, after it is stored
+    on_start : called with the summary (total, skipped known) and the number of runs to execute
+
+    Runs finished before an interruption (``KeyboardInterrupt`` or any error) are stored
+    and consolidated before the exception propagates; the summary is then incomplete.
     """
+    t0 = time.perf_counter()
     spec, runs = prepare(path, sets)
     store = ResultStore(Path(out) / spec.name)
     summary = PipelineRun(spec.name, store.root, len(runs))
@@ -92,12 +104,18 @@ def run_pipeline(path: str | Path, out: str | Path, sets: list[str] | None = Non
         if on_result is not None:
             on_result(outcome)
 
+    if on_start is not None:
+        on_start(summary, len(todo))
     try:
         if executor is None:
             for r in todo:
                 collect(execute_run(r, metrics, verbose))
         else:
             executor(todo, metrics, collect, verbose)
+    except KeyboardInterrupt:
+        summary.interrupted = True
+        raise
     finally:
         store.finalize([r.run_id for r in runs])
+        summary.wall_s = time.perf_counter() - t0
     return summary

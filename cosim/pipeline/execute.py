@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import time
 import traceback
 from dataclasses import dataclass
@@ -40,16 +41,33 @@ def _now() -> str:
     return datetime.now(timezone.utc).isoformat(timespec="seconds")
 
 
+def _record(run: RunSpec, started: str) -> dict[str, Any]:
+    return {
+        "run_id": run.run_id, "pipeline": run.pipeline, "variant": run.variant, "seed": run.seed,
+        "params": run.params_json(), "status": "ok", "error": "",
+        "fmu_hashes": json.dumps(run.fmu_hashes, sort_keys=True),
+        "cosim_version": cosim.__version__, "started": started,
+    }
+
+
+def failed_outcome(run: RunSpec, error: str, started: str | None = None,
+                   wall_s: float = float("nan")) -> RunOutcome:
+    """The outcome of a run that could not report for itself (e.g. its worker died)."""
+    record = _record(run, started or _now())
+    record.update(status="failed", error=error, wall_s=wall_s, finished=_now())
+    return RunOutcome(record, None, None, None)
+
+
+def execute_batch(runs: list[RunSpec], metrics: list[MetricSpec], verbose: bool = False) -> list[RunOutcome]:
+    """:func:`execute_run` over a batch, in order (what a Dask task runs)."""
+    return [execute_run(r, metrics, verbose) for r in runs]
+
+
 def execute_run(run: RunSpec, metrics: list[MetricSpec], verbose: bool = False) -> RunOutcome:
     """Run one configuration; a failure becomes a ``failed`` record, never an exception."""
     started = _now()
     t0 = time.perf_counter()
-    record: dict[str, Any] = {
-        "run_id": run.run_id, "pipeline": run.pipeline, "variant": run.variant, "seed": run.seed,
-        "params": run.params_json(), "status": "ok", "error": "",
-        "fmu_hashes": __import__("json").dumps(run.fmu_hashes, sort_keys=True),
-        "cosim_version": cosim.__version__, "started": started,
-    }
+    record = _record(run, started)
     signals = events = table = None
     try:
         system = build_system(SystemSpec.model_validate(run.system), Path(run.base_dir))

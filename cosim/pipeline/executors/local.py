@@ -1,0 +1,218 @@
+"""The local executor: a small pool of worker processes that survives a worker crash.
+
+Each worker is a process of its own (forkserver on Linux, spawn elsewhere) joined to
+the parent by a private pipe. The parent sends a batch of runs; the worker executes
+them in order and sends each outcome back as soon as it has it, synchronously, so
+when a worker dies (an FMU that segfaults or aborts) the parent knows exactly which
+runs of the batch finished: the first unfinished one is the culprit and is recorded
+as ``failed`` with the signal, the rest of the batch goes back to the queue, and a
+fresh worker takes the dead one's place. ``concurrent.futures.ProcessPoolExecutor``
+cannot do this: one dead worker breaks the whole pool.
+
+The parent is the only writer of results (``on_outcome`` runs in the parent).
+"""
+
+from __future__ import annotations
+
+import multiprocessing as mp
+import os
+import pickle
+import signal
+import sys
+from collections import deque
+from multiprocessing.connection import Connection, wait
+from typing import Any, Callable, Sequence
+
+from cosim.metrics import MetricSpec
+from cosim.pipeline.execute import RunOutcome, execute_run, failed_outcome
+from cosim.pipeline.executors.batching import DispatchError, batch_size, batches, picklable
+from cosim.pipeline.runs import RunSpec
+
+_STOP = b""
+_PRELOAD = ["cosim.pipeline.execute"]
+
+
+def _worker_main(conn: Connection, init: bytes) -> None:
+    """Worker loop: receive a pickled batch, send ``(index, outcome)`` per run; b"" stops."""
+    # Ctrl-C reaches the whole process group: the parent decides, the workers ignore it
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    metrics, verbose = pickle.loads(init)
+    while True:
+        try:
+            data = conn.recv_bytes()
+        except (EOFError, OSError):  # the parent is gone
+            return
+        if data == _STOP:
+            return
+        for i, run in enumerate(pickle.loads(data)):
+            outcome = execute_run(run, metrics, verbose)
+            try:
+                msg = pickle.dumps((i, outcome), protocol=pickle.HIGHEST_PROTOCOL)
+            except Exception as exc:  # a block put something unpicklable in a table
+                msg = pickle.dumps((i, failed_outcome(run, f"result cannot be sent back: {exc}")))
+            try:
+                conn.send_bytes(msg)
+            except (BrokenPipeError, OSError):
+                return
+
+
+def death_reason(exitcode: int | None) -> str:
+    """Why a worker process ended, e.g. ``worker died with signal SIGSEGV``."""
+    if exitcode is not None and exitcode < 0:
+        try:
+            name = signal.Signals(-exitcode).name
+        except ValueError:
+            name = str(-exitcode)
+        return f"worker died with signal {name}"
+    return f"worker exited with code {exitcode}"
+
+
+def _context() -> mp.context.BaseContext:
+    if sys.platform.startswith("linux"):
+        ctx = mp.get_context("forkserver")
+        # workers fork from a server that has already imported numpy, pandas, fmpy...
+        ctx.set_forkserver_preload(_PRELOAD)
+        return ctx
+    return mp.get_context("spawn")
+
+
+class _Worker:
+    """One worker process and the batch it is executing."""
+
+    def __init__(self, ctx: mp.context.BaseContext, init: bytes) -> None:
+        parent, child = ctx.Pipe(duplex=True)
+        self.process = ctx.Process(target=_worker_main, args=(child, init), daemon=True,
+                                   name="cosim-worker")
+        self.process.start()
+        child.close()
+        self.conn = parent
+        self.batch: list[RunSpec] = []
+        self.done: set[int] = set()
+
+    @property
+    def busy(self) -> bool:
+        return bool(self.batch)
+
+    def send(self, batch: list[RunSpec], data: bytes) -> None:
+        self.batch, self.done = batch, set()
+        self.conn.send_bytes(data)
+
+    def receive(self) -> list[tuple[int, RunOutcome]]:
+        """Every outcome the worker has sent so far (without blocking on a dead worker)."""
+        got = []
+        try:
+            while self.conn.poll():
+                got.append(pickle.loads(self.conn.recv_bytes()))
+        except (EOFError, OSError):
+            pass
+        for i, _ in got:
+            self.done.add(i)
+        if len(self.done) == len(self.batch):
+            self.batch, self.done = [], set()
+        return got
+
+    def stop(self, timeout: float) -> None:
+        if self.process.is_alive():
+            try:
+                self.conn.send_bytes(_STOP)
+            except OSError:
+                pass
+            self.process.join(timeout)
+
+    def kill(self) -> None:
+        if self.process.is_alive():
+            self.process.terminate()
+            self.process.join(2.0)
+        if self.process.is_alive():
+            self.process.kill()
+            self.process.join(2.0)
+        self.conn.close()
+
+
+class LocalExecutor:
+    """Execute runs in worker processes on this machine.
+
+    Parameters
+    ----------
+    workers : int, optional
+        Worker processes; default one per core (never more than there are batches).
+    batch : int, optional
+        Runs per message; default :func:`~cosim.pipeline.executors.batching.batch_size`.
+    """
+
+    def __init__(self, workers: int | None = None, batch: int | None = None) -> None:
+        self.workers = workers
+        self.batch = batch
+
+    def __call__(self, runs: Sequence[RunSpec], metrics: list[MetricSpec],
+                 on_outcome: Callable[[RunOutcome], None], verbose: bool = False) -> None:
+        if not runs:
+            return
+        n = self.workers or os.cpu_count() or 1
+        size = self.batch or batch_size(len(runs), n)
+        queue: deque[list[RunSpec]] = deque(batches(runs, size))
+        n = min(n, len(queue))
+        init = picklable((metrics, verbose), "the pipeline's metric list")
+        ctx = _context()
+        pool: list[_Worker] = []
+        try:
+            pool = [_Worker(ctx, init) for _ in range(n)]
+            while True:
+                for k, w in enumerate(pool):
+                    if isinstance(w, _Idle) and queue:
+                        w = pool[k] = _Worker(ctx, init)
+                    if not w.busy and queue:
+                        batch = queue.popleft()
+                        w.send(batch, _pickle_batch(batch))
+                busy = [w for w in pool if w.busy]
+                if not busy:
+                    break
+                ready = set(wait([w.conn for w in busy] + [w.process.sentinel for w in busy]))
+                for k, w in enumerate(pool):
+                    if not w.busy or (w.conn not in ready and w.process.sentinel not in ready):
+                        continue
+                    batch = w.batch
+                    for i, outcome in w.receive():
+                        on_outcome(outcome)
+                    if w.process.is_alive():
+                        continue
+                    w.process.join()
+                    if w.busy:  # died inside its batch: blame the run it was executing
+                        left = [r for i, r in enumerate(batch) if i not in w.done]
+                        on_outcome(failed_outcome(left[0], death_reason(w.process.exitcode)))
+                        if left[1:]:
+                            queue.appendleft(left[1:])
+                    w.conn.close()
+                    pool[k] = _Worker(ctx, init) if queue else _Idle()
+        except BaseException:
+            for w in pool:
+                w.kill()
+            raise
+        for w in pool:
+            w.stop(timeout=5.0)
+        for w in pool:
+            w.kill()
+
+
+class _Idle:
+    """Placeholder for a worker slot that has nothing left to do."""
+
+    busy = False
+
+    def stop(self, timeout: float) -> None:
+        pass
+
+    def kill(self) -> None:
+        pass
+
+    def send(self, batch: Any, data: bytes) -> None:  # pragma: no cover - never busy
+        raise AssertionError("idle slot")
+
+
+def _pickle_batch(batch: list[RunSpec]) -> bytes:
+    try:
+        return pickle.dumps(batch, protocol=pickle.HIGHEST_PROTOCOL)
+    except Exception:
+        for run in batch:  # name the run that cannot travel
+            picklable(run, f"run {run.run_id} (variant {run.variant})")
+        raise DispatchError("a batch of runs cannot be sent to a worker process")
