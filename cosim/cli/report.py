@@ -1,0 +1,79 @@
+"""``cosim report DIR`` and ``cosim reproduce``."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+from typing import Any
+
+import click
+
+
+@click.command()
+@click.argument("directory", type=click.Path(exists=True, file_okay=False, path_type=Path))
+@click.option("--json", "as_json", is_flag=True, help="Print what was written as JSON.")
+def report(directory: Path, as_json: bool) -> None:
+    """Re-render report.md from the results in DIRECTORY (or every result folder below it)."""
+    from cosim.errors import ConfigError
+    from cosim.report import render_all
+
+    reports = render_all(directory)
+    if not reports:
+        raise ConfigError(f"{directory}: no pipeline result folder (runs.parquet + pipeline.json) at or below it")
+    info = [{"pipeline": r.pipeline, "report": str(r.path), "figures": len(r.figures), "problems": r.problems,
+             "scorecard": r.tally} for r in reports]
+    if as_json:
+        click.echo(json.dumps(info))
+        return
+    for r, i in zip(reports, info):
+        t = i["scorecard"]
+        score = f", {t['held']}/{t['total']} claims hold" if t["total"] else ""
+        click.echo(f"{r.path} ({len(r.figures)} figure(s){score})")
+        for p in r.problems:
+            click.echo(f"  warning: {p}", err=True)
+
+
+@click.command()
+@click.option("--out", type=click.Path(file_okay=False, path_type=Path), default=Path("reports"),
+              show_default=True, help="Results and reports go to OUT/<pipeline>/, the index to OUT/README.md.")
+@click.option("--pipelines", "folder", type=click.Path(exists=True, file_okay=False, path_type=Path),
+              default=Path("pipelines"), show_default=True, help="Folder of shipped pipeline files.")
+@click.option("--executor", type=click.Choice(["local", "dask", "serial"]), default="local", show_default=True)
+@click.option("--workers", type=int, default=None, help="Worker processes (local) [default: one per core].")
+@click.option("--scheduler", default=None, help="Dask scheduler address tcp://HOST:PORT (dask).")
+@click.option("--only", multiple=True, metavar="NAME", help="Only this pipeline (file stem or name; repeatable).")
+@click.option("--force", is_flag=True, help="Recompute runs that are already stored.")
+@click.option("--json", "as_json", is_flag=True, help="Print the index as JSON.")
+@click.pass_context
+def reproduce(ctx: click.Context, out: Path, folder: Path, executor: str, workers: int | None,
+              scheduler: str | None, only: tuple[str, ...], force: bool, as_json: bool) -> None:
+    """Run every shipped pipeline, write each report and OUT/README.md indexing them.
+
+    Exit code 3 if any run failed (or a pipeline could not run), 0 otherwise.
+    """
+    from cosim.errors import ConfigError
+    from cosim.pipeline.executors import make_executor
+    from cosim.report import reproduce as run_all, shipped_pipelines
+
+    files = shipped_pipelines(folder, list(only) or None)
+    if not files:
+        raise ConfigError(f"no pipeline files in {folder}" + (f" matching {', '.join(only)}" if only else ""))
+    runner = make_executor(executor, workers, scheduler)
+    options: dict[str, Any] = {"verbose": bool(ctx.obj and ctx.obj.get("verbose"))}
+
+    def done(path: Path, entry: dict[str, Any]) -> None:
+        if as_json:
+            return
+        t = entry["tally"]
+        state = f"error: {entry['error']}" if entry["error"] else \
+            f"{entry['runs']} run(s), {entry['failed']} failed"
+        score = f", {t['held']}/{t['total']} claims hold" if t["total"] else ""
+        click.echo(f"{path.name}: {state}{score}", err=True)
+
+    result = run_all(files, out, executor=runner, force=force, on_pipeline=done, run_options=options)
+    if as_json:
+        click.echo(json.dumps([{k: v for k, v in e.items() if k != "claims"} for e in result.entries]))
+    else:
+        click.echo(str(result.index))
+    sys.exit(result.exit_code)

@@ -1,0 +1,197 @@
+"""Evaluate a claim's ``measured`` expression against a result set.
+
+The syntax (checked by :func:`cosim.pipeline.report_spec.parse_measured`) is a
+whitelist of :mod:`ast` nodes; evaluation walks that tree and never calls ``eval``.
+Values are floats, booleans or 1-D arrays (``final(ctrl.W)``).
+"""
+
+from __future__ import annotations
+
+import ast
+import operator
+from typing import Any, Callable
+
+import numpy as np
+
+from cosim.errors import CosimError
+from cosim.pipeline.report_spec import METRIC_AGGREGATES, parse_measured, reference_text
+from cosim.report.resultset import ResultSet
+
+Value = Any  # float | bool | np.ndarray
+
+
+class Unavailable(CosimError):
+    """The expression cannot be evaluated on these results (missing metric, no runs, ...)."""
+
+
+_BIN: dict[type, Callable[[Any, Any], Any]] = {
+    ast.Add: operator.add, ast.Sub: operator.sub, ast.Mult: operator.mul, ast.Div: operator.truediv}
+_CMP: dict[type, Callable[[Any, Any], Any]] = {
+    ast.Lt: operator.lt, ast.LtE: operator.le, ast.Gt: operator.gt, ast.GtE: operator.ge,
+    ast.Eq: operator.eq, ast.NotEq: operator.ne}
+
+
+def _stat(fn: str, values: np.ndarray) -> float:
+    values = values[~np.isnan(values)]
+    if values.size == 0:
+        return float("nan")
+    if fn == "std":
+        return float(np.std(values, ddof=1)) if values.size > 1 else float("nan")
+    if fn.startswith("q"):
+        return float(np.quantile(values, int(fn[1:]) / 100.0))
+    return float(getattr(np, fn)(values))
+
+
+def _truth(v: Value) -> bool:
+    if isinstance(v, np.ndarray):
+        return bool(np.all(v))
+    return bool(v)
+
+
+class Evaluator:
+    """Evaluates measured expressions; ``variant`` is the default of ``variant=``."""
+
+    def __init__(self, results: ResultSet, variant: str | None = None) -> None:
+        self.r = results
+        self.variant = variant
+
+    def __call__(self, text: str) -> Value:
+        return self._eval(parse_measured(text).body)
+
+    # ------------------------------------------------------------ tree walk
+    def _eval(self, node: ast.AST) -> Value:
+        if isinstance(node, ast.Constant):
+            return node.value
+        if isinstance(node, ast.Name):  # true / false
+            return node.id == "true"
+        if isinstance(node, ast.UnaryOp):
+            v = self._eval(node.operand)
+            if isinstance(node.op, ast.Not):
+                return not _truth(v)
+            return -v if isinstance(node.op, ast.USub) else v
+        if isinstance(node, ast.BinOp):
+            left, right = self._eval(node.left), self._eval(node.right)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                if isinstance(node.op, ast.Div) and np.isscalar(right) and right == 0:
+                    return float("nan") if left == 0 else float(np.sign(left)) * float("inf")
+                return _BIN[type(node.op)](left, right)
+        if isinstance(node, ast.BoolOp):
+            values = [_truth(self._eval(v)) for v in node.values]
+            return all(values) if isinstance(node.op, ast.And) else any(values)
+        if isinstance(node, ast.Compare):
+            left = self._eval(node.left)
+            for op, comp in zip(node.ops, node.comparators):
+                right = self._eval(comp)
+                if not _truth(_CMP[type(op)](left, right)):
+                    return False
+                left = right
+            return True
+        if isinstance(node, ast.Call):
+            return self._call(node)
+        raise Unavailable(f"cannot evaluate {type(node).__name__}")  # parse_measured rejects these
+
+    def _kwargs(self, node: ast.Call) -> dict[str, Any]:
+        out: dict[str, Any] = {}
+        for kw in node.keywords:
+            v = kw.value
+            if isinstance(v, ast.UnaryOp):
+                out[kw.arg] = -v.operand.value  # type: ignore[attr-defined]
+            elif isinstance(v, ast.Constant) and not isinstance(v.value, str):
+                out[kw.arg] = v.value
+            else:
+                out[kw.arg] = reference_text(v)
+        return out
+
+    def _call(self, node: ast.Call) -> Value:
+        fn = node.func.id  # type: ignore[attr-defined]
+        if fn == "abs":
+            return abs(self._eval(node.args[0]))
+        if fn == "norm":
+            return float(np.linalg.norm(np.atleast_1d(self._eval(node.args[0]))))
+        what = reference_text(node.args[0]) or ""
+        kw = self._kwargs(node)
+        variant = kw.pop("variant", None) or self.variant
+        if fn in METRIC_AGGREGATES:
+            return self._metric(fn, what, variant)
+        if fn == "count":
+            return self._count(what, variant, kw)
+        if fn == "min_gap":
+            return self._min_gap(variant, kw.get("component"), kw.get("kind"))
+        return self._signal(fn, what, variant, kw)
+
+    # ------------------------------------------------------------ functions
+    def _check_variant(self, variant: str | None) -> None:
+        if variant is not None and variant not in self.r.variants:
+            raise Unavailable(f"variant '{variant}' has no runs; variants: {', '.join(self.r.variants)}")
+
+    def _metric(self, fn: str, metric: str, variant: str | None) -> float:
+        self._check_variant(variant)
+        m = self.r.metrics
+        if metric not in set(m["metric"]):
+            known = sorted(set(m["metric"]))
+            raise Unavailable(f"metric '{metric}' not in the results; metrics: {', '.join(known) or 'none'}")
+        sel = m[m["metric"] == metric]
+        if variant is not None:
+            sel = sel[sel["variant"] == variant]
+        if sel.empty:
+            raise Unavailable(f"metric '{metric}' has no values for variant '{variant}'")
+        return _stat(fn, sel["value"].to_numpy(np.float64))
+
+    def _run_ids(self, variant: str | None) -> list[str]:
+        self._check_variant(variant)
+        ids = self.r.run_ids(variant)
+        if not ids:
+            raise Unavailable(f"no successful runs{f' of variant {variant!r}' if variant else ''}")
+        return ids
+
+    def _count(self, what: str, variant: str | None, kw: dict[str, Any]) -> float:
+        if what == "runs":
+            self._check_variant(variant)
+            runs = self.r.runs if variant is None else self.r.runs[self.r.runs["variant"] == variant]
+            status = kw.get("status")
+            return float(len(runs if status is None else runs[runs["status"] == status]))
+        if what != "events":
+            raise Unavailable(f"count() counts 'events' or 'runs', not '{what}'")
+        counts = []
+        for rid in self._run_ids(variant):
+            t = self.r.event_times(rid, kw.get("component"), kw.get("kind"))
+            if kw.get("t_from") is not None:
+                t = t[t >= kw["t_from"]]
+            if kw.get("t_to") is not None:
+                t = t[t <= kw["t_to"]]
+            counts.append(t.size)
+        return float(np.mean(counts))
+
+    def _min_gap(self, variant: str | None, component: str | None, kind: str | None) -> float:
+        gaps = [np.diff(t) for rid in self._run_ids(variant)
+                if (t := self.r.event_times(rid, component, kind)).size > 1]
+        if not gaps:
+            raise Unavailable("fewer than two events in every run")
+        return float(np.min(np.concatenate(gaps)))
+
+    def _signal(self, fn: str, signal: str, variant: str | None, kw: dict[str, Any]) -> Value:
+        ids = self._run_ids(variant)
+        try:
+            cols = self.r.expand([signal], ids[0])
+        except CosimError as exc:
+            raise Unavailable(str(exc)) from None
+        t, v = self.r.stacked(ids, cols)  # (runs, n, m)
+        if fn == "peak":
+            mask = np.ones_like(t, dtype=bool)
+            if kw.get("t_from") is not None:
+                mask &= t >= kw["t_from"]
+            if kw.get("t_to") is not None:
+                mask &= t <= kw["t_to"]
+            if not mask.any():
+                raise Unavailable(f"no samples of {signal} in the window")
+            return float(np.nanmax(np.abs(v[:, mask, :])))
+        if fn == "final":
+            per_run = v[:, -1, :]
+        elif fn == "initial":
+            per_run = v[:, 0, :]
+        else:  # at
+            if kw.get("t") is None:
+                raise Unavailable("at() needs t=")
+            per_run = np.stack([[np.interp(kw["t"], t, run[:, j]) for j in range(run.shape[1])] for run in v])
+        mean = np.nanmean(per_run, axis=0)
+        return float(mean[0]) if mean.size == 1 else mean

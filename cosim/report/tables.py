@@ -1,0 +1,171 @@
+"""Markdown tables of a report: what was run, the metric comparison, the scorecard."""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Sequence
+
+import numpy as np
+import pandas as pd
+
+from cosim.errors import ConfigError
+from cosim.metrics import METRIC_KINDS, aggregate, format_mean_std
+from cosim.pipeline.report_spec import TableConfig
+from cosim.report.resultset import ResultSet
+from cosim.report.scorecard import ClaimResult
+
+
+def markdown_table(header: Sequence[str], rows: Sequence[Sequence[object]],
+                   align: Sequence[str] | None = None) -> str:
+    """A GitHub-flavoured Markdown table; ``|`` in cells is escaped."""
+    def cell(x: object) -> str:
+        return str(x).replace("|", "\\|").replace("\n", " ")
+
+    align = align or ["l"] + ["r"] * (len(header) - 1)
+    marks = {"l": ":--", "r": "--:", "c": ":-:"}
+    lines = ["| " + " | ".join(cell(h) for h in header) + " |",
+             "|" + "|".join(marks[a] for a in align) + "|"]
+    lines += ["| " + " | ".join(cell(x) for x in row) + " |" for row in rows]
+    return "\n".join(lines)
+
+
+def metric_unit(results: ResultSet, metric: str) -> str:
+    """Unit of a metric: its kind's unit with ``[x]`` replaced by the signal's unit."""
+    cfg = next((m for m in results.spec.metrics if m.name == metric), None)
+    if cfg is None or cfg.kind not in METRIC_KINDS:
+        return ""
+    unit = METRIC_KINDS[cfg.kind].unit
+    if "[x]" in unit:
+        sig = results.unit(cfg.signal) if isinstance(cfg.signal, str) else ""
+        if not sig:
+            return ""
+        unit = unit.replace("[x]", sig if sig.isalnum() else f"({sig})")
+    return "" if unit == "1" else unit
+
+
+def cell(stat: str, row: pd.Series) -> str:
+    """One table cell: mean ± std over the group's runs, a plain value for a single run."""
+    n = int(row["count"])
+    if n == 0:
+        return "nan"
+    if stat == "mean_std":
+        text = format_mean_std(float(row["mean"]), float(row["std"]), n)
+    else:
+        text = f"{float(row[stat]):.4g}"
+    if int(row["n_nan"]):
+        text += f" ({int(row['n_nan'])} nan)"
+    return text
+
+
+def comparison_table(results: ResultSet, table: TableConfig) -> str:
+    """Rows = metrics, columns = groups (variants, or variant × sweep point)."""
+    metrics = results.metrics
+    if metrics.empty:
+        return "_No metrics were computed._"
+    names = table.metrics or list(dict.fromkeys(metrics["metric"]))
+    unknown = [n for n in names if n not in set(metrics["metric"])]
+    by = list(table.by)
+    unknown_keys = [b for b in by if b not in results.points.columns]
+    if unknown_keys:
+        raise ConfigError(f"table by {', '.join(unknown_keys)}: not a group key; keys: "
+                          f"{', '.join(c for c in results.points.columns if c != 'run_id')}")
+    runs = results.points[["run_id", *[b for b in by if b != "variant"]]]
+    frame = metrics.drop(columns=[c for c in by if c in metrics.columns and c != "variant"])
+    stats = aggregate(frame, runs, by=by)
+    groups = list(dict.fromkeys(tuple(r) for r in stats[by].itertuples(index=False)))
+    if "variant" in by:  # pipeline order
+        pos = by.index("variant")
+        order = {v: i for i, v in enumerate(results.variants)}
+        groups.sort(key=lambda g: order.get(g[pos], len(order)))
+    header = ["metric", "unit"]
+    for g in groups:
+        sel = stats
+        for k, v in zip(by, g):
+            sel = sel[sel[k].astype(object) == v]
+        n = len(set(_ids(results, by, g)) & set(results.run_ids()))
+        header.append(", ".join(f"{v}" if k == "variant" else f"{k}={v}" for k, v in zip(by, g)) + f" (n={n})")
+    rows = []
+    for name in names:
+        if name in unknown:
+            rows.append([name, "", *["not computed"] * len(groups)])
+            continue
+        row: list[object] = [name, metric_unit(results, name)]
+        for g in groups:
+            sel = stats[stats["metric"] == name]
+            for k, v in zip(by, g):
+                sel = sel[sel[k].astype(object) == v]
+            row.append(cell(table.stat, sel.iloc[0]) if len(sel) else "–")
+        rows.append(row)
+    return markdown_table(header, rows, ["l", "l"] + ["r"] * len(groups))
+
+
+def _ids(results: ResultSet, by: list[str], group: tuple) -> list[str]:
+    p = results.points
+    mask = np.ones(len(p), dtype=bool)
+    for k, v in zip(by, group):
+        mask &= (p[k].astype(object) == v).to_numpy()
+    return list(p.loc[mask, "run_id"])
+
+
+def default_tables(results: ResultSet) -> list[TableConfig]:
+    """One table per variant; with a sweep of at most 12 points also one per point."""
+    tables = [TableConfig(title="Metrics per variant")]
+    keys = results.sweep_keys
+    if keys and len(results.points[keys].drop_duplicates()) <= 12:
+        tables.append(TableConfig(title="Metrics per variant and sweep point", by=["variant", *keys]))
+    return tables
+
+
+def run_summary(results: ResultSet) -> str:
+    """The 'what was run' list: pipeline, variants, sweep, seeds, runs, versions, hashes, time."""
+    spec, runs = results.spec, results.runs
+    lines = [f"- **Pipeline:** `{spec.name}`" + (f" (from `{results.source}`)" if results.source else "")]
+    if spec.variants:
+        lines.append("- **Variants:** " + "; ".join(
+            f"`{name}`" + (f": {v.description.strip()}" if v.description else "")
+            for name, v in spec.variants.items()))
+    else:
+        lines.append("- **Variants:** `base` only")
+    if spec.sweep is not None:
+        parts = [f"grid {k} ∈ {v}" for k, v in spec.sweep.grid.items()]
+        parts += [f"zip {k} ∈ {v}" for k, v in spec.sweep.zip.items()]
+        if spec.sweep.random is not None:
+            rnd = spec.sweep.random
+            parts.append(f"random {rnd.samples} samples (seed {rnd.seed}) of {', '.join(rnd.parameters)}")
+        lines.append("- **Sweep:** " + "; ".join(parts))
+    if spec.seeds is not None:
+        seeds = list(range(spec.seeds)) if isinstance(spec.seeds, int) else spec.seeds
+        shown = ", ".join(map(str, seeds[:8])) + (", …" if len(seeds) > 8 else "")
+        lines.append(f"- **Seeds:** {len(seeds)} ({shown})")
+    status = runs["status"].value_counts().to_dict()
+    lines.append(f"- **Runs:** {len(runs)} — {status.get('ok', 0)} ok, {status.get('failed', 0)} failed")
+    for _, f in runs[runs["status"] != "ok"].head(10).iterrows():
+        lines.append(f"  - failed `{f['run_id']}` ({f['variant']}, seed {f['seed']}): {f['error']}")
+    versions = sorted(set(runs["cosim_version"].dropna().astype(str)))
+    lines.append(f"- **cosim version:** {', '.join(versions) or 'unknown'}")
+    hashes: dict[str, set[str]] = {}
+    for h in runs["fmu_hashes"].dropna():
+        for comp, digest in (json.loads(h) if isinstance(h, str) else h).items():
+            hashes.setdefault(comp, set()).add(digest)
+    if hashes:
+        lines.append("- **FMU hashes:** " + ", ".join(
+            f"{c} `{' / '.join(sorted(d))}`" for c, d in sorted(hashes.items())))
+    wall = runs["wall_s"].astype(float)
+    if len(wall):
+        lines.append(f"- **Wall time:** {wall.sum():.3g} s over all runs (max {wall.max():.3g} s per run); "
+                     f"{runs['started'].min()} → {runs['finished'].max()}")
+    exp = spec.experiment
+    if exp is not None:
+        lines.append(f"- **Experiment:** t = {exp.start:g} … {exp.stop:g} s, step H = {exp.step:g} s, "
+                     f"integrator {exp.integrator}")
+    return "\n".join(lines)
+
+
+def scorecard_table(rows: list[ClaimResult]) -> str:
+    header = ["claim", "paper", "measured", "test", "holds", "note"]
+    body = []
+    for r in rows:
+        holds = {"yes": "✅ yes", "no": "❌ no", "n/a": "n/a"}[r.holds]
+        note = "; ".join(x for x in (r.reason, r.note) if x)
+        body.append([r.name, r.paper or "–", r.measured or "–", r.test, holds, note])
+    return markdown_table(header, body, ["l", "r", "r", "l", "l", "l"])
