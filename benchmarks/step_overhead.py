@@ -3,7 +3,8 @@
 The same closed loop (MassSpringDamper, x0 = 1 m, state feedback u = -K x with
 K = [1.0, 0.5], communication step h) is run four ways:
 
-(a) cosim      -- ``run_cosim``: FmuSlave's raw ctypes calls
+(a) cosim      -- ``run_cosim``: the full master (System + gain block, one C call per
+                  step for the FMU, every step recorded)
 (b) fmpy loop  -- a hand-written FMPy ``FMU2Slave`` loop (setReal/doStep/getReal)
 (c) simulate   -- ``fmpy.simulate_fmu`` with a ``step_finished`` callback that
                   applies the controller (reads x, v and sets F through ``recorder.fmu``)
@@ -29,28 +30,26 @@ HERE = Path(__file__).resolve().parent
 
 
 def run_cosim(fmu_path: Path, steps: int, h: float) -> float:
-    """(a) The loop through :class:`cosim.fmi.FmuSlave`; returns ns per step."""
+    """(a) The full cosim master (System, gain block, recording); returns ns per step."""
     ns, _ = _cosim(fmu_path, steps, h)
     return ns
 
 
 def _cosim(fmu_path: Path, steps: int, h: float) -> tuple[float, np.ndarray]:
-    from cosim.fmi import FmuSlave
+    from cosim.blocks import block_class
+    from cosim.master import Experiment, Master
+    from cosim.system import FmuComponent, System
 
-    u, y = np.zeros(1), np.zeros(2)
     k1, k2 = K
-    with FmuSlave(fmu_path, "plant", {"x0": X0}) as slave:
-        slave.bind(u, y)
-        slave.setup(0.0)
-        set_inputs, do_step, get_outputs = slave.set_inputs, slave.do_step, slave.get_outputs
-        t0 = time.perf_counter_ns()
-        for n in range(steps):
-            u[0] = -(k1 * y[0] + k2 * y[1])
-            set_inputs()
-            do_step(n * h, h)
-            get_outputs()
-        elapsed = time.perf_counter_ns() - t0
-    return elapsed / steps, y.copy()
+    system = System(
+        {"plant": FmuComponent("plant", fmu_path, {"x0": X0}),
+         "ctrl": block_class("gain")("ctrl", K=[[-k1, -k2]])},
+        ["plant.x -> ctrl.u[0]", "plant.v -> ctrl.u[1]", "ctrl.y -> plant.F"])
+    master = Master(system, Experiment(0.0, steps * h, h, ("plant.x", "plant.v")))
+    t0 = time.perf_counter_ns()
+    result = master.run()  # includes set-up, recording every step and tear-down
+    elapsed = time.perf_counter_ns() - t0
+    return elapsed / steps, result.values[-1].copy()
 
 
 def _fmpy_loop(fmu_path: Path, steps: int, h: float) -> tuple[float, np.ndarray]:

@@ -28,8 +28,12 @@ class Gain(Block):
         self.outputs = (Port("y", K.shape[0], "", "K u, shape (p,)"),)
         self.feedthrough = True
 
+    def bind(self, inputs, outputs, emit=None) -> None:  # noqa: D102 - cache the views
+        super().bind(inputs, outputs, emit)
+        self._uv, self._yv = self.u.u, self.y.y
+
     def output(self, t: float) -> None:
-        np.matmul(self._K, self.u.u, out=self.y.y)
+        self._K.dot(self._uv, out=self._yv)
 
 
 @register

@@ -2,7 +2,8 @@
 
 Public API
 ----------
-resolve_fmu, build_fmu, build_all, list_models, fmu_hash, validate, extract_fmu, FmuSlave
+resolve_fmu, build_fmu, build_all, list_models, fmu_hash, validate, extract_fmu, FmuSlave,
+FmuStepper
 """
 
 from __future__ import annotations
@@ -10,10 +11,12 @@ from __future__ import annotations
 from .archive import extract_fmu, fmu_hash
 from .build import build_all, build_fmu, list_models, resolve_fmu
 from .slave import FmuSlave
+from .stepper import FmuStepper
 from .validation import validate
 
 __all__ = [
     "FmuSlave",
+    "FmuStepper",
     "build_all",
     "build_fmu",
     "extract_fmu",

@@ -120,6 +120,25 @@ def _zip_add(zf: zipfile.ZipFile, name: str, data: bytes) -> None:
     zf.writestr(info, data)
 
 
+def compile_shared(sources: list[Path], includes: list[Path], library: Path, what: str) -> None:
+    """Compile C sources into the shared library ``library`` with ``$CC`` (default gcc).
+
+    Raises
+    ------
+    FmuError
+        Compiler missing or failed (with the end of its output), naming ``what``.
+    """
+    compiler = os.environ.get("CC", "gcc")
+    cmd = [*shlex.split(compiler), *CFLAGS, *(f"-I{i}" for i in includes), "-o", str(library)]
+    cmd += [str(s) for s in sources] + ["-lm"]
+    try:
+        proc = subprocess.run(cmd, capture_output=True, text=True, check=False)
+    except FileNotFoundError as exc:
+        raise FmuError(f"cannot build '{what}': C compiler '{compiler}' not found") from exc
+    if proc.returncode != 0:
+        raise FmuError(f"cannot build '{what}': compiler failed:\n{proc.stderr.strip()[-3000:]}")
+
+
 def build_fmu(model: str, force: bool = False) -> Path:
     """Build (or fetch from the cache) the FMU of a plant under ``fmus/``.
 
@@ -153,15 +172,8 @@ def build_fmu(model: str, force: bool = False) -> Path:
         for name, data in sources.items():
             (src / name).write_bytes(data)
         library = Path(tmp) / f"{identifier}.so"
-        cmd = [*shlex.split(compiler), *CFLAGS, f"-I{src}", f"-I{_fmi_headers()}", "-o", str(library)]
-        cmd += [str(src / n) for n in sorted(sources) if n.endswith(".c")]
-        cmd += ["-lm"]
-        try:
-            proc = subprocess.run(cmd, capture_output=True, text=True, check=False)
-        except FileNotFoundError as exc:
-            raise FmuError(f"cannot build '{model}': C compiler '{compiler}' not found") from exc
-        if proc.returncode != 0:
-            raise FmuError(f"cannot build '{model}': compiler failed:\n{proc.stderr.strip()[-3000:]}")
+        compile_shared([src / n for n in sorted(sources) if n.endswith(".c")],
+                       [src, _fmi_headers()], library, model)
         fd, tmp_fmu = tempfile.mkstemp(prefix=f".{model}-", suffix=".fmu.tmp", dir=out_dir)
         try:
             with os.fdopen(fd, "wb") as f, zipfile.ZipFile(f, "w") as zf:

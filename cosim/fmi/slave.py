@@ -245,6 +245,20 @@ class FmuSlave:
         if self._early.value:
             raise FmiCallError(self.instance_name, "fmi3DoStep(earlyReturn)", t, 2)
 
+    def fast_path(self) -> dict[str, Any]:
+        """What :class:`cosim.fmi.stepper.FmuStepper` needs to call this FMU from C.
+
+        Only valid after :meth:`bind` and :meth:`setup`: the instance pointer, the raw
+        set/step/get function pointers, value-reference arrays, bound buffers and the
+        two ``c_double`` cells that hold the last step (the stepper updates them).
+        """
+        if not self._instantiated or self._inputs is None:
+            raise FmuError(f"FMU '{self.instance_name}': fast_path() needs bind() and setup() first")
+        return {"component": self._c.value, "set_fn": self._set_fn, "step_fn": self._step_fn,
+                "get_fn": self._get_fn, "in_vr": self._keep[0], "out_vr": self._keep[1],
+                "inputs": self._inputs, "outputs": self._outputs, "set_name": self._set_name,
+                "get_name": self._get_name, "t_cell": self._t, "h_cell": self._h}
+
     @property
     def time(self) -> float:
         """Time in s the FMU has reached (end of the last step, as far as this adapter knows)."""

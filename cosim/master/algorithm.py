@@ -28,6 +28,7 @@ import numpy as np
 
 from cosim.blocks.base import Block
 from cosim.errors import CosimError, SimulationError
+from cosim.fmi import FmuStepper
 from cosim.master.bus import Bus
 from cosim.master.experiment import Event, Experiment, SimulationResult
 from cosim.master.integrate import ContinuousStates
@@ -104,15 +105,9 @@ class Master:
         self.every_ops = every_ops
         self.upd_ops = [(_period_multiple(b.name, b.period, H), b.update, f"{b.name}.update")
                         for b in self.blocks if type(b).update is not Block.update]
-        # FMU advance: gather+set inputs of all, step all, then read outputs of all
-        self.pre_step: list[Callable[[], None]] = []
-        for f in self.fmus:
-            g = self.bus.inputs[f.name].gather
-            if g is not None:
-                self.pre_step.append(g)
-            self.pre_step.append(f.slave.set_inputs)
-        self.do_steps = [f.slave.do_step for f in self.fmus]
-        self.post_step = [f.slave.get_outputs for f in self.fmus]
+        # FMU advance: refresh gathered inputs, then one C call sets, steps and reads all
+        self.gathers = [g for g in (self.bus.inputs[f.name].gather for f in self.fmus) if g is not None]
+        self.stepper: FmuStepper | None = None
 
     @staticmethod
     def _fmu_feedthrough_op(comp: FmuComponent, gather: Callable[[], None] | None) -> Callable[[float], None]:
@@ -131,20 +126,21 @@ class Master:
             n_out = len(f.slave.output_names)
             f.slave.bind(self.bus.inputs[f.name].buffer, self.bus.fmu_output_view(f.name, n_out))
             f.slave.setup(t0, self.exp.stop)
+        if self.fmus:
+            self.stepper = FmuStepper([f.slave for f in self.fmus])
         for b in self.blocks:
             b.start(t0)
         self.cont.initialize()
 
     # ------------------------------------------------------------------ stepping
     def _advance(self, t: float, h: float) -> None:
-        for fn in self.pre_step:
+        # continuous block states first: their inputs must still show time t
+        for fn in self.gathers:
             fn()
-        for step in self.do_steps:
-            step(t, h)
         if self.cont.n:
             self.cont.advance(t, h)
-        for fn in self.post_step:
-            fn()
+        if self.stepper is not None:
+            self.stepper.advance(t, h)
 
     def _snapshot(self) -> tuple:
         for i, f in enumerate(self.fmus):
@@ -239,33 +235,42 @@ class Master:
         rows = list(range(0, N + 1, every))
         if rows[-1] != N:
             rows.append(N)
-        rec = np.empty((len(rows), self.rec_idx.size))
         rec_k = np.array(rows)
-        rec_idx = self.rec_idx
-        bus = self.bus.values
+        record_row, finish_record = self._recorder(len(rows))
         out_ops, upd_ops = self.out_ops, self.upd_ops
-        advance = self._advance
+        bus = self.bus.values
         r = 0
+        next_rec = 0
         k = 0
         t = t0
         label = "setup"
         try:
             self._setup()
+            advance = self._advance
+            grid_step = None
+            if self.stepper is not None and not self.gathers and not self.cont.n and N < 2**31 - 1:
+                self.stepper.start_grid(t0, H)
+                grid_step = self.stepper.advance_grid
+            locate = self.locate
             for k in range(N + 1):
                 t = t0 + k * H
                 if k:
-                    if self.locate:
+                    if locate:
                         label = "event location"
                         self._step_with_events(k - 1)
+                    elif grid_step is not None:
+                        label = "doStep"
+                        grid_step(k - 1)
                     else:
                         label = "doStep"
                         advance(t0 + (k - 1) * H, H)
                 for m, fn, label in out_ops:
                     if m == 1 or k % m == 0:
                         fn(t)
-                if r < rec_k.size and rec_k[r] == k:
-                    np.take(bus, rec_idx, out=rec[r])
+                if k == next_rec:
+                    record_row(r)
                     r += 1
+                    next_rec = rows[r] if r < len(rows) else -1
                 if k == N:
                     break
                 for m, fn, label in upd_ops:
@@ -283,7 +288,34 @@ class Master:
             raise SimulationError(f"{label} failed at t={t:.9g} s: {type(exc).__name__}: {exc}") from exc
         finally:
             self._terminate()
+        rec = finish_record()
         return SimulationResult(t0 + rec_k * H, list(self.rec_names), rec, list(self.events))
+
+    def _recorder(self, n_rows: int) -> tuple[Callable[[int], None], Callable[[], np.ndarray]]:
+        """A row writer for the recorded signals and a function giving the final table.
+
+        A contiguous selection is copied as one slice; a small bus is copied whole and
+        the columns picked at the end; otherwise the elements are gathered per row.
+        """
+        idx, bus = self.rec_idx, self.bus.values
+        if idx.size and np.all(np.diff(idx) == 1):
+            src = bus[idx[0]:idx[-1] + 1]
+            rec = np.empty((n_rows, idx.size))
+
+            def row(r: int) -> None:
+                rec[r] = src
+            return row, lambda: rec
+        if bus.size <= max(64, 2 * idx.size):
+            full = np.empty((n_rows, bus.size))
+
+            def row(r: int) -> None:
+                full[r] = bus
+            return row, lambda: np.ascontiguousarray(full[:, idx])
+        rec = np.empty((n_rows, idx.size))
+
+        def row(r: int) -> None:
+            np.take(bus, idx, out=rec[r])
+        return row, lambda: rec
 
     def _raise_non_finite(self, t: float) -> None:
         bad = np.flatnonzero(~np.isfinite(self.bus.values))

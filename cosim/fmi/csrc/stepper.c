@@ -1,0 +1,82 @@
+/* stepper.c -- advance every FMU of a system by one communication step in one call.
+ *
+ * The master calls cosim_advance() once per step instead of three ctypes calls
+ * per FMU (SetReal, DoStep, GetReal): Python-to-C crossings cost about 0.3 us
+ * each, the FMI calls themselves a few nanoseconds. Function pointers come from
+ * the FMU libraries that FMPy loaded; nothing here allocates.
+ *
+ * Returns -1 when all calls returned OK (or Warning), otherwise
+ * 4 * fmu_index + phase (0 set, 1 doStep, 2 get) and stores the status in *status.
+ */
+#include <stddef.h>
+#include <stdint.h>
+#include <stdbool.h>
+
+typedef int (*fmi2SetRealFn)(void *, const unsigned int *, size_t, const double *);
+typedef int (*fmi2GetRealFn)(void *, const unsigned int *, size_t, double *);
+typedef int (*fmi2DoStepFn)(void *, double, double, int);
+typedef int (*fmi3SetFloat64Fn)(void *, const unsigned int *, size_t, const double *, size_t);
+typedef int (*fmi3GetFloat64Fn)(void *, const unsigned int *, size_t, double *, size_t);
+typedef int (*fmi3DoStepFn)(void *, double, double, bool, bool *, bool *, bool *, double *);
+
+typedef struct {
+    int32_t version;          /* 2 or 3 */
+    int32_t pad;
+    void *component;
+    void *set_fn;
+    void *step_fn;
+    void *get_fn;
+    const unsigned int *in_vr;
+    const double *in_values;
+    uint64_t n_in;
+    const unsigned int *out_vr;
+    double *out_values;
+    uint64_t n_out;
+    double *t_cell;           /* the adapter's record of the last step: t and h */
+    double *h_cell;
+} CosimFmu;
+
+int cosim_advance(CosimFmu *fmus, int n, double t, double h, int *status)
+{
+    int i, st;
+    for (i = 0; i < n; i++) {
+        CosimFmu *f = &fmus[i];
+        if (f->n_in) {
+            st = f->version == 2
+                ? ((fmi2SetRealFn)f->set_fn)(f->component, f->in_vr, f->n_in, f->in_values)
+                : ((fmi3SetFloat64Fn)f->set_fn)(f->component, f->in_vr, f->n_in, f->in_values, f->n_in);
+            if (st > 1) { *status = st; return 4 * i + 0; }
+        }
+    }
+    for (i = 0; i < n; i++) {
+        CosimFmu *f = &fmus[i];
+        if (f->version == 2) {
+            st = ((fmi2DoStepFn)f->step_fn)(f->component, t, h, 0); /* rollback may follow */
+        } else {
+            bool event = false, terminate = false, early = false;
+            double last = t + h;
+            st = ((fmi3DoStepFn)f->step_fn)(f->component, t, h, false, &event, &terminate, &early, &last);
+            if (st <= 1 && (terminate || early)) st = 3;
+        }
+        if (st > 1) { *status = st; return 4 * i + 1; }
+        *f->t_cell = t;
+        *f->h_cell = h;
+    }
+    for (i = 0; i < n; i++) {
+        CosimFmu *f = &fmus[i];
+        if (f->n_out) {
+            st = f->version == 2
+                ? ((fmi2GetRealFn)f->get_fn)(f->component, f->out_vr, f->n_out, f->out_values)
+                : ((fmi3GetFloat64Fn)f->get_fn)(f->component, f->out_vr, f->n_out, f->out_values, f->n_out);
+            if (st > 1) { *status = st; return 4 * i + 2; }
+        }
+    }
+    return -1;
+}
+
+/* The grid step k: [t0 + k H, t0 + (k + 1) H], time computed as in the master. */
+int cosim_advance_grid(CosimFmu *fmus, int n, const double *t0, const double *H, int k, int *status)
+{
+    double t = *t0 + (double)k * *H;
+    return cosim_advance(fmus, n, t, *H, status);
+}

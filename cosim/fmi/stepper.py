@@ -1,0 +1,133 @@
+"""Advance every FMU of a system by one communication step with one ctypes call.
+
+Each Python-to-C crossing costs about 0.3–0.5 µs, far more than the FMI calls
+themselves; a communication step of N FMUs needs 3N of them (SetReal, DoStep,
+GetReal). :class:`FmuStepper` hands the function pointers, instance pointers,
+value references and bound buffers of all FMUs to a small C routine
+(``csrc/stepper.c``, compiled with the FMU toolchain on first use and cached by
+its source hash) that makes all 3N calls in one crossing, with the same order
+as the Python path: set every FMU's inputs, step every FMU, read every FMU's
+outputs.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import hashlib
+import os
+import tempfile
+from ctypes import POINTER, Structure, byref, c_double, c_int, c_int32, c_uint, c_uint64, c_void_p
+from pathlib import Path
+
+from cosim.errors import FmiCallError
+from cosim.fmi.build import compile_shared
+from cosim.fmi.locations import cache_dir
+from cosim.fmi.slave import FmuSlave
+
+_SOURCE = Path(__file__).with_name("csrc") / "stepper.c"
+_LIB: ctypes.CDLL | None = None
+
+
+class _CosimFmu(Structure):
+    _fields_ = [
+        ("version", c_int32), ("pad", c_int32), ("component", c_void_p),
+        ("set_fn", c_void_p), ("step_fn", c_void_p), ("get_fn", c_void_p),
+        ("in_vr", POINTER(c_uint)), ("in_values", c_void_p), ("n_in", c_uint64),
+        ("out_vr", POINTER(c_uint)), ("out_values", c_void_p), ("n_out", c_uint64),
+        ("t_cell", POINTER(c_double)), ("h_cell", POINTER(c_double)),
+    ]
+
+
+def _library() -> ctypes.CDLL:
+    """The compiled stepper (built once per source hash, atomically)."""
+    global _LIB
+    if _LIB is not None:
+        return _LIB
+    code = _SOURCE.read_bytes()
+    digest = hashlib.sha256(code + os.environ.get("CC", "gcc").encode()).hexdigest()[:16]
+    out_dir = cache_dir() / "builds"
+    out_dir.mkdir(parents=True, exist_ok=True)
+    target = out_dir / f"stepper-{digest}.so"
+    if not target.is_file():
+        fd, tmp = tempfile.mkstemp(prefix=".stepper-", suffix=".so", dir=out_dir)
+        os.close(fd)
+        try:
+            compile_shared([_SOURCE], [], Path(tmp), "cosim stepper")
+            os.replace(tmp, target)
+        finally:
+            if os.path.exists(tmp):
+                os.unlink(tmp)
+    lib = ctypes.CDLL(str(target))
+    lib.cosim_advance.restype = c_int
+    lib.cosim_advance_grid.restype = c_int
+    _LIB = lib
+    return lib
+
+
+def _fn_address(fn: object) -> int:
+    return ctypes.cast(fn, c_void_p).value  # type: ignore[arg-type]
+
+
+class FmuStepper:
+    """One-call advance of several set-up, bound FMUs.
+
+    Parameters
+    ----------
+    slaves : list of FmuSlave
+        Already bound and set up (instance pointers exist).
+    """
+
+    _PHASE = ("set inputs", "doStep", "get outputs")
+
+    def __init__(self, slaves: list[FmuSlave]) -> None:
+        self.slaves = list(slaves)
+        self._n = len(self.slaves)
+        self._array = (_CosimFmu * max(self._n, 1))()
+        for rec, s in zip(self._array, self.slaves):
+            fp = s.fast_path()
+            rec.version = 3 if s.fmi_version == "3.0" else 2
+            rec.component = fp["component"]
+            rec.set_fn = _fn_address(fp["set_fn"])
+            rec.step_fn = _fn_address(fp["step_fn"])
+            rec.get_fn = _fn_address(fp["get_fn"])
+            rec.in_vr = fp["in_vr"]
+            rec.in_values = fp["inputs"].ctypes.data
+            rec.n_in = len(s.input_names)
+            rec.out_vr = fp["out_vr"]
+            rec.out_values = fp["outputs"].ctypes.data
+            rec.n_out = len(s.output_names)
+            rec.t_cell = ctypes.pointer(fp["t_cell"])
+            rec.h_cell = ctypes.pointer(fp["h_cell"])
+        self._fn = _library().cosim_advance
+        self._status = c_int(0)
+        self._status_ref = byref(self._status)
+        self._t = c_double(0.0)
+        self._h = c_double(0.0)
+
+    def start_grid(self, t0: float, step: float) -> None:
+        """Fix the grid used by :meth:`advance_grid`: t_k = t0 + k * step (s)."""
+        self._t0 = c_double(t0)
+        self._H = c_double(step)
+        self._grid_args = (self._array, self._n, byref(self._t0), byref(self._H))
+        self._grid_fn = _library().cosim_advance_grid
+
+    def advance_grid(self, k: int) -> None:
+        """Advance every FMU over grid step k, [t0 + k H, t0 + (k + 1) H]."""
+        where = self._grid_fn(*self._grid_args, k, self._status_ref)
+        if where >= 0:
+            self._raise(where, self._t0.value + k * self._H.value)
+
+    def advance(self, t: float, h: float) -> None:
+        """Set inputs of, step and read outputs of every FMU over [t, t + h] (s)."""
+        self._t.value = t
+        self._h.value = h
+        where = self._fn(self._array, self._n, self._t, self._h, self._status_ref)
+        if where >= 0:
+            self._raise(where, t)
+
+    def _raise(self, where: int, t: float) -> None:
+        slave = self.slaves[where // 4]
+        phase = where % 4
+        names = {0: slave.fast_path()["set_name"], 1: f"fmi{slave.fmi_version[0]}DoStep",
+                 2: slave.fast_path()["get_name"]}
+        raise FmiCallError(slave.instance_name, names[phase], t, int(self._status.value))
