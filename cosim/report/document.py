@@ -7,7 +7,7 @@ from pathlib import Path
 
 from cosim.errors import CosimError
 from cosim.pipeline.report_spec import FigureConfig
-from cosim.report.figures import render_figure
+from cosim.report.figures import figure_title, render_figure
 from cosim.report.resultset import ResultSet
 from cosim.report.scorecard import ClaimResult, evaluate_scorecard, tally
 from cosim.report.tables import comparison_table, default_tables, run_summary, scorecard_table
@@ -61,7 +61,7 @@ def _figure_section(results: ResultSet, report: Report) -> list[str]:
     for i, cfg in enumerate(configs, start=1):
         name = cfg.name or f"{i:02d}-{cfg.kind}"
         path = out_dir / f"{name}.png"
-        title = cfg.title or f"{cfg.kind}: {', '.join(cfg.signals or ([cfg.metric] if cfg.metric else []))}"
+        title = figure_title(cfg)
         try:
             render_figure(results, cfg, path)
         except (CosimError, ValueError, KeyError, IndexError) as exc:

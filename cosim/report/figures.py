@@ -15,6 +15,7 @@ from typing import Callable
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+from matplotlib.ticker import MaxNLocator
 
 from cosim.errors import ConfigError
 from cosim.metrics import settling_time
@@ -25,6 +26,22 @@ COLORS = ["#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e3
 _WIDTH, _PANEL_HEIGHT = 8.0, 2.6
 _DEFAULT_RUNS = {"signals": "first", "inter_event": "first"}
 _DEFAULT_SPREAD = {"ensemble": "std"}
+
+
+_TITLES = {"response": "Output vs reference", "error": "Tracking error", "input": "Control input",
+           "inter_event": "Inter-event times", "transmissions": "Cumulative transmissions",
+           "norm": "Norm", "signals": "Signals", "ensemble": "Ensemble mean and spread",
+           "histogram": "Distribution"}
+
+
+def figure_title(cfg: FigureConfig) -> str:
+    """The figure's title: ``cfg.title`` or one made from its kind and what it shows."""
+    if cfg.title:
+        return cfg.title
+    what = ", ".join(cfg.signals) if cfg.signals else (cfg.metric or "")
+    if cfg.kind in ("inter_event", "transmissions"):
+        what = f"{cfg.component or 'all components'}, {cfg.event_kind}"
+    return f"{_TITLES[cfg.kind]}: {what}" if what else _TITLES[cfg.kind]
 
 
 def _variants(r: ResultSet, cfg: FigureConfig) -> list[str]:
@@ -83,7 +100,8 @@ def _draw(ax, t: np.ndarray, v: np.ndarray, color: str, name: str, cfg: FigureCo
             lo, hi, what = np.nanmin(v, axis=0), np.nanmax(v, axis=0), "min–max"
         elif spread == "quantile":
             q0, q1 = cfg.quantiles
-            lo, hi = np.nanquantile(v, q0, axis=0), np.nanquantile(v, q1, axis=0)
+            quantile = np.nanquantile if np.isnan(v).any() else np.quantile  # nanquantile is slow
+            lo, hi = quantile(v, q0, axis=0), quantile(v, q1, axis=0)
             what = f"{q0 * 100:g}–{q1 * 100:g} %"
         else:
             lo = hi = None
@@ -124,8 +142,7 @@ def fig_signal_panels(r: ResultSet, cfg: FigureConfig) -> Figure:
     rid = r.run_ids(variants[0])[0]
     signals = r.expand(cfg.signals, rid) if cfg.signals else r.columns(rid)[:8]
     refs = _references(r, cfg, signals, rid) if cfg.kind == "response" else []
-    fig, axes = _new(len(signals), cfg.title or {"response": "Output vs reference", "input": "Control input",
-                                                  "ensemble": "Ensemble mean and spread"}.get(cfg.kind, "Signals"))
+    fig, axes = _new(len(signals), figure_title(cfg))
     for i, (ax, sig) in enumerate(zip(axes, signals)):
         for c, variant in enumerate(variants):
             t, v = r.stacked(_runs_of(r, variant, cfg), [sig])
@@ -147,7 +164,7 @@ def fig_error(r: ResultSet, cfg: FigureConfig) -> Figure:
     rid = r.run_ids(variants[0])[0]
     signals = r.expand(cfg.signals, rid)
     refs = _references(r, cfg, signals, rid)
-    fig, axes = _new(len(signals), cfg.title or "Tracking error")
+    fig, axes = _new(len(signals), figure_title(cfg))
     for ax, sig, ref in zip(axes, signals, refs):
         scale = cfg.reference_scale
         if scale is None:
@@ -177,7 +194,7 @@ def fig_norm(r: ResultSet, cfg: FigureConfig) -> Figure:
     """2-norm per sample of the (expanded) signals, per variant."""
     variants = _variants(r, cfg)
     cols = r.expand(cfg.signals, r.run_ids(variants[0])[0])
-    fig, axes = _new(1, cfg.title or f"‖{', '.join(cfg.signals)}‖")
+    fig, axes = _new(1, figure_title(cfg))
     for c, variant in enumerate(variants):
         t, v = r.stacked(_runs_of(r, variant, cfg), cols)
         _draw(axes[0], t, np.linalg.norm(v, axis=2), COLORS[c % len(COLORS)], variant, cfg)
@@ -189,8 +206,7 @@ def fig_norm(r: ResultSet, cfg: FigureConfig) -> Figure:
 def fig_inter_event(r: ResultSet, cfg: FigureConfig) -> Figure:
     """Stem plot of inter-event times at each event's time, one panel per variant, minimum marked."""
     variants = _variants(r, cfg)
-    what = f"{cfg.component or 'all'} / {cfg.event_kind}"
-    fig, axes = _new(len(variants), cfg.title or f"Inter-event times ({what})")
+    fig, axes = _new(len(variants), figure_title(cfg))
     for c, (ax, variant) in enumerate(zip(axes, variants)):
         color = COLORS[c % len(COLORS)]
         times, gaps = [], []
@@ -228,7 +244,7 @@ def fig_transmissions(r: ResultSet, cfg: FigureConfig) -> Figure:
     variants = _variants(r, cfg)
     t0, t1 = _horizon(r)
     grid = np.linspace(t0, t1, 1000)
-    fig, axes = _new(1, cfg.title or "Cumulative transmissions")
+    fig, axes = _new(1, figure_title(cfg))
     ax = axes[0]
     for c, variant in enumerate(variants):
         counts = np.stack([np.searchsorted(r.event_times(rid, cfg.component, cfg.event_kind), grid, side="right")
@@ -252,7 +268,7 @@ def fig_histogram(r: ResultSet, cfg: FigureConfig) -> Figure:
     finite = m["value"].to_numpy(np.float64)
     finite = finite[np.isfinite(finite)]
     edges = np.histogram_bin_edges(finite if finite.size else [0.0, 1.0], bins=cfg.bins)
-    fig, axes = _new(1, cfg.title or f"Distribution of {cfg.metric}")
+    fig, axes = _new(1, figure_title(cfg))
     for c, variant in enumerate(variants):
         vals = m.loc[m["variant"] == variant, "value"].to_numpy(np.float64)
         vals = vals[np.isfinite(vals)]
@@ -260,6 +276,7 @@ def fig_histogram(r: ResultSet, cfg: FigureConfig) -> Figure:
                      label=f"{variant} (n={vals.size})")
     from cosim.report.tables import metric_unit  # tables imports nothing of figures
 
+    axes[0].yaxis.set_major_locator(MaxNLocator(integer=True))
     axes[0].set_ylabel(cfg.ylabel or "runs")
     return _finish(fig, axes, cfg, xlabel=label(cfg.metric or "", cfg.unit or metric_unit(r, cfg.metric or "")))
 

@@ -78,10 +78,10 @@ class ResultSet:
     # ------------------------------------------------------------ runs
     @cached_property
     def variants(self) -> list[str]:
-        """Variants present in the results, in the pipeline's order."""
-        present = list(dict.fromkeys(self.runs["variant"]))
-        declared = [v for v in self.spec.variants if v in present]
-        return declared + [v for v in present if v not in declared]
+        """Variants present in the results, in the order of the pipeline's runs."""
+        # pipeline.json is written with sorted keys, so spec.variants lost the file's order;
+        # run_ids keep the expansion order
+        return list(dict.fromkeys(self.runs["variant"]))
 
     def ok_runs(self, variant: str | None = None) -> pd.DataFrame:
         r = self.runs[self.runs["status"] == "ok"]
