@@ -124,15 +124,15 @@ def schema() -> None:
     click.echo(json.dumps(PipelineSpec.model_json_schema(), indent=2))
 
 
-def _register_optional() -> None:
-    try:
-        from cosim.cli.fmus import fmus
-    except ImportError:  # pragma: no cover
-        return
-    main.add_command(fmus)
+def _register_subcommands() -> None:
+    from cosim.cli.fmus import fmus
+    from cosim.cli.report import report, reproduce
+
+    for cmd in (fmus, report, reproduce):
+        main.add_command(cmd)
 
 
-_register_optional()
+_register_subcommands()
 
 if __name__ == "__main__":  # pragma: no cover
     main()
