@@ -7,7 +7,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
 
-from cosim.fmi import FmuSlave, fmu_hash, resolve_fmu
+from fmpy import read_model_description
+
+from cosim.fmi import fmu_hash, resolve_fmu
+from cosim.fmi.description import read_interface
 from cosim.pipeline.execute import RunOutcome, execute_run, metric_specs
 from cosim.pipeline.loader import load_pipeline
 from cosim.pipeline.model import FmuComponentSpec, PipelineSpec
@@ -52,9 +55,13 @@ def prepare(path: str | Path, sets: list[str] | None = None) -> tuple[PipelineSp
     comps = dict(spec.system.components) if spec.system else {}
     for v in spec.variants.values():
         comps.update({k: c for k, c in v.components.items() if c is not None})
+    settable: dict[Path, set[str]] = {}
     for name, c in comps.items():
         if isinstance(c, FmuComponentSpec):
-            params[name] = set(getattr(FmuSlave(resolve_fmu(c.fmu, base_dir), name), "parameter_names", ()))
+            fmu = resolve_fmu(c.fmu, base_dir)
+            if fmu not in settable:
+                settable[fmu] = set(read_interface(read_model_description(str(fmu)), name).settable)
+            params[name] = settable[fmu]
     runs = expand_runs(spec, base_dir, [parse_set(s) for s in sets or []], hashes, params)
     return spec, runs
 

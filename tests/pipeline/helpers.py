@@ -1,0 +1,32 @@
+"""Helpers of the pipeline tests: paths and the real CLI in a subprocess."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[2]
+DATA = Path(__file__).parent / "data"
+
+
+def cli_env() -> dict[str, str]:
+    env = dict(os.environ)
+    env["PYTHONPATH"] = str(REPO) + os.pathsep + env.get("PYTHONPATH", "")
+    return env
+
+
+def cosim_cli(*args: str, timeout: float = 60, check_rc: int | None = None) -> subprocess.CompletedProcess:
+    """Run ``python -m cosim.cli.main ARGS`` (stdout/stderr captured, so not a terminal)."""
+    proc = subprocess.run([sys.executable, "-m", "cosim.cli.main", *args], capture_output=True, text=True,
+                          timeout=timeout, env=cli_env(), cwd=REPO)
+    if check_rc is not None:
+        assert proc.returncode == check_rc, f"rc {proc.returncode}\nstdout:\n{proc.stdout}\nstderr:\n{proc.stderr}"
+    return proc
+
+
+def write_pipeline(folder: Path, name: str, text: str) -> Path:
+    path = folder / f"{name}.yaml"
+    path.write_text(text)
+    return path
