@@ -121,9 +121,11 @@ def run_summary(results: ResultSet) -> str:
     spec, runs = results.spec, results.runs
     lines = [f"- **Pipeline:** `{spec.name}`" + (f" (from `{results.source}`)" if results.source else "")]
     if spec.variants:
+        names = results.variants + [v for v in spec.variants if v not in results.variants]
         lines.append("- **Variants:** " + "; ".join(
-            f"`{name}`" + (f": {v.description.strip()}" if v.description else "")
-            for name, v in spec.variants.items()))
+            f"`{name}`" + (f": {spec.variants[name].description.strip()}"
+                           if name in spec.variants and spec.variants[name].description else "")
+            for name in names))
     else:
         lines.append("- **Variants:** `base` only")
     if spec.sweep is not None:
