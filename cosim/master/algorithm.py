@@ -105,8 +105,12 @@ class Master:
         self.every_ops = every_ops
         self.upd_ops = [(_period_multiple(b.name, b.period, H), b.update, f"{b.name}.update")
                         for b in self.blocks if type(b).update is not Block.update]
-        # FMU advance: refresh gathered inputs, then one C call sets, steps and reads all
-        self.gathers = [g for g in (self.bus.inputs[f.name].gather for f in self.fmus) if g is not None]
+        # FMU advance: refresh gathered inputs, then one C call sets, steps and reads all.
+        # Blocks with continuous states are refreshed too: a gathered input buffer otherwise
+        # still holds the values of that block's last output call (one step stale when the
+        # block precedes its sources in the output order), unlike an aliased one.
+        advancing = (*self.fmus, *(b for b in self.blocks if b.n_continuous))
+        self.gathers = [g for g in (self.bus.inputs[c.name].gather for c in advancing) if g is not None]
         self.stepper: FmuStepper | None = None
 
     @staticmethod
