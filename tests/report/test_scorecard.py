@@ -129,3 +129,16 @@ def test_parse_test(text, kind, op, value, tol) -> None:
     t = parse_test(text, tolerance=0.3)
     assert (t.kind, t.op, t.value) == (kind, op, value)
     assert t.tolerance == (pytest.approx(tol) if tol is not None else None)
+
+
+def test_pipeline_loader_reports_claim_errors_with_position(tmp_path: Path) -> None:
+    from cosim.pipeline import load_pipeline
+
+    src = (Path(__file__).parent / "msd-ensemble.yaml").read_text()
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(src.replace("measured: mean(not_a_metric)", "measured: \"__import__('os')\""))
+    with pytest.raises(ConfigError) as info:
+        load_pipeline(bad)
+    line = next(i for i, ln in enumerate(bad.read_text().splitlines(), 1) if "__import__" in ln)
+    assert f"bad.yaml:{line}:" in str(info.value) and "report.scorecard[9].measured" in str(info.value)
+    assert "unknown function '__import__'" in str(info.value)
