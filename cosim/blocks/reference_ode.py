@@ -1,0 +1,103 @@
+"""Reference trajectories d(t) defined by d' = phi(d, t), and the block that integrates them.
+
+Families (``family`` parameter, coefficients in ``family_params``):
+
+    time_harmonic : phi_i(d, t) = amplitude_i sin(omega t + phase_i)   (d enters not at all)
+                    paper 002 reads "0.1 sin(2T), 0.1 cos(2T)" with T as time t:
+                    amplitude [0.1, 0.1], omega 2, phase [0, pi/2]
+    linear        : phi(d, t) = S d  (e.g. the autonomous oscillator S = [[0, w], [-w, 0]])
+
+The size n comes from the amplitude (time_harmonic) or from S (linear).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Callable
+
+import numpy as np
+
+from cosim.blocks.base import Block, Param, Port
+from cosim.blocks.registry import register
+from cosim.errors import ConfigError
+
+FAMILIES = ("time_harmonic", "linear")
+
+
+@dataclass(frozen=True)
+class ReferenceDynamics:
+    """phi(d, t) of size n; ``jacobian`` is d phi / d d (n, n), constant for both families."""
+
+    family: str
+    n: int
+    phi: Callable[[np.ndarray, float], np.ndarray]
+    jacobian: np.ndarray
+
+
+def reference_dynamics(family: str, params: dict[str, Any] | None = None,
+                       where: str = "family_params") -> ReferenceDynamics:
+    """Build phi for a named family.
+
+    Raises
+    ------
+    ConfigError
+        Unknown family or key, or sizes that do not fit.
+    """
+    params = dict(params or {})
+    if family == "time_harmonic":
+        allowed = {"amplitude", "omega", "phase"}
+        if set(params) - allowed:
+            raise ConfigError(f"time_harmonic has unknown keys {sorted(set(params) - allowed)}; "
+                              f"allowed {sorted(allowed)}", key=where)
+        amp = np.atleast_1d(np.asarray(params.get("amplitude", [0.1, 0.1]), dtype=float))
+        n = amp.size
+        phase = np.broadcast_to(np.atleast_1d(np.asarray(
+            params.get("phase", [0.0, np.pi / 2] if n == 2 else 0.0), dtype=float)), (n,)).copy()
+        omega = float(params.get("omega", 2.0))
+
+        def phi(d: np.ndarray, t: float) -> np.ndarray:
+            return amp * np.sin(omega * t + phase)
+
+        return ReferenceDynamics(family, n, phi, np.zeros((n, n)))
+    if family == "linear":
+        if set(params) - {"S"} or "S" not in params:
+            raise ConfigError("family 'linear' needs exactly the key S (n x n matrix)", key=where)
+        S = np.atleast_2d(np.asarray(params["S"], dtype=float))
+        if S.shape[0] != S.shape[1]:
+            raise ConfigError(f"S must be square, got {S.shape}", key=where)
+        return ReferenceDynamics(family, S.shape[0], lambda d, t: S @ d, S)
+    raise ConfigError(f"unknown reference family {family!r}; known: {', '.join(FAMILIES)}", key=where)
+
+
+@register
+class ReferenceODE(Block):
+    """Reference d(t) from d' = phi(d, t) (named family); outputs d and phi = d'."""
+
+    kind = "reference.ode"
+    params = (
+        Param("family", "str", "time_harmonic", "phi family: time_harmonic | linear", "", choices=FAMILIES),
+        Param("family_params", "any", None, "coefficients of the family (see the module docstring)"),
+        Param("d0", "vector", doc="initial value d(t0), shape (n,)"),
+    )
+
+    def setup(self) -> None:
+        self.dyn = reference_dynamics(self.p["family"], self.p["family_params"],
+                                      f"{self.name}.parameters.family_params")
+        n = self.dyn.n
+        if self.p["d0"].size != n:
+            raise ConfigError(f"block '{self.name}': d0 has {self.p['d0'].size} elements, phi has {n}",
+                              key=f"{self.name}.parameters.d0")
+        self.inputs = ()
+        self.outputs = (Port("d", n, "", "reference d(t)"), Port("phi", n, "", "d'(t) = phi(d, t)"))
+        self.feedthrough = False
+        self.n_continuous = n
+
+    def initial_state(self) -> np.ndarray:
+        return self.p["d0"].copy()
+
+    def derivatives(self, t: float, x: np.ndarray) -> np.ndarray:
+        return self.dyn.phi(x, t)
+
+    def output(self, t: float) -> None:
+        self.y.d[:] = self.x
+        self.y.phi[:] = self.dyn.phi(self.x, t)
