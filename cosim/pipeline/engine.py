@@ -101,7 +101,7 @@ def run_pipeline(path: str | Path, out: str | Path, sets: list[str] | None = Non
     metrics = metric_specs(spec.metrics)
     # what `cosim report DIR` needs to re-render without the YAML file
     write_json({"spec": spec.model_dump(mode="json"), "source": str(Path(path).resolve()),
-                "run_ids": [r.run_id for r in runs]}, store.root / "pipeline.json")
+                "run_ids": [r.run_id for r in runs]}, store.root / "pipeline.json", sort_keys=False)
 
     def collect(outcome: RunOutcome) -> None:
         store.write_run(outcome.record, outcome.signals, outcome.events, outcome.metrics)

@@ -52,10 +52,11 @@ def write_parquet(df: pd.DataFrame, path: Path) -> None:
     _atomic(path, lambda tmp: pq.write_table(table, tmp))
 
 
-def write_json(obj: Any, path: Path) -> None:
+def write_json(obj: Any, path: Path, sort_keys: bool = True) -> None:
+    """Write ``obj`` as JSON to ``path`` atomically (``sort_keys=False`` keeps mapping order)."""
     def w(tmp: str) -> None:
         with open(tmp, "w") as fh:
-            json.dump(obj, fh, sort_keys=True, default=str)
+            json.dump(obj, fh, sort_keys=sort_keys, default=str)
     _atomic(path, w)
 
 
