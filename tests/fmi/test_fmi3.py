@@ -9,7 +9,7 @@ from fmpy.fmi2 import FMU2Slave
 
 from cosim.errors import FmiCallError
 from cosim.fmi import FmuSlave, extract_fmu, validate
-from container import make_container_fmu
+from .container import make_container_fmu
 
 HS = [0.01] * 50 + [0.0031, 0.0004, 0.0365] * 5 + [0.1] * 5
 
