@@ -126,8 +126,10 @@ class System:
         if not problems:
             self.order = self._topological_order(problems)
         if problems:
-            raise SystemDefinitionError("; ".join(problems) if len(problems) == 1 else
+            err = SystemDefinitionError("; ".join(problems) if len(problems) == 1 else
                                         f"{len(problems)} problems: " + "; ".join(problems))
+            err.problems = list(problems)
+            raise err
 
     # ----------------------------------------------------------------- checks
     def _port(self, ref: PortRef, output: bool, problems: list[str], conn: str) -> Port | None:
@@ -151,19 +153,23 @@ class System:
         return port
 
     def _resolve(self, problems: list[str]) -> None:
+        self._failed_targets: set[tuple[str, str]] = set()
         for c in self.connections:
             sp = self._port(c.src, True, problems, c.text)
             dp = self._port(c.dst, False, problems, c.text)
             if sp is None or dp is None:
+                self._failed_targets.add((c.dst.component, c.dst.port))
                 continue
             s_el, d_el = c.src.elements(sp.size), c.dst.elements(dp.size)
             if len(s_el) != len(d_el):
                 problems.append(f"{c.text}: size mismatch, {c.src.text} has {len(s_el)} element(s), "
                                 f"{c.dst.text} has {len(d_el)}")
+                self._failed_targets.add((c.dst.component, c.dst.port))
                 continue
             if sp.unit and dp.unit and sp.unit != dp.unit:
                 problems.append(f"{c.text}: unit mismatch, {c.src.text} is '{sp.unit}', "
                                 f"{c.dst.text} is '{dp.unit}'")
+                self._failed_targets.add((c.dst.component, c.dst.port))
                 continue
             lst = self.sources.setdefault((c.dst.component, c.dst.port), [])
             for se, de in zip(s_el, d_el):
@@ -177,6 +183,8 @@ class System:
                 if twice:
                     problems.append(f"input {name}.{port.name}{twice} is driven by more than one connection")
                 missing = [i for i in range(port.size) if i not in driven]
+                if (name, port.name) in self._failed_targets:
+                    continue  # already reported with the connection that failed
                 if missing and not comp.may_leave_unconnected(port.name):
                     sel = "" if len(missing) == port.size else str(missing)
                     problems.append(f"input {name}.{port.name}{sel} is not connected")

@@ -125,3 +125,14 @@ def test_set_override_and_bad_set(tmp_path):
     res = CliRunner().invoke(main, ["check", str(f), "--set", "nothing.here=1"])
     assert res.exit_code == 2
     assert "neither a top-level key" in res.output
+
+
+def test_system_problems_point_at_their_connection_lines(tmp_path):
+    text = BASE.replace("plant.x -> ctrl.u[0]", "plant.pos -> ctrl.u[0]").replace(
+        "ctrl.y -> plant.F", "ctrl.y -> plant.G")
+    code, out = _check(tmp_path, text)
+    assert code == 2
+    lines = out.splitlines()
+    assert len(lines) == 2, out
+    assert ":10:7: system.connections[0] 'plant.pos -> ctrl.u[0]': 'plant' has no output 'pos'" in lines[0]
+    assert ":12:7: system.connections[2] 'ctrl.y -> plant.G': 'plant' has no input 'G' (inputs: F)" in lines[1]
