@@ -1,0 +1,111 @@
+# Paper 000, Example 2: event-triggered adaptive neural finite-time tracking with Nussbaum
+# gains (a stochastic mass-spring-damper), Monte Carlo over 100 noise seeds per trigger rule.
+name: et-nussbaum-example2
+extends: shared/et-nussbaum-example2-system.yaml
+description: >
+  Paper 000 (J. Low Freq. Noise, Vib. Active Control 2023), Example 2: a stochastic mass-spring-damper
+  with unknown time-varying control directions and a dead-zone input, tracking y_d = sin t
+  under controller.nussbaum_dsc (DSC + compensation signals + RBF networks with one adaptive
+  law + Nussbaum gains) and four rules for sending the control to the actuator:
+  relative_csch (the paper's rule, located in continuous time), periodic (every H = 0.01 s),
+  fixed_threshold (send-on-delta) and relative_threshold (Xing et al. 2017).
+  100 noise seeds per rule. Horizon 20 s (PLACEHOLDER of the spec); the plant integrates
+  Euler-Maruyama with dt = 1e-3 s (spec) inside a communication step H = 0.01 s, which the
+  controller's continuous states (integrated by the master with the plant state held) allow;
+  trigger instants are bisected to 1e-5 s inside the step. Measured cost on 2 cores: about
+  COST2 for all runs.
+variants:
+  relative_csch:
+    description: "paper's rule: |varpi - v| >= mu0 |v| + mu1 csch(1 + z1^2 + z2^2), mu0 = 0.2, mu1 = 1"
+  periodic:
+    description: "time-triggered baseline: v = varpi at every step H = 0.01 s"
+    components:
+      trig: {block: trigger.periodic, parameters: {period: 0.01}}
+    remove_connections: [ctrl.z -> trig.z]
+  fixed_threshold:
+    description: "fixed threshold (send-on-delta): |varpi - v| >= 0.85 = mu1 csch(1)"
+    components:
+      trig: {block: trigger.send_on_delta, parameters: {delta: 0.85}}
+    remove_connections: [ctrl.z -> trig.z]
+  relative_threshold:
+    description: "Xing et al. 2017: |varpi - v| >= 0.2 |v| + 0.85 (the csch term frozen at z = 0)"
+    components:
+      trig: {block: trigger.relative_threshold, parameters: {delta: 0.2, m: 0.85}}
+    remove_connections: [ctrl.z -> trig.z]
+seeds: 100
+metrics:
+  - {name: rms_z1, kind: rms, signal: "ctrl.z[0]", reference: 0.0, options: {t_from: 5.0}}
+  - {name: max_abs_z1_late, kind: max_abs, signal: "ctrl.z[0]", reference: 0.0, options: {t_from: 5.0}}
+  - {name: rms_z1_after_10s, kind: rms, signal: "ctrl.z[0]", reference: 0.0, options: {t_from: 10.0}}
+  - {name: settling_z1_02, kind: settling_time, signal: "ctrl.z[0]", reference: 0.0, options: {band: 0.2, reference_scale: 1.0}}
+  - {name: settling_z1_01, kind: settling_time, signal: "ctrl.z[0]", reference: 0.0, options: {band: 0.1, reference_scale: 1.0}}
+  - {name: iae_z1, kind: iae, signal: "ctrl.z[0]", reference: 0.0}
+  - {name: triggers, kind: trigger_count, options: {component: trig}}
+  - {name: saving_vs_periodic, kind: communication_saving, options: {component: trig, period: 0.01}}
+  - {name: iet_min, kind: iet_min, options: {component: trig}}
+  - {name: iet_mean, kind: iet_mean, options: {component: trig}}
+  - {name: max_abs_xi2, kind: max_abs, signal: "ctrl.xi[1]"}
+  - {name: max_abs_N2, kind: max_abs, signal: "ctrl.N[1]"}
+  - {name: max_abs_x2, kind: max_abs, signal: "plant.x[1]"}
+  - {name: max_theta, kind: max_abs, signal: "ctrl.theta[0]"}
+  - {name: max_abs_u_minus_v, kind: max_abs, signal: "plant.u[0]", reference: "plant.v_applied[0]"}
+  - {name: effort_v, kind: effort_energy, signal: "plant.v_applied[0]"}
+report:
+  title: "Paper 000, Example 2: event-triggered adaptive neural finite-time tracking with Nussbaum gains"
+  intro: >
+    Reproduction of Example 2 of "Event-triggered adaptive neural finite-time tracking control
+    for non-strict feedback stochastic nonlinear systems with unknown time-varying control
+    directions and input nonlinearities" following ../shared/papers/spec-000-et-nussbaum.md.
+    Most formulas of the paper were lost in extraction: the controller, the trigger rule and
+    the compensation signals are the spec's RECONSTRUCTED forms, each a named option
+    (ctrl.nussbaum, ctrl.control_form, ctrl.smoothing, ctrl.compensation, trig.z0, plant.h1_freq / plant.h1_phase for the printed h1 = -2 + 0.5 sin(5), plant.actuator).
+    The spring and damper constants k = 1, c = 0.5, x(0) = [0.2, 0] and the input nonlinearity (the dead-zone of Example 1; the paper's was lost) are the spec's PLACEHOLDERs. All design gains (k, c, a, gamma, kappa, l, filter_tau, beta, lam,
+    sigma, mu0, mu1, iota, o, the RBF layout) are OURS (PLACEHOLDER): the paper lists them but
+    the values were lost. The paper reports one sample path; claims "in probability" are shown
+    here over 100 noise seeds per trigger rule (ensemble mean and 5-95 % band).
+  figures:
+    - {kind: response, name: fig10-x1-yd, signals: ["plant.x[0]"], reference: "ref.y[0]", variants: [relative_csch], runs: mean,
+        title: "x1 and y_d (paper Figure 10)", caption: "Ensemble mean of x1 with the 5-95 % band over the noise seeds; y_d = sin t."}
+    - {kind: ensemble, name: fig11-z1, signals: ["ctrl.z[0]"], spread: quantile,
+        title: "Tracking error z1 (paper Figure 11)", caption: "Ensemble mean of z1 = x1 - y_d with the 5-95 % band, per trigger rule."}
+    - {kind: input, name: fig12-u-v, signals: ["plant.u[0]", "plant.v_applied[0]"], variants: [relative_csch], runs: first,
+        title: "u(v(t)) and v(t) (paper Figure 12)", caption: "Actuator output u(v) (dead-zone) and the event-triggered input v, first seed."}
+    - {kind: input, name: fig13-varpi-v, signals: ["ctrl.varpi[0]", "plant.v_applied[0]"], variants: [relative_csch], runs: first, t_to: 6.0,
+        title: "varpi(t) and v(t) (paper Figure 13)", caption: "Time-triggered control varpi and the held input v (first seed, first 6 s): v is piecewise constant."}
+    - {kind: ensemble, name: fig14-xi2-N2, signals: ["ctrl.xi[1]", "ctrl.N[1]"], variants: [relative_csch], spread: minmax,
+        title: "xi2 and N(xi2) (paper Figure 14)", caption: "Nussbaum argument and gain of the last stage, mean and min-max over seeds."}
+    - {kind: ensemble, name: fig15-x2, signals: ["plant.x[1]"], variants: [relative_csch], spread: quantile,
+        title: "State x2 (paper Figure 15)", caption: "Ensemble mean of x2 with the 5-95 % band."}
+    - {kind: ensemble, name: fig16-theta, signals: ["ctrl.theta[0]"], variants: [relative_csch], spread: minmax,
+        title: "Adaptive parameter theta-hat (paper Figure 16)", caption: "Mean and min-max over seeds."}
+    - {kind: inter_event, name: fig17-inter-event, component: trig, variants: [relative_csch], runs: first,
+        title: "Inter-event times t_(k+1) - t_k (paper Figure 17)", caption: "Located trigger instants of the first seed; the minimum is marked."}
+    - {kind: histogram, name: settling-z1, metric: settling_z1_02, bins: 20,
+        title: "z1 settling time into |z1| <= 0.2", caption: "Distribution over seeds (neighbourhood radius 0.2 is ours)."}
+    - {kind: histogram, name: iet-min, metric: iet_min, bins: 20, variants: [relative_csch, fixed_threshold, relative_threshold],
+        title: "Minimum inter-event time per run", caption: "Zeno check: every run's smallest located inter-event time."}
+    - {kind: transmissions, name: transmissions, period: 0.01, component: trig, runs: mean,
+        title: "Cumulative transmissions", caption: "Mean over seeds against periodic sending every 0.01 s."}
+  tables:
+    - {title: "Tracking, communication and boundedness per trigger rule (mean ± std over seeds)",
+        metrics: [rms_z1, rms_z1_after_10s, max_abs_z1_late, settling_z1_02, settling_z1_01, iae_z1, triggers, saving_vs_periodic, iet_min, iet_mean, max_abs_xi2, max_abs_N2, max_abs_x2, max_theta, max_abs_u_minus_v, effort_v]}
+  scorecard:
+    - {name: "x1 tracks y_d (RMS of z1 after 5 s)", paper: "small (Figure 10)", measured: "mean(rms_z1, variant=relative_csch)", test: "< 0.1", note: "threshold 0.1 (10 % of the reference amplitude) is ours"}
+    - {name: "z1 enters a small neighbourhood in finite time (|z1| <= 0.2, slowest seed)", paper: "finite time (Figure 11)", measured: "max(settling_z1_02, variant=relative_csch)", test: "< 20", unit: s, note: "settling time = last exit from the band; nan (fails) if a seed never settles"}
+    - {name: "second moment of z1 after 10 s stays small (ensemble mean of RMS^2 proxy)", paper: "bounded in probability", measured: "q95(rms_z1_after_10s, variant=relative_csch)", test: "< 0.15"}
+    - {name: "u(v) differs from v through the nonlinearity", paper: "Figure 12", measured: "mean(max_abs_u_minus_v, variant=relative_csch)", test: "> 0.1"}
+    - {name: "v is piecewise constant against varpi: fewer transmissions than periodic", paper: "Figure 13", measured: "mean(triggers, variant=relative_csch) < mean(triggers, variant=periodic)", test: "true"}
+    - {name: "communication saving against periodic sending (H = 0.01 s)", paper: "saving claimed, no number", measured: "mean(saving_vs_periodic, variant=relative_csch)", test: "> 0.5"}
+    - {name: "xi2 bounded", paper: "Figure 14", measured: "peak(ctrl.xi[1], variant=relative_csch)", test: "< 1"}
+    - {name: "N(xi2) bounded", paper: "Figure 14", measured: "peak(ctrl.N[1], variant=relative_csch)", test: "< 10"}
+    - {name: "x2 bounded", paper: "Figure 15", measured: "peak(plant.x[1], variant=relative_csch)", test: "< 5"}
+    - {name: "theta-hat bounded", paper: "Figure 16", measured: "peak(ctrl.theta[0], variant=relative_csch)", test: "< 10"}
+    - {name: "no Zeno: minimum located inter-event time over the whole ensemble", paper: "bounded away from 0 (Figure 17)", measured: "min_gap(events, component=trig, variant=relative_csch)", test: "> 1e-4", unit: s, note: "1e-4 s = 10 x the event location tolerance"}
+    - {name: "all runs finished", paper: "-", measured: "count(runs, status=failed)", test: "< 1"}
+  notes:
+    - "PLACEHOLDER (ours): every controller and trigger gain, the horizon 20 s, the RBF layout, k = 1 N/m, c = 0.5 N.s/m, x(0) = [0.2, 0], the input nonlinearity (Example 1's dead-zone)."
+    - "RECONSTRUCTED (spec), each a named option: the compensation signals (ctrl.compensation), the quartic-Lyapunov adaptive law, the virtual controls with N(xi_i), the Nussbaum function (ctrl.nussbaum: exp_cos, the default, or sq_cos), the placement of N(xi_n) in varpi (ctrl.control_form), the tanh smoothing of sig^(4 beta - 3) (ctrl.smoothing), the trigger rule with csch (trig.mu0, trig.mu1, trig.shift, trig.z0), the plant form dx2 = [h2 u - (k x1 + c x2)]/m dt + 0.6 x1 x2 dW and the reading sin(5 t) of the printed h1 (plant.h1_freq, plant.h1_phase)."
+    - "control_form: the spec writes varpi = -(1+mu0)[alpha_n tanh(v_n^3 alpha_n / o) + iota tanh(v_n^3 iota / o)] with alpha_n = N(xi_n) abar_n. x tanh(v^3 x / o) has the sign of v whatever the sign of x, so that form drops the Nussbaum sign and cannot handle h_n < 0 (both examples have h_2 < 0). The default nussbaum_gain puts N(xi_n) outside: varpi = N(xi_n) (1+mu0)[abar_n tanh(v_n^3 abar_n / o) + iota tanh(v_n^3 iota / o)], dxi_n/dt = gamma_n v_n^3 times the bracket; spec_literal keeps the spec's text."
+    - "The noise enters each state through its own Wiener process (diagonal diffusion of the shared plant runtime); the spec's g_i(x)^T d omega with one common omega is not distinguishable in these examples."
+    - "The actuator memory (backlash, hysteresis) is committed once per communication step: v is held over a step, and both models are rate independent, so this is exact (tests/studies/nussbaum/test_actuators.py)."
+    - "The actuator sweep (none, saturation, dead-zone, backlash, hysteresis) is pipelines/et-nussbaum-example2-actuators.yaml with fewer seeds."
