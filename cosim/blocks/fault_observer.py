@@ -57,11 +57,9 @@ class NnFaultObserver(Block):
         self.uf0 = np.zeros(m) if p["uf0"] is None else p["uf0"].copy()
         if self.uf0.size != m:
             raise param_error(self, "uf0", f"has {self.uf0.size} entries, the model has {m} inputs")
-        ins = [Port("x", n, "", "measured plant state"), Port("u", m, "", "applied input"),
-               Port("mu", m, "", "optimal-control part mu of the input")]
-        if p["error_signal"] == "extended_estimate":
-            ins.append(Port("d", n, "", "reference d"))
-        self.inputs = tuple(ins)
+        self.inputs = (Port("x", n, "", "measured plant state"), Port("u", m, "", "applied input"),
+                       Port("mu", m, "", "optimal-control part mu of the input"),
+                       Port("d", n, "", "reference d (used by error_signal extended_estimate)"))
         self.outputs = (Port("xhat", n, "", "state estimate"), Port("uf_hat", m, "", "fault estimate"))
         self.feedthrough = False
         self.n_continuous = n + m

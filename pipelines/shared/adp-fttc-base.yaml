@@ -73,6 +73,7 @@ system:
     - plant.x -> obs.x
     - comp.u -> obs.u
     - ctrl.mu -> obs.mu
+    - ref.d -> obs.d
     - plant.x -> obs_err.u1
     - obs.xhat -> obs_err.u2
     - obs.uf_hat -> uf_err.u1
@@ -86,44 +87,3 @@ experiment:
   substeps: 1
   record: [plant.x, ref.d, eps.y, obs.xhat, obs.uf_hat, obs_err.y, uf_err.y, fault.y,
            ctrl.mu, ctrl.W, ctrl.g_h, comp.u, trig.lhs, trig.rhs]
-variants:
-  beets:
-    description: the paper's scheme, BEETS transmission with fault compensation
-  beets_no_compensation:
-    description: BEETS, the fault estimate is not added (u = mu)
-    set: {comp.compensate: false}
-  periodic:
-    description: time-triggered transmission every T, with compensation
-    components:
-      trig:
-        block: trigger.periodic
-        parameters: {period: 0.01, size: 4}
-    set:
-      experiment.record: [plant.x, ref.d, eps.y, obs.xhat, obs.uf_hat, obs_err.y, uf_err.y, fault.y,
-                          ctrl.mu, ctrl.W, ctrl.g_h, comp.u]
-  lqr:
-    description: discounted LQR on the linearisation at the origin (python-control), BEETS, compensation
-    components:
-      ctrl:
-        block: controller.discounted_lqr
-        parameters: {model: affine2, Q: [270.0, 40.0], R: 0.01, discount: 0.4}
-    set:
-      experiment.record: [plant.x, ref.d, eps.y, obs.xhat, obs.uf_hat, obs_err.y, uf_err.y, fault.y,
-                          ctrl.mu, comp.u, trig.lhs, trig.rhs]
-    connections:
-      - plant.x -> eps.u1
-      - ref.d -> eps.u2
-      - eps.y -> trig.u[0:2]
-      - ref.d -> trig.u[2:4]
-      - trig.y -> ctrl.chi_s
-      - ctrl.mu -> comp.mu
-      - obs.uf_hat -> comp.uf_hat
-      - comp.u -> plant.u
-      - fault.y -> plant.u_f
-      - plant.x -> obs.x
-      - comp.u -> obs.u
-      - ctrl.mu -> obs.mu
-      - plant.x -> obs_err.u1
-      - obs.xhat -> obs_err.u2
-      - obs.uf_hat -> uf_err.u1
-      - fault.y -> uf_err.u2

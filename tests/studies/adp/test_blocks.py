@@ -70,7 +70,7 @@ def test_observer_recovers_a_constant_fault_without_mu_term():
     model = affine_model("affine2")
     x, uf, u = np.array([0.1, -0.1]), 0.7, 0.0
     for _ in range(1500):
-        out = h.step(x=x, u=[u], mu=[0.0])
+        out = h.step(x=x, u=[u], mu=[0.0], d=[0.0, 0.0])
         u = -0.5 * x[0]  # some bounded feedback keeps the plant near the origin
         for _ in range(10):
             x = x + 1e-3 * (model.f(x) + model.g(x)[:, 0] * (u - uf))
