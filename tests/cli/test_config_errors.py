@@ -133,6 +133,7 @@ def test_system_problems_point_at_their_connection_lines(tmp_path):
     code, out = _check(tmp_path, text)
     assert code == 2
     lines = out.splitlines()
-    assert len(lines) == 2, out
+    assert len(lines) == 3, out  # the third is true too: nothing drives plant.F any more
+    assert ":4:5: system.components.plant: input plant.F is not connected" in lines[2]
     assert ":10:7: system.connections[0] 'plant.pos -> ctrl.u[0]': 'plant' has no output 'pos'" in lines[0]
     assert ":12:7: system.connections[2] 'ctrl.y -> plant.G': 'plant' has no input 'G' (inputs: F)" in lines[1]
