@@ -103,8 +103,13 @@ class Master:
                 every_ops.append((fn, f"{name}.output"))
         self.out_ops = out_ops
         self.every_ops = every_ops
+        updating = [b for b in self.blocks if type(b).update is not Block.update]
         self.upd_ops = [(_period_multiple(b.name, b.period, H), b.update, f"{b.name}.update")
-                        for b in self.blocks if type(b).update is not Block.update]
+                        for b in updating]
+        # a block without feedthrough runs before its sources: refresh its gathered
+        # inputs after the output pass so that update() sees this step's values
+        self.late_gathers = [g for g in (self.bus.inputs[b.name].gather for b in updating
+                                         if not b.feedthrough) if g is not None]
         # FMU advance: refresh gathered inputs, then one C call sets, steps and reads all.
         # Blocks with continuous states are refreshed too: a gathered input buffer otherwise
         # still holds the values of that block's last output call (one step stale when the
@@ -241,7 +246,7 @@ class Master:
             rows.append(N)
         rec_k = np.array(rows)
         record_row, finish_record = self._recorder(len(rows))
-        out_ops, upd_ops = self.out_ops, self.upd_ops
+        out_ops, upd_ops, late_gathers = self.out_ops, self.upd_ops, self.late_gathers
         bus = self.bus.values
         r = 0
         next_rec = 0
@@ -277,6 +282,8 @@ class Master:
                     next_rec = rows[r] if r < len(rows) else -1
                 if k == N:
                     break
+                for g in late_gathers:
+                    g()
                 for m, fn, label in upd_ops:
                     if m == 1 or k % m == 0:
                         fn(t)
