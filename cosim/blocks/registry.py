@@ -9,6 +9,7 @@ from cosim.blocks.base import Block, BlockInfo
 from cosim.errors import ConfigError
 
 _REGISTRY: dict[str, type[Block]] = {}
+_BROKEN: dict[str, str] = {}
 _LOADED = False
 
 
@@ -33,7 +34,10 @@ def _load_builtin() -> None:
 
     for mod in sorted(pkgutil.walk_packages(pkg.__path__, prefix="cosim.blocks.")):
         if mod.name.rsplit(".", 1)[-1] not in {"base", "registry"}:
-            importlib.import_module(mod.name)
+            try:
+                importlib.import_module(mod.name)
+            except Exception as exc:  # one broken module must not hide every other block
+                _BROKEN[mod.name] = f"{type(exc).__name__}: {exc}"
 
 
 def block_class(kind: str, key: str | None = None) -> type[Block]:
@@ -57,8 +61,9 @@ def block_class(kind: str, key: str | None = None) -> type[Block]:
     try:
         return _REGISTRY[kind]
     except KeyError:
+        broken = "".join(f"; module {m} failed to import ({e})" for m, e in sorted(_BROKEN.items()))
         raise ConfigError(
-            f"unknown block '{kind}'; known blocks: {', '.join(sorted(_REGISTRY))}", key=key
+            f"unknown block '{kind}'; known blocks: {', '.join(sorted(_REGISTRY))}{broken}", key=key
         ) from None
 
 
