@@ -154,9 +154,28 @@ def validate(data: dict[str, Any], pos: dict[tuple, Pos], file: str) -> Pipeline
     if spec.experiment is None:
         problems.append(ConfigError("required key missing (here or in the extended file)", file=file,
                                     line=1, column=1, key="experiment"))
+    problems += _metric_problems(spec, pos, file)
     if problems:
         raise ConfigErrors(problems)
     return spec
+
+
+def _metric_problems(spec: PipelineSpec, pos: dict[tuple, Pos], file: str) -> list[ConfigError]:
+    """Metric entries the metrics layer rejects (unknown kind, bad options), with positions."""
+    from cosim.metrics import MetricSpec
+
+    out, names = [], set()
+    for i, m in enumerate(spec.metrics):
+        f, ln, col = _locate(pos, ("metrics", i), file)
+        if m.name in names:
+            out.append(ConfigError(f"metric name '{m.name}' used twice", file=f, line=ln, column=col,
+                                   key=f"metrics[{i}].name"))
+        names.add(m.name)
+        try:
+            MetricSpec(name=m.name, kind=m.kind, signal=m.signal, reference=m.reference, options=dict(m.options))
+        except ConfigError as exc:
+            out.append(ConfigError(exc.message.splitlines()[0], file=f, line=ln, column=col, key=f"metrics[{i}]"))
+    return out
 
 
 def load_pipeline(path: str | Path, overrides: list[str] | None = None) -> tuple[PipelineSpec, dict[tuple, Pos]]:

@@ -137,3 +137,10 @@ def test_system_problems_point_at_their_connection_lines(tmp_path):
     assert ":4:5: system.components.plant: input plant.F is not connected" in lines[2]
     assert ":10:7: system.connections[0] 'plant.pos -> ctrl.u[0]': 'plant' has no output 'pos'" in lines[0]
     assert ":12:7: system.connections[2] 'ctrl.y -> plant.G': 'plant' has no input 'G' (inputs: F)" in lines[1]
+
+
+def test_bad_metric_is_a_config_error_at_check_time(tmp_path):
+    text = BASE + "metrics:\n  - {name: rms_x, kind: rms, signal: \"plant.x[0]\"}\n  - {name: s, kind: setling_time, signal: \"plant.x[0]\"}\n"
+    code, out = _check(tmp_path, text)
+    assert code == 2, out
+    assert ":18:5: metrics[1]:" in out and "setling_time" in out
