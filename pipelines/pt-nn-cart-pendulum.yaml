@@ -104,3 +104,61 @@ metrics:
   - {name: violations_q_theta, kind: constraint_count, signal: "plant.q[1]", options: {bound: 2.0}}
   - {name: violations_qd_x, kind: constraint_count, signal: "plant.qd[0]", options: {bound: 2.5}}
   - {name: violations_qd_theta, kind: constraint_count, signal: "plant.qd[1]", options: {bound: 3.0}}
+report:
+  title: "Paper 001: predefined-time adaptive NN tracking with full-state constraints (cart with inverted pendulum)"
+  intro: >
+    Reproduction of the simulation of paper 001 (spec ../shared/papers/spec-001-predefined-time.md).
+    TEXT: plant M = 10 kg, m = 1 kg, l = 1 m, g = 10 m/s², reference q_d = [sin t, π/2], gains k1..k8 = 5,
+    η = 0.5, no disturbance. RECONSTRUCTED (options): plant and controller model 'lagrangian'
+    (M12 = −m l sin θ, C12 = −m l θ̇ cos θ; variant pt_nn_literal uses the printed matrices); the printed
+    extra k3 z1 term in α1 dropped; one θ̂ per coordinate (ctrl.adaptation); RBF centres on the diagonal
+    (5 nodes at (c, …, c), c ∈ {−2, −1, 0, 1, 2}, ctrl.rbf_layout); the comparator [47] replaced by the same
+    backstepping without mapping and with sig^r only (ft_nn) and by a computed-torque PD (ct_pd).
+    PLACEHOLDER (ours, the paper gives none): a = [1.5, 2.0], b = [2.5, 3.0], c = [30, 15], σ1..σ4 = 1,
+    γ1..γ4 = 5 (used only in T_d), θ̂(0) = 0, x3(0) = 0, q(0) = [0.5, 1.0], q̇(0) = 0, RBF width 2, horizon 10 s,
+    communication step 1 ms (plant RK4 1 ms, controller states RK4 over H with held inputs), convergence
+    band |e| < 0.02 (m or rad), steady-state error = mean error over the last 10 % (1 s), Kp = 25, Kd = 10 of ct_pd.
+  figures:
+    - {kind: response, name: fig03-x-output, title: "Fig. 3: x and its reference", signals: ["plant.q[0]"], reference: ["ref.y[0]"], variants: [pt_nn, ft_nn, ct_pd]}
+    - {kind: signals, name: fig04-x-errors, title: "Fig. 4: errors z1, z2, z3 (x)", signals: ["ctrl.z1[0]", "ctrl.z2[0]", "ctrl.z3[0]"], variants: [pt_nn, ft_nn]}
+    - {kind: signals, name: fig05-x-states, title: "Fig. 5: states ξ1 = x, ξ2 = ẋ", signals: ["plant.q[0]", "plant.qd[0]"], variants: [pt_nn, ft_nn, ct_pd]}
+    - {kind: input, name: fig06-x-input, title: "Fig. 6: control F", signals: ["ctrl.u[0]"], variants: [pt_nn, ft_nn, ct_pd]}
+    - {kind: response, name: fig07-theta-output, title: "Fig. 7: θ and its reference", signals: ["plant.q[1]"], reference: ["ref.y[1]"], variants: [pt_nn, ft_nn, ct_pd]}
+    - {kind: signals, name: fig08-theta-errors, title: "Fig. 8: errors z1, z2, z3 (θ)", signals: ["ctrl.z1[1]", "ctrl.z2[1]", "ctrl.z3[1]"], variants: [pt_nn, ft_nn]}
+    - {kind: signals, name: fig09-theta-states, title: "Fig. 9: states ξ1 = θ, ξ2 = θ̇", signals: ["plant.q[1]", "plant.qd[1]"], variants: [pt_nn, ft_nn, ct_pd]}
+    - {kind: input, name: fig10-theta-input, title: "Fig. 10: control τ", signals: ["ctrl.u[1]"], variants: [pt_nn, ft_nn, ct_pd]}
+  tables:
+    - title: "Table 1 (produced by cosim): convergence time (|e| < 0.02 for good, s; nan = never), RMS / max / steady-state error, control effort ∫u² dt and max |u|, per coordinate"
+      metrics: [conv_time_x, conv_time_theta, rms_x, rms_theta, max_err_x, max_err_theta, sse_x, sse_theta, effort_x, effort_theta, umax_x, umax_theta]
+      by: [variant]
+      stat: mean
+    - title: "Constraint check from the signals: max |q_i|, |q̇_i| (bounds a = [1.5, 2.0], b = [2.5, 3.0]; pt_nn_wide uses b = [10, 10], c = [300, 100]) and samples past the spec's bounds"
+      metrics: [qmax_x, qmax_theta, qdmax_x, qdmax_theta, umax_x, umax_theta, violations_q_x, violations_q_theta, violations_qd_x, violations_qd_theta]
+      by: [variant]
+      stat: mean
+  scorecard:
+    - {name: "T_d as the paper reports it, 3π/(2 k_r), from the gains", paper: 0.5604, measured: "final(ctrl.Td[1], variant=pt_nn)", test: "within 0.1%", unit: s}
+    - {name: "T_d from the theorem's formula 3π/(2 η min(k_r, k_s)), from the gains", paper: 0.5604, measured: "final(ctrl.Td[0], variant=pt_nn)", test: "within 1%", unit: s, note: "1.185 s: the paper dropped η and the min"}
+    - {name: "x error within 0.02 after T_d = 0.5604 s", paper: 0.5604, measured: "mean(conv_time_x, variant=pt_nn)", test: "<= paper", unit: s, note: "nan: never converges"}
+    - {name: "θ error within 0.02 after T_d = 0.5604 s", paper: 0.5604, measured: "mean(conv_time_theta, variant=pt_nn)", test: "<= paper", unit: s}
+    - {name: "x error within 0.02 after the formula's T_d = 1.185 s", paper: 1.185, measured: "mean(conv_time_x, variant=pt_nn)", test: "<= paper", unit: s}
+    - {name: "max |x| / a1 < 1", paper: 1.0, measured: "max(qmax_x, variant=pt_nn) / 1.5", test: "< 1"}
+    - {name: "max |θ| / a2 < 1", paper: 1.0, measured: "max(qmax_theta, variant=pt_nn) / 2.0", test: "< 1"}
+    - {name: "max |ẋ| / b1 < 1", paper: 1.0, measured: "max(qdmax_x, variant=pt_nn) / 2.5", test: "< 1"}
+    - {name: "max |θ̇| / b2 < 1", paper: 1.0, measured: "max(qdmax_theta, variant=pt_nn) / 3.0", test: "< 1"}
+    - {name: "max |F| / c1 < 1", paper: 1.0, measured: "max(umax_x, variant=pt_nn) / 30.0", test: "<= 1", note: "u = c tanh(x3) rounds to c once |x3| > 19"}
+    - {name: "max |τ| / c2 < 1", paper: 1.0, measured: "max(umax_theta, variant=pt_nn) / 15.0", test: "<= 1"}
+    - {name: "faster convergence than the finite-time NN comparator (x)", paper: "faster", measured: "mean(conv_time_x, variant=pt_nn) < mean(conv_time_x, variant=ft_nn)", test: "true"}
+    - {name: "higher accuracy than the comparator (RMS x)", paper: "higher", measured: "mean(rms_x, variant=pt_nn) < mean(rms_x, variant=ft_nn)", test: "true"}
+    - {name: "higher accuracy than the comparator (RMS θ)", paper: "higher", measured: "mean(rms_theta, variant=pt_nn) < mean(rms_theta, variant=ft_nn)", test: "true"}
+    - {name: "bounded control smaller than the comparator's (max |F|)", paper: "bounded", measured: "mean(umax_x, variant=pt_nn) < mean(umax_x, variant=ft_nn)", test: "true"}
+    - {name: "smooth switch (tanh) changes the outcome (RMS x, tanh vs sign)", measured: "mean(rms_x, variant=pt_nn_tanh)", test: info}
+    - {name: "literal printed matrices (RMS x)", measured: "mean(rms_x, variant=pt_nn_literal)", test: info}
+    - {name: "wide bounds b, c (RMS x)", measured: "mean(rms_x, variant=pt_nn_wide)", test: info}
+    - {name: "computed-torque PD reference: x error within 0.02 after", measured: "mean(conv_time_x, variant=ct_pd)", test: info, unit: s}
+    - {name: "independence of the initial condition: see pt-nn-cart-pendulum-ic-sweep", measured: "count(runs)", test: info}
+  notes:
+    - "Does not reproduce with the spec's placeholders: the first virtual law asks for |θ̇| ≈ 8 rad/s (> b2 = 3) and |ẋ| ≈ 4.4 m/s (> b1 = 2.5) from q(0) = [0.5, 1.0]; the second asks for |F| ≈ 1500 N (c1 = 30); the input saturates, x3 = v integrates on (wind-up), and q̇, then q leave their bounds. The mapping is in the controller only, so nothing stops the plant."
+    - "Structural reason (also with wide bounds, pt_nn_wide, and in a monolithic solve of the same loop): α̇2, which the paper lets an RBF network with bounded regressor (||Ψ3|| ≤ √5) absorb, contains (k3 + k5 + …) ż2 ∋ (k3 + k5) z3, a term that grows with z3; with all k_i = 5 it outweighs −k8 z3, and ||Ψ3|| → 0 when x3 leaves the centres' range."
+    - "ft_nn (no mapping, u = x3) diverges too; ct_pd (exact nominal model) tracks, but it ignores the constraints."
+    - "T_d values come from the block (predefined_time_bound in cosim/blocks/predefined_time.py), recorded as ctrl.Td."

@@ -1,0 +1,84 @@
+"""Constraint mapping, RBF regressor and the predefined-time bound of paper 001."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from cosim.blocks.base import PortViews
+from cosim.blocks.predefined_time import (PredefinedTimeNN, constraint_map, constraint_unmap,
+                                          predefined_time_bound)
+from cosim.blocks.rbf import GaussianRBF, centre_array, norm_rate, sig
+
+
+def test_mapping_round_trip() -> None:
+    rng = np.random.default_rng(1)
+    bound = np.array([1.5, 2.0])
+    xi = rng.uniform(-0.999, 0.999, size=(200, 2)) * bound
+    x = constraint_map(xi, bound)
+    np.testing.assert_allclose(constraint_unmap(x, bound), xi, rtol=0, atol=1e-12)
+    # and the other way: any real x maps strictly inside the bound
+    xs = rng.uniform(-6.0, 6.0, size=(200, 2))  # tanh loses digits beyond ~8
+    inside = constraint_unmap(xs, bound)
+    assert np.all(np.abs(inside) < bound)
+    np.testing.assert_allclose(constraint_map(inside, bound), xs, rtol=1e-9, atol=1e-9)
+
+
+def test_f1_is_the_time_derivative_of_x1() -> None:
+    """f1 = (b/a) tanh(x2) / (1 - tanh² x1) equals d/dt artanh(q/a) (finite difference)."""
+    blk = PredefinedTimeNN("c", n=2)
+    q, qd = np.array([0.7, 1.3]), np.array([-1.1, 2.2])
+    _, _, _, _, f1, _ = blk._map(q, qd, np.zeros(2), np.zeros(2))
+    h = 1e-6
+    fd = (constraint_map(q + h * qd, blk.a) - constraint_map(q - h * qd, blk.a)) / (2 * h)
+    np.testing.assert_allclose(f1, fd, rtol=1e-7)
+
+
+def test_paper_bound_values() -> None:
+    pt = predefined_time_bound(np.full(8, 5.0), np.full(4, 5.0), 0.5)
+    assert pt.k_r == pytest.approx(8.409, abs=5e-4)
+    assert pt.k_s == pytest.approx(7.953, abs=5e-4)
+    assert pt.T_d == pytest.approx(1.185, abs=5e-4)
+    assert pt.T_d_paper == pytest.approx(0.5604, abs=5e-5)
+    assert pt.T_d_paper == pytest.approx(3 * np.pi / (2 * pt.k_r), rel=1e-12)
+
+
+def test_bound_formula_with_other_gains() -> None:
+    k = np.array([3.0, 7.0, 4.0, 6.0, 9.0, 2.5, 8.0, 1.0])
+    gamma = np.array([10.0, 10.0, 10.0, 10.0])
+    eta = 0.3
+    r, s = 0.7, 1.3
+    kr = 2 ** ((r + 1) / 2) * 2.5
+    ks = 2 ** ((s + 1) / 2) * 5 ** ((1 - s) / 2) * 6.0
+    pt = predefined_time_bound(k, gamma, eta)
+    assert pt.k_r == pytest.approx(kr) and pt.k_s == pytest.approx(ks)
+    assert pt.T_d == pytest.approx(3 * np.pi / (2 * eta * min(kr, ks)))
+    # a small gamma becomes the minimum
+    assert predefined_time_bound(k, np.array([1.0, 10, 10, 10]), eta).k_r == pytest.approx(2 ** 0.85)
+
+
+def test_block_reports_td_on_its_output() -> None:
+    blk = PredefinedTimeNN("c", n=2)
+    blk.u = PortViews({n: np.zeros(2) for n in ("q", "qd", "r", "rd")})
+    outs = {p.name: np.zeros(p.size) for p in blk.outputs}
+    blk.bind(blk.u.__dict__, outs)
+    blk.x = blk.initial_state()
+    blk.output(0.0)
+    np.testing.assert_allclose(outs["Td"], [1.1851, 0.5604], atol=1e-4)
+
+
+def test_rbf_regressor() -> None:
+    assert centre_array(4, 5, -2, 2, "diagonal").shape == (5, 4)
+    assert centre_array(2, 5, -2, 2, "grid").shape == (25, 2)
+    net = GaussianRBF.evenly(2, per_input=5, width=2.0)
+    s = net.regressor(np.array([1.0, 1.0]))
+    assert s[3] == pytest.approx(1.0)          # node at (1, 1)
+    assert s[0] == pytest.approx(np.exp(-18 / 4))  # node at (-2, -2): distance² 18, w² 4
+    assert net.regressor_norm(np.array([50.0, 50.0])) < 1e-100
+
+
+def test_norm_rate_and_sig() -> None:
+    np.testing.assert_allclose(sig(np.array([-4.0, 0.0, 9.0]), 0.5), [-2.0, 0.0, 3.0])
+    th = np.array([4.0])
+    rate = norm_rate(th, np.array([-2.0]), 0.5, 1.0, 0.5, 0.5, 1.5)
+    np.testing.assert_allclose(rate, [2.0 * 0.5 - 2.0 - 0.5 * 8.0])
