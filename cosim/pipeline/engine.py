@@ -78,7 +78,8 @@ def run_pipeline(path: str | Path, out: str | Path, sets: list[str] | None = Non
     path : pipeline YAML; out : result root (results go to ``out/<name>/``)
     sets : ``--set`` overrides; force : recompute finished runs
     executor : callable(runs, metrics, on_outcome, verbose) that executes runs
-        (see :mod:`cosim.pipeline.executors`); serial in this process when None
+        (see :mod:`cosim.pipeline.executors`); serial in this process when None. Its
+        optional ``warm_up()`` is called first, before the pipeline is expanded.
     on_result : called in this process with each outcome, after it is stored
     on_start : called with the summary (total, skipped known) and the number of runs to execute
 
@@ -86,6 +87,9 @@ def run_pipeline(path: str | Path, out: str | Path, sets: list[str] | None = Non
     and consolidated before the exception propagates; the summary is then incomplete.
     """
     t0 = time.perf_counter()
+    warm_up = getattr(executor, "warm_up", None)
+    if warm_up is not None:  # e.g. start worker processes while the pipeline is expanded
+        warm_up()
     spec, runs = prepare(path, sets)
     store = ResultStore(Path(out) / spec.name)
     summary = PipelineRun(spec.name, store.root, len(runs))

@@ -19,16 +19,31 @@ from cosim.metrics import MetricSpec, compute_metrics
 from cosim.pipeline.build import build_experiment, build_system
 from cosim.pipeline.model import ExperimentSpec, MetricConfig, SystemSpec
 from cosim.pipeline.runs import RunSpec
+from cosim.results import encode_signals, table_columns
 
 
 @dataclass
 class RunOutcome:
-    """What one run produced (tables are None for a failed run)."""
+    """What one run produced (tables are None for a failed run).
+
+    After :func:`encode_outcome` (done in worker processes, so that the single writer
+    only writes bytes) ``signals`` is the Parquet file as bytes and ``events`` /
+    ``metrics`` are {column: values}; :meth:`ResultStore.write_run` takes either form.
+    """
 
     record: dict[str, Any]
-    signals: pd.DataFrame | None
-    events: pd.DataFrame | None
-    metrics: pd.DataFrame | None
+    signals: pd.DataFrame | bytes | None
+    events: pd.DataFrame | dict[str, list[Any]] | None
+    metrics: pd.DataFrame | dict[str, list[Any]] | None
+
+
+def encode_outcome(outcome: RunOutcome) -> RunOutcome:
+    """The outcome with its tables in the stored form (bytes and plain lists, cheap to send)."""
+    sig = outcome.signals
+    return RunOutcome(outcome.record,
+                      encode_signals(sig) if isinstance(sig, pd.DataFrame) else sig,
+                      table_columns(outcome.events) if isinstance(outcome.events, pd.DataFrame) else outcome.events,
+                      table_columns(outcome.metrics) if isinstance(outcome.metrics, pd.DataFrame) else outcome.metrics)
 
 
 def metric_specs(configs: list[MetricConfig]) -> list[MetricSpec]:
@@ -58,9 +73,11 @@ def failed_outcome(run: RunSpec, error: str, started: str | None = None,
     return RunOutcome(record, None, None, None)
 
 
-def execute_batch(runs: list[RunSpec], metrics: list[MetricSpec], verbose: bool = False) -> list[RunOutcome]:
-    """:func:`execute_run` over a batch, in order (what a Dask task runs)."""
-    return [execute_run(r, metrics, verbose) for r in runs]
+def execute_batch(runs: list[RunSpec], metrics: list[MetricSpec], verbose: bool = False,
+                  encode: bool = True) -> list[RunOutcome]:
+    """:func:`execute_run` over a batch, in order (what a Dask task runs), encoded for storage."""
+    out = [execute_run(r, metrics, verbose) for r in runs]
+    return [encode_outcome(o) for o in out] if encode else out
 
 
 def execute_run(run: RunSpec, metrics: list[MetricSpec], verbose: bool = False) -> RunOutcome:

@@ -6,7 +6,8 @@ Layout (DESIGN.md)::
     <root>/signals/<run_id>.parquet
     <root>/events.parquet    run_id, time, component, kind, value, localized
     <root>/metrics.parquet   run_id, variant, metric, value
-    <root>/.runs/<run_id>/   per-run parts; run.json is written last and marks the run done
+    <root>/.runs/<run_id>/   per-run parts; run.json (the record, with the run's events and
+                             metrics rows) is written last and marks the run done
 
 Every file is written to a temporary name in the same folder and moved into place
 with ``os.replace``, so a reader never sees a half-written file under a final name.
@@ -60,6 +61,39 @@ def write_json(obj: Any, path: Path, sort_keys: bool = True) -> None:
     _atomic(path, w)
 
 
+def table_columns(df: pd.DataFrame | None) -> dict[str, list[Any]] | None:
+    """A small table as {column: values} (None when empty), for JSON; floats round-trip exactly."""
+    if df is None or not len(df):
+        return None
+    return {c: df[c].to_numpy().tolist() for c in df.columns}
+
+
+def encode_signals(df: pd.DataFrame) -> bytes:
+    """The Parquet file of a signals table, as bytes (what :meth:`ResultStore.write_run` writes)."""
+    sink = pa.BufferOutputStream()
+    pq.write_table(pa.Table.from_pandas(df, preserve_index=False), sink)
+    return sink.getvalue().to_pybytes()
+
+
+def _extend(acc: dict[str, list[Any]], cols: dict[str, list[Any]] | None) -> None:
+    if not cols:
+        return
+    n = len(next(iter(cols.values())))
+    size = len(next(iter(acc.values()))) if acc else 0
+    for c in cols:
+        if c not in acc:  # a column the schema does not know: keep it, missing before
+            acc[c] = [None] * size
+    for c, values in acc.items():
+        values.extend(cols.get(c, [None] * n))
+
+
+_DTYPES = {"time": "float64", "value": "float64", "localized": "bool", "wall_s": "float64"}
+
+
+def _frame(cols: dict[str, list[Any]]) -> pd.DataFrame:
+    return pd.DataFrame({c: pd.Series(v, dtype=_DTYPES.get(c, "object")) for c, v in cols.items()})
+
+
 def _empty(columns: list[str]) -> pd.DataFrame:
     dtypes = {"time": "float64", "value": "float64", "localized": "bool", "wall_s": "float64"}
     return pd.DataFrame({c: pd.Series(dtype=dtypes.get(c, "object")) for c in columns})
@@ -71,6 +105,8 @@ class ResultStore:
     def __init__(self, root: str | Path) -> None:
         self.root = Path(root)
         self.parts = self.root / ".runs"
+        # run.json documents written through this store, so finalize need not read them back
+        self._written: dict[str, dict[str, Any]] = {}
 
     # ------------------------------------------------------------ per run
     def run_done(self, run_id: str) -> dict[str, Any] | None:
@@ -83,19 +119,31 @@ class ResultStore:
         except (OSError, ValueError):
             return None
 
-    def write_run(self, record: dict[str, Any], signals: pd.DataFrame | None,
-                  events: pd.DataFrame | None, metrics: pd.DataFrame | None) -> None:
-        """Store one finished run: signals, events, metrics, then the run record (last)."""
+    def write_run(self, record: dict[str, Any], signals: pd.DataFrame | bytes | None,
+                  events: pd.DataFrame | dict[str, list[Any]] | None,
+                  metrics: pd.DataFrame | dict[str, list[Any]] | None) -> None:
+        """Store one finished run: its signals, then the run record (last).
+
+        ``signals`` may be a DataFrame or already encoded Parquet bytes (see
+        :func:`encode_signals`: a worker process encodes, the single writer just writes);
+        ``events`` and ``metrics`` a DataFrame or {column: values} (:func:`table_columns`).
+        The small per-run tables travel inside run.json: one small file per run, not three.
+        """
         rid = record["run_id"]
-        d = self.parts / rid
-        if signals is not None:
+        if isinstance(signals, (bytes, bytearray)):
+            data = bytes(signals)
+            _atomic(self.root / "signals" / f"{rid}.parquet", lambda tmp: Path(tmp).write_bytes(data))
+        elif signals is not None:
             write_parquet(signals, self.root / "signals" / f"{rid}.parquet")
-        write_parquet(events if events is not None else _empty(EVENT_COLUMNS), d / "events.parquet")
-        write_parquet(metrics if metrics is not None else _empty(METRIC_COLUMNS), d / "metrics.parquet")
-        write_json(record, d / "run.json")
+        doc = dict(record)
+        doc["_events"] = events if isinstance(events, dict) or events is None else table_columns(events)
+        doc["_metrics"] = metrics if isinstance(metrics, dict) or metrics is None else table_columns(metrics)
+        write_json(doc, self.parts / rid / "run.json")
+        self._written[rid] = doc
 
     def discard_run(self, run_id: str) -> None:
         """Forget a stored run (``--force``)."""
+        self._written.pop(run_id, None)
         for p in [self.parts / run_id / n for n in ("run.json", "events.parquet", "metrics.parquet")] + \
                  [self.root / "signals" / f"{run_id}.parquet"]:
             try:
@@ -109,20 +157,22 @@ class ResultStore:
 
         Runs without a record (not finished) are left out of every table.
         """
-        records, events, metrics = [], [], []
+        records: list[dict[str, Any]] = []
+        events: dict[str, list[Any]] = {c: [] for c in EVENT_COLUMNS}
+        metrics: dict[str, list[Any]] = {c: [] for c in METRIC_COLUMNS}
         for rid in run_ids:
-            rec = self.run_done(rid)
+            rec = self._written.get(rid) or self.run_done(rid)
             if rec is None:
                 continue
             records.append(rec)
-            for name, acc in (("events.parquet", events), ("metrics.parquet", metrics)):
-                p = self.parts / rid / name
-                if p.is_file():
-                    df = pd.read_parquet(p)
-                    if len(df):
-                        acc.append(df)
-        ev = pd.concat(events, ignore_index=True) if events else _empty(EVENT_COLUMNS)
-        me = pd.concat(metrics, ignore_index=True) if metrics else _empty(METRIC_COLUMNS)
+            for name, acc in (("events", events), ("metrics", metrics)):
+                if f"_{name}" in rec:
+                    cols = rec[f"_{name}"]
+                else:  # parts written before run.json held the tables
+                    p = self.parts / rid / f"{name}.parquet"
+                    cols = table_columns(pd.read_parquet(p)) if p.is_file() else None
+                _extend(acc, cols)
+        ev, me = _frame(events), _frame(metrics)
         write_parquet(ev, self.root / "events.parquet")
         write_parquet(me, self.root / "metrics.parquet")
         runs = pd.DataFrame(records, columns=RUN_COLUMNS) if records else _empty(RUN_COLUMNS)

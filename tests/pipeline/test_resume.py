@@ -46,16 +46,18 @@ def test_sigkill_then_rerun_completes_only_the_missing_runs(tmp_path):
     assert not (root / "runs.parquet").exists()  # never consolidated: nothing looks finished
     # no half-written file sits under a final name
     for part in (root / ".runs").iterdir():
-        if not (part / "run.json").exists():
-            continue
-        pd.read_parquet(part / "events.parquet")
-        pd.read_parquet(part / "metrics.parquet")
+        assert not [p.name for p in part.iterdir() if p.name != "run.json"]
+        if (part / "run.json").exists():
+            assert json.loads((part / "run.json").read_text())["status"] == "ok"
+    for sig in (root / "signals").glob("*.parquet"):
+        if (root / ".runs" / sig.stem / "run.json").exists():
+            assert len(pd.read_parquet(sig)) == 301
     # the orphaned worker notices its parent is gone and exits (it must not keep writing)
     time.sleep(1.0)
     rerun = json.loads(cosim_cli("run", str(DATA / "sweep.yaml"), "--out", str(out), *SETS, "--json",
                                  "--no-report", check_rc=0).stdout)
     assert rerun["runs"] == 20
-    assert rerun["skipped"] == _count_ok_before(done)
+    assert rerun["skipped"] == done
     assert rerun["ran"] == 20 - rerun["skipped"]
     runs = pd.read_parquet(root / "runs.parquet")
     assert len(runs) == 20 and runs["run_id"].is_unique and set(runs["status"]) == {"ok"}
@@ -68,6 +70,3 @@ def test_sigkill_then_rerun_completes_only_the_missing_runs(tmp_path):
     assert (forced["ran"], forced["skipped"]) == (20, 0)
     assert len(pd.read_parquet(root / "runs.parquet")) == 20
 
-
-def _count_ok_before(done: int) -> int:
-    return done

@@ -20,16 +20,17 @@ import pickle
 import signal
 import sys
 from collections import deque
+from contextlib import contextmanager
 from multiprocessing.connection import Connection, wait
-from typing import Any, Callable, Sequence
+from typing import Any, Callable, Iterator, Sequence
 
 from cosim.metrics import MetricSpec
-from cosim.pipeline.execute import RunOutcome, execute_run, failed_outcome
+from cosim.pipeline.execute import RunOutcome, encode_outcome, execute_run, failed_outcome
 from cosim.pipeline.executors.batching import DispatchError, batch_size, batches, picklable
 from cosim.pipeline.runs import RunSpec
 
 _STOP = b""
-_PRELOAD = ["cosim.pipeline.execute"]
+_PRELOAD = ["cosim.pipeline.executors.preload"]
 
 
 def _worker_main(conn: Connection, init: bytes) -> None:
@@ -46,10 +47,11 @@ def _worker_main(conn: Connection, init: bytes) -> None:
             return
         for i, run in enumerate(pickle.loads(data)):
             outcome = execute_run(run, metrics, verbose)
-            try:
-                msg = pickle.dumps((i, outcome), protocol=pickle.HIGHEST_PROTOCOL)
-            except Exception as exc:  # a block put something unpicklable in a table
-                msg = pickle.dumps((i, failed_outcome(run, f"result cannot be sent back: {exc}")))
+            try:  # encoding here spares the single writer: it only writes bytes
+                msg = pickle.dumps((i, encode_outcome(outcome)), protocol=pickle.HIGHEST_PROTOCOL)
+            except Exception as exc:  # e.g. a block put something unstorable in a table
+                msg = pickle.dumps((i, failed_outcome(run, f"result cannot be stored: "
+                                                           f"{type(exc).__name__}: {exc}")))
             try:
                 conn.send_bytes(msg)
             except (BrokenPipeError, OSError):
@@ -67,6 +69,11 @@ def death_reason(exitcode: int | None) -> str:
     return f"worker exited with code {exitcode}"
 
 
+# One worker per core: a multi-threaded BLAS in every worker oversubscribes the cores and
+# makes the many tiny solves of a run (LQR design, ...) several times slower.
+_SINGLE_THREADED = {v: "1" for v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")}
+
+
 def _context() -> mp.context.BaseContext:
     if sys.platform.startswith("linux"):
         ctx = mp.get_context("forkserver")
@@ -76,6 +83,18 @@ def _context() -> mp.context.BaseContext:
     return mp.get_context("spawn")
 
 
+@contextmanager
+def _worker_environment() -> Iterator[None]:
+    """Single-threaded BLAS for processes started inside (unless the user chose a value)."""
+    added = {k: v for k, v in _SINGLE_THREADED.items() if k not in os.environ}
+    os.environ.update(added)
+    try:
+        yield
+    finally:
+        for k in added:
+            os.environ.pop(k, None)
+
+
 class _Worker:
     """One worker process and the batch it is executing."""
 
@@ -83,7 +102,8 @@ class _Worker:
         parent, child = ctx.Pipe(duplex=True)
         self.process = ctx.Process(target=_worker_main, args=(child, init), daemon=True,
                                    name="cosim-worker")
-        self.process.start()
+        with _worker_environment():  # the forkserver starts with the first worker
+            self.process.start()
         child.close()
         self.conn = parent
         self.batch: list[RunSpec] = []
@@ -143,6 +163,16 @@ class LocalExecutor:
     def __init__(self, workers: int | None = None, batch: int | None = None) -> None:
         self.workers = workers
         self.batch = batch
+
+    def warm_up(self) -> None:
+        """Start the fork server now: it imports numpy, FMPy, the blocks... while the
+        caller expands the pipeline, instead of when the first worker is needed."""
+        if sys.platform.startswith("linux"):
+            from multiprocessing import forkserver
+
+            _context()
+            with _worker_environment():
+                forkserver.ensure_running()
 
     def __call__(self, runs: Sequence[RunSpec], metrics: list[MetricSpec],
                  on_outcome: Callable[[RunOutcome], None], verbose: bool = False) -> None:

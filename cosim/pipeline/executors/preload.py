@@ -1,0 +1,17 @@
+"""Imported once by the local executor's fork server, so every worker forks warm.
+
+A run's first call in a fresh process would otherwise import python-control (with
+matplotlib), scipy, FMPy's ctypes wrappers, pyarrow and every built-in block: about a
+second per worker start, many seconds on a loaded machine, paid again after each crash.
+"""
+
+from __future__ import annotations
+
+import fmpy.fmi2  # noqa: F401
+import fmpy.fmi3  # noqa: F401
+import pyarrow.parquet  # noqa: F401
+
+import cosim.pipeline.execute  # noqa: F401
+from cosim.blocks import all_blocks
+
+all_blocks()  # imports every built-in block module (and what they import: control, scipy)
