@@ -48,8 +48,12 @@ def encode_outcome(outcome: RunOutcome) -> RunOutcome:
 
 def metric_specs(configs: list[MetricConfig]) -> list[MetricSpec]:
     """The metrics layer's specs from the pipeline's metric entries."""
-    return [MetricSpec(name=m.name, kind=m.kind, signal=m.signal, reference=m.reference,
+    return [MetricSpec(name=m.name, kind=m.kind, signal=_tuple(m.signal), reference=_tuple(m.reference),
                        options=dict(m.options)) for m in configs]
+
+
+def _tuple(v: Any) -> Any:
+    return tuple(v) if isinstance(v, list) else v
 
 
 def _now() -> str:

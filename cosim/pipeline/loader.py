@@ -128,6 +128,9 @@ def load_document(path: Path) -> tuple[dict[str, Any], dict[tuple, Pos]]:
         data = _merge(base, data)
         base_pos.update(pos)
         pos = base_pos
+        # `variant: null` in the extending file drops a variant of the base
+        if isinstance(data.get("variants"), dict):
+            data["variants"] = {k: v for k, v in data["variants"].items() if v is not None}
     return data, pos
 
 
@@ -172,7 +175,9 @@ def _metric_problems(spec: PipelineSpec, pos: dict[tuple, Pos], file: str) -> li
                                    key=f"metrics[{i}].name"))
         names.add(m.name)
         try:
-            MetricSpec(name=m.name, kind=m.kind, signal=m.signal, reference=m.reference, options=dict(m.options))
+            MetricSpec(name=m.name, kind=m.kind, options=dict(m.options),
+                       signal=tuple(m.signal) if isinstance(m.signal, list) else m.signal,
+                       reference=tuple(m.reference) if isinstance(m.reference, list) else m.reference)
         except ConfigError as exc:
             out.append(ConfigError(exc.message.splitlines()[0], file=f, line=ln, column=col, key=f"metrics[{i}]"))
     return out

@@ -110,8 +110,8 @@ class MetricConfig(Strict):
 
     name: str
     kind: str
-    signal: str | None = None
-    reference: Union[str, float, None] = None
+    signal: Union[str, list[str], None] = Field(None, description="column, or columns (2-norm per sample)")
+    reference: Union[str, list[str], float, None] = None
     options: dict[str, Any] = Field(default_factory=dict)
 
 
@@ -123,7 +123,8 @@ class PipelineSpec(Strict):
     extends: str | None = Field(None, description="YAML file whose system (and experiment) this one starts from")
     system: SystemSpec | None = None
     experiment: ExperimentSpec | None = None
-    variants: dict[str, VariantSpec] = Field(default_factory=dict)
+    variants: dict[str, VariantSpec] = Field(
+        default_factory=dict, description="name -> overrides; `name: null` drops a variant inherited via extends")
     sweep: SweepSpec | None = None
     seeds: Union[int, list[int], None] = Field(None, description="count (0..n-1) or explicit list")
     seed_targets: list[str] | None = Field(None, description="components receiving the run seed; default all with a 'seed' parameter")

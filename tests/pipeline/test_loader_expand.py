@@ -122,3 +122,18 @@ def test_variant_structural_overrides(tmp_path, pipeline):
     sat = runs[0].system
     assert "sat" in sat["components"] and "sat.y -> plant.F" in sat["connections"]
     assert "ctrl.y -> plant.F" not in sat["connections"]
+
+
+def test_extending_file_drops_an_inherited_variant_with_null(tmp_path, pipeline):
+    child = tmp_path / "child.yaml"
+    child.write_text("name: child\nextends: expand.yaml\nvariants:\n  stiff: null\nsweep: null\nseeds: null\n")
+    spec, runs = prepare(child)
+    assert sorted(spec.variants) == ["soft"]
+    assert len(runs) == 1 and runs[0].variant == "soft"
+
+
+def test_vector_metric_signal(tmp_path, pipeline):
+    text = pipeline.read_text() + ('metrics:\n  - {name: err_norm, kind: rms, signal: ["plant.x[0]", "plant.v[0]"]}\n')
+    pipeline.write_text(text)
+    spec, _ = load_pipeline(pipeline)
+    assert spec.metrics[0].signal == ["plant.x[0]", "plant.v[0]"]
