@@ -221,6 +221,8 @@ class ClaimConfig(Strict):
     tolerance: float | None = Field(None, ge=0, description="for 'within' (fraction) or 'abs' without a number")
     unit: str = ""
     note: str = ""
+    nan_fails: bool = Field(False, description="a non-finite measured value (e.g. never settled) fails "
+                                                "the claim instead of making it n/a")
 
     @field_validator("measured")
     @classmethod

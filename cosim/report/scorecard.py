@@ -64,7 +64,7 @@ def _jsonable(v: Value) -> Any:
     return v
 
 
-def _judge(t: ClaimTest, v: Value, paper: Any) -> tuple[Holds, str]:
+def _judge(t: ClaimTest, v: Value, paper: Any, nan_fails: bool = False) -> tuple[Holds, str]:
     if t.kind == "info":
         return "n/a", ""
     if t.kind == "true":
@@ -73,6 +73,8 @@ def _judge(t: ClaimTest, v: Value, paper: Any) -> tuple[Holds, str]:
         return ("yes" if v else "no"), ""
     measured = np.atleast_1d(np.asarray(v, dtype=np.float64))
     if not np.all(np.isfinite(measured)):
+        if nan_fails:  # e.g. "converges within T_d" when it never converges
+            return "no", f"measured value is {format_value(v)} (counted as not holding)"
         return "n/a", f"measured value is {format_value(v)}"
     if t.kind == "compare":
         rhs = np.atleast_1d(np.asarray(paper if t.value is None else t.value, dtype=np.float64))
@@ -102,7 +104,7 @@ def evaluate_claim(results: ResultSet, claim: ClaimConfig) -> ClaimResult:
     except (ArithmeticError, ValueError, TypeError) as exc:
         return ClaimResult(claim.name, paper, "", None, test.describe(), "n/a",
                            f"{type(exc).__name__}: {exc}", claim.note)
-    holds, reason = _judge(test, value, claim.paper)
+    holds, reason = _judge(test, value, claim.paper, claim.nan_fails)
     return ClaimResult(claim.name, paper, format_value(value, claim.unit), _jsonable(value),
                        test.describe(), holds, reason, claim.note)
 

@@ -142,3 +142,14 @@ def test_pipeline_loader_reports_claim_errors_with_position(tmp_path: Path) -> N
     line = next(i for i, ln in enumerate(bad.read_text().splitlines(), 1) if "__import__" in ln)
     assert f"bad.yaml:{line}:" in str(info.value) and "report.scorecard[9].measured" in str(info.value)
     assert "unknown function '__import__'" in str(info.value)
+
+
+def test_nan_fails_turns_a_never_measured_value_into_a_failed_claim() -> None:
+    from cosim.pipeline.report_spec import ClaimConfig
+    from cosim.report.scorecard import _judge, parse_test
+
+    claim = ClaimConfig(name="converges within T_d", measured="max(settling)", test="< 1.0", nan_fails=True)
+    test = parse_test(claim.test)
+    assert _judge(test, float("nan"), None, claim.nan_fails)[0] == "no"
+    assert _judge(test, float("nan"), None, False)[0] == "n/a"
+    assert _judge(test, 0.5, None, True)[0] == "yes"
