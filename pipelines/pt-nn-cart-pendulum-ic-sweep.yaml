@@ -102,10 +102,10 @@ report:
     - {title: "Over the 30 initial conditions (mean ± std)", by: [variant], stat: mean_std}
     - {title: "Worst case over the 30 initial conditions", by: [variant], stat: max}
   scorecard:
-    - {name: "worst x convergence time over the sweep <= T_d (paper's 0.5604 s)", paper: 0.5604, measured: "max(conv_time_x, variant=pt_nn)", test: "<= paper", unit: s}
-    - {name: "worst θ convergence time over the sweep <= T_d (paper's 0.5604 s)", paper: 0.5604, measured: "max(conv_time_theta, variant=pt_nn)", test: "<= paper", unit: s}
-    - {name: "worst x convergence time over the sweep <= formula's T_d = 1.185 s", paper: 1.185, measured: "max(conv_time_x, variant=pt_nn)", test: "<= paper", unit: s}
-    - {name: "worst θ convergence time over the sweep <= formula's T_d = 1.185 s", paper: 1.185, measured: "max(conv_time_theta, variant=pt_nn)", test: "<= paper", unit: s}
+    - {name: "worst x convergence time over the sweep <= T_d (paper's 0.5604 s)", paper: 0.5604, measured: "max(conv_time_x, variant=pt_nn)", test: "<= paper", nan_fails: true, unit: s}
+    - {name: "worst θ convergence time over the sweep <= T_d (paper's 0.5604 s)", paper: 0.5604, measured: "max(conv_time_theta, variant=pt_nn)", test: "<= paper", nan_fails: true, unit: s}
+    - {name: "worst x convergence time over the sweep <= formula's T_d = 1.185 s", paper: 1.185, measured: "max(conv_time_x, variant=pt_nn)", test: "<= paper", nan_fails: true, unit: s}
+    - {name: "worst θ convergence time over the sweep <= formula's T_d = 1.185 s", paper: 1.185, measured: "max(conv_time_theta, variant=pt_nn)", test: "<= paper", nan_fails: true, unit: s}
     - {name: "worst max |x| / a1 over the sweep < 1", paper: 1.0, measured: "max(qmax_x, variant=pt_nn) / 1.5", test: "< 1"}
     - {name: "worst max |θ| / a2 over the sweep < 1", paper: 1.0, measured: "max(qmax_theta, variant=pt_nn) / 2.0", test: "< 1"}
     - {name: "worst max |ẋ| / b1 over the sweep < 1", paper: 1.0, measured: "max(qdmax_x, variant=pt_nn) / 2.5", test: "< 1"}

@@ -139,9 +139,9 @@ report:
   scorecard:
     - {name: "T_d as the paper reports it, 3π/(2 k_r), from the gains", paper: 0.5604, measured: "final(ctrl.Td[1], variant=pt_nn)", test: "within 0.1%", unit: s}
     - {name: "T_d from the theorem's formula 3π/(2 η min(k_r, k_s)), from the gains", paper: 0.5604, measured: "final(ctrl.Td[0], variant=pt_nn)", test: "within 1%", unit: s, note: "1.185 s: the paper dropped η and the min"}
-    - {name: "x error within 0.02 after T_d = 0.5604 s", paper: 0.5604, measured: "mean(conv_time_x, variant=pt_nn)", test: "<= paper", unit: s, note: "nan: never converges"}
-    - {name: "θ error within 0.02 after T_d = 0.5604 s", paper: 0.5604, measured: "mean(conv_time_theta, variant=pt_nn)", test: "<= paper", unit: s}
-    - {name: "x error within 0.02 after the formula's T_d = 1.185 s", paper: 1.185, measured: "mean(conv_time_x, variant=pt_nn)", test: "<= paper", unit: s}
+    - {name: "x error within 0.02 after T_d = 0.5604 s", paper: 0.5604, measured: "mean(conv_time_x, variant=pt_nn)", test: "<= paper", nan_fails: true, unit: s, note: "nan: never converges (counts as failing)"}
+    - {name: "θ error within 0.02 after T_d = 0.5604 s", paper: 0.5604, measured: "mean(conv_time_theta, variant=pt_nn)", test: "<= paper", nan_fails: true, unit: s}
+    - {name: "x error within 0.02 after the formula's T_d = 1.185 s", paper: 1.185, measured: "mean(conv_time_x, variant=pt_nn)", test: "<= paper", nan_fails: true, unit: s}
     - {name: "max |x| / a1 < 1", paper: 1.0, measured: "max(qmax_x, variant=pt_nn) / 1.5", test: "< 1"}
     - {name: "max |θ| / a2 < 1", paper: 1.0, measured: "max(qmax_theta, variant=pt_nn) / 2.0", test: "< 1"}
     - {name: "max |ẋ| / b1 < 1", paper: 1.0, measured: "max(qdmax_x, variant=pt_nn) / 2.5", test: "< 1"}

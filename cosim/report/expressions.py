@@ -32,6 +32,9 @@ _CMP: dict[type, Callable[[Any, Any], Any]] = {
 
 
 def _stat(fn: str, values: np.ndarray) -> float:
+    # the worst case is unknown when some run has no value (e.g. never settled)
+    if fn == "max" and np.isnan(values).any():
+        return float("nan")
     values = values[~np.isnan(values)]
     if values.size == 0:
         return float("nan")
