@@ -13,7 +13,7 @@ description: >
   Euler-Maruyama with dt = 1e-3 s (spec) inside a communication step H = 0.01 s, which the
   controller's continuous states (integrated by the master with the plant state held) allow;
   trigger instants are bisected to 1e-5 s inside the step. Measured cost on 2 cores: about
-  COST1 for all runs.
+  7.4 min wall with 2 workers, measured on a shared 2-core machine at load average 6 (the runs alone: about 3 min) for all runs.
 variants:
   relative_csch:
     description: "paper's rule: |varpi - v| >= mu0 |v| + mu1 csch(1 + z1^2 + z2^2), mu0 = 0.2, mu1 = 1"
@@ -80,8 +80,8 @@ report:
         title: "Adaptive parameter theta-hat (paper Figure 8)", caption: "Mean and min-max over seeds."}
     - {kind: inter_event, name: fig9-inter-event, component: trig, variants: [relative_csch], runs: first,
         title: "Inter-event times t_(k+1) - t_k (paper Figure 9)", caption: "Located trigger instants of the first seed; the minimum is marked."}
-    - {kind: histogram, name: settling-z1, metric: settling_z1_02, bins: 20,
-        title: "z1 settling time into |z1| <= 0.2", caption: "Distribution over seeds (neighbourhood radius 0.2 is ours)."}
+    - {kind: histogram, name: settling-z1, metric: settling_z1_01, bins: 20,
+        title: "z1 settling time into |z1| <= 0.1", caption: "Distribution over seeds (neighbourhood radius 0.1 is ours; 0 = never left it)."}
     - {kind: histogram, name: iet-min, metric: iet_min, bins: 20, variants: [relative_csch, fixed_threshold, relative_threshold],
         title: "Minimum inter-event time per run", caption: "Zeno check: every run's smallest located inter-event time."}
     - {kind: transmissions, name: transmissions, period: 0.01, component: trig, runs: mean,
@@ -91,8 +91,10 @@ report:
         metrics: [rms_z1, rms_z1_after_10s, max_abs_z1_late, settling_z1_02, settling_z1_01, iae_z1, triggers, saving_vs_periodic, iet_min, iet_mean, max_abs_xi2, max_abs_N2, max_abs_x2, max_theta, max_abs_u_minus_v, effort_v]}
   scorecard:
     - {name: "x1 tracks y_d (RMS of z1 after 5 s)", paper: "small (Figure 2)", measured: "mean(rms_z1, variant=relative_csch)", test: "< 0.1", note: "threshold 0.1 (10 % of the reference amplitude) is ours"}
-    - {name: "z1 enters a small neighbourhood in finite time (|z1| <= 0.2, slowest seed)", paper: "finite time (Figure 3)", measured: "max(settling_z1_02, variant=relative_csch)", test: "< 20", unit: s, note: "settling time = last exit from the band; nan (fails) if a seed never settles"}
-    - {name: "second moment of z1 after 10 s stays small (ensemble mean of RMS^2 proxy)", paper: "bounded in probability", measured: "q95(rms_z1_after_10s, variant=relative_csch)", test: "< 0.15"}
+    - {name: "z1 enters |z1| <= 0.2 for good before t = 10 s (slowest seed)", paper: "finite time (Figure 3)", measured: "max(settling_z1_02, variant=relative_csch)", test: "< 10", nan_fails: true, unit: s, note: "settling time = last exit from the band (nan fails); the band radius is ours"}
+    - {name: "z1 enters |z1| <= 0.1 for good before t = 10 s (slowest seed)", paper: "finite time (Figure 3)", measured: "max(settling_z1_01, variant=relative_csch)", test: "< 10", nan_fails: true, unit: s, note: "a tighter band than the residual set our gains reach: see the next row"}
+    - {name: "radius of the residual set: max |z1| after 5 s, 95 % quantile over seeds", paper: "small residual set", measured: "q95(max_abs_z1_late, variant=relative_csch)", test: "info"}
+    - {name: "second moment of z1 after 10 s bounded (95 % quantile over seeds of the RMS)", paper: "bounded in probability", measured: "q95(rms_z1_after_10s, variant=relative_csch)", test: "< 0.15"}
     - {name: "u(v) differs from v through the nonlinearity", paper: "Figure 4", measured: "mean(max_abs_u_minus_v, variant=relative_csch)", test: "> 0.1"}
     - {name: "v is piecewise constant against varpi: fewer transmissions than periodic", paper: "Figure 5", measured: "mean(triggers, variant=relative_csch) < mean(triggers, variant=periodic)", test: "true"}
     - {name: "communication saving against periodic sending (H = 0.01 s)", paper: "saving claimed, no number", measured: "mean(saving_vs_periodic, variant=relative_csch)", test: "> 0.5"}
