@@ -10,7 +10,9 @@ the stiffness (100 values) x 10 noise seeds:
   result folder (expansion and hashing, worker start-up, batching, every Parquet file,
   consolidation).
 
-Prints both wall times and the ratio pipeline / loop (target: under 1.5). Both sides
+Prints both wall times and the ratio pipeline / loop (target: under 1.5), and the CPU
+time of each side (parent + workers for the pipeline; the fork server's one-off imports
+are not counted), which a busy machine does not distort the way it distorts wall time. Both sides
 use a single-threaded BLAS (``OMP/OPENBLAS/MKL_NUM_THREADS=1`` unless set), as the
 executor's workers do. ``--workers 1`` shows the pipeline's own cost without the
 parallel speed-up.
@@ -78,18 +80,21 @@ def main(argv: list[str] | None = None) -> int:
 
         loop_s = pipe_s = float("inf")
         for rep in range(args.repeat):  # interleaved, best of each: a busy machine adds noise
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             bad = [o.record["error"] for o in (execute_run(r, metrics) for r in runs)
                    if o.record["status"] != "ok"]
-            loop_s = min(loop_s, time.perf_counter() - t0)
+            if time.perf_counter() - t0 < loop_s:
+                loop_s, loop_cpu = time.perf_counter() - t0, time.process_time() - c0
             if bad:
                 print(f"loop: {len(bad)} run(s) failed, e.g. {bad[0]}", file=sys.stderr)
                 return 1
 
-            t0 = time.perf_counter()
-            summary = run_pipeline(path, tmp_path / f"out{rep}", sets,
-                                   executor=LocalExecutor(workers=args.workers))
-            pipe_s = min(pipe_s, time.perf_counter() - t0)
+            t0, c0 = time.perf_counter(), time.process_time()
+            executor = LocalExecutor(workers=args.workers)
+            summary = run_pipeline(path, tmp_path / f"out{rep}", sets, executor=executor)
+            if time.perf_counter() - t0 < pipe_s:
+                pipe_s = time.perf_counter() - t0
+                parent_cpu, worker_cpu = time.process_time() - c0, executor.worker_cpu_s
             if summary.failed or summary.ran != len(runs):
                 print(f"pipeline: {summary.summary()}", file=sys.stderr)
                 return 1
@@ -97,7 +102,11 @@ def main(argv: list[str] | None = None) -> int:
     result = {"runs": len(runs), "workers": args.workers, "simulated_s": 0.01, "repeat": args.repeat,
               "loop_s": round(loop_s, 3), "pipeline_s": round(pipe_s, 3),
               "ratio": round(pipe_s / loop_s, 3), "target_ratio": 1.5,
-              "meets_target": pipe_s / loop_s < 1.5}
+              "meets_target": pipe_s / loop_s < 1.5,
+              "loop_cpu_s": round(loop_cpu, 3), "parent_cpu_s": round(parent_cpu, 3),
+              "worker_cpu_s": round(worker_cpu, 3),
+              "cpu_ratio": round((parent_cpu + worker_cpu) / loop_cpu, 3),
+              "load_average_1min": round(os.getloadavg()[0], 2), "cpus": os.cpu_count()}
     if args.json:
         print(json.dumps(result))
     else:
@@ -106,6 +115,9 @@ def main(argv: list[str] | None = None) -> int:
         print(f"  pipeline, local x{args.workers} workers: {pipe_s:8.3f} s  ({1e3 * pipe_s / len(runs):.2f} ms/run)")
         print(f"  ratio pipeline / loop      : {pipe_s / loop_s:8.3f}  (target < 1.5: "
               f"{'met' if result['meets_target'] else 'NOT met'})")
+        print(f"  CPU: loop {loop_cpu:.2f} s; pipeline parent {parent_cpu:.2f} s + workers "
+              f"{worker_cpu:.2f} s = {result['cpu_ratio']:.2f} x the loop "
+              f"(load average {result['load_average_1min']} on {result['cpus']} CPUs)")
     return 0
 
 

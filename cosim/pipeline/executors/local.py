@@ -24,6 +24,7 @@ from contextlib import contextmanager
 from multiprocessing.connection import Connection, wait
 from typing import Any, Callable, Iterator, Sequence
 
+from cosim.errors import CosimError
 from cosim.metrics import MetricSpec
 from cosim.pipeline.execute import RunOutcome, encode_outcome, execute_run, failed_outcome
 from cosim.pipeline.executors.batching import DispatchError, batch_size, batches, picklable
@@ -43,7 +44,12 @@ def _worker_main(conn: Connection, init: bytes) -> None:
             data = conn.recv_bytes()
         except (EOFError, OSError):  # the parent is gone
             return
-        if data == _STOP:
+        if data == _STOP:  # report the CPU time this worker used (for benchmarks), then exit
+            t = os.times()
+            try:
+                conn.send_bytes(pickle.dumps(("cpu_s", t.user + t.system)))
+            except OSError:
+                pass
             return
         for i, run in enumerate(pickle.loads(data)):
             outcome = execute_run(run, metrics, verbose)
@@ -114,8 +120,8 @@ class _Worker:
         return bool(self.batch)
 
     def send(self, batch: list[RunSpec], data: bytes) -> None:
-        self.batch, self.done = batch, set()
         self.conn.send_bytes(data)
+        self.batch, self.done = batch, set()
 
     def receive(self) -> list[tuple[int, RunOutcome]]:
         """Every outcome the worker has sent so far (without blocking on a dead worker)."""
@@ -131,13 +137,18 @@ class _Worker:
             self.batch, self.done = [], set()
         return got
 
-    def stop(self, timeout: float) -> None:
+    def stop(self, timeout: float) -> float:
+        """Ask the worker to exit; returns the CPU seconds it reports (0 if none)."""
+        cpu = 0.0
         if self.process.is_alive():
             try:
                 self.conn.send_bytes(_STOP)
-            except OSError:
+                if self.conn.poll(timeout):
+                    cpu = float(pickle.loads(self.conn.recv_bytes())[1])
+            except (OSError, EOFError):
                 pass
             self.process.join(timeout)
+        return cpu
 
     def kill(self) -> None:
         if self.process.is_alive():
@@ -163,6 +174,8 @@ class LocalExecutor:
     def __init__(self, workers: int | None = None, batch: int | None = None) -> None:
         self.workers = workers
         self.batch = batch
+        #: CPU seconds used by the workers that exited normally (not the ones that died)
+        self.worker_cpu_s = 0.0
 
     def warm_up(self) -> None:
         """Start the fork server now: it imports numpy, FMPy, the blocks... while the
@@ -185,15 +198,28 @@ class LocalExecutor:
         init = picklable((metrics, verbose), "the pipeline's metric list")
         ctx = _context()
         pool: list[_Worker] = []
+        lost = 0  # workers in a row that died before taking a batch
         try:
             pool = [_Worker(ctx, init) for _ in range(n)]
             while True:
                 for k, w in enumerate(pool):
-                    if isinstance(w, _Idle) and queue:
+                    if not queue or w.busy:
+                        continue
+                    if isinstance(w, _Idle) or not w.process.is_alive():  # died while idle
+                        w.kill()
                         w = pool[k] = _Worker(ctx, init)
-                    if not w.busy and queue:
-                        batch = queue.popleft()
+                    batch = queue.popleft()
+                    try:
                         w.send(batch, _pickle_batch(batch))
+                    except OSError:  # died before taking it: nothing of the batch ran
+                        queue.appendleft(batch)
+                        code = w.process.exitcode
+                        w.kill()
+                        lost += 1
+                        if lost > 3 * n:
+                            raise CosimError(f"local executor: worker processes die before taking "
+                                             f"work ({death_reason(code)})") from None
+                        pool[k] = _Worker(ctx, init)
                 busy = [w for w in pool if w.busy]
                 if not busy:
                     break
@@ -203,6 +229,7 @@ class LocalExecutor:
                         continue
                     batch = w.batch
                     for i, outcome in w.receive():
+                        lost = 0
                         on_outcome(outcome)
                     if w.process.is_alive():
                         continue
@@ -218,8 +245,7 @@ class LocalExecutor:
             for w in pool:
                 w.kill()
             raise
-        for w in pool:
-            w.stop(timeout=5.0)
+        self.worker_cpu_s += sum(w.stop(timeout=5.0) for w in pool)
         for w in pool:
             w.kill()
 
@@ -229,8 +255,8 @@ class _Idle:
 
     busy = False
 
-    def stop(self, timeout: float) -> None:
-        pass
+    def stop(self, timeout: float) -> float:
+        return 0.0
 
     def kill(self) -> None:
         pass
