@@ -81,12 +81,16 @@ def check(pipeline: Path, sets: tuple[str, ...], as_json: bool) -> None:
 @click.option("--force", is_flag=True, help="Recompute runs that are already stored.")
 @click.option("--json", "as_json", is_flag=True, help="Print a machine-readable summary on stdout.")
 @click.option("--no-report", is_flag=True, help="Do not write report.md.")
+@click.option("--verbose", "verbose_here", is_flag=True, help="Show tracebacks (also `cosim --verbose run`).")
 @click.pass_context
 def run(ctx: click.Context, pipeline: Path, out: Path, sets: tuple[str, ...], executor: str,
-        workers: int | None, scheduler: str | None, force: bool, as_json: bool, no_report: bool) -> None:
+        workers: int | None, scheduler: str | None, force: bool, as_json: bool, no_report: bool,
+        verbose_here: bool) -> None:
     """Run every run of PIPELINE that is not stored yet, then write the report."""
     from cosim.cli.running import run_command
 
+    if verbose_here:
+        ctx.obj["verbose"] = True
     code = run_command(pipeline, out, list(sets), executor, workers, scheduler, force, as_json,
                        not no_report, ctx.obj.get("verbose", False))
     sys.exit(code)

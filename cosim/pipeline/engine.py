@@ -92,6 +92,7 @@ def run_pipeline(path: str | Path, out: str | Path, sets: list[str] | None = Non
         warm_up()
     spec, runs = prepare(path, sets)
     store = ResultStore(Path(out) / spec.name)
+    store.remove_temporaries()  # left by a writer that was killed mid-write
     summary = PipelineRun(spec.name, store.root, len(runs))
     todo = []
     for r in runs:

@@ -141,6 +141,21 @@ class ResultStore:
         write_json(doc, self.parts / rid / "run.json")
         self._written[rid] = doc
 
+    def remove_temporaries(self) -> int:
+        """Delete ``.*.tmp`` files a killed writer left behind; returns how many.
+
+        Call only while no other process writes into this folder (at pipeline start).
+        """
+        n = 0
+        if self.root.is_dir():
+            for p in self.root.rglob(".*.tmp"):
+                try:
+                    p.unlink()
+                    n += 1
+                except FileNotFoundError:
+                    pass
+        return n
+
     def discard_run(self, run_id: str) -> None:
         """Forget a stored run (``--force``)."""
         self._written.pop(run_id, None)

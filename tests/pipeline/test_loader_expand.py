@@ -137,3 +137,16 @@ def test_vector_metric_signal(tmp_path, pipeline):
     pipeline.write_text(text)
     spec, _ = load_pipeline(pipeline)
     assert spec.metrics[0].signal == ["plant.x[0]", "plant.v[0]"]
+
+
+def test_leftover_temporaries_are_removed(tmp_path):
+    from cosim.results import ResultStore
+
+    store = ResultStore(tmp_path / "p")
+    (store.root / "signals").mkdir(parents=True)
+    stale = store.root / "signals" / ".abc.parquet.1234.tmp"
+    stale.write_bytes(b"partial")
+    keep = store.root / "signals" / "abc.parquet"
+    keep.write_bytes(b"complete")
+    assert store.remove_temporaries() == 1
+    assert not stale.exists() and keep.exists()

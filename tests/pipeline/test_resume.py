@@ -61,6 +61,7 @@ def test_sigkill_then_rerun_completes_only_the_missing_runs(tmp_path):
     assert rerun["ran"] == 20 - rerun["skipped"]
     runs = pd.read_parquet(root / "runs.parquet")
     assert len(runs) == 20 and runs["run_id"].is_unique and set(runs["status"]) == {"ok"}
+    assert not list(root.rglob(".*.tmp"))  # what the killed writer left is swept away
     metrics = pd.read_parquet(root / "metrics.parquet")
     assert len(metrics) == 20 * 3 and not metrics.duplicated(["run_id", "metric"]).any()
     assert set(pd.read_parquet(root / "signals")["run_id"]) == set(runs["run_id"])
