@@ -4,7 +4,6 @@ from __future__ import annotations
 
 from typing import ClassVar
 
-import control
 import numpy as np
 
 from cosim.blocks.base import Block, Param, Port
@@ -222,6 +221,8 @@ class TransferFunction(StateSpace):
                 self, "num", f"has degree {len(num) - 1} > {len(den) - 1} of den (improper)"
             )
         try:
+            import control  # imported here: python-control takes ~1 s to import
+
             ss = control.tf2ss(num.tolist(), den.tolist())
         except Exception as exc:  # python-control raises several types for bad polynomials
             raise param_error(self, "num", f"cannot be realised with den: {exc}") from None

@@ -17,7 +17,7 @@ from cosim.blocks import block_class
 from cosim.errors import ConfigError
 from cosim.pipeline.model import (ChoiceSpec, FmuComponentSpec, PipelineSpec, SweepSpec, SystemSpec,
                                   ExperimentSpec, UniformSpec)
-from cosim.pipeline.overrides import apply_set
+from cosim.pipeline.overrides import apply_set, resolve_path
 
 
 @dataclass(frozen=True)
@@ -137,6 +137,21 @@ def _apply_variant(system: dict[str, Any], variant: dict[str, Any], name: str) -
     conns.extend(variant.get("add_connections") or [])
 
 
+def _validated(doc: dict[str, Any], vname: str, point: dict[str, Any]) -> dict[str, Any]:
+    """The resolved documents validated and normalised (a variant or sweep may break them)."""
+    try:
+        return {"system": SystemSpec.model_validate(doc["system"]).model_dump(mode="json"),
+                "experiment": ExperimentSpec.model_validate(doc["experiment"]).model_dump(mode="json")}
+    except Exception as exc:
+        where = f"variant '{vname}'" + (f" point {point}" if point else "")
+        raise ConfigError(f"{where}: {exc}".splitlines()[0] + " ...", key=f"variants.{vname}") from None
+
+
+def _is_parameter(doc: dict[str, Any], key: str) -> bool:
+    path = resolve_path(doc, key)
+    return len(path) >= 5 and path[:2] == ["system", "components"] and path[3] == "parameters"
+
+
 def expand_runs(spec: PipelineSpec, base_dir: Path, sets: list[tuple[str, Any]] | None = None,
                 fmu_hashes: dict[str, str] | None = None,
                 fmu_params: dict[str, set[str]] | None = None) -> list[RunSpec]:
@@ -161,16 +176,23 @@ def expand_runs(spec: PipelineSpec, base_dir: Path, sets: list[tuple[str, Any]] 
     seeds = seed_list(spec.seeds)
     runs = []
     for vname, variant in variants.items():
+        doc = copy.deepcopy(base)
+        _apply_variant(doc["system"], variant, vname)
+        for key, value in (variant.get("set") or {}).items():
+            apply_set(doc, key, value)
+        vdoc = _validated(doc, vname, {})
         for point in points:
             for seed in seeds:
-                doc = copy.deepcopy(base)
-                _apply_variant(doc["system"], variant, vname)
-                for key, value in (variant.get("set") or {}).items():
-                    apply_set(doc, key, value)
+                # a parameter value cannot break the schema (parameters are free-form), so
+                # only overrides of anything else make the run document be validated again
+                rdoc = json.loads(json.dumps(vdoc))
+                revalidate = False
+                for key, value in [*point.items(), *(sets or [])]:
+                    revalidate |= not _is_parameter(rdoc, key)
                 for key, value in point.items():
-                    apply_set(doc, key, value)
+                    apply_set(rdoc, key, value)
                 if seed is not None:
-                    comps = doc["system"]["components"]
+                    comps = rdoc["system"]["components"]
                     targets = spec.seed_targets if spec.seed_targets is not None else [
                         n for n, c in comps.items() if _has_seed_parameter(n, c, fmu_params or {})]
                     for t in targets:
@@ -178,14 +200,10 @@ def expand_runs(spec: PipelineSpec, base_dir: Path, sets: list[tuple[str, Any]] 
                             raise ConfigError(f"seed target '{t}' is not a component", key="seed_targets")
                         comps[t].setdefault("parameters", {})["seed"] = component_seed(seed, t)
                 for key, value in sets or []:
-                    apply_set(doc, key, value)
-                # validate the resolved documents (a variant may break them)
-                try:
-                    system = SystemSpec.model_validate(doc["system"]).model_dump(mode="json")
-                    experiment = ExperimentSpec.model_validate(doc["experiment"]).model_dump(mode="json")
-                except Exception as exc:
-                    raise ConfigError(f"variant '{vname}' point {point}: {exc}".splitlines()[0] + " ...",
-                                      key=f"variants.{vname}") from None
+                    apply_set(rdoc, key, value)
+                if revalidate:
+                    rdoc = _validated(rdoc, vname, point)
+                system, experiment = rdoc["system"], rdoc["experiment"]
                 refs = {n: c["fmu"] for n, c in system["components"].items() if "fmu" in c}
                 hashes = {n: (fmu_hashes or {}).get(r, "") for n, r in refs.items()}
                 blob = json.dumps({"system": system, "experiment": experiment, "seed": seed,
