@@ -70,3 +70,28 @@ def test_rbf_fast_path_matches_gaussian_rbf():
         v = float(rng.normal())
         s = net.regressor(np.append(x, v))
         assert ctrl._s2(x.tolist(), v) == pytest.approx(float(s @ s), rel=1e-12, abs=1e-300)
+
+
+@pytest.mark.parametrize("pipeline", ["et-nussbaum-example1.yaml", "et-nussbaum-example2.yaml"])
+def test_spec_literal_control_form_diverges(pipeline):
+    """The spec's literal varpi = -(1+mu0)[alpha_n tanh(v^3 alpha_n/o) + ...] has the sign of -v_n
+    whatever N(xi_n) is, so with h_n < 0 it pushes the wrong way; N(xi_n) outside tracks."""
+    from pathlib import Path
+
+    from cosim.errors import SimulationError
+    from cosim.pipeline.build import build_experiment, build_system
+    from cosim.pipeline.engine import prepare
+    from cosim.pipeline.model import ExperimentSpec, SystemSpec
+
+    path = Path(__file__).parents[3] / "pipelines" / pipeline
+
+    def run(form: str):
+        _, runs = prepare(path, [f"ctrl.control_form={form}", "experiment.stop=1.0", "seeds=1"])
+        r = next(r for r in runs if r.variant == "periodic")
+        system = build_system(SystemSpec.model_validate(r.system), Path(r.base_dir))
+        return Master(system, build_experiment(ExperimentSpec.model_validate(r.experiment))).run()
+
+    ok = run("nussbaum_gain").signals_frame("a")
+    assert np.max(np.abs(ok["ctrl.z[0]"].to_numpy())) < 0.3
+    with pytest.raises(SimulationError, match="OverflowError|non-finite"):
+        run("spec_literal")
