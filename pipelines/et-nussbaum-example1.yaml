@@ -13,7 +13,7 @@ description: >
   Euler-Maruyama with dt = 1e-3 s (spec) inside a communication step H = 0.01 s, which the
   controller's continuous states (integrated by the master with the plant state held) allow;
   trigger instants are bisected to 1e-5 s inside the step. Measured cost on 2 cores: about
-  7.4 min wall with 2 workers, measured on a shared 2-core machine at load average 6 (the runs alone: about 3 min) for all runs.
+  3.2 min wall with 2 workers (7.4 min while the machine was shared at load average 6) for all runs.
 variants:
   relative_csch:
     description: "paper's rule: |varpi - v| >= mu0 |v| + mu1 csch(1 + z1^2 + z2^2), mu0 = 0.2, mu1 = 1"
@@ -108,6 +108,7 @@ report:
     - "PLACEHOLDER (ours): every controller and trigger gain, the horizon 20 s, the RBF layout, f1 = 0.1 x1 x2^2, f2 = x1 x2 - 0.5 x2, g1 = 0.1 x1 cos x2, g2 = 0.2 x1 x2, the dead-zone (1 - 0.3 sin v)(v - 0.5) / (0.8 - 0.2 cos v)(v + 0.5) with break points 0.5."
     - "RECONSTRUCTED (spec), each a named option: the compensation signals (ctrl.compensation), the quartic-Lyapunov adaptive law, the virtual controls with N(xi_i), the Nussbaum function (ctrl.nussbaum: exp_cos, the default, or sq_cos), the placement of N(xi_n) in varpi (ctrl.control_form), the tanh smoothing of sig^(4 beta - 3) (ctrl.smoothing), the trigger rule with csch (trig.mu0, trig.mu1, trig.shift, trig.z0)."
     - "control_form: the spec writes varpi = -(1+mu0)[alpha_n tanh(v_n^3 alpha_n / o) + iota tanh(v_n^3 iota / o)] with alpha_n = N(xi_n) abar_n. x tanh(v^3 x / o) has the sign of v whatever the sign of x, so that form drops the Nussbaum sign and cannot handle h_n < 0 (both examples have h_2 < 0). The default nussbaum_gain puts N(xi_n) outside: varpi = N(xi_n) (1+mu0)[abar_n tanh(v_n^3 abar_n / o) + iota tanh(v_n^3 iota / o)], dxi_n/dt = gamma_n v_n^3 times the bracket; spec_literal keeps the spec's text."
+    - "With exp_cos, N(0) = 1 already has the sign that h_1, h_2 < 0 need, so xi_2 hardly moves and N(xi_2) stays close to 1: the Nussbaum mechanism is not exercised by these examples with this choice. The sq_cos variant of pipelines/et-nussbaum-example1-options.yaml (N(0) = 0) shows xi_2 and N(xi_2) adapting."
     - "The noise enters each state through its own Wiener process (diagonal diffusion of the shared plant runtime); the spec's g_i(x)^T d omega with one common omega is not distinguishable in these examples."
     - "The actuator memory (backlash, hysteresis) is committed once per communication step: v is held over a step, and both models are rate independent, so this is exact (tests/studies/nussbaum/test_actuators.py)."
     - "The actuator sweep (none, saturation, dead-zone, backlash, hysteresis) is pipelines/et-nussbaum-example1-actuators.yaml with fewer seeds."
