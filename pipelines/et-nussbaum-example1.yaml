@@ -13,7 +13,7 @@ description: >
   Euler-Maruyama with dt = 1e-3 s (spec) inside a communication step H = 0.01 s, which the
   controller's continuous states (integrated by the master with the plant state held) allow;
   trigger instants are bisected to 1e-5 s inside the step. Measured cost on 2 cores: about
-  3.2 min wall with 2 workers (7.4 min while the machine was shared at load average 6) for all runs.
+  2.8 to 3.2 min wall with 2 workers (7.4 min while the machine was shared at load average 6) for all runs.
 variants:
   relative_csch:
     description: "paper's rule: |varpi - v| >= mu0 |v| + mu1 csch(1 + z1^2 + z2^2), mu0 = 0.2, mu1 = 1"
@@ -40,6 +40,7 @@ metrics:
   - {name: settling_z1_02, kind: settling_time, signal: "ctrl.z[0]", reference: 0.0, options: {band: 0.2, reference_scale: 1.0}}
   - {name: settling_z1_01, kind: settling_time, signal: "ctrl.z[0]", reference: 0.0, options: {band: 0.1, reference_scale: 1.0}}
   - {name: iae_z1, kind: iae, signal: "ctrl.z[0]", reference: 0.0}
+  - {name: ise_z1_late, kind: effort_energy, signal: "ctrl.z[0]", options: {t_from: 5.0}}
   - {name: triggers, kind: trigger_count, options: {component: trig}}
   - {name: saving_vs_periodic, kind: communication_saving, options: {component: trig, period: 0.01}}
   - {name: iet_min, kind: iet_min, options: {component: trig}}
@@ -88,9 +89,10 @@ report:
         title: "Cumulative transmissions", caption: "Mean over seeds against periodic sending every 0.01 s."}
   tables:
     - {title: "Tracking, communication and boundedness per trigger rule (mean ± std over seeds)",
-        metrics: [rms_z1, rms_z1_after_10s, max_abs_z1_late, settling_z1_02, settling_z1_01, iae_z1, triggers, saving_vs_periodic, iet_min, iet_mean, max_abs_xi2, max_abs_N2, max_abs_x2, max_theta, max_abs_u_minus_v, effort_v]}
+        metrics: [rms_z1, ise_z1_late, rms_z1_after_10s, max_abs_z1_late, settling_z1_02, settling_z1_01, iae_z1, triggers, saving_vs_periodic, iet_min, iet_mean, max_abs_xi2, max_abs_N2, max_abs_x2, max_theta, max_abs_u_minus_v, effort_v]}
   scorecard:
     - {name: "x1 tracks y_d (RMS of z1 after 5 s)", paper: "small (Figure 2)", measured: "mean(rms_z1, variant=relative_csch)", test: "< 0.1", note: "threshold 0.1 (10 % of the reference amplitude) is ours"}
+    - {name: "mean-square error of z1 after 5 s, E[(1/15) int_5^20 z1^2 dt]", paper: "-", measured: "mean(ise_z1_late, variant=relative_csch) / 15", test: "< 0.01", note: "ise_z1_late = int_5^20 z1^2 dt per run; threshold ours"}
     - {name: "z1 enters |z1| <= 0.2 for good before t = 10 s (slowest seed)", paper: "finite time (Figure 3)", measured: "max(settling_z1_02, variant=relative_csch)", test: "< 10", nan_fails: true, unit: s, note: "settling time = last exit from the band (nan fails); the band radius is ours"}
     - {name: "z1 enters |z1| <= 0.1 for good before t = 10 s (slowest seed)", paper: "finite time (Figure 3)", measured: "max(settling_z1_01, variant=relative_csch)", test: "< 10", nan_fails: true, unit: s, note: "a tighter band than the residual set our gains reach: see the next row"}
     - {name: "radius of the residual set: max |z1| after 5 s, 95 % quantile over seeds", paper: "small residual set", measured: "q95(max_abs_z1_late, variant=relative_csch)", test: "info"}
