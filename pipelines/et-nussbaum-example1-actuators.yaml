@@ -6,7 +6,7 @@ description: >
   dead-zone (2, the spec's form), backlash (3, slope 1, gaps 0.2) and backlash-like hysteresis
   (4, Su et al. 2000: a = 1, c = 3.1635, B1 = 0.345), with the paper's trigger rule.
   20 noise seeds per actuator (fewer than the 100 of et-nussbaum-example1.yaml, to stay in the
-  run-time budget: 120 runs, about 2.5 min wall with 2 workers (100 of the runs took 2.1 min at load average 3) on 2 cores). The parameters of every nonlinearity are ours
+  run-time budget: 120 runs, about 1.2 min wall with 2 workers (2.1 min for 100 of them at load average 3) on 2 cores). The parameters of every nonlinearity are ours
   (PLACEHOLDER): the paper names the four kinds but its values were lost.
 system:
   components:
