@@ -1,23 +1,38 @@
-# Paper 002, Example 1: each ambiguity option of the spec flipped one at a time (zip sweep;
-# entry 0 is the default; entries 1-7: ambiguity 1 oscillator, 3 trigger on eps, 4 extended estimate,
-# 4 sign -1, 4 no mu term, 5 hold both, 6 finite difference). Shows how much each option moves the trigger count
-# and the final critic weights. ctrl.chi_dot = observer needs an extra connection
-# (obs.xhat -> ctrl.xhat) and is not in this sweep.
+# Paper 002, Example 1: each ambiguity option of the spec flipped one at a time, one named
+# variant per reading (all else at the defaults of adp-fttc-example1.yaml). Shows how much each
+# option moves the trigger count and the final critic weights. Ambiguity 6's third reading
+# (chi_dot from the observer) needs an extra connection (obs.xhat -> ctrl.xhat) and is not here.
 extends: shared/adp-fttc-base.yaml
 name: adp-fttc-options
-description: One-at-a-time sweep over the spec-002 ambiguity options (Example 1, BEETS with compensation).
-sweep:
-  zip:
-    ref.family: [time_harmonic, linear, time_harmonic, time_harmonic, time_harmonic, time_harmonic, time_harmonic, time_harmonic]
-    ref.family_params: [&th {amplitude: [0.1, 0.1], omega: 2.0, phase: [0.0, 1.5707963267948966]}, &osc {S: [[0.0, 2.0], [-2.0, 0.0]]}, *th, *th, *th, *th, *th, *th]
-    ctrl.reference: [time_harmonic, linear, time_harmonic, time_harmonic, time_harmonic, time_harmonic, time_harmonic, time_harmonic]
-    ctrl.reference_params: [*th, *osc, *th, *th, *th, *th, *th, *th]
-    trig.select: [null, null, [0, 1], null, null, null, null, null]
-    obs.error_signal: [observer_error, observer_error, observer_error, extended_estimate, observer_error, observer_error, observer_error, observer_error]
-    obs.sign: [1.0, 1.0, 1.0, 1.0, -1.0, 1.0, 1.0, 1.0]
-    obs.mu_term: [true, true, true, true, true, false, true, true]
-    comp.hold: [mu, mu, mu, mu, mu, mu, both, mu]
-    ctrl.chi_dot: [nominal, nominal, nominal, nominal, nominal, nominal, nominal, finite_difference]
+description: One-at-a-time variants over the spec-002 ambiguity options (Example 1, BEETS with compensation).
+variants:
+  defaults:
+    description: "the spec's defaults: T read as t, whole chi in the trigger, observer-error law, sign +1, hold mu only, nominal chi_dot"
+  amb1_oscillator:
+    description: "ambiguity 1: the reference as the autonomous oscillator d' = [2 d2, -2 d1]"
+    set:
+      ref.family: linear
+      ref.family_params: {S: [[0.0, 2.0], [-2.0, 0.0]]}
+      ctrl.reference: linear
+      ctrl.reference_params: {S: [[0.0, 2.0], [-2.0, 0.0]]}
+  amb3_trigger_on_eps:
+    description: "ambiguity 3: BEETS on the tracking-error part eps only"
+    set: {trig.select: [0, 1]}
+  amb4_extended_estimate:
+    description: "ambiguity 4: the conventional chi_hat = [x_hat - d; d] in the fault law"
+    set: {obs.error_signal: extended_estimate}
+  amb4_sign_minus:
+    description: "ambiguity 4: the opposite sign of the fault-estimate law"
+    set: {obs.sign: -1.0}
+  amb4_no_mu_term:
+    description: "ambiguity 4: fault law without the -2 R mu term"
+    set: {obs.mu_term: false}
+  amb5_hold_both:
+    description: "ambiguity 5: hold both mu and uf_hat between events"
+    set: {comp.hold: both}
+  amb6_finite_difference:
+    description: "ambiguity 6: chi_dot inside delta by finite difference"
+    set: {ctrl.chi_dot: finite_difference}
 metrics:
   - {name: transmissions, kind: trigger_count, options: {component: trig}}
   - {name: tracking_rms_e1, kind: rms, signal: "eps.y[0]"}
@@ -29,13 +44,19 @@ metrics:
 report:
   title: "Paper 002: how each ambiguity option moves the trigger count and the weights (Example 1)"
   intro: >
-    One run per option of the spec's ambiguity list, all else at the defaults of
+    One run per option of the spec's ambiguity list (one variant each), all else at the defaults of
     adp-fttc-example1.yaml. W*_final is the mean of the weight over the last 1% of the horizon.
     Paper: 367 transmissions, W = [0.211, 0.108, 0.001, 0.008, 0.008, 0.004].
   figures:
     - {kind: signals, name: weights-by-option, title: "critic weights W1, W2 per option", signals: ["ctrl.W[0]", "ctrl.W[1]"]}
   tables:
-    - {title: "Per option", by: [ref.family, trig.select, obs.error_signal, obs.sign, obs.mu_term, comp.hold, ctrl.chi_dot], stat: mean}
+    - {title: "Per option", stat: mean}
   scorecard:
     - {name: "largest trigger count over the options", paper: 367, measured: "max(transmissions)", test: info}
     - {name: "smallest trigger count over the options", paper: 367, measured: "min(transmissions)", test: info}
+    - {name: "transmissions in 70 s, spec defaults", paper: 367, measured: "mean(transmissions, variant=defaults)", test: "within 10%"}
+    - {name: "transmissions in 70 s, oscillator reading of phi (ambiguity 1)", paper: 367, measured: "mean(transmissions, variant=amb1_oscillator)", test: "within 10%"}
+    - {name: "final critic weights, spec defaults", paper: [0.211, 0.108, 0.001, 0.008, 0.008, 0.004], measured: "final(ctrl.W, variant=defaults)", test: "within 25%"}
+    - {name: "final critic weights, oscillator reading of phi (ambiguity 1)", paper: [0.211, 0.108, 0.001, 0.008, 0.008, 0.004], measured: "final(ctrl.W, variant=amb1_oscillator)", test: "within 25%"}
+    - {name: "final critic weights, finite-difference chi_dot (ambiguity 6)", paper: [0.211, 0.108, 0.001, 0.008, 0.008, 0.004], measured: "final(ctrl.W, variant=amb6_finite_difference)", test: "within 25%"}
+    - {name: "the conventional chi_hat law diverges (the spec's trial)", paper: "diverged in a trial", measured: "count(runs, status=failed, variant=amb4_extended_estimate)", test: "> 0"}

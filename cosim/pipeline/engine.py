@@ -128,6 +128,8 @@ def run_pipeline(path: str | Path, out: str | Path, sets: list[str] | None = Non
         summary.interrupted = True
         raise
     finally:
-        store.finalize([r.run_id for r in runs])
+        store.finalize([r.run_id for r in runs],
+                       {r.run_id: {"pipeline": r.pipeline, "variant": r.variant, "seed": r.seed,
+                                   "params": r.params_json()} for r in runs})
         summary.wall_s = time.perf_counter() - t0
     return summary

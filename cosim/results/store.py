@@ -167,11 +167,16 @@ class ResultStore:
                 pass
 
     # ------------------------------------------------------------ consolidation
-    def finalize(self, run_ids: Iterable[str]) -> pd.DataFrame:
+    def finalize(self, run_ids: Iterable[str],
+                 labels: dict[str, dict[str, Any]] | None = None) -> pd.DataFrame:
         """Write events.parquet, metrics.parquet and finally runs.parquet for ``run_ids``.
 
-        Runs without a record (not finished) are left out of every table.
+        Runs without a record (not finished) are left out of every table. ``labels``
+        (run id -> record fields such as variant and params) relabel stored runs: a run
+        id hashes the configuration, not the variant's name, so a renamed variant reuses
+        its stored runs under the new name.
         """
+        labels = labels or {}
         records: list[dict[str, Any]] = []
         events: dict[str, list[Any]] = {c: [] for c in EVENT_COLUMNS}
         metrics: dict[str, list[Any]] = {c: [] for c in METRIC_COLUMNS}
@@ -179,6 +184,7 @@ class ResultStore:
             rec = self._written.get(rid) or self.run_done(rid)
             if rec is None:
                 continue
+            rec = {**rec, **labels.get(rid, {})}
             records.append(rec)
             for name, acc in (("events", events), ("metrics", metrics)):
                 if f"_{name}" in rec:
@@ -186,6 +192,8 @@ class ResultStore:
                 else:  # parts written before run.json held the tables
                     p = self.parts / rid / f"{name}.parquet"
                     cols = table_columns(pd.read_parquet(p)) if p.is_file() else None
+                if name == "metrics" and cols and "variant" in labels.get(rid, {}):
+                    cols = {**cols, "variant": [labels[rid]["variant"]] * len(cols.get("run_id", []))}
                 _extend(acc, cols)
         ev, me = _frame(events), _frame(metrics)
         write_parquet(ev, self.root / "events.parquet")

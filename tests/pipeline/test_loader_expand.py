@@ -150,3 +150,18 @@ def test_leftover_temporaries_are_removed(tmp_path):
     keep.write_bytes(b"complete")
     assert store.remove_temporaries() == 1
     assert not stale.exists() and keep.exists()
+
+
+def test_renamed_variant_reuses_stored_runs_under_its_new_name(tmp_path, pipeline):
+    import pandas as pd
+
+    from cosim.pipeline import run_pipeline
+
+    sets = ["experiment.stop=0.05", "sweep=null", "seeds=null"]
+    run_pipeline(pipeline, tmp_path / "out", sets)
+    pipeline.write_text(pipeline.read_text().replace("  soft:", "  gentle:"))
+    summary = run_pipeline(pipeline, tmp_path / "out", sets)
+    assert summary.skipped == 2 and summary.ran == 0
+    root = tmp_path / "out" / "expand"
+    runs = pd.read_parquet(root / "runs.parquet")
+    assert sorted(runs["variant"]) == ["gentle", "stiff"]
