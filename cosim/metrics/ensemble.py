@@ -160,12 +160,17 @@ def format_mean_std(mean: float, std: float, n: int, std_digits: int = 1) -> str
     '1.23 ± 0.04'
     >>> format_mean_std(1.2345, 0.0412, 1)
     '1.234'
+    >>> format_mean_std(0.009999999999999998, 2e-18, 100)
+    '0.01 ± 2e-18'
     """
     if mean is None or not math.isfinite(mean):
         return str(mean)
     if n <= 1 or std is None or not math.isfinite(std) or std == 0:
         return f"{mean:.4g}"
     std = abs(std)
+    if std < 1e-6 * abs(mean):
+        # a spread of rounding noise: the std's precision would print 18 digits of mean
+        return f"{mean:.4g} ± {std:.1g}"
     decimals = std_digits - 1 - math.floor(math.log10(std))
     # Rounding std can carry into a new digit (0.096 -> 0.1); recompute the places then.
     rounded = round(std, decimals)
