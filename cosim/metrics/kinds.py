@@ -147,6 +147,8 @@ def _kinds() -> dict[str, MetricKind]:
                 w.t, w.signal, o["final"] if o["final"] is not None else w.final, o["initial"])),
         MetricKind("rms", "root mean square of e over the window", "[x]", "signal", True, {},
                    lambda w, o: tracking.rms(w.t, w.error)),
+        MetricKind("mean_square", "time-averaged e² over the window (rms squared)", "[x]²", "signal",
+                   True, {}, lambda w, o: tracking.rms(w.t, w.error) ** 2),
         MetricKind("iae", "integral of |e| dt", "[x]·s", "signal", True, {},
                    lambda w, o: tracking.iae(w.t, w.error)),
         MetricKind("itae", "integral of (t - t_start)|e| dt", "[x]·s²", "signal", True, {},

@@ -50,6 +50,7 @@ ALL_SPECS = [
     MetricSpec("rise", "rise_time", "ctrl.u[0]", options={"final": 9.0, "initial": 0.0}),
     MetricSpec("os", "overshoot", "plant.x[1]", reference=0.0, options={"final": 0.5, "initial": 0.0}),
     MetricSpec("rms_x", "rms", "plant.x[0]", reference="ref.y[0]"),
+    MetricSpec("ms_x", "mean_square", "plant.x[0]", reference="ref.y[0]"),
     MetricSpec("iae_x", "iae", "plant.x[0]"),
     MetricSpec("itae_x", "itae", "plant.x[0]", options={"t_from": 1.0}),
     MetricSpec("max_x", "max_abs", ("plant.x[0]", "plant.x[1]")),
@@ -93,6 +94,10 @@ def test_compute_metrics_matches_array_functions(signals, events):
     assert got["a", "rise"] == pytest.approx(9.0 - 1.0, abs=0.011)
     assert got["a", "os"] == pytest.approx(100.0, abs=1e-3)  # sin peaks at 1, twice 0.5
     assert got["a", "rms_x"] == pytest.approx(cm.rms(t, x0 - 0.5))
+    # the mean square by the trapezoid rule, computed here independently
+    e2 = (x0 - 0.5) ** 2
+    ms = np.sum(0.5 * (e2[1:] + e2[:-1]) * np.diff(t)) / (t[-1] - t[0])
+    assert got["a", "ms_x"] == pytest.approx(ms, rel=1e-12)
     assert got["a", "iae_x"] == pytest.approx(1 - math.exp(-10), abs=1e-4)
     late = t >= 1.0
     assert got["a", "itae_x"] == pytest.approx(cm.itae(t[late], x0[late]))
