@@ -255,11 +255,12 @@ FIGURE_KINDS: dict[str, str] = {
     "signals": "plain time plots, one panel per signal",
     "ensemble": "ensemble mean with a spread band over runs, per variant",
     "histogram": "histogram of a metric across runs, per variant",
+    "xy": "one signal against another (e.g. actuator output u(v) against its input v), per variant",
 }
 """Figure kind -> what it draws."""
 
 _NEEDS = {"response": ("signals", "reference"), "error": ("signals", "reference"),
-          "input": ("signals",), "norm": ("signals",), "ensemble": ("signals",),
+          "input": ("signals",), "norm": ("signals",), "ensemble": ("signals",), "xy": ("signals",),
           "histogram": ("metric",), "transmissions": ("period",)}
 
 
@@ -267,7 +268,7 @@ class FigureConfig(Strict):
     """One PNG figure of the report (``<results>/figures/<name>.png``)."""
 
     kind: Literal["response", "error", "input", "inter_event", "transmissions", "norm",
-                  "signals", "ensemble", "histogram"]
+                  "signals", "ensemble", "histogram", "xy"]
     name: str | None = Field(None, pattern=r"^[A-Za-z0-9_.-]+$", description="file stem; default NN-kind")
     title: str = ""
     caption: str = ""

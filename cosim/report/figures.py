@@ -31,7 +31,7 @@ _DEFAULT_SPREAD = {"ensemble": "std"}
 _TITLES = {"response": "Output vs reference", "error": "Tracking error", "input": "Control input",
            "inter_event": "Inter-event times", "transmissions": "Cumulative transmissions",
            "norm": "Norm", "signals": "Signals", "ensemble": "Ensemble mean and spread",
-           "histogram": "Distribution"}
+           "histogram": "Distribution", "xy": "Phase plot"}
 
 
 def figure_title(cfg: FigureConfig) -> str:
@@ -281,10 +281,26 @@ def fig_histogram(r: ResultSet, cfg: FigureConfig) -> Figure:
     return _finish(fig, axes, cfg, xlabel=label(cfg.metric or "", cfg.unit or metric_unit(r, cfg.metric or "")))
 
 
+def fig_xy(r: ResultSet, cfg: FigureConfig) -> Figure:
+    """signals[1] against signals[0] for the first run of each variant (e.g. u(v) against v)."""
+    if len(cfg.signals) != 2:
+        raise ConfigError(f"figure xy needs exactly two signals [x, y], got {cfg.signals}")
+    variants = _variants(r, cfg)
+    fig, axes = _new(1, figure_title(cfg))
+    x_name, y_name = cfg.signals
+    for c, variant in enumerate(variants):
+        rid = r.run_ids(variant)[0]
+        _t, v = r.stacked([rid], [x_name, y_name])
+        axes[0].plot(v[0, :, 0], v[0, :, 1], color=COLORS[c % len(COLORS)], lw=1.0, label=variant)
+    axes[0].set_ylabel(cfg.ylabel or label(y_name, r.unit(y_name)))
+    return _finish(fig, axes, cfg, xlabel=label(x_name, r.unit(x_name)))
+
+
 FIGURES: dict[str, Callable[[ResultSet, FigureConfig], Figure]] = {
     "response": fig_signal_panels, "input": fig_signal_panels, "signals": fig_signal_panels,
     "ensemble": fig_signal_panels, "error": fig_error, "norm": fig_norm,
     "inter_event": fig_inter_event, "transmissions": fig_transmissions, "histogram": fig_histogram,
+    "xy": fig_xy,
 }
 """Figure kind -> drawing function."""
 

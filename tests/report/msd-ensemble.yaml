@@ -58,6 +58,7 @@ report:
     - {kind: ensemble, name: ensemble, signals: ["plant.v[0]"]}
     - {kind: histogram, name: histogram, metric: rms_error, bins: 6}
     - {kind: signals, name: signals, signals: ["plant.x[0]", "ctrl.u[0]"], runs: all}
+    - {kind: xy, name: xy, signals: ["plant.x[0]", "plant.v[0]"], title: "Phase plane"}
   scorecard:
     - {name: fine sends more than coarse, measured: "mean(trigger_count, variant=fine) > mean(trigger_count, variant=coarse)", test: "true"}
     - {name: coarse sends more than fine, measured: "mean(trigger_count, variant=coarse) > mean(trigger_count, variant=fine)", test: "true"}

@@ -24,7 +24,7 @@ def test_report_rerenders_without_yaml(ensemble_dir: Path, ensemble_report, tmp_
     assert "6/11 claims hold" in result.output
     text = (copy / "report.md").read_text()
     assert "## Scorecard" in text and "fine (n=3)" in text
-    assert len(list((copy / "figures").glob("*.png"))) == 9
+    assert len(list((copy / "figures").glob("*.png"))) == 10
 
 
 def test_report_renders_every_pipeline_below_dir(ensemble_dir: Path, single_dir: Path, tmp_path: Path) -> None:

@@ -13,7 +13,8 @@ from cosim.errors import ConfigError
 from cosim.metrics import settling_time
 from cosim.pipeline.report_spec import FigureConfig
 
-KINDS = ["response", "error", "input", "inter_event", "transmissions", "norm", "ensemble", "histogram", "signals"]
+KINDS = ["response", "error", "input", "inter_event", "transmissions", "norm", "ensemble", "histogram", "signals",
+         "xy"]
 
 
 @pytest.mark.parametrize("name", KINDS)
