@@ -69,6 +69,8 @@ report:
         title: "x1 and y_d (paper Figure 10)", caption: "Ensemble mean of x1 with the 5-95 % band over the noise seeds; y_d = sin t."}
     - {kind: ensemble, name: fig11-z1, signals: ["ctrl.z[0]"], spread: quantile,
         title: "Tracking error z1 (paper Figure 11)", caption: "Ensemble mean of z1 = x1 - y_d with the 5-95 % band, per trigger rule."}
+    - {kind: xy, name: fig12b-u-against-v, signals: ["plant.v_applied[0]", "plant.u[0]"], variants: [relative_csch],
+        title: "u(v) against v (input nonlinearity)", caption: "First seed; the actuator characteristic traced by the applied input."}
     - {kind: input, name: fig12-u-v, signals: ["plant.u[0]", "plant.v_applied[0]"], variants: [relative_csch], runs: first,
         title: "u(v(t)) and v(t) (paper Figure 12)", caption: "Actuator output u(v) (dead-zone) and the event-triggered input v, first seed."}
     - {kind: input, name: fig13-varpi-v, signals: ["ctrl.varpi[0]", "plant.v_applied[0]"], variants: [relative_csch], runs: first, t_to: 6.0,
