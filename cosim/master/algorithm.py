@@ -116,6 +116,7 @@ class Master:
         # block precedes its sources in the output order), unlike an aliased one.
         advancing = (*self.fmus, *(b for b in self.blocks if b.n_continuous))
         self.gathers = [g for g in (self.bus.inputs[c.name].gather for c in advancing) if g is not None]
+        self._probe_ops = self._probe_schedule() if self.ct_blocks else []
         self.stepper: FmuStepper | None = None
 
     @staticmethod
@@ -167,31 +168,41 @@ class Master:
         self.cont.x[:] = x
         del self.events[n_ev:]
 
+    def _probe_schedule(self) -> list[tuple[int, bool, Callable[[float], None], Any]]:
+        """The output ops up to the last continuous-time trigger: (m, sampled, op, ct block or None)."""
+        comps = self.system.components
+        ct_ids = {id(b) for b in self.ct_blocks}
+        ops = []
+        for m, fn, label in self.out_ops:
+            owner = comps[label.split(".", 1)[0]]
+            ct = owner if id(owner) in ct_ids else None
+            gather = self.bus.inputs[owner.name].gather if ct is not None else None
+            ops.append((m, owner.period is not None, fn, (ct, gather) if ct is not None else None))
+        last = max((i for i, op in enumerate(ops) if op[3] is not None), default=-1)
+        return ops[:last + 1]
+
     def _probe_pass(self, t: float, grid_k: int | None) -> bool:
         """Run the output pass up to every trigger and report whether one fires."""
         saved = [b.snapshot() for b in self.blocks]
         n_ev = len(self.events)
         fired = False
-        ct_ids = {id(b) for b in self.ct_blocks}
-        comps = self.system.components
-        for m, fn, label in self.out_ops:
-            owner = comps[label.split(".", 1)[0]]
+        for m, sampled, fn, ct in self._probe_ops:
             if grid_k is None:
-                if owner.period is not None:
+                if sampled:
                     continue
             elif grid_k % m:
                 continue
-            if id(owner) in ct_ids:
-                g = self.bus.inputs[owner.name]
-                if g.gather is not None:
-                    g.gather()
-                val = owner.event_indicator(t)
+            if ct is not None:
+                block, gather = ct
+                if gather is not None:
+                    gather()
+                val = block.event_indicator(t)
                 if val is not None and val >= 0:
                     fired = True
                     break
             fn(t)
-        for b, s in zip(self.blocks, saved):
-            b.restore(s)
+        for b, snap in zip(self.blocks, saved):
+            b.restore(snap)
         del self.events[n_ev:]
         return fired
 
