@@ -264,6 +264,9 @@ class Master:
         k = 0
         t = t0
         label = "setup"
+        # non-finite values are detected and reported as one SimulationError below
+        quiet = np.errstate(over="ignore", invalid="ignore", divide="ignore")
+        quiet.__enter__()
         try:
             self._setup()
             advance = self._advance
@@ -309,6 +312,7 @@ class Master:
         except Exception as exc:
             raise SimulationError(f"{label} failed at t={t:.9g} s: {type(exc).__name__}: {exc}") from exc
         finally:
+            quiet.__exit__(None, None, None)
             self._terminate()
         rec = finish_record()
         return SimulationResult(t0 + rec_k * H, list(self.rec_names), rec, list(self.events))
