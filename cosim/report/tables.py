@@ -119,7 +119,7 @@ def default_tables(results: ResultSet) -> list[TableConfig]:
 def run_summary(results: ResultSet) -> str:
     """The 'what was run' list: pipeline, variants, sweep, seeds, runs, versions, hashes, time."""
     spec, runs = results.spec, results.runs
-    lines = [f"- **Pipeline:** `{spec.name}`" + (f" (from `{results.source}`)" if results.source else "")]
+    lines = [f"- **Pipeline:** `{spec.name}`" + (f" (from `{_shown_path(results.source)}`)" if results.source else "")]
     if spec.variants:
         names = results.variants + [v for v in spec.variants if v not in results.variants]
         lines.append("- **Variants:** " + "; ".join(
@@ -171,3 +171,13 @@ def scorecard_table(rows: list[ClaimResult]) -> str:
         note = "; ".join(x for x in (r.reason, r.note) if x)
         body.append([r.name, r.paper or "–", r.measured or "–", r.test, holds, note])
     return markdown_table(header, body, ["l", "r", "r", "l", "l", "l"])
+
+
+def _shown_path(source: str) -> str:
+    """The pipeline file relative to the working folder when it lies below it (no machine paths)."""
+    from pathlib import Path
+
+    try:
+        return str(Path(source).relative_to(Path.cwd()))
+    except ValueError:
+        return source
