@@ -24,8 +24,10 @@ test: fmus
 	$(VENV)/bin/lint-imports
 	$(PY) -m pytest -q
 
+# exit code 3 = finished, some runs failed: the shipped pipelines include readings of the
+# papers that diverge by design (reports/README.md lists them), so that is not a make error
 reproduce: fmus
-	$(VENV)/bin/cosim reproduce --out reports
+	$(VENV)/bin/cosim reproduce --out reports || { rc=$$?; [ $$rc -eq 3 ] && echo "reproduce: some runs failed (see reports/README.md)"; [ $$rc -eq 3 ]; }
 
 bench: fmus
 	$(PY) benchmarks/step_overhead.py

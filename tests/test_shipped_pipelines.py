@@ -13,11 +13,6 @@ from cosim.pipeline import load_pipeline, run_pipeline
 
 ROOT = Path(__file__).resolve().parents[1]
 SHIPPED = sorted(p for p in (ROOT / "pipelines").glob("*.yaml") if not p.name.startswith("_"))
-# variants that fail by design: they show that a reading of a paper does not work
-EXPECTED_FAILURES = {
-    ("et-nussbaum-example1-options", "spec_literal"): "the spec-literal control form diverges",
-    ("et-nussbaum-example2-options", "spec_literal"): "the spec-literal control form diverges",
-}
 
 
 def test_there_are_shipped_pipelines():
@@ -40,7 +35,6 @@ def test_short_run_of_every_variant(path, tmp_path):
     summary = run_pipeline(path, tmp_path, sets)
     runs = pd.read_parquet(tmp_path / spec.name / "runs.parquet")
     assert len(runs) == max(1, len(spec.variants))
-    expected = {v for (name, v) in EXPECTED_FAILURES if name == spec.name}
-    bad = runs[(runs.status != "ok") & ~runs.variant.isin(expected)]
+    bad = runs[runs.status != "ok"]
     assert bad.empty, bad[["variant", "error"]].to_string()
-    assert summary.exit_code == (3 if (runs.status != "ok").any() else 0)
+    assert summary.exit_code == 0
