@@ -36,6 +36,20 @@ log = logging.getLogger(__name__)
 Value = float | int | bool | str
 
 
+_DESCRIPTIONS: dict[str, Any] = {}
+
+
+def _model_description(unzip: Path, instance_name: str, fmu_name: str) -> Any:
+    """FMPy's parsed model description, once per extracted FMU (the folder is named by its hash)."""
+    key = str(unzip)
+    if key not in _DESCRIPTIONS:
+        try:
+            _DESCRIPTIONS[key] = read_model_description(str(unzip / "modelDescription.xml"))
+        except Exception as exc:  # FMPy raises ValidationError or bare Exception
+            raise FmuError(f"FMU '{instance_name}' ({fmu_name}): {exc}") from exc
+    return _DESCRIPTIONS[key]
+
+
 class FmuSlave:
     """One instance of a Co-Simulation FMU, stepped through raw ctypes calls.
 
@@ -63,10 +77,7 @@ class FmuSlave:
         if not self.path.is_file():
             raise FmuError(f"FMU '{instance_name}': file {self.path} not found")
         self._unzip = extract_fmu(self.path)
-        try:
-            md = read_model_description(str(self._unzip / "modelDescription.xml"))
-        except Exception as exc:  # FMPy raises ValidationError or bare Exception
-            raise FmuError(f"FMU '{instance_name}' ({self.path.name}): {exc}") from exc
+        md = _model_description(self._unzip, instance_name, self.path.name)
         self.interface: FmuInterface = read_interface(md, instance_name)
         itf = self.interface
         self.model_name = itf.model_name
