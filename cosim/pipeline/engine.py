@@ -16,7 +16,7 @@ from cosim.pipeline.loader import load_pipeline
 from cosim.pipeline.model import FmuComponentSpec, PipelineSpec
 from cosim.pipeline.overrides import parse_set
 from cosim.pipeline.runs import RunSpec, expand_runs, fmu_refs
-from cosim.results import ResultStore, write_json
+from cosim.results import EVENT_COLUMNS, ResultStore, write_json
 
 
 @dataclass
@@ -95,15 +95,18 @@ def run_pipeline(path: str | Path, out: str | Path, sets: list[str] | None = Non
     store.remove_temporaries()  # left by a writer that was killed mid-write
     summary = PipelineRun(spec.name, store.root, len(runs))
     todo = []
+    metrics = metric_specs(spec.metrics)
     for r in runs:
         if force:
             store.discard_run(r.run_id)
         rec = store.run_done(r.run_id)
         if rec is not None and rec.get("status") == "ok":
             summary.skipped += 1
+            rec = _refresh_metrics(store, rec, metrics, r.variant)
+            if rec["status"] != "ok":
+                summary.failed.append(rec)
         else:
             todo.append(r)
-    metrics = metric_specs(spec.metrics)
     # what `cosim report DIR` needs to re-render without the YAML file
     write_json({"spec": spec.model_dump(mode="json"), "source": str(Path(path).resolve()),
                 "run_ids": [r.run_id for r in runs]}, store.root / "pipeline.json", sort_keys=False)
@@ -133,3 +136,33 @@ def run_pipeline(path: str | Path, out: str | Path, sets: list[str] | None = Non
                                    "params": r.params_json()} for r in runs})
         summary.wall_s = time.perf_counter() - t0
     return summary
+
+
+def _refresh_metrics(store: ResultStore, record: dict[str, Any], metrics: list[Any],
+                     variant: str) -> dict[str, Any]:
+    """Recompute a stored run's metrics from its stored signals when the metric list changed.
+
+    The run id hashes the simulation, not the metrics, so adding a metric to a pipeline
+    must not re-simulate; a metric that cannot be computed fails the run, as it would have.
+    """
+    stored = record.get("_metrics") or {}
+    if list(dict.fromkeys(stored.get("metric", []))) == [m.name for m in metrics]:
+        return record
+    import pandas as pd
+
+    from cosim.errors import CosimError
+    from cosim.metrics import compute_metrics
+
+    rid = record["run_id"]
+    events = pd.DataFrame(record.get("_events") or {c: [] for c in EVENT_COLUMNS})
+    base = {k: v for k, v in record.items() if not k.startswith("_")}
+    try:
+        table = compute_metrics(store.signals(rid), events, metrics) if metrics else None
+    except (CosimError, OSError) as exc:
+        failed = {**base, "status": "failed", "error": str(exc).splitlines()[0]}
+        store.write_run(failed, None, events, None)
+        return failed
+    if table is not None:
+        table.insert(1, "variant", variant)
+    store.write_run(base, None, events, table)
+    return base

@@ -165,3 +165,27 @@ def test_renamed_variant_reuses_stored_runs_under_its_new_name(tmp_path, pipelin
     root = tmp_path / "out" / "expand"
     runs = pd.read_parquet(root / "runs.parquet")
     assert sorted(runs["variant"]) == ["gentle", "stiff"]
+
+
+def test_metric_added_later_is_computed_from_stored_signals(tmp_path, pipeline):
+    import pandas as pd
+
+    from cosim.pipeline import run_pipeline
+
+    sets = ["experiment.stop=0.2", "sweep=null", "seeds=null"]
+    run_pipeline(pipeline, tmp_path / "out", sets)
+    root = tmp_path / "out" / "expand"
+    assert pd.read_parquet(root / "metrics.parquet").empty
+    pipeline.write_text(pipeline.read_text() + 'metrics:\n  - {name: peak_x, kind: max_abs, signal: "plant.x[0]"}\n')
+    summary = run_pipeline(pipeline, tmp_path / "out", sets)
+    assert summary.ran == 0 and summary.skipped == 2  # nothing simulated again
+    metrics = pd.read_parquet(root / "metrics.parquet")
+    assert sorted(metrics["variant"]) == ["soft", "stiff"]
+    for _, row in metrics.iterrows():
+        sig = pd.read_parquet(root / "signals" / f"{row.run_id}.parquet")
+        assert row.value == sig["plant.x[0]"].abs().max()
+    # a metric that cannot be computed fails the stored run, and the pipeline says so
+    pipeline.write_text(pipeline.read_text() + '  - {name: late, kind: rms, signal: "plant.x[0]", options: {t_from: 5.0}}\n')
+    summary = run_pipeline(pipeline, tmp_path / "out", sets)
+    assert summary.exit_code == 3 and len(summary.failed) == 2
+    assert set(pd.read_parquet(root / "runs.parquet")["status"]) == {"failed"}
