@@ -24,6 +24,20 @@
 
 #define PLANT_SNAP 1e-8 /* substeps */
 
+#ifdef MODEL_DETERMINISTIC
+/* A plant without noise defines MODEL_DETERMINISTIC in model.h instead of writing
+ * model_diffusion: no diffusion, so the runtime integrates with RK4. */
+int model_diffusion(const PlantState *s, double t, const double *x, double *g)
+{
+    int k;
+    (void)s;
+    (void)t;
+    (void)x;
+    for (k = 0; k < MODEL_NX; k++) g[k] = 0.0;
+    return 0;
+}
+#endif
+
 double plant_time(const PlantState *s)
 {
     return s->t0 + ((double)s->j + s->frac) * MODEL_DT(s);

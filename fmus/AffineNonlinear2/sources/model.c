@@ -36,16 +36,6 @@ void model_derivatives(const PlantState *s, double t, const double *x, double *d
     dxdt[X2] = -0.8 * (x1 + x2) + 0.5 * x2 * (1.0 - 0.3 * x2 * x2) + s->r[VR_g2] * v;
 }
 
-int model_diffusion(const PlantState *s, double t, const double *x, double *g)
-{
-    (void)s;
-    (void)t;
-    (void)x;
-    g[X1] = 0.0;
-    g[X2] = 0.0;
-    return 0;
-}
-
 void model_outputs(PlantState *s)
 {
     s->r[VR_x1] = s->x[X1];

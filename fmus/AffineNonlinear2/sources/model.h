@@ -4,6 +4,7 @@
 #define MODEL_H
 
 #define MODEL_NX 2 /* continuous states: x1, x2 */
+#define MODEL_DETERMINISTIC /* no noise: the runtime supplies model_diffusion */
 
 enum {
     VR_x1,   /* state x1 (output) */

@@ -81,16 +81,6 @@ void model_derivatives(const PlantState *s, double t, const double *x, double *d
     dxdt[THD] = (-m12 * rhs1 + m11 * rhs2) / det;
 }
 
-int model_diffusion(const PlantState *s, double t, const double *x, double *g)
-{
-    (void)s;
-    (void)t;
-    (void)x;
-    for (int k = 0; k < MODEL_NX; ++k)
-        g[k] = 0.0;
-    return 0;
-}
-
 void model_outputs(PlantState *s)
 {
     double tau[2];

@@ -5,6 +5,7 @@
 #define MODEL_H
 
 #define MODEL_NX 4 /* continuous states: x, theta, xdot, thetadot */
+#define MODEL_DETERMINISTIC /* no noise: the runtime supplies model_diffusion */
 
 enum {
     VR_q1,      /* cart position x, m (output q[1]) */

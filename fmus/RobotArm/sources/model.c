@@ -41,16 +41,6 @@ void model_derivatives(const PlantState *s, double t, const double *x, double *d
                 + (s->r[VR_u] - s->r[VR_uf])) / J;
 }
 
-int model_diffusion(const PlantState *s, double t, const double *x, double *g)
-{
-    (void)s;
-    (void)t;
-    (void)x;
-    g[X1] = 0.0;
-    g[X2] = 0.0;
-    return 0;
-}
-
 void model_outputs(PlantState *s)
 {
     s->r[VR_x1] = s->x[X1];

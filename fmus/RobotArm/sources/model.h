@@ -4,6 +4,7 @@
 #define MODEL_H
 
 #define MODEL_NX 2 /* continuous states: angle x1, angular velocity x2 */
+#define MODEL_DETERMINISTIC /* no noise: the runtime supplies model_diffusion */
 
 enum {
     VR_x1,   /* angle theta, rad (output) */

@@ -31,16 +31,6 @@ void model_derivatives(const PlantState *s, double t, const double *x, double *d
     dxdt[V] = (s->r[VR_F] - s->r[VR_c] * x[V] - s->r[VR_k] * x[X]) / s->r[VR_m];
 }
 
-int model_diffusion(const PlantState *s, double t, const double *x, double *g)
-{
-    (void)s;
-    (void)t;
-    (void)x;
-    g[X] = 0.0;
-    g[V] = 0.0;
-    return 0;
-}
-
 void model_outputs(PlantState *s)
 {
     s->r[VR_x] = s->x[X];

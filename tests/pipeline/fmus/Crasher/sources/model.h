@@ -5,6 +5,7 @@
 #define MODEL_H
 
 #define MODEL_NX 2
+#define MODEL_DETERMINISTIC /* no noise: the runtime supplies model_diffusion */
 
 enum {
     VR_x,        /* position, m (output) */
