@@ -113,6 +113,14 @@ def blocks(name: str | None) -> None:
     doc = (cls.__doc__ or "").strip().splitlines()[1:]
     if doc:
         click.echo("\n".join(doc).rstrip())
+    try:  # ports depend on parameters: show those of the defaults when there are any
+        example = cls("example")
+    except Exception:  # noqa: BLE001 - a display nicety; required parameters are common
+        example = None
+    if example is not None:
+        for title, ports in (("inputs", example.inputs), ("outputs", example.outputs)):
+            text = ", ".join(f"{q.name}[{q.size}]" + (f" ({q.unit})" if q.unit else "") for q in ports)
+            click.echo(f"{title} (with the default parameters): {text or 'none'}")
     click.echo("\nparameters:")
     for p in cls.params:
         default = "(required)" if p.required else repr(p.default.tolist() if hasattr(p.default, "tolist") else p.default)
