@@ -23,7 +23,8 @@ def test_list_and_show_every_block():
 
 
 def test_ports_shown_for_defaults_and_unknown_block_exit_2():
-    out = CliRunner().invoke(main, ["blocks", "trigger.send_on_delta"]).output
-    assert "inputs (with the default parameters): u[1]" in out
+    out = CliRunner().invoke(main, ["blocks", "sum"]).output
+    assert "inputs (with the default parameters): u1[1], u2[1]" in out
+    assert "outputs (with the default parameters): y[1]" in out
     res = CliRunner().invoke(main, ["blocks", "trigger.nope"])
     assert res.exit_code == 2 and "unknown block 'trigger.nope'" in res.output
