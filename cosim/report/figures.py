@@ -291,7 +291,9 @@ def fig_xy(r: ResultSet, cfg: FigureConfig) -> Figure:
     for c, variant in enumerate(variants):
         rid = r.run_ids(variant)[0]
         _t, v = r.stacked([rid], [x_name, y_name])
-        axes[0].plot(v[0, :, 0], v[0, :, 1], color=COLORS[c % len(COLORS)], lw=1.0, label=variant)
+        # points, not a line: a held input jumps, and a line would draw chords across the jumps
+        axes[0].plot(v[0, :, 0], v[0, :, 1], ls="none", marker=".", ms=2.5, color=COLORS[c % len(COLORS)],
+                     label=variant)
     axes[0].set_ylabel(cfg.ylabel or label(y_name, r.unit(y_name)))
     return _finish(fig, axes, cfg, xlabel=label(x_name, r.unit(x_name)))
 
