@@ -46,27 +46,13 @@ def main(ctx: click.Context, verbose: bool) -> None:
 @click.option("--json", "as_json", is_flag=True, help="Print the parsed pipeline summary as JSON.")
 def check(pipeline: Path, sets: tuple[str, ...], as_json: bool) -> None:
     """Validate PIPELINE without running it (builds the FMUs and checks the system)."""
-    from cosim.pipeline import prepare
-    from cosim.pipeline.build import build_system
-    from cosim.pipeline.model import SystemSpec
+    from cosim.pipeline import check_pipeline
 
-    spec, runs = prepare(pipeline, list(sets))
-    from cosim.pipeline.loader import load_pipeline
-
-    _spec, pos = load_pipeline(pipeline, list(sets))
-    checked = set()
-    for r in runs:
-        key = json.dumps(r.system, sort_keys=True)
-        if key not in checked:
-            checked.add(key)
-            build_system(SystemSpec.model_validate(r.system), Path(r.base_dir), str(pipeline),
-                         pos if r.variant in ("base",) or not spec.variants else None)
-    info = {"pipeline": spec.name, "runs": len(runs), "variants": sorted({r.variant for r in runs}),
-            "systems_checked": len(checked)}
+    info = check_pipeline(pipeline, list(sets))
     if as_json:
         click.echo(json.dumps(info))
     else:
-        click.echo(f"{pipeline}: ok ({spec.name}: {len(runs)} run(s), "
+        click.echo(f"{pipeline}: ok ({info['pipeline']}: {info['runs']} run(s), "
                    f"variants {', '.join(info['variants'])})")
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -11,9 +12,10 @@ from fmpy import read_model_description
 
 from cosim.fmi import fmu_hash, resolve_fmu
 from cosim.fmi.description import read_interface
-from cosim.pipeline.execute import RunOutcome, execute_run, metric_specs
+from cosim.pipeline.execute import RunOutcome, execute_run, metric_specs, run_metrics
 from cosim.pipeline.loader import load_pipeline
-from cosim.pipeline.model import FmuComponentSpec, PipelineSpec
+from cosim.pipeline.build import build_system
+from cosim.pipeline.model import FmuComponentSpec, PipelineSpec, SystemSpec
 from cosim.pipeline.overrides import parse_set
 from cosim.pipeline.runs import RunSpec, expand_runs, fmu_refs
 from cosim.results import EVENT_COLUMNS, ResultStore, write_json
@@ -48,6 +50,35 @@ def prepare(path: str | Path, sets: list[str] | None = None) -> tuple[PipelineSp
     """Load, validate and expand a pipeline file (this also builds the FMUs it names)."""
     path = Path(path)
     spec, _pos = load_pipeline(path, sets)
+    return spec, _expand(spec, path, sets)
+
+
+def check_pipeline(path: str | Path, sets: list[str] | None = None) -> dict[str, Any]:
+    """Validate a pipeline and instantiate every distinct system of its runs, without running.
+
+    Problems of the base system are reported at their file positions.
+
+    Returns
+    -------
+    dict
+        pipeline, runs, variants (sorted), systems_checked.
+    """
+    path = Path(path)
+    spec, pos = load_pipeline(path, sets)
+    runs = _expand(spec, path, sets)
+    checked: set[str] = set()
+    for r in runs:
+        key = json.dumps(r.system, sort_keys=True)
+        if key not in checked:
+            checked.add(key)
+            build_system(SystemSpec.model_validate(r.system), Path(r.base_dir), str(path),
+                         pos if r.variant == "base" or not spec.variants else None)
+    return {"pipeline": spec.name, "runs": len(runs), "variants": sorted({r.variant for r in runs}),
+            "systems_checked": len(checked)}
+
+
+def _expand(spec: PipelineSpec, path: Path, sets: list[str] | None) -> list[RunSpec]:
+    """Every run of a loaded pipeline, with FMU hashes and FMU parameter names resolved."""
     base_dir = path.resolve().parent
     hashes, params = {}, {}
     for ref in sorted(fmu_refs(spec)):
@@ -62,8 +93,7 @@ def prepare(path: str | Path, sets: list[str] | None = None) -> tuple[PipelineSp
             if fmu not in settable:
                 settable[fmu] = set(read_interface(read_model_description(str(fmu)), name).settable)
             params[name] = settable[fmu]
-    runs = expand_runs(spec, base_dir, [parse_set(s) for s in sets or []], hashes, params)
-    return spec, runs
+    return expand_runs(spec, base_dir, [parse_set(s) for s in sets or []], hashes, params)
 
 
 def run_pipeline(path: str | Path, out: str | Path, sets: list[str] | None = None, force: bool = False,
@@ -151,18 +181,15 @@ def _refresh_metrics(store: ResultStore, record: dict[str, Any], metrics: list[A
     import pandas as pd
 
     from cosim.errors import CosimError
-    from cosim.metrics import compute_metrics
 
     rid = record["run_id"]
     events = pd.DataFrame(record.get("_events") or {c: [] for c in EVENT_COLUMNS})
     base = {k: v for k, v in record.items() if not k.startswith("_")}
     try:
-        table = compute_metrics(store.signals(rid), events, metrics) if metrics else None
+        table = run_metrics(store.signals(rid), events, metrics, variant)
     except (CosimError, OSError) as exc:
         failed = {**base, "status": "failed", "error": str(exc).splitlines()[0]}
         store.write_run(failed, None, events, None)
         return failed
-    if table is not None:
-        table.insert(1, "variant", variant)
     store.write_run(base, None, events, table)
     return base

@@ -84,6 +84,16 @@ def execute_batch(runs: list[RunSpec], metrics: list[MetricSpec], verbose: bool 
     return [encode_outcome(o) for o in out] if encode else out
 
 
+def run_metrics(signals: pd.DataFrame, events: pd.DataFrame, metrics: list[MetricSpec],
+                variant: str) -> pd.DataFrame | None:
+    """The metrics table of one run (run_id, variant, metric, value); None without metrics."""
+    if not metrics:
+        return None
+    table = compute_metrics(signals, events, metrics)
+    table.insert(1, "variant", variant)
+    return table
+
+
 def execute_run(run: RunSpec, metrics: list[MetricSpec], verbose: bool = False) -> RunOutcome:
     """Run one configuration; a failure becomes a ``failed`` record, never an exception."""
     started = _now()
@@ -96,9 +106,7 @@ def execute_run(run: RunSpec, metrics: list[MetricSpec], verbose: bool = False) 
         result = Master(system, experiment).run()
         signals = result.signals_frame(run.run_id)
         events = result.events_frame(run.run_id)
-        if metrics:
-            table = compute_metrics(signals, events, metrics)
-            table.insert(1, "variant", run.variant)
+        table = run_metrics(signals, events, metrics, run.variant)
     except CosimError as exc:
         record.update(status="failed", error=str(exc).splitlines()[0])
         if verbose:
