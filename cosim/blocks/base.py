@@ -28,7 +28,7 @@ from __future__ import annotations
 
 import copy
 from dataclasses import dataclass, field
-from typing import Any, Callable, ClassVar, Iterable
+from typing import Any, Callable, ClassVar
 
 import numpy as np
 
@@ -322,11 +322,6 @@ def _copy_value(v: Any) -> Any:
     if isinstance(v, (int, float, bool, str, type(None))):
         return v
     return copy.deepcopy(v)
-
-
-def vector_ports(spec: Iterable[tuple[str, int, str]]) -> tuple[Port, ...]:
-    """Shorthand: ``vector_ports([("u", 2, "N")])`` -> ``(Port("u", 2, "N"),)``."""
-    return tuple(Port(n, s, unit) for n, s, unit in spec)
 
 
 @dataclass(frozen=True)

@@ -7,7 +7,7 @@ from typing import Any
 
 from cosim.blocks import block_class
 from cosim.errors import ConfigError, ConfigErrors, CosimError, SystemDefinitionError
-from cosim.fmi import fmu_hash, resolve_fmu
+from cosim.fmi import resolve_fmu
 from cosim.master import Experiment
 from cosim.pipeline.loader import Pos, _locate
 from cosim.pipeline.model import BlockComponentSpec, ExperimentSpec, FmuComponentSpec, SystemSpec
@@ -19,12 +19,6 @@ def _where(pos: dict[tuple, Pos] | None, file: str, path: tuple) -> dict[str, An
         return {"file": file or None}
     f, ln, col = _locate(pos, path, file)
     return {"file": f, "line": ln, "column": col}
-
-
-def fmu_paths(system: SystemSpec, base_dir: Path) -> dict[str, Path]:
-    """Component name -> built/extracted .fmu path, for every FMU component."""
-    return {name: resolve_fmu(c.fmu, base_dir) for name, c in system.components.items()
-            if isinstance(c, FmuComponentSpec)}
 
 
 def build_system(system: SystemSpec, base_dir: Path, file: str = "",
@@ -76,8 +70,3 @@ def build_experiment(exp: ExperimentSpec) -> Experiment:
     return Experiment(start=exp.start, stop=exp.stop, step=exp.step, record=tuple(exp.record),
                       record_every=exp.record_every, event_tolerance=exp.event_tolerance,
                       integrator=exp.integrator, substeps=exp.substeps)
-
-
-def hashes(paths: dict[str, Path]) -> dict[str, str]:
-    """Component name -> FMU content hash."""
-    return {name: fmu_hash(p) for name, p in paths.items()}
