@@ -60,8 +60,8 @@ class Master:
         self.exp = experiment
         if experiment.step <= 0 or experiment.stop <= experiment.start:
             raise SimulationError("experiment needs step > 0 and stop > start")
-        self.bus = Bus(system)
         self.events: list[Event] = []
+        self.bus = Bus(system, emit=self._emit)  # _emit reads its state only once the run starts
         self.fmus: list[FmuComponent] = system.fmus()
         self.blocks: list[Block] = system.blocks()
         self.cont = ContinuousStates(self.blocks, experiment.integrator, experiment.substeps)
@@ -69,8 +69,6 @@ class Master:
         self.can_locate = all(f.can_rollback for f in self.fmus)
         self.locate = bool(self.ct_blocks) and self.can_locate
         self._grid_only = {b.name for b in self.ct_blocks} if not self.can_locate else set()
-        for b in self.blocks:
-            b.bind(b.u.__dict__, b.y.__dict__, emit=self._emit)
         self.rec_idx, self.rec_names = self.bus.record_indices(tuple(experiment.record))
         self._build_schedule()
         self._fmu_states: list[Any] = [None] * len(self.fmus)

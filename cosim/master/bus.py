@@ -32,8 +32,9 @@ def _contiguous(idx: np.ndarray) -> bool:
 class Bus:
     """Lay out the bus of a checked :class:`System` and bind every component to it."""
 
-    def __init__(self, system: System) -> None:
+    def __init__(self, system: System, emit: Callable[[str, str, float, float], None] | None = None) -> None:
         self.system = system
+        self._emit = emit  # the event sink handed to every block
         self.out_index: dict[tuple[str, str], np.ndarray] = {}
         size = 0
         for name, comp in system.components.items():
@@ -97,7 +98,7 @@ class Bus:
             views = {p: binding.buffer[off:off + size] for p, off, size in ports}
             outs = {p.name: bus[self.out_index[(name, p.name)][0]:self.out_index[(name, p.name)][-1] + 1]
                     for p in comp.outputs}
-            comp.bind(views, outs)
+            comp.bind(views, outs, emit=self._emit)
         return binding
 
     def fmu_output_view(self, name: str, n: int) -> np.ndarray:
