@@ -7,7 +7,7 @@ description: >
   100 of et-nussbaum-example1.yaml to stay in the run-time budget, about 1.1 min wall with 2 workers at load average 2-3 on 2 cores).
   ctrl.control_form = spec_literal (the spec's literal varpi) is not a variant here: it drops
   the Nussbaum sign and diverges within 0.2 s on both examples (h_2 < 0), see
-  tests/studies/nussbaum/test_controller.py::test_spec_literal_control_form_diverges.
+  tests/studies/et_nussbaum/test_controller.py::test_spec_literal_control_form_diverges.
 variants:
   spec_default:
     description: "exp_cos Nussbaum, N(xi_n) outside varpi, tanh smoothing, compensation on, z0 = 1"
@@ -40,7 +40,7 @@ report:
     Example 1 loop with the paper's trigger rule (20 noise seeds). Gains are OURS (PLACEHOLDER),
     the same as in et-nussbaum-example1.yaml. The spec's literal control law
     (ctrl.control_form = spec_literal) is not run here: it loses the sign of N(xi_n) and diverges
-    within 0.2 s on both examples (tests/studies/nussbaum/test_controller.py).
+    within 0.2 s on both examples (tests/studies/et_nussbaum/test_controller.py).
   figures:
     - {kind: ensemble, name: z1-per-option, signals: ["ctrl.z[0]"], spread: quantile,
         title: "Tracking error z1 per option", caption: "Ensemble mean with the 5-95 % band (failed runs are absent)."}

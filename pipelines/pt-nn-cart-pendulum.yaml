@@ -161,4 +161,4 @@ report:
     - "Does not reproduce with the spec's placeholders: the first virtual law asks for |θ̇| ≈ 8 rad/s (> b2 = 3) and |ẋ| ≈ 4.4 m/s (> b1 = 2.5) from q(0) = [0.5, 1.0]; the second asks for |F| ≈ 1500 N (c1 = 30); the input saturates, x3 = v integrates on (wind-up), and q̇, then q leave their bounds. The mapping is in the controller only, so nothing stops the plant."
     - "Structural reason (also with wide bounds, pt_nn_wide, and in a monolithic solve of the same loop): α̇2, which the paper lets an RBF network with bounded regressor (||Ψ3|| ≤ √5) absorb, contains (k3 + k5 + …) ż2 ∋ (k3 + k5) z3, a term that grows with z3; with all k_i = 5 it outweighs −k8 z3, and ||Ψ3|| → 0 when x3 leaves the centres' range."
     - "ft_nn (no mapping, u = x3) diverges too; ct_pd (exact nominal model) tracks, but it ignores the constraints."
-    - "T_d values come from the block (predefined_time_bound in cosim/blocks/predefined_time.py), recorded as ctrl.Td."
+    - "T_d values come from the block (predefined_time_bound in cosim/blocks/studies/pt_nn/predefined_time.py), recorded as ctrl.Td."

@@ -24,7 +24,7 @@ import numpy as np
 
 from cosim.blocks.base import Block, Param, Port
 from cosim.blocks.registry import register
-from cosim.blocks.sources import broadcast_vectors, param_error
+from cosim.blocks.params import broadcast_vectors, param_error
 
 _SHAPES = ("constant", "sine", "cosine", "piecewise", "none")
 _WAVE_KEYS = {"shape", "amplitude", "omega", "phase", "offset"}

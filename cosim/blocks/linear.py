@@ -8,7 +8,7 @@ import numpy as np
 
 from cosim.blocks.base import Block, Param, Port
 from cosim.blocks.registry import register
-from cosim.blocks.sources import is_sample_hit, param_error
+from cosim.blocks.params import is_sample_hit, param_error
 
 
 @register

@@ -8,7 +8,7 @@ import numpy as np
 
 from cosim.blocks.base import Block, Param, Port
 from cosim.blocks.registry import register
-from cosim.blocks.sources import broadcast_vectors, is_sample_hit, param_error
+from cosim.blocks.params import broadcast_vectors, is_sample_hit, param_error
 
 
 @register

@@ -25,15 +25,15 @@ def register(cls: type[Block]) -> type[Block]:
 
 
 def _load_builtin() -> None:
-    """Import every module of the ``cosim.blocks`` package once (they register)."""
+    """Import every module of the ``cosim.blocks`` package and its sub-packages once (they register)."""
     global _LOADED
     if _LOADED:
         return
     _LOADED = True
     import cosim.blocks as pkg
 
-    for mod in sorted(pkgutil.walk_packages(pkg.__path__, prefix="cosim.blocks.")):
-        if mod.name.rsplit(".", 1)[-1] not in {"base", "registry"}:
+    for mod in sorted(pkgutil.walk_packages(pkg.__path__, prefix="cosim.blocks."), key=lambda m: m.name):
+        if mod.name not in {"cosim.blocks.base", "cosim.blocks.registry"}:
             try:
                 importlib.import_module(mod.name)
             except Exception as exc:  # one broken module must not hide every other block

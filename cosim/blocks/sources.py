@@ -6,46 +6,7 @@ import numpy as np
 
 from cosim.blocks.base import Block, Param, Port
 from cosim.blocks.registry import register
-from cosim.errors import ConfigError
-
-
-def param_error(block: Block, param: str, message: str) -> ConfigError:
-    """A ConfigError that names the block, its kind and the parameter."""
-    return ConfigError(
-        f"block '{block.name}' ({block.kind}): parameter '{param}' {message}",
-        key=f"{block.name}.parameters.{param}",
-    )
-
-
-def broadcast_vectors(block: Block, **vectors: np.ndarray) -> tuple[int, list[np.ndarray]]:
-    """Broadcast 1-D parameters of size 1 or n to a common size n.
-
-    Returns the size and the broadcast copies in the order given; raises a
-    ConfigError naming the first parameter whose size does not fit.
-    """
-    # Defaults bypass Param.convert, so normalise here.
-    vectors = {k: np.atleast_1d(np.asarray(v, dtype=float)) for k, v in vectors.items()}
-    n = 1
-    for name, v in vectors.items():
-        if len(v) == 1:
-            continue
-        if n == 1:
-            n, first = len(v), name
-        elif len(v) != n:
-            raise param_error(block, name, f"has {len(v)} elements but '{first}' has {n}")
-    return n, [np.broadcast_to(v, (n,)).astype(float) for v in vectors.values()]
-
-
-def is_sample_hit(t: float, t0: float, period: float | None) -> bool:
-    """Whether t (s) lies on the sample grid t0 + k*period (always true for period None).
-
-    Sampled blocks use it to ignore ``output`` calls between their hits (the master
-    may evaluate every-step outputs at a located event time inside a step).
-    """
-    if period is None:
-        return True
-    n = (t - t0) / period
-    return abs(n - round(n)) <= 1e-9 * max(1.0, abs(n))
+from cosim.blocks.params import broadcast_vectors, param_error
 
 
 class Source(Block):

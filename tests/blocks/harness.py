@@ -19,8 +19,9 @@ Event = tuple[str, str, float, float]
 class Harness:
     """Drive one block over a time grid with communication step ``h`` (s)."""
 
-    def __init__(self, block: Block, h: float = 0.01, t0: float = 0.0) -> None:
+    def __init__(self, block: Block, h: float = 0.01, t0: float = 0.0, ode: str = "solve_ivp") -> None:
         self.block, self.h, self.t0 = block, h, t0
+        self.ode = ode  # "solve_ivp" (tight tolerances) or "rk4" (fixed steps, cheap for stiff blocks)
         self.u = {p.name: np.zeros(p.size) for p in block.inputs}
         self.y = {p.name: np.zeros(p.size) for p in block.outputs}
         self.events: list[Event] = []
@@ -58,7 +59,16 @@ class Harness:
             self.block.update(t)
         else:
             out = {k: v.copy() for k, v in self.y.items()}
-        if self.block.n_continuous:
+        if self.block.n_continuous and self.ode == "rk4":
+            f, dt = self.block.derivatives, self.h / 10
+            for i in range(10):
+                ti, x = t + i * dt, self.x.copy()
+                k1 = f(ti, x)
+                k2 = f(ti + dt / 2, x + dt / 2 * k1)
+                k3 = f(ti + dt / 2, x + dt / 2 * k2)
+                k4 = f(ti + dt, x + dt * k3)
+                self.x[:] = x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        elif self.block.n_continuous:
             sol = solve_ivp(self.block.derivatives, (t, t + self.h), self.x, rtol=1e-10, atol=1e-12)
             self.x[:] = sol.y[:, -1]
         self.k += 1

@@ -27,28 +27,15 @@ from typing import ClassVar
 
 import numpy as np
 
-from cosim.blocks.affine_models import MODEL_NAMES, affine_model
+from cosim.blocks.models.affine import MODEL_NAMES, affine_model
 from cosim.blocks.base import Block, Param, Port
-from cosim.blocks.polynomial_basis import PolynomialBasis
+from cosim.blocks.approximators.polynomial import PolynomialBasis
 from cosim.blocks.reference_ode import FAMILIES, reference_dynamics
 from cosim.blocks.registry import register
-from cosim.blocks.sources import param_error
+from cosim.blocks.params import param_error, square_matrix
 
 PAPER_BASIS = [[2, 0, 0, 0], [0, 2, 0, 0], [0, 0, 2, 0], [0, 0, 0, 2], [1, 0, 1, 0], [0, 1, 0, 1]]
 """Paper 002: phi = [chi1^2, chi2^2, chi3^2, chi4^2, chi1 chi3, chi2 chi4]."""
-
-
-def square_matrix(block: Block, name: str, value: object, size: int) -> np.ndarray:
-    """A (size x size) matrix from a scalar (times I), a diagonal list or a full matrix."""
-    M = np.asarray(value, dtype=float)
-    if M.ndim == 0:
-        M = M * np.eye(size)
-    elif M.ndim == 1:
-        M = np.diag(M)
-    if M.shape != (size, size):
-        raise param_error(block, name, f"must be a scalar, {size} diagonal entries or {size}x{size}, "
-                          f"got shape {M.shape}")
-    return M
 
 
 class ExtendedModel:
@@ -75,7 +62,7 @@ class ExtendedModel:
 
 
 MODEL_PARAMS = (
-    Param("model", "str", "affine2", "nominal model f, g (cosim.blocks.affine_models)", "", choices=MODEL_NAMES),
+    Param("model", "str", "affine2", "nominal model f, g (cosim.blocks.models.affine)", "", choices=MODEL_NAMES),
     Param("model_params", "any", None, "coefficient overrides of the model"),
     Param("reference", "str", "time_harmonic", "phi family of the reference (cosim.blocks.reference_ode)", "",
           choices=FAMILIES),

@@ -1,6 +1,6 @@
 """A separately written closed loop of spec-000 (n = 2) for solve_ivp: plant + controller as one ODE.
 
-Written from the spec's formulas, not from cosim.blocks.nussbaum, so that the co-simulation
+Written from the spec's formulas, not from cosim.blocks.studies.et_nussbaum.controller, so that the co-simulation
 can be checked against it (u = varpi continuously, no trigger, no actuator nonlinearity).
 """
 

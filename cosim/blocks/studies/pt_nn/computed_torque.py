@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from cosim.blocks.base import Block, Param, Port
-from cosim.blocks.mechanics import mechanical_model
+from cosim.blocks.models.mechanics import mechanical_model
 from cosim.blocks.registry import register
 from cosim.errors import ConfigError
 
@@ -26,7 +26,7 @@ class ComputedTorquePD(Block):
         Param("Kp", "vector", [25.0], "proportional gains, shape (n,) or scalar (PLACEHOLDER)", "1/s²"),
         Param("Kd", "vector", [10.0], "derivative gains, shape (n,) or scalar (PLACEHOLDER)", "1/s"),
         Param("u_max", "vector", None, "optional elementwise bound |u| <= u_max", "unit of u"),
-        Param("model", "str", "cart_pendulum", "nominal mechanical model (cosim.blocks.mechanics)"),
+        Param("model", "str", "cart_pendulum", "nominal mechanical model (cosim.blocks.models.mechanics)"),
         Param("model_parameters", "any", None, "constants of the model"),
     )
 

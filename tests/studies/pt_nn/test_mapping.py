@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from cosim.blocks.base import PortViews
-from cosim.blocks.predefined_time import (PredefinedTimeNN, constraint_map, constraint_unmap,
+from cosim.blocks.studies.pt_nn.predefined_time import (PredefinedTimeNN, constraint_map, constraint_unmap,
                                           predefined_time_bound)
-from cosim.blocks.rbf import GaussianRBF, centre_array, norm_rate, sig
+from cosim.blocks.approximators.rbf import GaussianRBF, centre_array, norm_rate, sig
 
 
 def test_mapping_round_trip() -> None:

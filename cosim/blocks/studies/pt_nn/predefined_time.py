@@ -28,8 +28,8 @@ from typing import Any
 import numpy as np
 
 from cosim.blocks.base import Block, Param, Port
-from cosim.blocks.mechanics import mechanical_model
-from cosim.blocks.rbf import CENTRE_LAYOUTS, GaussianRBF, norm_rate, sig
+from cosim.blocks.models.mechanics import mechanical_model
+from cosim.blocks.approximators.rbf import CENTRE_LAYOUTS, GaussianRBF, norm_rate, sig
 from cosim.blocks.registry import register
 from cosim.errors import ConfigError
 
@@ -121,10 +121,10 @@ def _common_params(mapping: bool, input_mapping: str, zero_s: bool) -> tuple[Par
         Param("rbf_low", "float", -2.0, "lowest centre in every input (PLACEHOLDER)"),
         Param("rbf_high", "float", 2.0, "highest centre in every input (PLACEHOLDER)"),
         Param("rbf_width", "float", 2.0, "width w of every node, S = exp(−||Z−c||²/w²) (PLACEHOLDER)"),
-        Param("rbf_layout", "str", "diagonal", "centre layout (see cosim.blocks.rbf)", choices=CENTRE_LAYOUTS),
+        Param("rbf_layout", "str", "diagonal", "centre layout (see cosim.blocks.approximators.rbf)", choices=CENTRE_LAYOUTS),
         Param("theta0", "float", 0.0, "θ̂2(0) = θ̂3(0) (PLACEHOLDER)"),
         Param("x3_0", "vector", [0.0], "x3(0), shape (n,) or scalar (PLACEHOLDER: 0, i.e. u(0) = 0)"),
-        Param("model", "str", "cart_pendulum", "nominal mechanical model for M(q) (cosim.blocks.mechanics)"),
+        Param("model", "str", "cart_pendulum", "nominal mechanical model for M(q) (cosim.blocks.models.mechanics)"),
         Param("model_parameters", "any", None, "constants of the model, e.g. {M: 10, m: 1, l: 1, g: 10}"),
     )
 

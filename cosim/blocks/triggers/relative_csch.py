@@ -20,8 +20,8 @@ import numpy as np
 
 from cosim.blocks.base import Port, Param
 from cosim.blocks.registry import register
-from cosim.blocks.sources import param_error
-from cosim.blocks.triggers import ThresholdTrigger, _NORM, _PERIOD, _SIZE
+from cosim.blocks.params import param_error
+from cosim.blocks.triggers.base import NORM_PARAM, PERIOD_PARAM, SIZE_PARAM, ThresholdTrigger
 
 
 def csch(x: float) -> float:
@@ -42,9 +42,9 @@ class RelativeCschTrigger(ThresholdTrigger):
         Param("shift", "float", 1.0, "offset ϶ > 0 inside csch (TEXT: ϶ = 1)"),
         Param("z0", "float", 1.0, "normalisation z0 > 0 of Z0 = Σ z_i² / z0"),
         Param("n_errors", "int", 2, "size of the error input z"),
-        _NORM,
-        _PERIOD,
-        _SIZE,
+        NORM_PARAM,
+        PERIOD_PARAM,
+        SIZE_PARAM,
     )
 
     def configure_rule(self) -> None:

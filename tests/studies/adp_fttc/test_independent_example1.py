@@ -13,8 +13,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from tests.studies.adp.helpers import column, run_variant
-from tests.studies.adp.independent_example1 import Options, simulate
+from tests.studies.adp_fttc.helpers import column, run_variant
+from tests.studies.adp_fttc.independent_example1 import Options, simulate
 
 STOP = 8.0
 

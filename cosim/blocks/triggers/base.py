@@ -1,4 +1,4 @@
-"""Transmission triggers: periodic, send-on-delta and relative threshold.
+"""The trigger protocol: hold, transmit, condition; the base of every trigger rule.
 
 A trigger sits between a signal and its consumer: input ``u``, output ``y``, the
 value held since the last transmission. Transmitting copies ``u`` into the held
@@ -18,12 +18,11 @@ from typing import ClassVar
 import numpy as np
 
 from cosim.blocks.base import Block, Param, Port
-from cosim.blocks.registry import register
-from cosim.blocks.sources import is_sample_hit, param_error
+from cosim.blocks.params import is_sample_hit, param_error
 
-_SIZE = Param("size", "int", 1, "size of the transmitted signal", "")
-_NORM = Param("norm", "str", "2", "vector norm used by the condition: 2 | inf", "", choices=("2", "inf"))
-_PERIOD = Param(
+SIZE_PARAM = Param("size", "int", 1, "size of the transmitted signal", "")
+NORM_PARAM = Param("norm", "str", "2", "vector norm used by the condition: 2 | inf", "", choices=("2", "inf"))
+PERIOD_PARAM = Param(
     "period", "float", 0.0, "evaluate the condition only at sample hits of this period; 0 = continuous time", "s"
 )
 
@@ -115,67 +114,3 @@ class ThresholdTrigger(Trigger):
         if not self._started:
             return 0.0
         return self.condition(t)
-
-
-@register
-class PeriodicTrigger(Trigger):
-    """Periodic transmission: transmit at every sample hit of the period."""
-
-    kind = "trigger.periodic"
-    params = (Param("period", "float", doc="transmission period (multiple of the step)", unit="s"), _SIZE)
-
-    def configure(self) -> None:
-        period = self.p["period"]
-        if not np.isfinite(period) or period <= 0:
-            raise param_error(self, "period", f"must be > 0, got {period}")
-        self.period = period
-
-    def condition(self, t: float) -> float:
-        return 0.0
-
-
-@register
-class SendOnDelta(ThresholdTrigger):
-    """Send-on-delta: transmit when ||u - y_held|| >= delta."""
-
-    kind = "trigger.send_on_delta"
-    params = (
-        Param("delta", "float", doc="threshold on the change since the last transmission", unit=""),
-        _NORM,
-        _PERIOD,
-        _SIZE,
-    )
-
-    def configure_rule(self) -> None:
-        delta = self.p["delta"]
-        if not np.isfinite(delta) or delta <= 0:
-            raise param_error(self, "delta", f"must be > 0, got {delta}")
-        self._delta = delta
-
-    def condition(self, t: float) -> float:
-        return self.error_norm() - self._delta
-
-
-@register
-class RelativeThreshold(ThresholdTrigger):
-    """Relative threshold (Xing et al. 2017): transmit when |w - u_held| >= delta |u_held| + m."""
-
-    kind = "trigger.relative_threshold"
-    params = (
-        Param("delta", "float", doc="relative part of the threshold, 0 < delta < 1", unit=""),
-        Param("m", "float", doc="absolute part of the threshold, m > 0 (unit of the signal)", unit=""),
-        _NORM,
-        _PERIOD,
-        _SIZE,
-    )
-
-    def configure_rule(self) -> None:
-        delta, m = self.p["delta"], self.p["m"]
-        if not (0.0 < delta < 1.0):
-            raise param_error(self, "delta", f"must lie in (0, 1), got {delta}")
-        if not np.isfinite(m) or m <= 0:
-            raise param_error(self, "m", f"must be > 0, got {m}")
-        self._delta, self._m = delta, m
-
-    def condition(self, t: float) -> float:
-        return self.error_norm() - (self._delta * self.norm(self._held) + self._m)

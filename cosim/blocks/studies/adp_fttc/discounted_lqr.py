@@ -10,8 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from cosim.blocks.adp_critic import square_matrix
-from cosim.blocks.affine_models import MODEL_NAMES, affine_model
+from cosim.blocks.params import square_matrix
+from cosim.blocks.models.affine import MODEL_NAMES, affine_model
 from cosim.blocks.base import Block, Param, Port
 from cosim.blocks.registry import register
 
@@ -22,7 +22,7 @@ class DiscountedLqr(Block):
 
     kind = "controller.discounted_lqr"
     params = (
-        Param("model", "str", "affine2", "nominal model f, g (cosim.blocks.affine_models)", "", choices=MODEL_NAMES),
+        Param("model", "str", "affine2", "nominal model f, g (cosim.blocks.models.affine)", "", choices=MODEL_NAMES),
         Param("model_params", "any", None, "coefficient overrides of the model"),
         Param("Q", "any", [270.0, 40.0], "weight on eps: diagonal list or n x n"),
         Param("R", "any", 0.01, "input weight: scalar, diagonal list or m x m"),

@@ -5,11 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from cosim.blocks.adp_critic import PAPER_BASIS, AdpCritic
-from cosim.blocks.beets import Beets
-from cosim.blocks.discounted_lqr import DiscountedLqr
-from cosim.blocks.fault_observer import FaultCompensation, NnFaultObserver
-from cosim.blocks.polynomial_basis import PolynomialBasis
+from cosim.blocks.studies.adp_fttc.critic import PAPER_BASIS, AdpCritic
+from cosim.blocks.triggers.beets import Beets
+from cosim.blocks.studies.adp_fttc.discounted_lqr import DiscountedLqr
+from cosim.blocks.studies.adp_fttc.fault_observer import FaultCompensation, NnFaultObserver
+from cosim.blocks.approximators.polynomial import PolynomialBasis
 from cosim.blocks.reference_ode import ReferenceODE
 from cosim.errors import ConfigError
 from tests.blocks.harness import Harness
@@ -66,7 +66,7 @@ def test_observer_recovers_a_constant_fault_without_mu_term():
     # plant x' = f(x) + g (u - uf) with uf = 0.7; observer with the true initial state
     obs = NnFaultObserver("obs", model="affine2", xhat0=[0.1, -0.1], mu_term=False)
     h = Harness(obs, h=0.01)
-    from cosim.blocks.affine_models import affine_model
+    from cosim.blocks.models.affine import affine_model
     model = affine_model("affine2")
     x, uf, u = np.array([0.1, -0.1]), 0.7, 0.0
     for _ in range(1500):

@@ -33,10 +33,10 @@ from typing import Any, ClassVar
 import numpy as np
 
 from cosim.blocks.base import Block, Param, Port
-from cosim.blocks.nussbaum_functions import NUSSBAUM_FUNCTIONS
-from cosim.blocks.rbf import GaussianRBF
+from cosim.blocks.studies.et_nussbaum.nussbaum_functions import NUSSBAUM_FUNCTIONS
+from cosim.blocks.approximators.rbf import GaussianRBF
 from cosim.blocks.registry import register
-from cosim.blocks.sources import param_error
+from cosim.blocks.params import param_error
 
 CONTROL_FORMS = ("nussbaum_gain", "spec_literal")
 SMOOTHINGS = ("tanh", "none")

@@ -7,7 +7,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from cosim.blocks import block_class
-from cosim.blocks.rbf import GaussianRBF
+from cosim.blocks.approximators.rbf import GaussianRBF
 from cosim.fmi import build_fmu
 from cosim.master.algorithm import Master
 from cosim.master.experiment import Experiment

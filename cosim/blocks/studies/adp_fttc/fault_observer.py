@@ -19,11 +19,11 @@ from typing import ClassVar
 
 import numpy as np
 
-from cosim.blocks.adp_critic import square_matrix
-from cosim.blocks.affine_models import MODEL_NAMES, affine_model
+from cosim.blocks.params import square_matrix
+from cosim.blocks.models.affine import MODEL_NAMES, affine_model
 from cosim.blocks.base import Block, Param, Port
 from cosim.blocks.registry import register
-from cosim.blocks.sources import param_error
+from cosim.blocks.params import param_error
 
 
 @register
@@ -32,7 +32,7 @@ class NnFaultObserver(Block):
 
     kind = "observer.nn_fault"
     params = (
-        Param("model", "str", "affine2", "nominal model f, g (cosim.blocks.affine_models)", "", choices=MODEL_NAMES),
+        Param("model", "str", "affine2", "nominal model f, g (cosim.blocks.models.affine)", "", choices=MODEL_NAMES),
         Param("model_params", "any", None, "coefficient overrides of the model"),
         Param("gain", "any", 1.66, "observer gain A: scalar (times I), diagonal list or n x n", "1/s"),
         Param("Theta", "float", 17.52, "learning rate of the fault estimate", ""),

@@ -19,8 +19,8 @@ import numpy as np
 
 from cosim.blocks.base import Param, Port
 from cosim.blocks.registry import register
-from cosim.blocks.sources import is_sample_hit, param_error
-from cosim.blocks.triggers import Trigger
+from cosim.blocks.params import is_sample_hit, param_error
+from cosim.blocks.triggers.base import Trigger
 
 
 @register

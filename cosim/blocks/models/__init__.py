@@ -1,0 +1,1 @@
+"""Nominal plant models that controllers carry (mechanics, affine nonlinear systems)."""

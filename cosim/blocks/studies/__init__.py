@@ -1,0 +1,1 @@
+"""Controllers and observers of the three case-study papers, one sub-package per paper."""

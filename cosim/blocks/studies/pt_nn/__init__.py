@@ -1,0 +1,1 @@
+"""Paper 001: predefined-time NN tracking with full-state constraints, and its comparators."""

@@ -1,0 +1,84 @@
+"""Generic transmission triggers: periodic, send-on-delta and relative threshold.
+
+A trigger sits between a signal and its consumer: input ``u``, output ``y``, the
+value held since the last transmission. Transmitting copies ``u`` into the held
+value, counts it and emits a ``"transmit"`` event whose value is the norm of the
+transmitted vector. The first ``output`` call after ``start`` always transmits.
+
+Continuous-time conditions are exposed through ``event_indicator`` (< 0 idle,
+>= 0 fire) so that the master can locate the crossing; ``output`` checks the same
+condition, so an event lands on the grid when it cannot be located. Right after a
+transmission the indicator is negative, so a trigger never fires twice at once.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from cosim.blocks.base import Param
+from cosim.blocks.params import param_error
+from cosim.blocks.registry import register
+from cosim.blocks.triggers.base import NORM_PARAM, PERIOD_PARAM, SIZE_PARAM, ThresholdTrigger, Trigger
+
+@register
+class PeriodicTrigger(Trigger):
+    """Periodic transmission: transmit at every sample hit of the period."""
+
+    kind = "trigger.periodic"
+    params = (Param("period", "float", doc="transmission period (multiple of the step)", unit="s"), SIZE_PARAM)
+
+    def configure(self) -> None:
+        period = self.p["period"]
+        if not np.isfinite(period) or period <= 0:
+            raise param_error(self, "period", f"must be > 0, got {period}")
+        self.period = period
+
+    def condition(self, t: float) -> float:
+        return 0.0
+
+
+@register
+class SendOnDelta(ThresholdTrigger):
+    """Send-on-delta: transmit when ||u - y_held|| >= delta."""
+
+    kind = "trigger.send_on_delta"
+    params = (
+        Param("delta", "float", doc="threshold on the change since the last transmission", unit=""),
+        NORM_PARAM,
+        PERIOD_PARAM,
+        SIZE_PARAM,
+    )
+
+    def configure_rule(self) -> None:
+        delta = self.p["delta"]
+        if not np.isfinite(delta) or delta <= 0:
+            raise param_error(self, "delta", f"must be > 0, got {delta}")
+        self._delta = delta
+
+    def condition(self, t: float) -> float:
+        return self.error_norm() - self._delta
+
+
+@register
+class RelativeThreshold(ThresholdTrigger):
+    """Relative threshold (Xing et al. 2017): transmit when |w - u_held| >= delta |u_held| + m."""
+
+    kind = "trigger.relative_threshold"
+    params = (
+        Param("delta", "float", doc="relative part of the threshold, 0 < delta < 1", unit=""),
+        Param("m", "float", doc="absolute part of the threshold, m > 0 (unit of the signal)", unit=""),
+        NORM_PARAM,
+        PERIOD_PARAM,
+        SIZE_PARAM,
+    )
+
+    def configure_rule(self) -> None:
+        delta, m = self.p["delta"], self.p["m"]
+        if not (0.0 < delta < 1.0):
+            raise param_error(self, "delta", f"must lie in (0, 1), got {delta}")
+        if not np.isfinite(m) or m <= 0:
+            raise param_error(self, "m", f"must be > 0, got {m}")
+        self._delta, self._m = delta, m
+
+    def condition(self, t: float) -> float:
+        return self.error_norm() - (self._delta * self.norm(self._held) + self._m)
