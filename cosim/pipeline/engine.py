@@ -13,11 +13,13 @@ from fmpy import read_model_description
 from cosim.fmi import fmu_hash, resolve_fmu
 from cosim.fmi.description import read_interface
 from cosim.pipeline.execute import RunOutcome, execute_run, metric_specs, run_metrics
-from cosim.pipeline.loader import load_pipeline
+from cosim.errors import ConfigError
+from cosim.pipeline.loader import apply_overrides, load_pipeline
 from cosim.pipeline.build import build_system
 from cosim.pipeline.model import FmuComponentSpec, PipelineSpec, SystemSpec
 from cosim.pipeline.overrides import parse_set
 from cosim.pipeline.runs import RunSpec, expand_runs, fmu_refs
+from cosim.pipeline.units import signal_units
 from cosim.results import EVENT_COLUMNS, ResultStore, write_json
 
 
@@ -46,11 +48,36 @@ class PipelineRun:
                 "wall_s": round(self.wall_s, 3), "interrupted": self.interrupted}
 
 
-def prepare(path: str | Path, sets: list[str] | None = None) -> tuple[PipelineSpec, list[RunSpec]]:
-    """Load, validate and expand a pipeline file (this also builds the FMUs it names)."""
-    path = Path(path)
-    spec, _pos = load_pipeline(path, sets)
+def prepare(path: str | Path | PipelineSpec, sets: list[str] | None = None,
+            variants: list[str] | None = None,
+            base_dir: str | Path | None = None) -> tuple[PipelineSpec, list[RunSpec]]:
+    """Load, validate and expand a pipeline file (this also builds the FMUs it names).
+
+    ``path`` may also be an already loaded pipeline; its relative FMU paths resolve
+    against ``base_dir`` (default: the working folder). ``variants`` keeps only the
+    named variants (``base`` names the base system of a pipeline without variants).
+    """
+    if isinstance(path, PipelineSpec):
+        spec = apply_overrides(path, sets)
+        # _expand takes the pipeline file for its folder; a pipeline held in memory has none
+        path = Path(base_dir if base_dir is not None else Path.cwd()) / f"{spec.name}.yaml"
+    else:
+        path = Path(path)
+        spec, _pos = load_pipeline(path, sets)
+    if variants is not None:
+        spec = _only_variants(spec, variants)
     return spec, _expand(spec, path, sets)
+
+
+def _only_variants(spec: PipelineSpec, names: list[str]) -> PipelineSpec:
+    known = list(spec.variants) or ["base"]
+    unknown = [n for n in names if n not in known]
+    if unknown or not names:
+        raise ConfigError(f"unknown variant(s) {', '.join(unknown) or '(none named)'}; "
+                          f"variants: {', '.join(known)}", key="variants")
+    if not spec.variants:
+        return spec
+    return spec.model_copy(update={"variants": {n: spec.variants[n] for n in known if n in names}})
 
 
 def check_pipeline(path: str | Path, sets: list[str] | None = None) -> dict[str, Any]:
@@ -96,11 +123,14 @@ def _expand(spec: PipelineSpec, path: Path, sets: list[str] | None) -> list[RunS
     return expand_runs(spec, base_dir, [parse_set(s) for s in sets or []], hashes, params)
 
 
-def run_pipeline(path: str | Path, out: str | Path, sets: list[str] | None = None, force: bool = False,
+def run_pipeline(path: str | Path | PipelineSpec, out: str | Path, sets: list[str] | None = None,
+                 force: bool = False,
                  executor: Callable[..., Any] | None = None,
                  on_result: Callable[[RunOutcome], None] | None = None,
                  verbose: bool = False,
-                 on_start: Callable[[PipelineRun, int], None] | None = None) -> PipelineRun:
+                 on_start: Callable[[PipelineRun, int], None] | None = None,
+                 variants: list[str] | None = None,
+                 base_dir: str | Path | None = None) -> PipelineRun:
     """Execute every run of the pipeline at ``path`` that is not stored yet.
 
     Parameters
@@ -112,6 +142,7 @@ def run_pipeline(path: str | Path, out: str | Path, sets: list[str] | None = Non
         optional ``warm_up()`` is called first, before the pipeline is expanded.
     on_result : called in this process with each outcome, after it is stored
     on_start : called with the summary (total, skipped known) and the number of runs to execute
+    variants, base_dir : see :func:`prepare` (``path`` may be an already loaded pipeline)
 
     Runs finished before an interruption (``KeyboardInterrupt`` or any error) are stored
     and consolidated before the exception propagates; the summary is then incomplete.
@@ -120,7 +151,9 @@ def run_pipeline(path: str | Path, out: str | Path, sets: list[str] | None = Non
     warm_up = getattr(executor, "warm_up", None)
     if warm_up is not None:  # e.g. start worker processes while the pipeline is expanded
         warm_up()
-    spec, runs = prepare(path, sets)
+    spec, runs = prepare(path, sets, variants, base_dir)
+    in_memory = isinstance(path, PipelineSpec)
+    folder = Path(base_dir if base_dir is not None else Path.cwd()) if in_memory else Path(path).resolve().parent
     store = ResultStore(Path(out) / spec.name)
     store.remove_temporaries()  # left by a writer that was killed mid-write
     summary = PipelineRun(spec.name, store.root, len(runs))
@@ -138,8 +171,10 @@ def run_pipeline(path: str | Path, out: str | Path, sets: list[str] | None = Non
         else:
             todo.append(r)
     # what `cosim report DIR` needs to re-render without the YAML file
-    write_json({"spec": spec.model_dump(mode="json"), "source": str(Path(path).resolve()),
-                "run_ids": [r.run_id for r in runs]}, store.root / "pipeline.json", sort_keys=False)
+    write_json({"spec": spec.model_dump(mode="json"), "source": "" if in_memory else str(Path(path).resolve()),
+                "run_ids": [r.run_id for r in runs],
+                "units": signal_units(spec, folder)},
+               store.root / "pipeline.json", sort_keys=False)
 
     def collect(outcome: RunOutcome) -> None:
         store.write_run(outcome.record, outcome.signals, outcome.events, outcome.metrics)

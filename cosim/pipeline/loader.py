@@ -203,3 +203,23 @@ def load_pipeline(path: str | Path, overrides: list[str] | None = None) -> tuple
         except ConfigError as exc:
             raise ConfigError(exc.message, key=f"--set {key}") from None
     return validate(data, pos, str(path)), pos
+
+
+def apply_overrides(spec: PipelineSpec, overrides: list[str] | None = None) -> PipelineSpec:
+    """An already loaded pipeline with ``--set`` style overrides applied and validated again.
+
+    What :func:`load_pipeline` does to the file's document, done to a pipeline held in
+    memory (the Python API); without overrides ``spec`` itself is returned.
+    """
+    if not overrides:
+        return spec
+    from cosim.pipeline.overrides import apply_set, parse_set
+
+    data = spec.model_dump(mode="json", exclude_unset=True)
+    for text in overrides:
+        key, value = parse_set(text)
+        try:
+            apply_set(data, key, value)
+        except ConfigError as exc:
+            raise ConfigError(exc.message, key=f"--set {key}") from None
+    return validate(data, {}, spec.name)

@@ -1,32 +1,29 @@
-"""One pipeline's result folder read back for reporting (Parquet + pipeline.json only)."""
+"""One pipeline's result folder as the report sees it: the validated spec and run selections.
+
+Reading the folder is :class:`cosim.results.ResultFolder`'s job; this layer adds what
+only a report needs (the pipeline model, variants in run order, sweep points, signals
+stacked over runs, units for labels).
+"""
 
 from __future__ import annotations
 
 import json
 import re
-import xml.etree.ElementTree as ET
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pandas as pd
-import pyarrow.parquet as pq
 
 from cosim.errors import ConfigError
 from cosim.pipeline.model import PipelineSpec
+from cosim.results import ResultFolder, ResultsMissing, is_result_dir
+
+__all__ = ["ResultSet", "ResultsMissing", "describe_point", "is_result_dir", "label"]
 
 _INDEXED = re.compile(r"^(?P<base>.+)\[(?P<i>\d+)\]$")
-
-
-class ResultsMissing(ConfigError):
-    """The folder is not a finished pipeline result (no runs.parquet / pipeline.json)."""
-
-
-def is_result_dir(path: Path) -> bool:
-    """Whether ``path`` holds a finished pipeline result."""
-    return (path / "runs.parquet").is_file() and (path / "pipeline.json").is_file()
 
 
 @dataclass
@@ -35,45 +32,40 @@ class ResultSet:
 
     Attributes
     ----------
-    root : folder holding ``runs.parquet``, ``signals/``, ``events.parquet``, ...
+    folder : the result folder read back (tables cached there)
     spec : the validated pipeline as stored in ``pipeline.json``
-    source : path of the YAML file it came from (may no longer exist)
-    runs, events, metrics : the tables; ``runs`` only lists runs of ``pipeline.json``
     """
 
-    root: Path
+    folder: ResultFolder
     spec: PipelineSpec
-    source: str
-    runs: pd.DataFrame
-    events: pd.DataFrame
-    metrics: pd.DataFrame
-    _columns: dict[str, list[str]] = field(default_factory=dict, repr=False)
 
     @classmethod
-    def load(cls, root: str | Path) -> "ResultSet":
-        root = Path(root)
-        if not is_result_dir(root):
-            raise ResultsMissing(f"{root}: not a pipeline result folder (needs runs.parquet and pipeline.json)")
-        doc = json.loads((root / "pipeline.json").read_text())
-        spec = PipelineSpec.model_validate(doc["spec"])
-        runs = pd.read_parquet(root / "runs.parquet")
-        ids = doc.get("run_ids")
-        if ids:
-            # the folder may hold runs of an older version of the pipeline; report the current ones
-            order = {rid: i for i, rid in enumerate(ids)}
-            runs = runs[runs["run_id"].isin(order)].copy()
-            runs["_order"] = runs["run_id"].map(order)
-            runs = runs.sort_values("_order").drop(columns="_order").reset_index(drop=True)
-        ok = set(runs["run_id"])
+    def load(cls, root: str | Path | ResultFolder) -> "ResultSet":
+        """Read ``root`` (ResultsMissing if it is not a finished result folder)."""
+        folder = root if isinstance(root, ResultFolder) else ResultFolder(root)
+        return cls(folder, PipelineSpec.model_validate(folder.spec_data))
 
-        def table(name: str, columns: list[str]) -> pd.DataFrame:
-            p = root / name
-            df = pd.read_parquet(p) if p.is_file() else pd.DataFrame(columns=columns)
-            return df[df["run_id"].isin(ok)].reset_index(drop=True)
+    @property
+    def root(self) -> Path:
+        return self.folder.root
 
-        return cls(root, spec, str(doc.get("source", "")), runs,
-                   table("events.parquet", ["run_id", "time", "component", "kind", "value", "localized"]),
-                   table("metrics.parquet", ["run_id", "variant", "metric", "value"]))
+    @property
+    def source(self) -> str:
+        """Path of the YAML file the results came from (may no longer exist)."""
+        return self.folder.source
+
+    @property
+    def runs(self) -> pd.DataFrame:
+        """The runs of ``pipeline.json``, in expansion order."""
+        return self.folder.runs()
+
+    @property
+    def events(self) -> pd.DataFrame:
+        return self.folder.events()
+
+    @property
+    def metrics(self) -> pd.DataFrame:
+        return self.folder.metrics()
 
     # ------------------------------------------------------------ runs
     @cached_property
@@ -110,11 +102,8 @@ class ResultSet:
 
     # ------------------------------------------------------------ signals
     def columns(self, run_id: str) -> list[str]:
-        if run_id not in self._columns:
-            p = self.root / "signals" / f"{run_id}.parquet"
-            self._columns[run_id] = [c for c in pq.read_schema(p).names if c not in ("run_id", "time")] \
-                if p.is_file() else []
-        return self._columns[run_id]
+        """Recorded signal names of one run ([] when it has no signals file)."""
+        return self.folder.signal_names(run_id)
 
     def expand(self, names: list[str], run_id: str | None = None) -> list[str]:
         """Signal names with ``comp.port`` (no index) replaced by every ``comp.port[i]``."""
@@ -133,14 +122,7 @@ class ResultSet:
 
     def signal(self, run_id: str, columns: list[str]) -> tuple[np.ndarray, np.ndarray]:
         """``(t, values)`` of one run: t shape (n,), values shape (n, len(columns))."""
-        p = self.root / "signals" / f"{run_id}.parquet"
-        if not p.is_file():
-            raise ConfigError(f"run {run_id} has no signals file")
-        missing = [c for c in columns if c not in self.columns(run_id)]
-        if missing:
-            raise ConfigError(f"signal(s) {', '.join(missing)} not recorded in run {run_id}; "
-                              f"recorded: {', '.join(self.columns(run_id))}")
-        df = pd.read_parquet(p, columns=["time", *dict.fromkeys(columns)])
+        df = self.folder.signals(run_id, list(columns))
         return df["time"].to_numpy(np.float64), df[list(columns)].to_numpy(np.float64)
 
     def stacked(self, run_ids: list[str], columns: list[str]) -> tuple[np.ndarray, np.ndarray]:
@@ -164,62 +146,15 @@ class ResultSet:
         return np.sort(ev["time"].to_numpy(np.float64))
 
     # ------------------------------------------------------------ units
-    @cached_property
-    def _fmu_units(self) -> dict[str, str]:
-        units: dict[str, str] = {}
-        comps = dict(self.spec.system.components) if self.spec.system else {}
-        for v in self.spec.variants.values():
-            comps.update({k: c for k, c in v.components.items() if c is not None})
-        for name, comp in comps.items():
-            fmu = getattr(comp, "fmu", None)
-            if not fmu:
-                continue
-            for var, unit in _model_units(fmu).items():
-                units.setdefault(f"{name}.{var}", unit)
-        # a block port wired to an FMU port carries that port's unit (ctrl.u -> plant.F: N)
-        conns = list(self.spec.system.connections) if self.spec.system else []
-        for conn in conns:
-            src, _, dst = (s.strip() for s in conn.partition("->"))
-            if "[" in src or "[" in dst:
-                continue
-            if src in units and dst not in units:
-                units[dst] = units[src]
-            elif dst in units and src not in units:
-                units[src] = units[dst]
-        return units
-
     def unit(self, signal: str) -> str:
-        """Unit of a signal from ``report.units`` or the FMU's model description ('' if unknown)."""
+        """Unit of a signal from ``report.units``, else as stored at run time ('' if unknown)."""
         m = _INDEXED.match(signal)
         base = m["base"] if m else signal
         declared = self.spec.report.units
         for key in (signal, base):
             if key in declared:
                 return declared[key]
-        return self._fmu_units.get(base, "")
-
-
-def _model_units(fmu: str) -> dict[str, str]:
-    """Variable -> unit from ``fmus/<fmu>/modelDescription.xml`` (our plants; no build needed)."""
-    try:
-        from cosim.fmi.locations import fmus_dir
-
-        md = fmus_dir() / fmu / "modelDescription.xml"
-        if not md.is_file():
-            return {}
-        root = ET.parse(md).getroot()
-    except Exception:  # units are decoration; a missing or odd description must not stop a report
-        return {}
-    out = {}
-    for sv in root.iter("ScalarVariable"):
-        for child in sv:
-            if child.get("unit"):
-                out[sv.get("name", "")] = child.get("unit", "")
-    for tag in ("Float64", "Float32"):  # FMI 3.0
-        for v in root.iter(tag):
-            if v.get("unit"):
-                out[v.get("name", "")] = v.get("unit", "")
-    return out
+        return self.folder.units.get(base, "")
 
 
 def label(name: str, unit: str) -> str:

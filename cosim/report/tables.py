@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
@@ -57,13 +58,43 @@ def cell(stat: str, row: pd.Series) -> str:
     return text
 
 
-def comparison_table(results: ResultSet, table: TableConfig) -> str:
-    """Rows = metrics, columns = groups (variants, or variant × sweep point)."""
+@dataclass(frozen=True)
+class Comparison:
+    """The numbers of one comparison table, before they are formatted.
+
+    Attributes
+    ----------
+    metrics : metric names, the rows (``unknown`` ones were not computed)
+    by : group keys; groups : one tuple of key values per column, in pipeline order
+    counts : successful runs in each group
+    stats : :func:`cosim.metrics.aggregate` of the metrics over ``by``
+    """
+
+    metrics: list[str]
+    unknown: frozenset[str]
+    by: list[str]
+    groups: list[tuple]
+    counts: list[int]
+    stats: pd.DataFrame
+
+    def row(self, metric: str, group: tuple) -> pd.Series | None:
+        """The statistics of ``metric`` in ``group`` (None when the group has no value)."""
+        sel = self.stats[self.stats["metric"] == metric]
+        for k, v in zip(self.by, group):
+            sel = sel[sel[k].astype(object) == v]
+        return sel.iloc[0] if len(sel) else None
+
+    def label(self, group: tuple) -> str:
+        return ", ".join(f"{v}" if k == "variant" else f"{k}={v}" for k, v in zip(self.by, group))
+
+
+def compare(results: ResultSet, table: TableConfig) -> Comparison | None:
+    """Aggregate the metrics of ``table`` per group; None when no metric was computed."""
     metrics = results.metrics
     if metrics.empty:
-        return "_No metrics were computed._"
+        return None
     names = table.metrics or list(dict.fromkeys(metrics["metric"]))
-    unknown = [n for n in names if n not in set(metrics["metric"])]
+    unknown = frozenset(n for n in names if n not in set(metrics["metric"]))
     by = list(table.by)
     unknown_keys = [b for b in by if b not in results.points.columns]
     if unknown_keys:
@@ -77,26 +108,55 @@ def comparison_table(results: ResultSet, table: TableConfig) -> str:
         pos = by.index("variant")
         order = {v: i for i, v in enumerate(results.variants)}
         groups.sort(key=lambda g: order.get(g[pos], len(order)))
-    header = ["metric", "unit"]
-    for g in groups:
-        sel = stats
-        for k, v in zip(by, g):
-            sel = sel[sel[k].astype(object) == v]
-        n = len(set(_ids(results, by, g)) & set(results.run_ids()))
-        header.append(", ".join(f"{v}" if k == "variant" else f"{k}={v}" for k, v in zip(by, g)) + f" (n={n})")
+    ok = set(results.run_ids())
+    counts = [len(set(_ids(results, by, g)) & ok) for g in groups]
+    return Comparison(names, unknown, by, groups, counts, stats)
+
+
+def comparison_table(results: ResultSet, table: TableConfig) -> str:
+    """Rows = metrics, columns = groups (variants, or variant × sweep point), as Markdown."""
+    cmp = compare(results, table)
+    if cmp is None:
+        return "_No metrics were computed._"
+    header = ["metric", "unit", *[f"{cmp.label(g)} (n={n})" for g, n in zip(cmp.groups, cmp.counts)]]
     rows = []
-    for name in names:
-        if name in unknown:
-            rows.append([name, "", *["not computed"] * len(groups)])
+    for name in cmp.metrics:
+        if name in cmp.unknown:
+            rows.append([name, "", *["not computed"] * len(cmp.groups)])
             continue
         row: list[object] = [name, metric_unit(results, name)]
-        for g in groups:
-            sel = stats[stats["metric"] == name]
-            for k, v in zip(by, g):
-                sel = sel[sel[k].astype(object) == v]
-            row.append(cell(table.stat, sel.iloc[0]) if len(sel) else "–")
+        for g in cmp.groups:
+            stats = cmp.row(name, g)
+            row.append(cell(table.stat, stats) if stats is not None else "–")
         rows.append(row)
-    return markdown_table(header, rows, ["l", "l"] + ["r"] * len(groups))
+    return markdown_table(header, rows, ["l", "l"] + ["r"] * len(cmp.groups))
+
+
+def comparison_frame(results: ResultSet, table: TableConfig) -> pd.DataFrame:
+    """The comparison table as numbers: index = metric, one column per group.
+
+    A column is named by the variant (``by=["variant"]``) or, for several keys, a
+    tuple of the key values (a column MultiIndex named ``by``). ``table.stat`` picks
+    the statistic (``mean_std`` gives the mean); NaN where a group has no value or a
+    metric was not computed. Empty (no rows) when no metric was computed.
+    """
+    stat = "mean" if table.stat == "mean_std" else table.stat
+    cmp = compare(results, table)
+    if cmp is None:
+        return pd.DataFrame(index=pd.Index([], name="metric"))
+    data = {}
+    for g in cmp.groups:
+        col = []
+        for name in cmp.metrics:
+            stats = None if name in cmp.unknown else cmp.row(name, g)
+            col.append(float(stats[stat]) if stats is not None and int(stats["count"]) else float("nan"))
+        data[g[0] if len(cmp.by) == 1 else (g if cmp.by else "all")] = col
+    frame = pd.DataFrame(data, index=pd.Index(cmp.metrics, name="metric"))
+    if len(cmp.by) > 1:
+        frame.columns = pd.MultiIndex.from_tuples(list(data), names=cmp.by)
+    else:
+        frame.columns.name = cmp.by[0] if cmp.by else None
+    return frame
 
 
 def _ids(results: ResultSet, by: list[str], group: tuple) -> list[str]:

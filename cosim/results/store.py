@@ -205,14 +205,28 @@ class ResultStore:
         return runs
 
     # ------------------------------------------------------------ reading
+    # raw tables of the folder (also while it is being written); a finished folder is read
+    # through cosim.results.reader.ResultFolder, which keeps to the runs of pipeline.json
     def runs(self) -> pd.DataFrame:
-        return pd.read_parquet(self.root / "runs.parquet")
+        """runs.parquet as stored (every run ever consolidated into this folder)."""
+        from cosim.results.reader import RUNS_FILE, read_table  # the reader imports this module
+
+        return read_table(self.root / RUNS_FILE)
 
     def events(self) -> pd.DataFrame:
-        return pd.read_parquet(self.root / "events.parquet")
+        """events.parquet as stored (empty table when missing)."""
+        from cosim.results.reader import EVENTS_FILE, read_table
+
+        return read_table(self.root / EVENTS_FILE, EVENT_COLUMNS)
 
     def metrics(self) -> pd.DataFrame:
-        return pd.read_parquet(self.root / "metrics.parquet")
+        """metrics.parquet as stored (empty table when missing)."""
+        from cosim.results.reader import METRICS_FILE, read_table
+
+        return read_table(self.root / METRICS_FILE, METRIC_COLUMNS)
 
     def signals(self, run_id: str) -> pd.DataFrame:
-        return pd.read_parquet(self.root / "signals" / f"{run_id}.parquet")
+        """The stored signals of one run (:class:`~cosim.results.reader.SignalsMissing` if none)."""
+        from cosim.results.reader import read_signals
+
+        return read_signals(self.root, run_id)
