@@ -85,7 +85,7 @@ def test_errors_are_typed(tmp_path: Path) -> None:
         cosim.run(LQR, out=tmp_path, workers=0)
     with pytest.raises(cosim.ConfigError, match="not the string"):
         cosim.run(LQR, out=tmp_path, set="experiment.stop=1")
-    with pytest.raises(cosim.ConfigError, match=r"pipeline: .*system\.components\.p: "):
+    with pytest.raises(cosim.ConfigError, match=r"^pipeline: system\.components\.p\.zz: unknown key$"):
         cosim.run({"name": "x", "system": {"components": {"p": {"fmu": "MassSpringDamper", "zz": 1}}},
                    "experiment": {"stop": 1.0, "step": 0.1}}, out=tmp_path)
     with pytest.raises(cosim.ConfigError, match="cannot read pipeline"):
