@@ -6,6 +6,8 @@ class to an exit code (``exit_code``) and prints ``str(error)`` on one line.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 
 class CosimError(Exception):
     """Root of all cosim errors. ``exit_code`` is what the CLI returns."""
@@ -70,8 +72,45 @@ class ConfigErrors(ConfigError):
         self.key = errors[0].key if errors else None
 
 
+@dataclass(frozen=True)
+class SystemProblem:
+    """One problem of a system definition, with the place in the document it is about.
+
+    Attributes
+    ----------
+    message : str
+        What is wrong, in one line (without the connection text).
+    path : tuple
+        Key path inside the pipeline document, e.g. ``("system", "connections", 3)``
+        or ``("system", "components", "ctrl")``.
+    connection : str
+        The connection text (``"a.y -> b.u"``) when the problem is about one, else ``""``.
+    """
+
+    message: str
+    path: tuple[str | int, ...] = ("system", "connections")
+    connection: str = ""
+
+    def __str__(self) -> str:
+        return f"{self.connection}: {self.message}" if self.connection else self.message
+
+
 class SystemDefinitionError(ConfigError):
-    """A system that cannot be simulated: unknown port, size mismatch, algebraic loop, ..."""
+    """A system that cannot be simulated: unknown port, size mismatch, algebraic loop, ...
+
+    Parameters
+    ----------
+    problems : list of SystemProblem
+        Every problem found, in the order found.
+    """
+
+    def __init__(self, problems: list[SystemProblem]) -> None:
+        self.problems = list(problems)
+        text = [str(p) for p in self.problems]
+        super().__init__(text[0] if len(text) == 1 else f"{len(text)} problems: " + "; ".join(text))
+
+    def __reduce__(self) -> tuple:  # picklable to and from worker processes
+        return (type(self), (self.problems,))
 
 
 class FmuError(CosimError):
@@ -104,6 +143,51 @@ class FmiCallError(FmuError):
         super().__init__(
             f"FMU '{fmu}': {function} returned {name} (status {status}) at t={time:.9g} s"
         )
+
+
+class FmuTerminated(FmuError):
+    """An FMU asked to end the simulation (FMI 3.0 ``doStep`` with ``terminateSimulation``).
+
+    Parameters
+    ----------
+    fmu : str
+        Instance (component) name of the FMU.
+    function : str
+        The FMI function that made the request, e.g. ``fmi3DoStep``.
+    time : float
+        Last successful communication point in s: the start of the step that asked to stop.
+    fmu_time : float
+        The FMU's ``lastSuccessfulTime`` in s.
+    """
+
+    def __init__(self, fmu: str, function: str, time: float, fmu_time: float) -> None:
+        self.fmu = fmu
+        self.function = function
+        self.time = time
+        self.fmu_time = fmu_time
+        super().__init__(f"FMU '{fmu}' asked to terminate the simulation at t={fmu_time:.9g} s "
+                         f"({function} terminateSimulation, in the step from t={time:.9g} s)")
+
+    def __reduce__(self) -> tuple:
+        return (type(self), (self.fmu, self.function, self.time, self.fmu_time))
+
+
+class FmuEarlyReturn(FmuError):
+    """An FMU ended a step before its end (FMI 3.0 ``earlyReturn``), which a fixed grid cannot use.
+
+    Parameters are those of :class:`FmuTerminated`; ``fmu_time`` is where the FMU stopped.
+    """
+
+    def __init__(self, fmu: str, function: str, time: float, fmu_time: float) -> None:
+        self.fmu = fmu
+        self.function = function
+        self.time = time
+        self.fmu_time = fmu_time
+        super().__init__(f"FMU '{fmu}': {function} returned early at t={fmu_time:.9g} s in the step "
+                         f"from t={time:.9g} s (the master steps on a fixed grid)")
+
+    def __reduce__(self) -> tuple:
+        return (type(self), (self.fmu, self.function, self.time, self.fmu_time))
 
 
 class SimulationError(CosimError):

@@ -1,19 +1,21 @@
 """FmuSlave: the hot-path adapter for FMI 2.0 and 3.0 Co-Simulation FMUs.
 
-FMPy reads the model description and loads the library; the per-step calls
-(``set_inputs``, ``do_step``, ``get_outputs``) go straight to the C function
+FMPy reads the model description and loads the library; the per-call
+exchanges (``set_inputs``, ``get_outputs``) go straight to the C function
 pointers with arguments built once in :meth:`FmuSlave.bind`.  The function
 objects are fresh handles without ``argtypes`` (ctypes then skips per-argument
 conversion); every argument passed is therefore already a ctypes object of
-the exact C type.
+the exact C type.  Stepping goes through the C stepper only
+(:class:`~cosim.fmi.stepper.FmuStepper`, fed by :meth:`FmuSlave.fast_path`);
+every FMI status is interpreted by :func:`~cosim.fmi.status.check_status`.
 """
 
 from __future__ import annotations
 
-import ctypes
 import logging
 from collections.abc import Mapping
-from ctypes import POINTER, byref, c_double, c_int, c_size_t, c_uint, c_void_p
+from ctypes import POINTER, byref, c_double, c_size_t, c_uint, c_void_p
+from dataclasses import dataclass
 from pathlib import Path
 from types import TracebackType
 from typing import Any
@@ -30,10 +32,53 @@ from .archive import extract_fmu
 from .description import FmuInterface, read_interface
 from .parameters import apply_parameters, check_parameters
 from .callbacks import fmi2_callbacks, fmi3_log_callback
+from .status import check_status
+from .stepper import FmuStepper
 
 log = logging.getLogger(__name__)
 
 Value = float | int | bool | str
+
+
+@dataclass(frozen=True, eq=False)
+class FastPath:
+    """What the C stepper needs to call one set-up, bound FMU without Python in between.
+
+    Attributes
+    ----------
+    instance_name : str
+        For messages.
+    version : int
+        FMI major version, 2 or 3.
+    component : int
+        The FMI instance pointer.
+    set_fn, step_fn, get_fn
+        Raw ctypes function objects of SetReal/SetFloat64, DoStep, GetReal/GetFloat64.
+    set_name, step_name, get_name : str
+        Their FMI names, for messages.
+    in_vr, out_vr
+        ctypes ``unsigned int`` arrays of the input and output value references.
+    inputs, outputs : ndarray, float64
+        The bound buffers (shapes (n_in,), (n_out,)).
+    t_cell, h_cell : c_double
+        The adapter's record of the last step [t, t + h] in s, written by the stepper.
+    """
+
+    instance_name: str
+    version: int
+    component: int
+    set_fn: Any
+    step_fn: Any
+    get_fn: Any
+    set_name: str
+    step_name: str
+    get_name: str
+    in_vr: Any
+    out_vr: Any
+    inputs: np.ndarray
+    outputs: np.ndarray
+    t_cell: c_double
+    h_cell: c_double
 
 
 _DESCRIPTIONS: dict[str, Any] = {}
@@ -65,9 +110,10 @@ class FmuSlave:
     Notes
     -----
     Life cycle: ``__init__`` (load) -> :meth:`bind` -> :meth:`setup` -> per step
-    :meth:`set_inputs`, :meth:`do_step`, :meth:`get_outputs` -> :meth:`terminate`.
-    Status Warning is logged and ignored; Discard, Error and Fatal raise
-    :class:`~cosim.errors.FmiCallError`.
+    :meth:`do_step` (or a shared :class:`~cosim.fmi.stepper.FmuStepper`) ->
+    :meth:`terminate`.  Status Warning is logged and ignored; Discard, Error and
+    Fatal raise :class:`~cosim.errors.FmiCallError`; an FMI 3.0 request to terminate
+    raises :class:`~cosim.errors.FmuTerminated`.
     """
 
     def __init__(self, path: Path | str, instance_name: str,
@@ -113,13 +159,6 @@ class FmuSlave:
         self._c = c_void_p()
         self._t = c_double(0.0)
         self._h = c_double(0.0)
-        self._no_prior = ctypes.c_bool(False) if self.fmi_version == "3.0" else c_int(0)
-        self._event = ctypes.c_bool(False)
-        self._terminate_flag = ctypes.c_bool(False)
-        self._early = ctypes.c_bool(False)
-        self._last_time = c_double(0.0)
-        self._step3_tail = (byref(self._event), byref(self._terminate_flag),
-                            byref(self._early), byref(self._last_time))
         self._inputs: np.ndarray | None = None
         self._outputs: np.ndarray | None = None
         self._set_args: tuple[Any, ...] = ()
@@ -128,8 +167,7 @@ class FmuSlave:
         self._keep: list[Any] = []
         self._instantiated = False
         self._loaded = True
-        self.terminated_by_fmu = False
-        self.do_step = self._do_step3 if self._is3 else self._do_step2  # type: ignore[method-assign]
+        self._own_stepper: FmuStepper | None = None  # for do_step(); built on first use
 
     # ---- binding --------------------------------------------------------------------
     def bind(self, inputs: np.ndarray, outputs: np.ndarray) -> None:
@@ -152,6 +190,7 @@ class FmuSlave:
         if not outputs.flags.writeable:
             raise FmuError(f"FMU '{self.instance_name}': outputs buffer is read-only")
         self._inputs, self._outputs = inputs, outputs
+        self._own_stepper = None
         n_in, n_out = len(self.input_names), len(self.output_names)
         in_vr = (c_uint * max(n_in, 1))(*self.interface.input_refs)
         out_vr = (c_uint * max(n_out, 1))(*self.interface.output_refs)
@@ -179,6 +218,7 @@ class FmuSlave:
         if self._inputs is None:
             raise FmuError(f"FMU '{self.instance_name}': bind() must be called before setup()")
         fmu = self._fmu
+        self._own_stepper = None
         try:
             if self._is3:
                 self._log3 = fmi3_log_callback(self.instance_name)
@@ -209,10 +249,7 @@ class FmuSlave:
         self.get_outputs()
 
     def _status(self, status: int, function: str, time: float) -> None:
-        if status == 1:
-            log.warning("FMU '%s': %s returned Warning at t=%.9g s", self.instance_name, function, time)
-            return
-        raise FmiCallError(self.instance_name, function, time, status)
+        check_status(self.instance_name, function, time, status)
 
     # ---- hot path -------------------------------------------------------------------
     def set_inputs(self) -> None:
@@ -228,47 +265,35 @@ class FmuSlave:
             self._status(status, self._get_name, self.time)
 
     def do_step(self, t: float, h: float) -> None:
-        """Advance the FMU from t to t + h (both in s).
+        """Set the inputs, advance from t to t + h (both in s) and read the outputs.
 
-        For FMI 3.0, ``eventHandlingNeeded`` is ignored (Co-Simulation without
-        event mode has nothing to handle), ``terminateSimulation`` sets
-        :attr:`terminated_by_fmu` and raises, as does an unrequested early return.
+        One crossing into the C stepper, the only path that steps an FMU, so a
+        direct call and a master run handle every FMI outcome alike. For FMI 3.0,
+        ``eventHandlingNeeded`` is ignored (Co-Simulation without event mode has
+        nothing to handle).
+
+        Raises
+        ------
+        FmiCallError
+            A call returned Discard, Error, Fatal or Pending.
+        FmuTerminated, FmuEarlyReturn
+            The FMU asked to terminate, or returned before t + h.
         """
-        # Replaced per instance in __init__ by _do_step2 / _do_step3.
-        raise NotImplementedError
+        if self._own_stepper is None:
+            self._own_stepper = FmuStepper([self])
+        self._own_stepper.advance(t, h)
 
-    def _do_step2(self, t: float, h: float) -> None:
-        self._t.value = t
-        self._h.value = h
-        status = self._step_fn(self._c, self._t, self._h, self._no_prior)
-        if status:
-            self._status(status, "fmi2DoStep", t)
-
-    def _do_step3(self, t: float, h: float) -> None:
-        self._t.value = t
-        self._h.value = h
-        status = self._step_fn(self._c, self._t, self._h, self._no_prior, *self._step3_tail)
-        if status:
-            self._status(status, "fmi3DoStep", t)
-        if self._terminate_flag.value:
-            self.terminated_by_fmu = True
-            raise FmiCallError(self.instance_name, "fmi3DoStep(terminateSimulation)", t, 4)
-        if self._early.value:
-            raise FmiCallError(self.instance_name, "fmi3DoStep(earlyReturn)", t, 2)
-
-    def fast_path(self) -> dict[str, Any]:
+    def fast_path(self) -> FastPath:
         """What :class:`cosim.fmi.stepper.FmuStepper` needs to call this FMU from C.
 
-        Only valid after :meth:`bind` and :meth:`setup`: the instance pointer, the raw
-        set/step/get function pointers, value-reference arrays, bound buffers and the
-        two ``c_double`` cells that hold the last step (the stepper updates them).
+        Only valid after :meth:`bind` and :meth:`setup` (and until the next of either).
         """
-        if not self._instantiated or self._inputs is None:
+        if not self._instantiated or self._inputs is None or self._outputs is None:
             raise FmuError(f"FMU '{self.instance_name}': fast_path() needs bind() and setup() first")
-        return {"component": self._c.value, "set_fn": self._set_fn, "step_fn": self._step_fn,
-                "get_fn": self._get_fn, "in_vr": self._keep[0], "out_vr": self._keep[1],
-                "inputs": self._inputs, "outputs": self._outputs, "set_name": self._set_name,
-                "get_name": self._get_name, "t_cell": self._t, "h_cell": self._h}
+        return FastPath(self.instance_name, 3 if self._is3 else 2, int(self._c.value or 0),
+                        self._set_fn, self._step_fn, self._get_fn,
+                        self._set_name, self._step_name, self._get_name,
+                        self._keep[0], self._keep[1], self._inputs, self._outputs, self._t, self._h)
 
     @property
     def time(self) -> float:
@@ -339,6 +364,7 @@ class FmuSlave:
             else:
                 fmu.freeLibrary()
         finally:
+            self._own_stepper = None
             self._instantiated = False
             self._loaded = False
             self._states.clear()

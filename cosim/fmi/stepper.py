@@ -5,9 +5,9 @@ themselves; a communication step of N FMUs needs 3N of them (SetReal, DoStep,
 GetReal). :class:`FmuStepper` hands the function pointers, instance pointers,
 value references and bound buffers of all FMUs to a small C routine
 (``csrc/stepper.c``, compiled with the FMU toolchain on first use and cached by
-its source hash) that makes all 3N calls in one crossing, with the same order
-as the Python path: set every FMU's inputs, step every FMU, read every FMU's
-outputs.
+its source hash) that makes all 3N calls in one crossing: set every FMU's inputs,
+step every FMU, read every FMU's outputs. It is the only path in cosim that
+calls doStep; its outcome is interpreted by :func:`cosim.fmi.status.check_status`.
 """
 
 from __future__ import annotations
@@ -18,11 +18,14 @@ import os
 import tempfile
 from ctypes import POINTER, Structure, byref, c_double, c_int, c_int32, c_uint, c_uint64, c_void_p
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from cosim.errors import FmiCallError
 from cosim.fmi.build import compile_shared
 from cosim.fmi.locations import cache_dir
-from cosim.fmi.slave import FmuSlave
+from cosim.fmi.status import check_status
+
+if TYPE_CHECKING:
+    from cosim.fmi.slave import FmuSlave
 
 _SOURCE = Path(__file__).with_name("csrc") / "stepper.c"
 _LIB: ctypes.CDLL | None = None
@@ -36,6 +39,12 @@ class _CosimFmu(Structure):
         ("out_vr", POINTER(c_uint)), ("out_values", c_void_p), ("n_out", c_uint64),
         ("t_cell", POINTER(c_double)), ("h_cell", POINTER(c_double)),
     ]
+
+
+class _Outcome(Structure):
+    """``CosimOutcome`` of csrc/stepper.c: the reported call's status and doStep flags."""
+
+    _fields_ = [("status", c_int32), ("flags", c_int32), ("last_time", c_double)]
 
 
 def _library() -> ctypes.CDLL:
@@ -77,30 +86,28 @@ class FmuStepper:
         Already bound and set up (instance pointers exist).
     """
 
-    _PHASE = ("set inputs", "doStep", "get outputs")
-
     def __init__(self, slaves: list[FmuSlave]) -> None:
         self.slaves = list(slaves)
         self._n = len(self.slaves)
         self._array = (_CosimFmu * max(self._n, 1))()
-        for rec, s in zip(self._array, self.slaves):
-            fp = s.fast_path()
-            rec.version = 3 if s.fmi_version == "3.0" else 2
-            rec.component = fp["component"]
-            rec.set_fn = _fn_address(fp["set_fn"])
-            rec.step_fn = _fn_address(fp["step_fn"])
-            rec.get_fn = _fn_address(fp["get_fn"])
-            rec.in_vr = fp["in_vr"]
-            rec.in_values = fp["inputs"].ctypes.data
-            rec.n_in = len(s.input_names)
-            rec.out_vr = fp["out_vr"]
-            rec.out_values = fp["outputs"].ctypes.data
-            rec.n_out = len(s.output_names)
-            rec.t_cell = ctypes.pointer(fp["t_cell"])
-            rec.h_cell = ctypes.pointer(fp["h_cell"])
+        self._paths = [s.fast_path() for s in self.slaves]
+        for rec, fp in zip(self._array, self._paths):
+            rec.version = fp.version
+            rec.component = fp.component
+            rec.set_fn = _fn_address(fp.set_fn)
+            rec.step_fn = _fn_address(fp.step_fn)
+            rec.get_fn = _fn_address(fp.get_fn)
+            rec.in_vr = fp.in_vr
+            rec.in_values = fp.inputs.ctypes.data
+            rec.n_in = fp.inputs.size
+            rec.out_vr = fp.out_vr
+            rec.out_values = fp.outputs.ctypes.data
+            rec.n_out = fp.outputs.size
+            rec.t_cell = ctypes.pointer(fp.t_cell)
+            rec.h_cell = ctypes.pointer(fp.h_cell)
         self._fn = _library().cosim_advance
-        self._status = c_int(0)
-        self._status_ref = byref(self._status)
+        self._outcome = _Outcome()
+        self._status_ref = byref(self._outcome)
         self._t = c_double(0.0)
         self._h = c_double(0.0)
 
@@ -126,8 +133,8 @@ class FmuStepper:
             self._raise(where, t)
 
     def _raise(self, where: int, t: float) -> None:
-        slave = self.slaves[where // 4]
-        phase = where % 4
-        names = {0: slave.fast_path()["set_name"], 1: f"fmi{slave.fmi_version[0]}DoStep",
-                 2: slave.fast_path()["get_name"]}
-        raise FmiCallError(slave.instance_name, names[phase], t, int(self._status.value))
+        """Interpret the call the C stepper reported (raises unless it was a Warning)."""
+        fp = self._paths[where // 4]
+        function = (fp.set_name, fp.step_name, fp.get_name)[where % 4]
+        out = self._outcome
+        check_status(fp.instance_name, function, t, int(out.status), int(out.flags), float(out.last_time))

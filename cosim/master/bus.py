@@ -3,6 +3,8 @@
 Output ports are slices of the bus. An input port is a view of its source when
 the source elements are one contiguous, increasing range (no copy at all);
 otherwise its elements are gathered from the bus just before the consumer runs.
+The bus binds every component to it, in one place: blocks get their port views
+and the event sink, FMUs their input and output buffers.
 """
 
 from __future__ import annotations
@@ -30,7 +32,14 @@ def _contiguous(idx: np.ndarray) -> bool:
 
 
 class Bus:
-    """Lay out the bus of a checked :class:`System` and bind every component to it."""
+    """Lay out the bus of a checked :class:`System` and bind every component to it.
+
+    Parameters
+    ----------
+    system : System
+    emit : callable, optional
+        Event sink ``emit(component, kind, time, value)`` handed to every block.
+    """
 
     def __init__(self, system: System, emit: Callable[[str, str, float, float], None] | None = None) -> None:
         self.system = system
@@ -99,6 +108,8 @@ class Bus:
             outs = {p.name: bus[self.out_index[(name, p.name)][0]:self.out_index[(name, p.name)][-1] + 1]
                     for p in comp.outputs}
             comp.bind(views, outs, emit=self._emit)
+        else:
+            comp.slave.bind(binding.buffer, self.fmu_output_view(name, len(comp.slave.output_names)))
         return binding
 
     def fmu_output_view(self, name: str, n: int) -> np.ndarray:

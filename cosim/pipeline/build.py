@@ -6,7 +6,7 @@ from pathlib import Path
 from typing import Any
 
 from cosim.blocks import block_class
-from cosim.errors import ConfigError, ConfigErrors, CosimError, SystemDefinitionError
+from cosim.errors import ConfigError, ConfigErrors, CosimError, SystemDefinitionError, SystemProblem
 from cosim.fmi import resolve_fmu
 from cosim.master import Experiment
 from cosim.pipeline.loader import Pos, _locate
@@ -46,23 +46,17 @@ def build_system(system: SystemSpec, base_dir: Path, file: str = "",
     try:
         return System(comps, system.connections)
     except SystemDefinitionError as exc:
-        raise ConfigErrors([_place(msg, system, pos, file) for msg in exc.problems]) from None
+        raise ConfigErrors([_place(p, pos, file) for p in exc.problems]) from None
 
 
-def _place(message: str, system: SystemSpec, pos: dict[tuple, Pos] | None, file: str) -> ConfigError:
-    """Attach a system problem to the connection or component it is about."""
-    for i, text in enumerate(system.connections):
-        if message.startswith(text.strip() + ":"):
-            path: tuple = ("system", "connections", i)
-            return ConfigError(message[len(text.strip()) + 2:], key=f"system.connections[{i}] '{text.strip()}'",
-                               **_where(pos, file, path))
-    words = message.split()
-    if len(words) > 1 and words[0] == "input":
-        comp = words[1].split(".", 1)[0]
-        if comp in system.components:
-            return ConfigError(message, key=f"system.components.{comp}",
-                               **_where(pos, file, ("system", "components", comp)))
-    return ConfigError(message, key="system.connections", **_where(pos, file, ("system", "connections")))
+def _place(problem: SystemProblem, pos: dict[tuple, Pos] | None, file: str) -> ConfigError:
+    """The ConfigError of a system problem, at the connection or component it is about."""
+    path = problem.path
+    if len(path) == 3 and path[:2] == ("system", "connections"):
+        key = f"system.connections[{path[2]}]" + (f" '{problem.connection}'" if problem.connection else "")
+    else:
+        key = ".".join(str(p) for p in path)
+    return ConfigError(problem.message, key=key, **_where(pos, file, path))
 
 
 def build_experiment(exp: ExperimentSpec) -> Experiment:

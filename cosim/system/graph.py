@@ -3,17 +3,20 @@
 Checks run before any simulation and are all collected into one report:
 unknown components or ports, index out of range, size mismatches, inputs left
 unconnected or driven twice, duplicate names and algebraic loops (the cycle is
-named).
+named). Each problem is a :class:`~cosim.errors.SystemProblem` carrying the key
+path of what it is about (``("system", "connections", i)`` for the i-th
+connection, ``("system", "components", name)`` for a component), so the pipeline
+layer can point at the line without reading the message.
 """
 
 from __future__ import annotations
 
 import re
 from dataclasses import dataclass
-from typing import Iterable, Union
+from typing import Callable, Iterable, Union
 
 from cosim.blocks.base import Block, Port
-from cosim.errors import SystemDefinitionError
+from cosim.errors import SystemDefinitionError, SystemProblem
 from cosim.system.fmu_component import FmuComponent
 
 Component = Union[Block, FmuComponent]
@@ -106,19 +109,23 @@ class System:
 
     def __init__(self, components: dict[str, Component], connections: Iterable[str | Connection]) -> None:
         self.components = dict(components)
-        problems: list[str] = []
+        problems: list[SystemProblem] = []
         self.connections: list[Connection] = []
-        for c in connections:
+        self._position: list[int] = []  # index of each parsed connection in the given list
+        for i, c in enumerate(connections):
             if isinstance(c, Connection):
                 self.connections.append(c)
+                self._position.append(i)
                 continue
             try:
                 self.connections.append(parse_connection(c))
+                self._position.append(i)
             except ValueError as exc:
-                problems.append(str(exc))
+                problems.append(SystemProblem(str(exc), ("system", "connections", i)))  # names the text
         for name, comp in self.components.items():
             if comp.name != name:
-                problems.append(f"component registered as '{name}' is named '{comp.name}'")
+                problems.append(SystemProblem(f"component registered as '{name}' is named '{comp.name}'",
+                                              ("system", "components", name)))
         self.sources: dict[tuple[str, str], list[tuple[int, str, str, int]]] = {}
         self._resolve(problems)
         self._check_inputs(problems)
@@ -126,70 +133,72 @@ class System:
         if not problems:
             self.order = self._topological_order(problems)
         if problems:
-            err = SystemDefinitionError("; ".join(problems) if len(problems) == 1 else
-                                        f"{len(problems)} problems: " + "; ".join(problems))
-            err.problems = list(problems)
-            raise err
+            raise SystemDefinitionError(problems)
 
     # ----------------------------------------------------------------- checks
-    def _port(self, ref: PortRef, output: bool, problems: list[str], conn: str) -> Port | None:
+    def _port(self, ref: PortRef, output: bool, problem: Callable[[str], SystemProblem],
+              problems: list[SystemProblem]) -> Port | None:
         comp = self.components.get(ref.component)
         if comp is None:
-            problems.append(f"{conn}: unknown component '{ref.component}' "
-                            f"(components: {', '.join(self.components)})")
+            problems.append(problem(f"unknown component '{ref.component}' "
+                                    f"(components: {', '.join(self.components)})"))
             return None
         port = comp.output_port(ref.port) if output else comp.input_port(ref.port)
         if port is None:
             ports = comp.outputs if output else comp.inputs
             what = "output" if output else "input"
-            problems.append(f"{conn}: '{ref.component}' has no {what} '{ref.port}' "
-                            f"({what}s: {', '.join(p.name for p in ports) or 'none'})")
+            problems.append(problem(f"'{ref.component}' has no {what} '{ref.port}' "
+                                    f"({what}s: {', '.join(p.name for p in ports) or 'none'})"))
             return None
         sel = ref.elements(port.size)
         if ref.start is not None and (sel.start < 0 or sel.stop > port.size or len(sel) == 0):
-            problems.append(f"{conn}: index {ref.text} out of range for '{ref.component}.{port.name}' "
-                            f"of size {port.size}")
+            problems.append(problem(f"index {ref.text} out of range for '{ref.component}.{port.name}' "
+                                    f"of size {port.size}"))
             return None
         return port
 
-    def _resolve(self, problems: list[str]) -> None:
+    def _resolve(self, problems: list[SystemProblem]) -> None:
         self._failed_targets: set[tuple[str, str]] = set()
-        for c in self.connections:
-            sp = self._port(c.src, True, problems, c.text)
-            dp = self._port(c.dst, False, problems, c.text)
+        for i, c in zip(self._position, self.connections):
+            def problem(message: str, i: int = i, c: Connection = c) -> SystemProblem:
+                return SystemProblem(message, ("system", "connections", i), c.text)
+            sp = self._port(c.src, True, problem, problems)
+            dp = self._port(c.dst, False, problem, problems)
             if sp is None or dp is None:
                 self._failed_targets.add((c.dst.component, c.dst.port))
                 continue
             s_el, d_el = c.src.elements(sp.size), c.dst.elements(dp.size)
             if len(s_el) != len(d_el):
-                problems.append(f"{c.text}: size mismatch, {c.src.text} has {len(s_el)} element(s), "
-                                f"{c.dst.text} has {len(d_el)}")
+                problems.append(problem(f"size mismatch, {c.src.text} has {len(s_el)} element(s), "
+                                        f"{c.dst.text} has {len(d_el)}"))
                 self._failed_targets.add((c.dst.component, c.dst.port))
                 continue
             if sp.unit and dp.unit and sp.unit != dp.unit:
-                problems.append(f"{c.text}: unit mismatch, {c.src.text} is '{sp.unit}', "
-                                f"{c.dst.text} is '{dp.unit}'")
+                problems.append(problem(f"unit mismatch, {c.src.text} is '{sp.unit}', "
+                                        f"{c.dst.text} is '{dp.unit}'"))
                 self._failed_targets.add((c.dst.component, c.dst.port))
                 continue
             lst = self.sources.setdefault((c.dst.component, c.dst.port), [])
             for se, de in zip(s_el, d_el):
                 lst.append((de, c.src.component, c.src.port, se))
 
-    def _check_inputs(self, problems: list[str]) -> None:
+    def _check_inputs(self, problems: list[SystemProblem]) -> None:
         for name, comp in self.components.items():
+            at = ("system", "components", name)
             for port in comp.inputs:
                 driven = [d for d, *_ in self.sources.get((name, port.name), [])]
                 twice = sorted({d for d in driven if driven.count(d) > 1})
                 if twice:
-                    problems.append(f"input {name}.{port.name}{twice} is driven by more than one connection")
+                    problems.append(SystemProblem(
+                        f"input {name}.{port.name}{twice} is driven by more than one connection", at))
                 missing = [i for i in range(port.size) if i not in driven]
                 if (name, port.name) in self._failed_targets:
                     continue  # already reported with the connection that failed
                 if missing and not comp.may_leave_unconnected(port.name):
                     sel = "" if len(missing) == port.size else str(missing)
-                    problems.append(f"input {name}.{port.name}{sel} is not connected")
+                    problems.append(SystemProblem(f"input {name}.{port.name}{sel} is not connected", at))
 
-    def _topological_order(self, problems: list[str]) -> list[str]:
+    def _topological_order(self, problems: list[SystemProblem]) -> list[str]:
         # edge src -> dst when dst's outputs depend directly on its inputs
         succ: dict[str, set[str]] = {n: set() for n in self.components}
         for (dst, _port), lst in self.sources.items():
@@ -206,9 +215,10 @@ class System:
             for m in sorted(succ[n]):
                 if state[m] == 1:
                     cycle = stack[stack.index(m):] + [m]
-                    problems.append("algebraic loop: " + " -> ".join(cycle) +
-                                    " (every component on it has direct feedthrough; "
-                                    "break it with a delay, a sample-and-hold or a state)")
+                    problems.append(SystemProblem(
+                        "algebraic loop: " + " -> ".join(cycle) +
+                        " (every component on it has direct feedthrough; "
+                        "break it with a delay, a sample-and-hold or a state)", ("system", "connections")))
                     return False
                 if state[m] == 0 and not visit(m):
                     return False

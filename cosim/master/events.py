@@ -1,0 +1,170 @@
+"""Event location inside a communication step: probe, roll back, bisect.
+
+Where some block has a continuous-time condition (``event_indicator``) and every
+FMU can roll back, the step [t_k, t_k + H] is advanced and the indicators are
+probed at its end. If one fired, the step is rolled back (FMU state, block state,
+continuous states, bus, recorded events) and bisected to ``event_tolerance``; the
+system then advances to the located time t*, every every-step output acts at t*
+(where the trigger transmits), and the rest of the step is taken from t* on,
+possibly with further events, at most ``max_events_per_step`` of them.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Callable
+
+import numpy as np
+
+from cosim.blocks.base import Block
+from cosim.errors import CosimError, SimulationError
+from cosim.master.experiment import Event
+from cosim.master.integrate import ContinuousStates
+from cosim.master.schedule import Schedule
+from cosim.system import FmuComponent
+
+Advance = Callable[[float, float], None]
+
+# (multiple, sampled, call, (block, gather) for a continuous-time trigger else None)
+_ProbeOp = tuple[int, bool, Callable[[float], None], Any]
+
+
+class EventLocator:
+    """Locate continuous-time events of ``ct_blocks`` by rollback and bisection.
+
+    Parameters
+    ----------
+    fmus, blocks : list
+        Every FMU component (all able to roll back) and every block of the system.
+    ct_blocks : list of Block
+        Blocks with an ``event_indicator`` and no sample period.
+    schedule : Schedule
+        The step's operations (output pass, every-step ops).
+    bus : ndarray
+        The signal bus values.
+    cont : ContinuousStates
+        The master's continuous block states.
+    events : list of Event
+        The run's event list (truncated on rollback).
+    advance : callable
+        ``advance(t, h)``: the master's advance of FMUs and continuous states over [t, t + h] s.
+    start, step, tolerance : float
+        Grid start and communication step H in s; bisection width in s.
+    max_events : int
+        More events than this inside one step raise :class:`SimulationError` (Zeno guard).
+    """
+
+    def __init__(self, fmus: list[FmuComponent], blocks: list[Block], ct_blocks: list[Block],
+                 schedule: Schedule, bus: np.ndarray, cont: ContinuousStates, events: list[Event],
+                 advance: Advance, start: float, step: float, tolerance: float, max_events: int) -> None:
+        self.fmus = fmus
+        self.blocks = blocks
+        self.bus = bus
+        self.cont = cont
+        self.events = events
+        self.advance = advance
+        self.start, self.step, self.tolerance, self.max_events = start, step, tolerance, max_events
+        self.every_ops = [op.call for op in schedule.every_step]
+        self.probe_ops = _probe_ops(schedule, ct_blocks)
+        self._fmu_states: list[Any] = [None] * len(fmus)
+
+    # ------------------------------------------------------------------ rollback
+    def snapshot(self) -> tuple:
+        """Everything a rollback restores; FMU state handles are reused in place."""
+        for i, f in enumerate(self.fmus):
+            self._fmu_states[i] = f.slave.get_state(self._fmu_states[i])
+        return (self.bus.copy(), [b.snapshot() for b in self.blocks],
+                self.cont.x.copy(), len(self.events))
+
+    def restore(self, snap: tuple) -> None:
+        """Roll back to a :meth:`snapshot` (FMUs to the last one taken)."""
+        bus, blocks, x, n_ev = snap
+        for i, f in enumerate(self.fmus):
+            f.slave.set_state(self._fmu_states[i])
+        self.bus[:] = bus
+        for b, s in zip(self.blocks, blocks):
+            b.restore(s)
+        self.cont.x[:] = x
+        del self.events[n_ev:]
+
+    def free_states(self) -> None:
+        """Release the FMU state handles (errors ignored: the run is ending)."""
+        for i, f in enumerate(self.fmus):
+            if self._fmu_states[i] is not None:
+                try:
+                    f.slave.free_state(self._fmu_states[i])
+                except CosimError:
+                    pass
+                self._fmu_states[i] = None
+
+    # ------------------------------------------------------------------ location
+    def probe(self, t: float, grid_k: int | None) -> bool:
+        """Run the output pass up to every trigger at t (s); report whether one fires.
+
+        ``grid_k`` is the grid index when t is a grid point (sampled components with
+        a hit act), None between grid points (sampled components hold).
+        """
+        saved = [b.snapshot() for b in self.blocks]
+        n_ev = len(self.events)
+        fired = False
+        for m, sampled, fn, ct in self.probe_ops:
+            if grid_k is None:
+                if sampled:
+                    continue
+            elif grid_k % m:
+                continue
+            if ct is not None:
+                block, gather = ct
+                if gather is not None:
+                    gather()
+                val = block.event_indicator(t)
+                if val is not None and val >= 0:
+                    fired = True
+                    break
+            fn(t)
+        for b, snap in zip(self.blocks, saved):
+            b.restore(snap)
+        del self.events[n_ev:]
+        return fired
+
+    def step_with_events(self, k: int) -> None:
+        """Advance from t_k to t_{k+1}, locating continuous-time events inside."""
+        H, t0, tol = self.step, self.start, self.tolerance
+        advance, probe = self.advance, self.probe
+        ta = t0 + k * H
+        tb = t0 + (k + 1) * H
+        for _ in range(self.max_events + 1):
+            snap = self.snapshot()
+            advance(ta, tb - ta)
+            if not probe(tb, k + 1):
+                return
+            lo, hi = ta, tb
+            while hi - lo > tol:
+                mid = 0.5 * (lo + hi)
+                self.restore(snap)
+                advance(ta, mid - ta)
+                if probe(mid, None):
+                    hi = mid
+                else:
+                    lo = mid
+            if tb - hi <= tol:
+                # the crossing is at the grid point itself: let the grid pass act there
+                self.restore(snap)
+                advance(ta, tb - ta)
+                return
+            self.restore(snap)
+            advance(ta, hi - ta)
+            for fn in self.every_ops:
+                fn(hi)
+            ta = hi
+        raise SimulationError(f"more than {self.max_events} events inside the step "
+                              f"starting at t={t0 + k * H:.9g} s (Zeno behaviour?)")
+
+
+def _probe_ops(schedule: Schedule, ct_blocks: list[Block]) -> list[_ProbeOp]:
+    """The output ops up to the last continuous-time trigger."""
+    ct = {b.name: b for b in ct_blocks}
+    ops: list[_ProbeOp] = [(op.multiple, op.sampled, op.call,
+                            (ct[op.component], op.gather) if op.component in ct else None)
+                           for op in schedule.outputs]
+    last = max((i for i, op in enumerate(ops) if op[3] is not None), default=-1)
+    return ops[:last + 1]
