@@ -9,7 +9,7 @@ import pytest
 from fmpy import simulate_fmu
 from scipy.linalg import expm
 
-from cosim.errors import ConfigError, FmiCallError, FmuError
+from cosim.errors import ConfigError, FmiCallError, FmuEarlyReturn, FmuError, FmuTerminated
 from cosim.fmi import FmuSlave
 
 M, C, K = 1.0, 0.5, 2.0
@@ -169,3 +169,71 @@ def test_output_feedthrough_from_model_structure(plant_sandbox):
     xml.write_text(text.replace('<Unknown index="1" dependencies=""/>', '<Unknown index="1" dependencies="3"/>', 1))
     with FmuSlave(build_fmu("MassSpringDamper"), "p") as s:
         assert s.output_feedthrough
+
+
+def _fmi3_stopping_at(sandbox, t_stop: float, flag: str):
+    """MassSpringDamper3 rebuilt with a doStep that returns OK and sets ``flag`` once t >= t_stop."""
+    from cosim.fmi import build_fmu
+
+    src = sandbox / "common" / "fmi3_plant.c"
+    text = src.read_text()
+    ok = "    *lastSuccessfulTime = plant_time(&inst->s);\n    return fmi3OK;"
+    assert ok in text
+    src.write_text(text.replace(ok, "    *lastSuccessfulTime = plant_time(&inst->s);\n"
+                                    f"    if (*lastSuccessfulTime >= {t_stop!r} - 1e-12) *{flag} = fmi3True;\n"
+                                    "    return fmi3OK;"))
+    return build_fmu("MassSpringDamper3")
+
+
+@pytest.mark.parametrize("flag, error", [("terminateSimulation", FmuTerminated),
+                                         ("earlyReturn", FmuEarlyReturn)])
+def test_fmi3_stop_requests_raise_their_own_error(plant_sandbox, run, flag, error):
+    fmu = _fmi3_stopping_at(plant_sandbox, 0.05, flag)
+    r = run(fmu, {"x0": 1.0}, name="plant")
+    r.steps([0.01] * 4)
+    with pytest.raises(error) as info:
+        r.steps([0.01])
+    err = info.value
+    assert not isinstance(err, FmiCallError)  # the FMU returned OK
+    assert (err.fmu, err.function) == ("plant", "fmi3DoStep")
+    assert err.time == pytest.approx(0.04, abs=1e-12)      # last successful communication point
+    assert err.fmu_time == pytest.approx(0.05, abs=1e-12)  # the FMU's lastSuccessfulTime
+    assert r.slave.time == pytest.approx(0.04, abs=1e-12)  # the step did not count
+    if error is FmuTerminated:
+        assert str(err) == ("FMU 'plant' asked to terminate the simulation at t=0.05 s "
+                            "(fmi3DoStep terminateSimulation, in the step from t=0.04 s)")
+    else:
+        assert "returned early at t=0.05 s" in str(err) and "returned Error" not in str(err)
+
+
+def test_master_reports_fmu_termination_with_the_step_it_happened_in(plant_sandbox):
+    from cosim.blocks import block_class
+    from cosim.master import Experiment, simulate
+    from cosim.system import FmuComponent, System
+
+    fmu = _fmi3_stopping_at(plant_sandbox, 0.3, "terminateSimulation")
+    for with_state in (False, True):  # grid stepping in C; advance() beside a continuous state
+        comps = {"plant": FmuComponent("plant", fmu, {"x0": 1.0})}
+        comps["ctrl"] = block_class("gain")("ctrl", K=[[-1.0, -0.5]])
+        conns = ["plant.x -> ctrl.u[0]", "plant.v -> ctrl.u[1]", "ctrl.y -> plant.F"]
+        if with_state:
+            comps["int"] = block_class("integrator")("int", x0=[0.0])
+            conns.append("plant.x -> int.u")
+        with pytest.raises(FmuTerminated) as info:
+            simulate(System(comps, conns), Experiment(start=0.0, stop=1.0, step=0.1))
+        assert info.value.time == pytest.approx(0.2, abs=1e-12)
+        assert info.value.fmu_time == pytest.approx(0.3, abs=1e-12)
+
+
+def test_fast_path_is_a_frozen_record_of_the_bound_buffers(msd2, run):
+    import dataclasses
+
+    r = run(msd2, {"x0": 1.0})
+    fp = r.slave.fast_path()
+    assert (fp.instance_name, fp.version, fp.step_name) == ("plant", 2, "fmi2DoStep")
+    assert fp.inputs is r.slave._inputs and np.shares_memory(fp.outputs, r.y)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        fp.version = 3  # type: ignore[misc]
+    r.slave.bind(np.zeros(1), np.zeros(2))
+    with pytest.raises(FmuError, match="fast_path"):
+        FmuSlave(msd2, "fresh").fast_path()
