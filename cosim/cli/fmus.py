@@ -39,23 +39,20 @@ def list_(as_json: bool) -> None:
 @click.option("--json", "as_json", is_flag=True, help="Machine-readable output.")
 def info(ref: str, as_json: bool) -> None:
     """Show ports, units and capabilities of REF (a plant name or a .fmu path)."""
-    from cosim.fmi import FmuSlave, fmu_hash, resolve_fmu
+    from cosim.fmi import describe, fmu_hash, resolve_fmu
 
     path = resolve_fmu(ref, Path.cwd())
-    slave = FmuSlave(path, ref)
-    try:
-        data = {
-            "path": str(path), "hash": fmu_hash(path), "model_name": slave.model_name,
-            "fmi_version": slave.fmi_version,
-            "inputs": {n: slave.units.get(n, "") for n in slave.input_names},
-            "outputs": {n: slave.units.get(n, "") for n in slave.output_names},
-            "parameters": sorted(n for n, v in slave.interface.settable.items()
-                                 if v.causality != "input"),
-            "can_rollback": slave.can_rollback, "output_feedthrough": slave.output_feedthrough,
-            "default_step": slave.default_step,
-        }
-    finally:
-        slave.terminate()
+    desc = describe(path)
+    face = desc.interface
+    data = {
+        "path": str(path), "hash": fmu_hash(path), "model_name": desc.model_name,
+        "fmi_version": desc.fmi_version,
+        "inputs": {n: face.units.get(n, "") for n in face.input_names},
+        "outputs": {n: face.units.get(n, "") for n in face.output_names},
+        "parameters": list(desc.parameters),
+        "can_rollback": face.can_rollback, "output_feedthrough": face.output_feedthrough,
+        "default_step": face.default_step,
+    }
     if as_json:
         click.echo(json.dumps(data))
         return

@@ -2,26 +2,30 @@
 
 Public API
 ----------
-resolve_fmu, build_fmu, build_all, list_models, fmu_hash, validate, extract_fmu, FmuSlave,
-FmuStepper
+resolve_fmu, build_fmu, build_all, list_models, fmu_hash, validate, extract_fmu, describe,
+FmuDescription, FmuSlave, FmuStepper
 """
 
 from __future__ import annotations
 
 from .archive import extract_fmu, fmu_hash
 from .build import build_all, build_fmu, list_models, resolve_fmu
+from .describe import FmuDescription, Variable, describe
 from .slave import FmuSlave
 from .stepper import FmuStepper
 from .validation import validate
 
 __all__ = [
+    "FmuDescription",
     "FmuSlave",
     "FmuStepper",
     "build_all",
     "build_fmu",
+    "describe",
     "extract_fmu",
     "fmu_hash",
     "list_models",
     "resolve_fmu",
     "validate",
+    "Variable",
 ]

@@ -8,10 +8,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
 
-from fmpy import read_model_description
-
-from cosim.fmi import fmu_hash, resolve_fmu
-from cosim.fmi.description import read_interface
+from cosim.fmi import describe, fmu_hash, resolve_fmu
 from cosim.pipeline.execute import RunOutcome, execute_run, metric_specs, run_metrics
 from cosim.pipeline.loader import load_pipeline
 from cosim.pipeline.build import build_system
@@ -86,13 +83,9 @@ def _expand(spec: PipelineSpec, path: Path, sets: list[str] | None) -> list[RunS
     comps = dict(spec.system.components) if spec.system else {}
     for v in spec.variants.values():
         comps.update({k: c for k, c in v.components.items() if c is not None})
-    settable: dict[Path, set[str]] = {}
     for name, c in comps.items():
         if isinstance(c, FmuComponentSpec):
-            fmu = resolve_fmu(c.fmu, base_dir)
-            if fmu not in settable:
-                settable[fmu] = set(read_interface(read_model_description(str(fmu)), name).settable)
-            params[name] = settable[fmu]
+            params[name] = set(describe(resolve_fmu(c.fmu, base_dir)).settable)
     return expand_runs(spec, base_dir, [parse_set(s) for s in sets or []], hashes, params)
 
 
