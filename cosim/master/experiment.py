@@ -2,53 +2,77 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from typing import NamedTuple
+from dataclasses import dataclass, field, fields
+from typing import Any, NamedTuple
 
 import numpy as np
 import pandas as pd
+
+from cosim.master.integrate import SCHEMES
+
+
+def option(default: Any, doc: str, *, required: bool = False, gt: float | None = None,
+           ge: float | None = None, choices: tuple[str, ...] | None = None, guard: bool = False) -> Any:
+    """A field of :class:`Experiment` with what the configuration boundary needs to know.
+
+    Parameters
+    ----------
+    default : the value when not given (in Python; also in a pipeline unless ``required``)
+    doc : one line, with the unit
+    required : a pipeline file must state it
+    gt, ge : bounds the value must respect
+    choices : the allowed values of a string option
+    guard : an option that changes a run only by failing it (a safety limit); it enters
+        a run's id only when set away from its default, so adding one keeps stored runs
+    """
+    return field(default=default, metadata={"doc": doc, "required": required, "gt": gt, "ge": ge,
+                                            "choices": choices, "guard": guard})
 
 
 @dataclass(frozen=True)
 class Experiment:
     """Time grid and options of one co-simulation.
 
-    Parameters
-    ----------
-    start, stop : float
-        Simulated time span in s.
-    step : float
-        Communication step H in s; every component period is a multiple of it.
-    record : tuple of str
-        Signals to record (``comp.port``, ``comp.port[i]``, input ports allowed);
-        empty means every output of every component.
-    record_every : int
-        Record every n-th grid point (the last point is always recorded).
-    event_tolerance : float
-        Width in s to which a continuous-time event is bisected.
-    integrator : str
-        Scheme for continuous block states over one step: ``rk4`` or ``euler``.
-    substeps : int
-        Integrator substeps per communication step.
-    max_events_per_step : int
-        Guard against Zeno behaviour: more located events inside one step is an error.
+    The single declaration of the experiment options: the pipeline's ``experiment:``
+    section is generated from these fields (names, defaults, bounds, docs), validated
+    there and handed to the master as this object.
     """
 
-    start: float = 0.0
-    stop: float = 1.0
-    step: float = 1e-3
-    record: tuple[str, ...] = ()
-    record_every: int = 1
-    event_tolerance: float = 1e-9
-    integrator: str = "rk4"
-    substeps: int = 1
-    max_events_per_step: int = 1000
+    start: float = option(0.0, "start time, s")
+    stop: float = option(1.0, "stop time, s", required=True)
+    step: float = option(1e-3, "communication step H, s; every component period is a multiple of it",
+                         required=True, gt=0)
+    record: tuple[str, ...] = option((), "signals to record (comp.port, comp.port[i], input ports "
+                                         "allowed); empty = every output of every component")
+    record_every: int = option(1, "record every n-th grid point (the last point is always recorded)", ge=1)
+    event_tolerance: float = option(1e-9, "width to which a continuous-time event is bisected, s", gt=0)
+    integrator: str = option("rk4", "scheme for continuous block states over one step", choices=SCHEMES)
+    substeps: int = option(1, "integrator substeps per communication step", ge=1)
+    max_events_per_step: int = option(1000, "Zeno guard: more located events inside one step is an error",
+                                      ge=1, guard=True)
+
+    def __post_init__(self) -> None:
+        # a list given from Python (or JSON) would make the frozen object unhashable
+        object.__setattr__(self, "record", tuple(self.record))
 
     @property
     def n_steps(self) -> int:
         """Number of communication steps between start and stop."""
         n = (self.stop - self.start) / self.step
         return int(round(n))
+
+
+def _parameters_doc() -> str:
+    lines = ["", "    Parameters", "    ----------"]
+    for f in fields(Experiment):
+        m = f.metadata
+        lines.append(f"    {f.name} : {f.type}" + (" (required in a pipeline)" if m["required"] else
+                                                    f", default {f.default!r}"))
+        lines.append(f"        {m['doc'][0].upper()}{m['doc'][1:]}.")
+    return "\n".join(lines) + "\n"
+
+
+Experiment.__doc__ = (Experiment.__doc__ or "") + _parameters_doc()
 
 
 class Event(NamedTuple):

@@ -65,8 +65,6 @@ def _place(message: str, system: SystemSpec, pos: dict[tuple, Pos] | None, file:
     return ConfigError(message, key="system.connections", **_where(pos, file, ("system", "connections")))
 
 
-def build_experiment(exp: ExperimentSpec) -> Experiment:
-    """The master's frozen Experiment from the validated spec."""
-    return Experiment(start=exp.start, stop=exp.stop, step=exp.step, record=tuple(exp.record),
-                      record_every=exp.record_every, event_tolerance=exp.event_tolerance,
-                      integrator=exp.integrator, substeps=exp.substeps)
+def build_experiment(exp: ExperimentSpec | Experiment) -> Experiment:
+    """The master's frozen Experiment from the validated spec (an Experiment is returned as it is)."""
+    return exp if isinstance(exp, Experiment) else exp.to_experiment()

@@ -13,7 +13,7 @@ from cosim.pipeline.execute import RunOutcome, execute_run, metric_specs, run_me
 from cosim.pipeline.loader import load_pipeline
 from cosim.pipeline.build import build_system
 from cosim.pipeline.model import FmuComponentSpec, PipelineSpec, SystemSpec
-from cosim.pipeline.overrides import parse_set
+from cosim.pipeline.overrides import Overrides
 from cosim.pipeline.runs import RunSpec, expand_runs, fmu_refs
 from cosim.results import EVENT_COLUMNS, ResultStore, write_json
 
@@ -43,14 +43,17 @@ class PipelineRun:
                 "wall_s": round(self.wall_s, 3), "interrupted": self.interrupted}
 
 
-def prepare(path: str | Path, sets: list[str] | None = None) -> tuple[PipelineSpec, list[RunSpec]]:
-    """Load, validate and expand a pipeline file (this also builds the FMUs it names)."""
-    path = Path(path)
-    spec, _pos = load_pipeline(path, sets)
-    return spec, _expand(spec, path, sets)
+def prepare(path: str | Path, sets: list[str] | Overrides | None = None) -> tuple[PipelineSpec, list[RunSpec]]:
+    """Load, validate and expand a pipeline file (this also builds the FMUs it names).
+
+    ``sets`` are ``--set`` strings (parsed here, once) or already parsed :class:`Overrides`.
+    """
+    path, overrides = Path(path), Overrides.parse(sets)
+    spec, _pos = load_pipeline(path, overrides)
+    return spec, _expand(spec, path, overrides)
 
 
-def check_pipeline(path: str | Path, sets: list[str] | None = None) -> dict[str, Any]:
+def check_pipeline(path: str | Path, sets: list[str] | Overrides | None = None) -> dict[str, Any]:
     """Validate a pipeline and instantiate every distinct system of its runs, without running.
 
     Problems of the base system are reported at their file positions.
@@ -60,9 +63,9 @@ def check_pipeline(path: str | Path, sets: list[str] | None = None) -> dict[str,
     dict
         pipeline, runs, variants (sorted), systems_checked.
     """
-    path = Path(path)
-    spec, pos = load_pipeline(path, sets)
-    runs = _expand(spec, path, sets)
+    path, overrides = Path(path), Overrides.parse(sets)
+    spec, pos = load_pipeline(path, overrides)
+    runs = _expand(spec, path, overrides)
     checked: set[str] = set()
     for r in runs:
         key = json.dumps(r.system, sort_keys=True)
@@ -74,7 +77,7 @@ def check_pipeline(path: str | Path, sets: list[str] | None = None) -> dict[str,
             "systems_checked": len(checked)}
 
 
-def _expand(spec: PipelineSpec, path: Path, sets: list[str] | None) -> list[RunSpec]:
+def _expand(spec: PipelineSpec, path: Path, overrides: Overrides) -> list[RunSpec]:
     """Every run of a loaded pipeline, with FMU hashes and FMU parameter names resolved."""
     base_dir = path.resolve().parent
     hashes, params = {}, {}
@@ -86,10 +89,11 @@ def _expand(spec: PipelineSpec, path: Path, sets: list[str] | None) -> list[RunS
     for name, c in comps.items():
         if isinstance(c, FmuComponentSpec):
             params[name] = set(describe(resolve_fmu(c.fmu, base_dir)).settable)
-    return expand_runs(spec, base_dir, [parse_set(s) for s in sets or []], hashes, params)
+    return expand_runs(spec, base_dir, overrides, hashes, params)
 
 
-def run_pipeline(path: str | Path, out: str | Path, sets: list[str] | None = None, force: bool = False,
+def run_pipeline(path: str | Path, out: str | Path, sets: list[str] | Overrides | None = None,
+                 force: bool = False,
                  executor: Callable[..., Any] | None = None,
                  on_result: Callable[[RunOutcome], None] | None = None,
                  verbose: bool = False,

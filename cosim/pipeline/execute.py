@@ -16,8 +16,8 @@ import cosim
 from cosim.errors import CosimError
 from cosim.master import Master
 from cosim.metrics import MetricSpec, compute_metrics
-from cosim.pipeline.build import build_experiment, build_system
-from cosim.pipeline.model import ExperimentSpec, MetricConfig, SystemSpec
+from cosim.pipeline.build import build_system
+from cosim.pipeline.model import MetricConfig, SystemSpec
 from cosim.pipeline.runs import RunSpec
 from cosim.results import encode_signals, table_columns
 
@@ -102,8 +102,7 @@ def execute_run(run: RunSpec, metrics: list[MetricSpec], verbose: bool = False) 
     signals = events = table = None
     try:
         system = build_system(SystemSpec.model_validate(run.system), Path(run.base_dir))
-        experiment = build_experiment(ExperimentSpec.model_validate(run.experiment))
-        result = Master(system, experiment).run()
+        result = Master(system, run.experiment).run()
         signals = result.signals_frame(run.run_id)
         events = result.events_frame(run.run_id)
         table = run_metrics(signals, events, metrics, run.variant)

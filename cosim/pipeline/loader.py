@@ -16,6 +16,7 @@ from ruamel.yaml.error import MarkedYAMLError
 
 from cosim.errors import ConfigError, ConfigErrors
 from cosim.pipeline.model import PipelineSpec
+from cosim.pipeline.overrides import Overrides
 
 Pos = tuple[str, int | None, int | None]
 
@@ -183,23 +184,18 @@ def _metric_problems(spec: PipelineSpec, pos: dict[tuple, Pos], file: str) -> li
     return out
 
 
-def load_pipeline(path: str | Path, overrides: list[str] | None = None) -> tuple[PipelineSpec, dict[tuple, Pos]]:
+def load_pipeline(path: str | Path, overrides: Overrides | list[str] | None = None
+                  ) -> tuple[PipelineSpec, dict[tuple, Pos]]:
     """Read, merge, apply ``--set`` overrides and validate a pipeline file.
 
     Parameters
     ----------
     path : str or Path
-    overrides : list of str
-        ``path=value`` strings; the value is parsed as YAML 1.2 (``1e-3`` is a number).
+    overrides : Overrides or list of str
+        Parsed overrides, or ``path=value`` strings (parsed here; the value is YAML 1.2,
+        ``1e-3`` is a number).
     """
     path = Path(path)
     data, pos = load_document(path)
-    from cosim.pipeline.overrides import apply_set, parse_set
-
-    for text in overrides or []:
-        key, value = parse_set(text)
-        try:
-            apply_set(data, key, value)
-        except ConfigError as exc:
-            raise ConfigError(exc.message, key=f"--set {key}") from None
+    Overrides.parse(overrides).apply(data)
     return validate(data, pos, str(path)), pos

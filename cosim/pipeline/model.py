@@ -6,9 +6,12 @@ block (``block:``), discriminated by which key it has.
 
 from __future__ import annotations
 
-from typing import Annotated, Any, Literal, Union
+import dataclasses
+from typing import Annotated, Any, Literal, Union, get_type_hints
 
-from pydantic import Discriminator, Field, Tag, field_validator
+from pydantic import ConfigDict, Discriminator, Field, Tag, create_model, field_validator
+
+from cosim.master.experiment import Experiment
 
 from cosim.pipeline.report_spec import ReportSpec
 from cosim.pipeline.strict import Strict
@@ -48,17 +51,39 @@ class SystemSpec(Strict):
     connections: list[str] = Field(default_factory=list, description="'src.port -> dst.port' strings")
 
 
-class ExperimentSpec(Strict):
-    """Time grid, recorded signals and master options of every run."""
+class _ExperimentModel(Strict):
+    """Time grid, recorded signals and master options of every run.
 
-    start: float = Field(0.0, description="start time, s")
-    stop: float = Field(description="stop time, s")
-    step: float = Field(description="communication step H, s", gt=0)
-    record: list[str] = Field(default_factory=list, description="signals to record; empty = all outputs")
-    record_every: int = Field(1, ge=1, description="record every n-th grid point")
-    event_tolerance: float = Field(1e-9, gt=0, description="event location tolerance, s")
-    integrator: Literal["rk4", "euler"] = Field("rk4", description="scheme for continuous block states")
-    substeps: int = Field(1, ge=1, description="integrator substeps per communication step")
+    The fields are generated from :class:`cosim.master.Experiment`, their one declaration.
+    """
+
+    # from_attributes: a resolved run carries an Experiment, which validates back as itself
+    model_config = ConfigDict(extra="forbid", frozen=False, from_attributes=True)
+
+    def to_experiment(self) -> Experiment:
+        """The master's frozen :class:`~cosim.master.Experiment` with these values."""
+        return Experiment(**dict(self))
+
+
+def _experiment_fields() -> dict[str, Any]:
+    """pydantic field definitions from the metadata of :class:`Experiment`'s fields."""
+    hints = get_type_hints(Experiment)
+    out: dict[str, Any] = {}
+    for f in dataclasses.fields(Experiment):
+        m = f.metadata
+        typ: Any = hints[f.name]
+        bounds = {k: m[k] for k in ("gt", "ge") if m[k] is not None}
+        if m["choices"]:
+            typ = Literal[m["choices"]]
+        if typ == tuple[str, ...]:  # YAML writes a list; the run document keeps one
+            out[f.name] = (list[str], Field(default_factory=lambda d=f.default: list(d), description=m["doc"]))
+            continue
+        out[f.name] = (typ, Field(... if m["required"] else f.default, description=m["doc"], **bounds))
+    return out
+
+
+ExperimentSpec = create_model("ExperimentSpec", __base__=_ExperimentModel, __module__=__name__,
+                              **_experiment_fields())
 
 
 class VariantSpec(Strict):

@@ -3,12 +3,19 @@
 A path whose first segment names a component addresses that component's
 parameters (``ctrl.lh`` is ``system.components.ctrl.parameters.lh``); a path that
 starts with a top-level key of the pipeline is taken literally.
+
+The command line's ``--set`` strings are parsed once, by :meth:`Overrides.parse`, at the
+entry (``check``, ``run``, ``prepare``); the parsed :class:`Overrides` then travels to the
+two documents it applies to: the pipeline document before validation (so the validated
+spec, ``pipeline.json`` and the report show the overridden values) and, last, each run's
+document (so an override wins over variants and sweep points).
 """
 
 from __future__ import annotations
 
 import copy
-from typing import Any
+from dataclasses import dataclass
+from typing import Any, Iterable
 
 from ruamel.yaml import YAML
 
@@ -17,6 +24,45 @@ from cosim.errors import ConfigError
 TOP_LEVEL = ("name", "description", "extends", "system", "experiment", "variants", "sweep",
              "seeds", "seed_targets", "metrics", "report")
 COMPONENT_KEYS = ("parameters", "start", "fmu", "block")
+
+
+@dataclass(frozen=True)
+class Override:
+    """One ``--set path=value``: the dotted path and its value parsed as YAML 1.2."""
+
+    key: str
+    value: Any
+
+
+@dataclass(frozen=True)
+class Overrides:
+    """The command line's overrides, in the order given (a later one wins)."""
+
+    items: tuple[Override, ...] = ()
+
+    @classmethod
+    def parse(cls, texts: "Iterable[str] | Overrides | None") -> "Overrides":
+        """Parse ``path=value`` strings (an :class:`Overrides` is returned as it is)."""
+        if isinstance(texts, Overrides):
+            return texts
+        return cls(tuple(Override(*parse_set(t)) for t in texts or ()))
+
+    def __bool__(self) -> bool:
+        return bool(self.items)
+
+    def __iter__(self):
+        return iter(self.items)
+
+    def apply(self, data: dict[str, Any], where: str = "--set") -> None:
+        """Apply every override to the plain document ``data``, in place.
+
+        A path that does not resolve is reported as ``--set KEY: message``.
+        """
+        for o in self.items:
+            try:
+                apply_set(data, o.key, o.value)
+            except ConfigError as exc:
+                raise ConfigError(exc.message, key=f"{where} {o.key}") from None
 
 
 def parse_set(text: str) -> tuple[str, Any]:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import copy
+import dataclasses
 import hashlib
 import itertools
 import json
@@ -15,9 +16,10 @@ import numpy as np
 
 from cosim.blocks import block_class
 from cosim.errors import ConfigError
+from cosim.master import Experiment
 from cosim.pipeline.model import (ChoiceSpec, FmuComponentSpec, PipelineSpec, SweepSpec, SystemSpec,
                                   ExperimentSpec, UniformSpec)
-from cosim.pipeline.overrides import apply_set, resolve_path
+from cosim.pipeline.overrides import Overrides, apply_set, resolve_path
 
 
 @dataclass(frozen=True)
@@ -32,8 +34,10 @@ class RunSpec:
     point : dict
         Sweep values of this run (dotted path -> value).
     seed : int or None
-    system : dict, experiment : dict
-        The resolved documents (plain data, JSON-serialisable).
+    system : dict
+        The resolved system document (plain data, JSON-serialisable).
+    experiment : Experiment
+        The resolved experiment, as the master takes it.
     base_dir : str
         Folder of the pipeline file (relative FMU paths resolve against it).
     """
@@ -44,7 +48,7 @@ class RunSpec:
     point: dict[str, Any]
     seed: int | None
     system: dict[str, Any]
-    experiment: dict[str, Any]
+    experiment: Experiment
     base_dir: str
     fmu_hashes: dict[str, str] = field(default_factory=dict)
 
@@ -147,12 +151,21 @@ def _validated(doc: dict[str, Any], vname: str, point: dict[str, Any]) -> dict[s
         raise ConfigError(f"{where}: {exc}".splitlines()[0] + " ...", key=f"variants.{vname}") from None
 
 
+_GUARDS = {f.name: f.default for f in dataclasses.fields(Experiment) if f.metadata["guard"]}
+
+
+def _identity(experiment: dict[str, Any]) -> dict[str, Any]:
+    """The experiment as it enters the run id: a guard at its default is left out, so that
+    declaring a new guard option keeps the ids (and stored results) of existing runs."""
+    return {k: v for k, v in experiment.items() if not (k in _GUARDS and v == _GUARDS[k])}
+
+
 def _is_parameter(doc: dict[str, Any], key: str) -> bool:
     path = resolve_path(doc, key)
     return len(path) >= 5 and path[:2] == ["system", "components"] and path[3] == "parameters"
 
 
-def expand_runs(spec: PipelineSpec, base_dir: Path, sets: list[tuple[str, Any]] | None = None,
+def expand_runs(spec: PipelineSpec, base_dir: Path, overrides: Overrides | None = None,
                 fmu_hashes: dict[str, str] | None = None,
                 fmu_params: dict[str, set[str]] | None = None) -> list[RunSpec]:
     """Every run of the pipeline, in a deterministic order (variant, point, seed).
@@ -162,14 +175,16 @@ def expand_runs(spec: PipelineSpec, base_dir: Path, sets: list[tuple[str, Any]] 
     spec : PipelineSpec
     base_dir : Path
         Folder of the pipeline file.
-    sets : list of (path, value)
-        Command-line overrides, applied last to every run.
+    overrides : Overrides
+        Command-line overrides (already applied to ``spec``), applied again last to
+        every run so that they win over variants and sweep points.
     fmu_hashes : dict
         FMU reference (as written in ``fmu:``) -> content hash; part of the run id.
     fmu_params : dict
         Component name -> its FMU's parameter names (to find ``seed`` parameters).
     """
     assert spec.system is not None and spec.experiment is not None
+    overrides = overrides or Overrides()
     base = {"system": spec.system.model_dump(mode="json"), "experiment": spec.experiment.model_dump(mode="json")}
     variants = {k: v.model_dump(mode="json", exclude_unset=True) for k, v in spec.variants.items()} or {"base": {}}
     points = sweep_points(spec.sweep)
@@ -187,7 +202,7 @@ def expand_runs(spec: PipelineSpec, base_dir: Path, sets: list[tuple[str, Any]] 
                 # only overrides of anything else make the run document be validated again
                 rdoc = json.loads(json.dumps(vdoc))
                 revalidate = False
-                for key, value in [*point.items(), *(sets or [])]:
+                for key in [*point, *(o.key for o in overrides)]:
                     revalidate |= not _is_parameter(rdoc, key)
                 for key, value in point.items():
                     apply_set(rdoc, key, value)
@@ -199,17 +214,17 @@ def expand_runs(spec: PipelineSpec, base_dir: Path, sets: list[tuple[str, Any]] 
                         if t not in comps:
                             raise ConfigError(f"seed target '{t}' is not a component", key="seed_targets")
                         comps[t].setdefault("parameters", {})["seed"] = component_seed(seed, t)
-                for key, value in sets or []:
-                    apply_set(rdoc, key, value)
+                overrides.apply(rdoc)
                 if revalidate:
                     rdoc = _validated(rdoc, vname, point)
                 system, experiment = rdoc["system"], rdoc["experiment"]
                 refs = {n: c["fmu"] for n, c in system["components"].items() if "fmu" in c}
                 hashes = {n: (fmu_hashes or {}).get(r, "") for n, r in refs.items()}
-                blob = json.dumps({"system": system, "experiment": experiment, "seed": seed,
+                blob = json.dumps({"system": system, "experiment": _identity(experiment), "seed": seed,
                                    "fmu": hashes}, sort_keys=True, default=_json_default)
                 run_id = hashlib.sha256(blob.encode()).hexdigest()[:16]
-                runs.append(RunSpec(run_id, spec.name, vname, point, seed, system, experiment,
+                # validated above (a non-parameter override revalidates), so no second pass
+                runs.append(RunSpec(run_id, spec.name, vname, point, seed, system, Experiment(**experiment),
                                     str(base_dir), hashes))
     ids = [r.run_id for r in runs]
     if len(set(ids)) != len(ids):
