@@ -81,8 +81,8 @@ def main(argv: list[str] | None = None) -> int:
         loop_s = pipe_s = float("inf")
         for rep in range(args.repeat):  # interleaved, best of each: a busy machine adds noise
             t0, c0 = time.perf_counter(), time.process_time()
-            bad = [o.record["error"] for o in (execute_run(r, metrics) for r in runs)
-                   if o.record["status"] != "ok"]
+            bad = [o.record.error for o in (execute_run(r, metrics) for r in runs)
+                   if not o.record.ok]
             if time.perf_counter() - t0 < loop_s:
                 loop_s, loop_cpu = time.perf_counter() - t0, time.process_time() - c0
             if bad:

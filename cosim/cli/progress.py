@@ -46,6 +46,6 @@ class RunProgress:
     def advance(self, outcome: Any) -> None:
         if self._progress is None or self._task is None:
             return
-        if outcome.record.get("status") != "ok":
+        if not outcome.record.ok:
             self._failed += 1
         self._progress.update(self._task, advance=1, failed=self._failed)

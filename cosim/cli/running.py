@@ -64,7 +64,7 @@ def run_command(pipeline: Path, out: Path, sets: list[str], executor: str, worke
                    f"{info['skipped']} already stored, {info['failed']} failed "
                    f"in {info['wall_s']:.1f} s -> {info['out']}")
     for f in summary.failed:
-        click.echo(f"  failed {f['run_id']} ({f['variant']}): {f['error']}", err=True)
-        if verbose and f.get("traceback"):
-            click.echo(f["traceback"].rstrip(), err=True)
+        click.echo(f"  failed {f.run_id} ({f.variant}): {f.error}", err=True)
+        if verbose and f.traceback:
+            click.echo(f.traceback.rstrip(), err=True)
     return summary.exit_code

@@ -15,7 +15,7 @@ from cosim.pipeline.build import build_system
 from cosim.pipeline.model import FmuComponentSpec, PipelineSpec, SystemSpec
 from cosim.pipeline.overrides import Overrides
 from cosim.pipeline.runs import RunSpec, expand_runs, fmu_refs
-from cosim.results import EVENT_COLUMNS, ResultStore, write_json
+from cosim.results import EVENT_COLUMNS, ResultStore, RunRecord, StoredRun, table_columns, write_json
 
 
 @dataclass
@@ -27,7 +27,7 @@ class PipelineRun:
     total: int
     ran: int = 0
     skipped: int = 0
-    failed: list[dict[str, Any]] = field(default_factory=list)
+    failed: list[RunRecord] = field(default_factory=list)
     wall_s: float = 0.0
     interrupted: bool = False
 
@@ -38,7 +38,7 @@ class PipelineRun:
     def summary(self) -> dict[str, Any]:
         return {"pipeline": self.name, "out": str(self.out_dir), "runs": self.total, "ran": self.ran,
                 "skipped": self.skipped, "failed": len(self.failed),
-                "failures": [{"run_id": f["run_id"], "variant": f["variant"], "error": f["error"]}
+                "failures": [{"run_id": f.run_id, "variant": f.variant, "error": f.error}
                              for f in self.failed],
                 "wall_s": round(self.wall_s, 3), "interrupted": self.interrupted}
 
@@ -126,11 +126,11 @@ def run_pipeline(path: str | Path, out: str | Path, sets: list[str] | Overrides 
     for r in runs:
         if force:
             store.discard_run(r.run_id)
-        rec = store.run_done(r.run_id)
-        if rec is not None and rec.get("status") == "ok":
+        stored = store.run_done(r.run_id)
+        if stored is not None and stored.record.ok:
             summary.skipped += 1
-            rec = _refresh_metrics(store, rec, metrics, r.variant)
-            if rec["status"] != "ok":
+            rec = _refresh_metrics(store, stored, metrics, r.variant)
+            if not rec.ok:
                 summary.failed.append(rec)
         else:
             todo.append(r)
@@ -139,9 +139,9 @@ def run_pipeline(path: str | Path, out: str | Path, sets: list[str] | Overrides 
                 "run_ids": [r.run_id for r in runs]}, store.root / "pipeline.json", sort_keys=False)
 
     def collect(outcome: RunOutcome) -> None:
-        store.write_run(outcome.record, outcome.signals, outcome.events, outcome.metrics)
+        store.write_run(outcome.run, outcome.signals)
         summary.ran += 1
-        if outcome.record["status"] != "ok":
+        if not outcome.record.ok:
             summary.failed.append(outcome.record)
         if on_result is not None:
             on_result(outcome)
@@ -165,28 +165,27 @@ def run_pipeline(path: str | Path, out: str | Path, sets: list[str] | Overrides 
     return summary
 
 
-def _refresh_metrics(store: ResultStore, record: dict[str, Any], metrics: list[Any],
-                     variant: str) -> dict[str, Any]:
+def _refresh_metrics(store: ResultStore, stored: StoredRun, metrics: list[Any], variant: str) -> RunRecord:
     """Recompute a stored run's metrics from its stored signals when the metric list changed.
 
     The run id hashes the simulation, not the metrics, so adding a metric to a pipeline
     must not re-simulate; a metric that cannot be computed fails the run, as it would have.
+    Returns the run's record as stored now.
     """
-    stored = record.get("_metrics") or {}
-    if list(dict.fromkeys(stored.get("metric", []))) == [m.name for m in metrics]:
-        return record
+    names = (stored.metrics or {}).get("metric", [])
+    if list(dict.fromkeys(names)) == [m.name for m in metrics]:
+        return stored.record
     import pandas as pd
 
     from cosim.errors import CosimError
 
-    rid = record["run_id"]
-    events = pd.DataFrame(record.get("_events") or {c: [] for c in EVENT_COLUMNS})
-    base = {k: v for k, v in record.items() if not k.startswith("_")}
+    rid = stored.record.run_id
+    events = pd.DataFrame(stored.events or {c: [] for c in EVENT_COLUMNS})
     try:
         table = run_metrics(store.signals(rid), events, metrics, variant)
     except (CosimError, OSError) as exc:
-        failed = {**base, "status": "failed", "error": str(exc).splitlines()[0]}
-        store.write_run(failed, None, events, None)
-        return failed
-    store.write_run(base, None, events, table)
-    return base
+        failed = StoredRun(stored.record.failed(str(exc)), stored.events, None)
+        store.write_run(failed)
+        return failed.record
+    store.write_run(StoredRun(stored.record, stored.events, table_columns(table)))
+    return stored.record

@@ -19,31 +19,28 @@ from cosim.metrics import MetricSpec, compute_metrics
 from cosim.pipeline.build import build_system
 from cosim.pipeline.model import MetricConfig, SystemSpec
 from cosim.pipeline.runs import RunSpec
-from cosim.results import encode_signals, table_columns
+from cosim.results import RunRecord, StoredRun, encode_signals, table_columns
 
 
-@dataclass
+@dataclass(frozen=True)
 class RunOutcome:
-    """What one run produced (tables are None for a failed run).
+    """What one run produced, in the stored form (cheap to send from a worker process).
 
-    After :func:`encode_outcome` (done in worker processes, so that the single writer
-    only writes bytes) ``signals`` is the Parquet file as bytes and ``events`` /
-    ``metrics`` are {column: values}; :meth:`ResultStore.write_run` takes either form.
+    Attributes
+    ----------
+    run : StoredRun
+        The record and the run's events and metrics rows (None when it failed).
+    signals : bytes or None
+        The signals table as a Parquet file (:func:`~cosim.results.encode_signals`);
+        None for a failed run.
     """
 
-    record: dict[str, Any]
-    signals: pd.DataFrame | bytes | None
-    events: pd.DataFrame | dict[str, list[Any]] | None
-    metrics: pd.DataFrame | dict[str, list[Any]] | None
+    run: StoredRun
+    signals: bytes | None = None
 
-
-def encode_outcome(outcome: RunOutcome) -> RunOutcome:
-    """The outcome with its tables in the stored form (bytes and plain lists, cheap to send)."""
-    sig = outcome.signals
-    return RunOutcome(outcome.record,
-                      encode_signals(sig) if isinstance(sig, pd.DataFrame) else sig,
-                      table_columns(outcome.events) if isinstance(outcome.events, pd.DataFrame) else outcome.events,
-                      table_columns(outcome.metrics) if isinstance(outcome.metrics, pd.DataFrame) else outcome.metrics)
+    @property
+    def record(self) -> RunRecord:
+        return self.run.record
 
 
 def metric_specs(configs: list[MetricConfig]) -> list[MetricSpec]:
@@ -60,28 +57,24 @@ def _now() -> str:
     return datetime.now(timezone.utc).isoformat(timespec="seconds")
 
 
-def _record(run: RunSpec, started: str) -> dict[str, Any]:
-    return {
-        "run_id": run.run_id, "pipeline": run.pipeline, "variant": run.variant, "seed": run.seed,
-        "params": run.params_json(), "status": "ok", "error": "",
-        "fmu_hashes": json.dumps(run.fmu_hashes, sort_keys=True),
-        "cosim_version": cosim.__version__, "started": started,
-    }
+def _record(run: RunSpec, started: str, status: str = "ok", error: str = "",
+            wall_s: float = float("nan"), traceback_text: str = "") -> RunRecord:
+    return RunRecord(run_id=run.run_id, pipeline=run.pipeline, variant=run.variant, seed=run.seed,
+                     params=run.params_json(), status=status, error=error.splitlines()[0] if error else "",
+                     wall_s=wall_s, fmu_hashes=json.dumps(run.fmu_hashes, sort_keys=True),
+                     cosim_version=cosim.__version__, started=started, finished=_now(),
+                     traceback=traceback_text)
 
 
 def failed_outcome(run: RunSpec, error: str, started: str | None = None,
                    wall_s: float = float("nan")) -> RunOutcome:
     """The outcome of a run that could not report for itself (e.g. its worker died)."""
-    record = _record(run, started or _now())
-    record.update(status="failed", error=error, wall_s=wall_s, finished=_now())
-    return RunOutcome(record, None, None, None)
+    return RunOutcome(StoredRun(_record(run, started or _now(), "failed", error, wall_s)))
 
 
-def execute_batch(runs: list[RunSpec], metrics: list[MetricSpec], verbose: bool = False,
-                  encode: bool = True) -> list[RunOutcome]:
-    """:func:`execute_run` over a batch, in order (what a Dask task runs), encoded for storage."""
-    out = [execute_run(r, metrics, verbose) for r in runs]
-    return [encode_outcome(o) for o in out] if encode else out
+def execute_batch(runs: list[RunSpec], metrics: list[MetricSpec], verbose: bool = False) -> list[RunOutcome]:
+    """:func:`execute_run` over a batch, in order (what a Dask task runs)."""
+    return [execute_run(r, metrics, verbose) for r in runs]
 
 
 def run_metrics(signals: pd.DataFrame, events: pd.DataFrame, metrics: list[MetricSpec],
@@ -95,10 +88,15 @@ def run_metrics(signals: pd.DataFrame, events: pd.DataFrame, metrics: list[Metri
 
 
 def execute_run(run: RunSpec, metrics: list[MetricSpec], verbose: bool = False) -> RunOutcome:
-    """Run one configuration; a failure becomes a ``failed`` record, never an exception."""
+    """Run one configuration; a failure becomes a ``failed`` record, never an exception.
+
+    The tables are encoded here (signals to Parquet bytes, events and metrics to
+    columns): in a worker process that spares the single writer, and a table that
+    cannot be stored fails its run here rather than in the writer.
+    """
     started = _now()
     t0 = time.perf_counter()
-    record = _record(run, started)
+    error = trace = ""
     signals = events = table = None
     try:
         system = build_system(SystemSpec.model_validate(run.system), Path(run.base_dir))
@@ -107,12 +105,16 @@ def execute_run(run: RunSpec, metrics: list[MetricSpec], verbose: bool = False) 
         events = result.events_frame(run.run_id)
         table = run_metrics(signals, events, metrics, run.variant)
     except CosimError as exc:
-        record.update(status="failed", error=str(exc).splitlines()[0])
-        if verbose:
-            record["traceback"] = traceback.format_exc()
+        error = str(exc)
+        trace = traceback.format_exc() if verbose else ""
     except Exception as exc:  # a bug or a block that raised outside the master
-        record.update(status="failed", error=f"{type(exc).__name__}: {exc}".splitlines()[0])
-        record["traceback"] = traceback.format_exc()
-    record["wall_s"] = time.perf_counter() - t0
-    record["finished"] = _now()
-    return RunOutcome(record, signals, events, table)
+        error, trace = f"{type(exc).__name__}: {exc}", traceback.format_exc()
+    wall_s = time.perf_counter() - t0
+    try:  # what was computed is kept, also when a later stage failed (e.g. a metric)
+        data = encode_signals(signals) if signals is not None else None
+        ev, me = table_columns(events), table_columns(table)
+    except Exception as exc:  # e.g. a block put something unstorable in a table
+        data = ev = me = None
+        error = error or f"result cannot be stored: {type(exc).__name__}: {exc}"
+    record = _record(run, started, "failed" if error else "ok", error, wall_s, trace)
+    return RunOutcome(StoredRun(record, ev, me), data)

@@ -6,8 +6,8 @@ Layout (DESIGN.md)::
     <root>/signals/<run_id>.parquet
     <root>/events.parquet    run_id, time, component, kind, value, localized
     <root>/metrics.parquet   run_id, variant, metric, value
-    <root>/.runs/<run_id>/   per-run parts; run.json (the record, with the run's events and
-                             metrics rows) is written last and marks the run done
+    <root>/.runs/<run_id>/   per-run parts; run.json (a StoredRun: the record with the run's
+                             events and metrics rows) is written last and marks the run done
 
 Every file is written to a temporary name in the same folder and moved into place
 with ``os.replace``, so a reader never sees a half-written file under a final name.
@@ -26,8 +26,8 @@ import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-RUN_COLUMNS = ["run_id", "pipeline", "variant", "seed", "params", "status", "error", "wall_s",
-               "fmu_hashes", "cosim_version", "started", "finished"]
+from cosim.results.records import RUN_COLUMNS, Columns, StoredRun
+
 EVENT_COLUMNS = ["run_id", "time", "component", "kind", "value", "localized"]
 METRIC_COLUMNS = ["run_id", "variant", "metric", "value"]
 
@@ -105,41 +105,42 @@ class ResultStore:
     def __init__(self, root: str | Path) -> None:
         self.root = Path(root)
         self.parts = self.root / ".runs"
-        # run.json documents written through this store, so finalize need not read them back
-        self._written: dict[str, dict[str, Any]] = {}
+        # runs written through this store, so finalize need not read them back
+        self._written: dict[str, StoredRun] = {}
 
     # ------------------------------------------------------------ per run
-    def run_done(self, run_id: str) -> dict[str, Any] | None:
-        """The stored run record if the run finished (ok or failed), else None."""
+    def run_done(self, run_id: str) -> StoredRun | None:
+        """The stored run if it finished (ok or failed), else None."""
         p = self.parts / run_id / "run.json"
         if not p.is_file():
             return None
         try:
-            return json.loads(p.read_text())
-        except (OSError, ValueError):
+            doc = json.loads(p.read_text())
+            stored = StoredRun.from_json(doc)
+        except (OSError, ValueError, TypeError, KeyError):
             return None
+        if StoredRun.is_legacy_without_tables(doc):  # its tables are Parquet parts beside it
+            tables = {}
+            for name in ("events", "metrics"):
+                part = self.parts / run_id / f"{name}.parquet"
+                tables[name] = table_columns(pd.read_parquet(part)) if part.is_file() else None
+            stored = StoredRun(stored.record, tables["events"], tables["metrics"])
+        return stored
 
-    def write_run(self, record: dict[str, Any], signals: pd.DataFrame | bytes | None,
-                  events: pd.DataFrame | dict[str, list[Any]] | None,
-                  metrics: pd.DataFrame | dict[str, list[Any]] | None) -> None:
-        """Store one finished run: its signals, then the run record (last).
+    def write_run(self, run: StoredRun, signals: bytes | None = None) -> None:
+        """Store one finished run: its signals, then run.json (last: it marks the run done).
 
-        ``signals`` may be a DataFrame or already encoded Parquet bytes (see
-        :func:`encode_signals`: a worker process encodes, the single writer just writes);
-        ``events`` and ``metrics`` a DataFrame or {column: values} (:func:`table_columns`).
-        The small per-run tables travel inside run.json: one small file per run, not three.
+        ``signals`` is the run's signals table as Parquet bytes (:func:`encode_signals`: a
+        worker process encodes, the single writer only writes bytes); None leaves any
+        stored signals as they are. The small per-run tables travel inside run.json: one
+        small file per run, not three.
         """
-        rid = record["run_id"]
-        if isinstance(signals, (bytes, bytearray)):
+        rid = run.record.run_id
+        if signals is not None:
             data = bytes(signals)
             _atomic(self.root / "signals" / f"{rid}.parquet", lambda tmp: Path(tmp).write_bytes(data))
-        elif signals is not None:
-            write_parquet(signals, self.root / "signals" / f"{rid}.parquet")
-        doc = dict(record)
-        doc["_events"] = events if isinstance(events, dict) or events is None else table_columns(events)
-        doc["_metrics"] = metrics if isinstance(metrics, dict) or metrics is None else table_columns(metrics)
-        write_json(doc, self.parts / rid / "run.json")
-        self._written[rid] = doc
+        write_json(run.to_json(), self.parts / rid / "run.json")
+        self._written[rid] = run
 
     def remove_temporaries(self) -> int:
         """Delete ``.*.tmp`` files a killed writer left behind; returns how many.
@@ -178,23 +179,19 @@ class ResultStore:
         """
         labels = labels or {}
         records: list[dict[str, Any]] = []
-        events: dict[str, list[Any]] = {c: [] for c in EVENT_COLUMNS}
-        metrics: dict[str, list[Any]] = {c: [] for c in METRIC_COLUMNS}
+        events: Columns = {c: [] for c in EVENT_COLUMNS}
+        metrics: Columns = {c: [] for c in METRIC_COLUMNS}
         for rid in run_ids:
-            rec = self._written.get(rid) or self.run_done(rid)
-            if rec is None:
+            run = self._written.get(rid) or self.run_done(rid)
+            if run is None:
                 continue
-            rec = {**rec, **labels.get(rid, {})}
-            records.append(rec)
-            for name, acc in (("events", events), ("metrics", metrics)):
-                if f"_{name}" in rec:
-                    cols = rec[f"_{name}"]
-                else:  # parts written before run.json held the tables
-                    p = self.parts / rid / f"{name}.parquet"
-                    cols = table_columns(pd.read_parquet(p)) if p.is_file() else None
-                if name == "metrics" and cols and "variant" in labels.get(rid, {}):
-                    cols = {**cols, "variant": [labels[rid]["variant"]] * len(cols.get("run_id", []))}
-                _extend(acc, cols)
+            label = labels.get(rid, {})
+            records.append(run.record.relabel(label).row())
+            _extend(events, run.events)
+            cols = run.metrics
+            if cols and "variant" in label:
+                cols = {**cols, "variant": [label["variant"]] * len(cols.get("run_id", []))}
+            _extend(metrics, cols)
         ev, me = _frame(events), _frame(metrics)
         write_parquet(ev, self.root / "events.parquet")
         write_parquet(me, self.root / "metrics.parquet")

@@ -14,6 +14,8 @@ import pandas as pd
 
 from cosim.cli.progress import RunProgress
 from cosim.pipeline.engine import PipelineRun
+from cosim.pipeline.execute import RunOutcome
+from cosim.results import RunRecord, StoredRun
 
 from .helpers import DATA, REPO, cli_env, cosim_cli, write_pipeline
 
@@ -48,21 +50,21 @@ def test_failed_runs_exit_3_with_json_failures_and_verbose_tracebacks(tmp_path):
 
 
 def test_progress_bar_counts_runs_and_failures():
-    class Outcome:
-        def __init__(self, status):
-            self.record = {"status": status}
+    def outcome(status: str) -> RunOutcome:
+        return RunOutcome(StoredRun(RunRecord("r", "demo", "base", None, "{}", status, "", 0.1, "{}", "0",
+                                              "", "")))
 
     stream = io.StringIO()
     with RunProgress(stream=stream, enabled=True) as progress:
         progress.start(PipelineRun("demo", REPO, 3), 3)
         for status in ("ok", "failed", "ok"):
-            progress.advance(Outcome(status))
+            progress.advance(outcome(status))
     text = stream.getvalue()
     assert "demo" in text and "3/3" in text and "1 failed" in text
     quiet = io.StringIO()
     with RunProgress(stream=quiet) as progress:  # StringIO is not a terminal
         progress.start(PipelineRun("demo", REPO, 1), 1)
-        progress.advance(Outcome("ok"))
+        progress.advance(outcome("ok"))
     assert quiet.getvalue() == ""
 
 

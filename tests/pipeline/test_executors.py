@@ -52,7 +52,7 @@ def _assert_identical(a: Path, b: Path) -> None:
 def test_local_two_workers_matches_serial(serial_result, tmp_path):
     seen = []
     summary = run_pipeline(DATA / "sweep.yaml", tmp_path, SETS, executor=LocalExecutor(workers=2, batch=2),
-                           on_result=lambda o: seen.append(o.record["run_id"]))
+                           on_result=lambda o: seen.append(o.record.run_id))
     assert summary.ran == 12 and not summary.failed
     assert sorted(seen) == sorted(_signals(serial_result))
     _assert_identical(serial_result, tmp_path / "sweep")

@@ -48,7 +48,7 @@ def test_sigkill_then_rerun_completes_only_the_missing_runs(tmp_path):
     for part in (root / ".runs").iterdir():
         assert not [p.name for p in part.iterdir() if p.name != "run.json"]
         if (part / "run.json").exists():
-            assert json.loads((part / "run.json").read_text())["status"] == "ok"
+            assert json.loads((part / "run.json").read_text())["record"]["status"] == "ok"
     for sig in (root / "signals").glob("*.parquet"):
         if (root / ".runs" / sig.stem / "run.json").exists():
             assert len(pd.read_parquet(sig)) == 301

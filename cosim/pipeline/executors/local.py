@@ -26,7 +26,7 @@ from typing import Any, Callable, Iterator, Sequence
 
 from cosim.errors import CosimError
 from cosim.metrics import MetricSpec
-from cosim.pipeline.execute import RunOutcome, encode_outcome, execute_run, failed_outcome
+from cosim.pipeline.execute import RunOutcome, execute_run, failed_outcome
 from cosim.pipeline.executors.batching import DispatchError, batch_size, batches, picklable
 from cosim.pipeline.runs import RunSpec
 
@@ -52,11 +52,11 @@ def _worker_main(conn: Connection, init: bytes) -> None:
                 pass
             return
         for i, run in enumerate(pickle.loads(data)):
-            outcome = execute_run(run, metrics, verbose)
-            try:  # encoding here spares the single writer: it only writes bytes
-                msg = pickle.dumps((i, encode_outcome(outcome)), protocol=pickle.HIGHEST_PROTOCOL)
-            except Exception as exc:  # e.g. a block put something unstorable in a table
-                msg = pickle.dumps((i, failed_outcome(run, f"result cannot be stored: "
+            outcome = execute_run(run, metrics, verbose)  # already encoded: the writer only writes
+            try:
+                msg = pickle.dumps((i, outcome), protocol=pickle.HIGHEST_PROTOCOL)
+            except Exception as exc:  # e.g. a metric value pickle cannot take
+                msg = pickle.dumps((i, failed_outcome(run, f"result cannot be sent back: "
                                                            f"{type(exc).__name__}: {exc}")))
             try:
                 conn.send_bytes(msg)
