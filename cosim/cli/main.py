@@ -14,6 +14,7 @@ from pathlib import Path
 import click
 
 from cosim import __version__
+from cosim.cli.options import execution_options, force_option
 from cosim.errors import CosimError
 
 
@@ -61,10 +62,8 @@ def check(pipeline: Path, sets: tuple[str, ...], as_json: bool) -> None:
 @click.option("--out", type=click.Path(file_okay=False, path_type=Path), default=Path("results"),
               show_default=True, help="Result root; results go to OUT/<pipeline name>/.")
 @click.option("--set", "sets", multiple=True, metavar="PATH=VALUE", help="Override a value (repeatable).")
-@click.option("--executor", type=click.Choice(["local", "dask", "serial"]), default="local", show_default=True)
-@click.option("--workers", type=int, default=None, help="Worker processes (local) [default: one per core].")
-@click.option("--scheduler", default=None, help="Dask scheduler address tcp://HOST:PORT (dask).")
-@click.option("--force", is_flag=True, help="Recompute runs that are already stored.")
+@execution_options
+@force_option
 @click.option("--json", "as_json", is_flag=True, help="Print a machine-readable summary on stdout.")
 @click.option("--no-report", is_flag=True, help="Do not write report.md.")
 @click.option("--verbose", "verbose_here", is_flag=True, help="Show tracebacks (also `cosim --verbose run`).")

@@ -9,6 +9,8 @@ from typing import Any
 
 import click
 
+from cosim.cli.options import execution_options, force_option
+
 
 @click.command()
 @click.argument("directory", type=click.Path(exists=True, file_okay=False, path_type=Path))
@@ -39,11 +41,9 @@ def report(directory: Path, as_json: bool) -> None:
               show_default=True, help="Results and reports go to OUT/<pipeline>/, the index to OUT/README.md.")
 @click.option("--pipelines", "folder", type=click.Path(exists=True, file_okay=False, path_type=Path),
               default=Path("pipelines"), show_default=True, help="Folder of shipped pipeline files.")
-@click.option("--executor", type=click.Choice(["local", "dask", "serial"]), default="local", show_default=True)
-@click.option("--workers", type=int, default=None, help="Worker processes (local) [default: one per core].")
-@click.option("--scheduler", default=None, help="Dask scheduler address tcp://HOST:PORT (dask).")
+@execution_options
 @click.option("--only", multiple=True, metavar="NAME", help="Only this pipeline (file stem or name; repeatable).")
-@click.option("--force", is_flag=True, help="Recompute runs that are already stored.")
+@force_option
 @click.option("--json", "as_json", is_flag=True, help="Print the index as JSON.")
 @click.pass_context
 def reproduce(ctx: click.Context, out: Path, folder: Path, executor: str, workers: int | None,

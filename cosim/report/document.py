@@ -44,6 +44,18 @@ class Report:
         return tally(self.scorecard)
 
 
+_STAT_WORDS = {"mean_std": "mean ± standard deviation", "mean": "the mean", "median": "the median",
+               "min": "the minimum", "max": "the maximum", "std": "the standard deviation"}
+
+
+def stat_note(stat: str) -> str:
+    """The footnote saying what the cells of a comparison table with statistic ``stat`` are."""
+    if stat == "mean_std":
+        return ("Values are mean ± standard deviation over the runs of each column "
+                "(n = successful runs); a single run shows its value.")
+    return f"Values are {_STAT_WORDS[stat]} over the runs of each column (n = successful runs)."
+
+
 def default_figures(results: ResultSet) -> list[FigureConfig]:
     """One ``signals`` figure of the recorded signals (at most 8) for the first run of each variant."""
     ids = results.run_ids()
@@ -106,7 +118,11 @@ def render_report(result_dir: str | Path) -> Report:
                   scorecard_table(report.scorecard), ""]
 
     lines += ["## Comparison", ""]
-    for table in rs.tables or default_tables(results):
+    tables = rs.tables or default_tables(results)
+    # one note under all tables when they share their statistic, else one under each
+    shared = len({t.stat for t in tables}) == 1
+    several = len(results.ok_runs()) > 1
+    for table in tables:
         if table.title:
             lines += [f"### {table.title}", ""]
         try:
@@ -114,9 +130,11 @@ def render_report(result_dir: str | Path) -> Report:
         except CosimError as exc:
             report.problems.append(f"table {table.title or table.metrics}: {exc}")
             lines += [f"_table could not be built: {exc}_", ""]
-    if len(results.ok_runs()) > 1:
-        lines += ["Values are mean ± standard deviation over the runs of each column "
-                  "(n = successful runs); a single run shows its value.", ""]
+            continue
+        if several and not shared:
+            lines += [stat_note(table.stat), ""]
+    if several and shared and tables:
+        lines += [stat_note(tables[0].stat), ""]
 
     lines += ["## Figures", "", *_figure_section(results, report)]
     if rs.notes:

@@ -77,3 +77,45 @@ def test_stale_figures_are_removed(ensemble_dir: Path, ensemble_report) -> None:
     render_report(ensemble_dir)
     assert not stale.exists()
     assert (ensemble_dir / "figures" / "response.png").is_file()
+
+
+def _with_tables(ensemble_dir: Path, tmp_path: Path, tables: list[dict]) -> Path:
+    """A copy of the ensemble results whose pipeline.json declares ``tables``."""
+    import json
+    import shutil
+
+    root = tmp_path / "ensemble"
+    shutil.copytree(ensemble_dir, root)
+    doc = json.loads((root / "pipeline.json").read_text())
+    doc["spec"]["report"]["tables"] = tables
+    (root / "pipeline.json").write_text(json.dumps(doc))
+    return root
+
+
+def test_footnote_follows_each_tables_statistic(ensemble_dir: Path, tmp_path: Path) -> None:
+    from cosim.report import render_report
+    from cosim.report.document import stat_note
+
+    root = _with_tables(ensemble_dir, tmp_path, [{"title": "Worst", "stat": "max"},
+                                                 {"title": "Average", "stat": "mean"}])
+    text = render_report(root).path.read_text()
+    section = text.split("## Comparison")[1].split("## Figures")[0]
+    assert "±" not in section  # neither the cells nor a note claim a standard deviation
+    worst, average = section.split("### Average")
+    assert stat_note("max") in worst and stat_note("mean") not in worst
+    assert stat_note("mean") in average and stat_note("max") not in average
+    assert "the maximum" in stat_note("max") and "the mean" in stat_note("mean")
+    # the cells are what the note says: the maximum over the variant's runs
+    metrics = pd.read_parquet(root / "metrics.parquet")
+    worst_case = metrics.groupby(["variant", "metric"])["value"].max()
+    header, rows = _table(worst, "metric")
+    col = next(i for i, h in enumerate(header) if h.startswith("fine "))
+    assert rows["rms_error"][col] == f"{worst_case['fine', 'rms_error']:.4g}"
+    assert worst_case["fine", "rms_error"] > metrics.groupby(["variant", "metric"])["value"].mean()["fine", "rms_error"]
+
+
+def test_one_shared_footnote_for_tables_of_one_statistic(ensemble_report) -> None:
+    from cosim.report.document import stat_note
+
+    section = ensemble_report.path.read_text().split("## Comparison")[1].split("## Figures")[0]
+    assert section.count(stat_note("mean_std")) == 1 and " ± " in section

@@ -1,0 +1,30 @@
+"""Options that several commands share, declared once (``run`` and ``reproduce``)."""
+
+from __future__ import annotations
+
+from typing import Any, Callable
+
+import click
+
+F = Callable[..., Any]
+
+
+def _stack(*decorators: Callable[[F], F]) -> Callable[[F], F]:
+    def apply(f: F) -> F:
+        for d in reversed(decorators):  # listed top to bottom, as they show in --help
+            f = d(f)
+        return f
+    return apply
+
+
+#: --executor, --workers, --scheduler: where the runs execute (the names of
+#: cosim.pipeline.executors.EXECUTORS, written out so that --help imports no pipeline code)
+execution_options = _stack(
+    click.option("--executor", type=click.Choice(["local", "dask", "serial"]), default="local",
+                 show_default=True, help="Where runs execute: worker processes, a Dask cluster, this process."),
+    click.option("--workers", type=int, default=None, help="Worker processes (local) [default: one per core]."),
+    click.option("--scheduler", default=None, help="Dask scheduler address tcp://HOST:PORT (dask)."),
+)
+
+#: --force: recompute stored runs
+force_option = click.option("--force", is_flag=True, help="Recompute runs that are already stored.")
