@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from .archive import extract_fmu, fmu_hash
 from .build import build_all, build_fmu, list_models, resolve_fmu
-from .describe import FmuDescription, Variable, describe
+from .model_description import FmuDescription, Variable, describe
 from .slave import FmuSlave
 from .stepper import FmuStepper
 from .validation import validate

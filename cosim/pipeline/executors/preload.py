@@ -7,10 +7,9 @@ second per worker start, many seconds on a loaded machine, paid again after each
 
 from __future__ import annotations
 
-import fmpy.fmi2  # noqa: F401
-import fmpy.fmi3  # noqa: F401
 import pyarrow.parquet  # noqa: F401
 
+import cosim.fmi  # noqa: F401 - FMPy's FMI 2.0 / 3.0 wrappers come with it (FMPy stays in cosim.fmi)
 import cosim.pipeline.execute  # noqa: F401
 from cosim.blocks import all_blocks
 
