@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import json
 import re
-import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
@@ -202,24 +201,13 @@ class ResultSet:
 def _model_units(fmu: str) -> dict[str, str]:
     """Variable -> unit from ``fmus/<fmu>/modelDescription.xml`` (our plants; no build needed)."""
     try:
+        from cosim.fmi import describe
         from cosim.fmi.locations import fmus_dir
 
         md = fmus_dir() / fmu / "modelDescription.xml"
-        if not md.is_file():
-            return {}
-        root = ET.parse(md).getroot()
+        return describe(md).units if md.is_file() else {}
     except Exception:  # units are decoration; a missing or odd description must not stop a report
         return {}
-    out = {}
-    for sv in root.iter("ScalarVariable"):
-        for child in sv:
-            if child.get("unit"):
-                out[sv.get("name", "")] = child.get("unit", "")
-    for tag in ("Float64", "Float32"):  # FMI 3.0
-        for v in root.iter(tag):
-            if v.get("unit"):
-                out[v.get("name", "")] = v.get("unit", "")
-    return out
 
 
 def label(name: str, unit: str) -> str:
