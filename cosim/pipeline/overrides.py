@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import copy
 from dataclasses import dataclass
-from typing import Any, Iterable
+from typing import Any, Iterable, Iterator
 
 from ruamel.yaml import YAML
 
@@ -50,7 +50,7 @@ class Overrides:
     def __bool__(self) -> bool:
         return bool(self.items)
 
-    def __iter__(self):
+    def __iter__(self) -> Iterator[Override]:
         return iter(self.items)
 
     def apply(self, data: dict[str, Any], where: str = "--set") -> None:
