@@ -8,19 +8,16 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
 
-from fmpy import read_model_description
-
-from cosim.fmi import fmu_hash, resolve_fmu
-from cosim.fmi.description import read_interface
+from cosim.fmi import describe, fmu_hash, resolve_fmu
 from cosim.pipeline.execute import RunOutcome, execute_run, metric_specs, run_metrics
 from cosim.errors import ConfigError
 from cosim.pipeline.loader import apply_overrides, load_pipeline
 from cosim.pipeline.build import build_system
 from cosim.pipeline.model import FmuComponentSpec, PipelineSpec, SystemSpec
-from cosim.pipeline.overrides import parse_set
+from cosim.pipeline.overrides import Overrides
 from cosim.pipeline.runs import RunSpec, expand_runs, fmu_refs
 from cosim.pipeline.units import signal_units
-from cosim.results import EVENT_COLUMNS, ResultStore, write_json
+from cosim.results import EVENT_COLUMNS, ResultStore, RunRecord, StoredRun, table_columns, write_json
 
 
 @dataclass
@@ -32,7 +29,7 @@ class PipelineRun:
     total: int
     ran: int = 0
     skipped: int = 0
-    failed: list[dict[str, Any]] = field(default_factory=list)
+    failed: list[RunRecord] = field(default_factory=list)
     wall_s: float = 0.0
     interrupted: bool = False
 
@@ -43,30 +40,32 @@ class PipelineRun:
     def summary(self) -> dict[str, Any]:
         return {"pipeline": self.name, "out": str(self.out_dir), "runs": self.total, "ran": self.ran,
                 "skipped": self.skipped, "failed": len(self.failed),
-                "failures": [{"run_id": f["run_id"], "variant": f["variant"], "error": f["error"]}
+                "failures": [{"run_id": f.run_id, "variant": f.variant, "error": f.error}
                              for f in self.failed],
                 "wall_s": round(self.wall_s, 3), "interrupted": self.interrupted}
 
 
-def prepare(path: str | Path | PipelineSpec, sets: list[str] | None = None,
+def prepare(path: str | Path | PipelineSpec, sets: list[str] | Overrides | None = None,
             variants: list[str] | None = None,
             base_dir: str | Path | None = None) -> tuple[PipelineSpec, list[RunSpec]]:
     """Load, validate and expand a pipeline file (this also builds the FMUs it names).
 
+    ``sets`` are ``--set`` strings (parsed here, once) or already parsed :class:`Overrides`.
     ``path`` may also be an already loaded pipeline; its relative FMU paths resolve
     against ``base_dir`` (default: the working folder). ``variants`` keeps only the
     named variants (``base`` names the base system of a pipeline without variants).
     """
+    overrides = Overrides.parse(sets)
     if isinstance(path, PipelineSpec):
-        spec = apply_overrides(path, sets)
+        spec = apply_overrides(path, overrides)
         # _expand takes the pipeline file for its folder; a pipeline held in memory has none
         path = Path(base_dir if base_dir is not None else Path.cwd()) / f"{spec.name}.yaml"
     else:
         path = Path(path)
-        spec, _pos = load_pipeline(path, sets)
+        spec, _pos = load_pipeline(path, overrides)
     if variants is not None:
         spec = _only_variants(spec, variants)
-    return spec, _expand(spec, path, sets)
+    return spec, _expand(spec, path, overrides)
 
 
 def _only_variants(spec: PipelineSpec, names: list[str]) -> PipelineSpec:
@@ -80,7 +79,7 @@ def _only_variants(spec: PipelineSpec, names: list[str]) -> PipelineSpec:
     return spec.model_copy(update={"variants": {n: spec.variants[n] for n in known if n in names}})
 
 
-def check_pipeline(path: str | Path, sets: list[str] | None = None) -> dict[str, Any]:
+def check_pipeline(path: str | Path, sets: list[str] | Overrides | None = None) -> dict[str, Any]:
     """Validate a pipeline and instantiate every distinct system of its runs, without running.
 
     Problems of the base system are reported at their file positions.
@@ -90,9 +89,9 @@ def check_pipeline(path: str | Path, sets: list[str] | None = None) -> dict[str,
     dict
         pipeline, runs, variants (sorted), systems_checked.
     """
-    path = Path(path)
-    spec, pos = load_pipeline(path, sets)
-    runs = _expand(spec, path, sets)
+    path, overrides = Path(path), Overrides.parse(sets)
+    spec, pos = load_pipeline(path, overrides)
+    runs = _expand(spec, path, overrides)
     checked: set[str] = set()
     for r in runs:
         key = json.dumps(r.system, sort_keys=True)
@@ -104,7 +103,7 @@ def check_pipeline(path: str | Path, sets: list[str] | None = None) -> dict[str,
             "systems_checked": len(checked)}
 
 
-def _expand(spec: PipelineSpec, path: Path, sets: list[str] | None) -> list[RunSpec]:
+def _expand(spec: PipelineSpec, path: Path, overrides: Overrides) -> list[RunSpec]:
     """Every run of a loaded pipeline, with FMU hashes and FMU parameter names resolved."""
     base_dir = path.resolve().parent
     hashes, params = {}, {}
@@ -113,17 +112,13 @@ def _expand(spec: PipelineSpec, path: Path, sets: list[str] | None) -> list[RunS
     comps = dict(spec.system.components) if spec.system else {}
     for v in spec.variants.values():
         comps.update({k: c for k, c in v.components.items() if c is not None})
-    settable: dict[Path, set[str]] = {}
     for name, c in comps.items():
         if isinstance(c, FmuComponentSpec):
-            fmu = resolve_fmu(c.fmu, base_dir)
-            if fmu not in settable:
-                settable[fmu] = set(read_interface(read_model_description(str(fmu)), name).settable)
-            params[name] = settable[fmu]
-    return expand_runs(spec, base_dir, [parse_set(s) for s in sets or []], hashes, params)
+            params[name] = set(describe(resolve_fmu(c.fmu, base_dir)).settable)
+    return expand_runs(spec, base_dir, overrides, hashes, params)
 
 
-def run_pipeline(path: str | Path | PipelineSpec, out: str | Path, sets: list[str] | None = None,
+def run_pipeline(path: str | Path | PipelineSpec, out: str | Path, sets: list[str] | Overrides | None = None,
                  force: bool = False,
                  executor: Callable[..., Any] | None = None,
                  on_result: Callable[[RunOutcome], None] | None = None,
@@ -162,11 +157,11 @@ def run_pipeline(path: str | Path | PipelineSpec, out: str | Path, sets: list[st
     for r in runs:
         if force:
             store.discard_run(r.run_id)
-        rec = store.run_done(r.run_id)
-        if rec is not None and rec.get("status") == "ok":
+        stored = store.run_done(r.run_id)
+        if stored is not None and stored.record.ok:
             summary.skipped += 1
-            rec = _refresh_metrics(store, rec, metrics, r.variant)
-            if rec["status"] != "ok":
+            rec = _refresh_metrics(store, stored, metrics, r.variant)
+            if not rec.ok:
                 summary.failed.append(rec)
         else:
             todo.append(r)
@@ -177,9 +172,9 @@ def run_pipeline(path: str | Path | PipelineSpec, out: str | Path, sets: list[st
                store.root / "pipeline.json", sort_keys=False)
 
     def collect(outcome: RunOutcome) -> None:
-        store.write_run(outcome.record, outcome.signals, outcome.events, outcome.metrics)
+        store.write_run(outcome.run, outcome.signals)
         summary.ran += 1
-        if outcome.record["status"] != "ok":
+        if not outcome.record.ok:
             summary.failed.append(outcome.record)
         if on_result is not None:
             on_result(outcome)
@@ -203,28 +198,27 @@ def run_pipeline(path: str | Path | PipelineSpec, out: str | Path, sets: list[st
     return summary
 
 
-def _refresh_metrics(store: ResultStore, record: dict[str, Any], metrics: list[Any],
-                     variant: str) -> dict[str, Any]:
+def _refresh_metrics(store: ResultStore, stored: StoredRun, metrics: list[Any], variant: str) -> RunRecord:
     """Recompute a stored run's metrics from its stored signals when the metric list changed.
 
     The run id hashes the simulation, not the metrics, so adding a metric to a pipeline
     must not re-simulate; a metric that cannot be computed fails the run, as it would have.
+    Returns the run's record as stored now.
     """
-    stored = record.get("_metrics") or {}
-    if list(dict.fromkeys(stored.get("metric", []))) == [m.name for m in metrics]:
-        return record
+    names = (stored.metrics or {}).get("metric", [])
+    if list(dict.fromkeys(names)) == [m.name for m in metrics]:
+        return stored.record
     import pandas as pd
 
     from cosim.errors import CosimError
 
-    rid = record["run_id"]
-    events = pd.DataFrame(record.get("_events") or {c: [] for c in EVENT_COLUMNS})
-    base = {k: v for k, v in record.items() if not k.startswith("_")}
+    rid = stored.record.run_id
+    events = pd.DataFrame(stored.events or {c: [] for c in EVENT_COLUMNS})
     try:
         table = run_metrics(store.signals(rid), events, metrics, variant)
     except (CosimError, OSError) as exc:
-        failed = {**base, "status": "failed", "error": str(exc).splitlines()[0]}
-        store.write_run(failed, None, events, None)
-        return failed
-    store.write_run(base, None, events, table)
-    return base
+        failed = StoredRun(stored.record.failed(str(exc)), stored.events, None)
+        store.write_run(failed)
+        return failed.record
+    store.write_run(StoredRun(stored.record, stored.events, table_columns(table)))
+    return stored.record

@@ -10,18 +10,13 @@ from __future__ import annotations
 from functools import lru_cache
 from pathlib import Path
 
-from cosim.fmi import resolve_fmu
+from cosim.fmi import describe, resolve_fmu
 from cosim.pipeline.model import FmuComponentSpec, PipelineSpec
 
 
 @lru_cache(maxsize=64)
 def _fmu_units(path: Path) -> tuple[tuple[str, str], ...]:
-    # the same description read that run expansion does; to be cosim.fmi.describe(path).units
-    from fmpy import read_model_description
-
-    from cosim.fmi.description import read_interface
-
-    units = read_interface(read_model_description(str(path)), path.stem).units
+    units = describe(path).units
     return tuple((name, unit) for name, unit in units.items() if unit)
 
 
