@@ -1,4 +1,12 @@
-"""Build our plants (C sources under ``fmus/<Model>/``) into Co-Simulation FMUs.
+"""Build our plants (C sources under ``fmus/<Model>/``) into FMUs.
+
+One binary serves every interface the runtime has (Co-Simulation and Model
+Exchange); ``modelDescription.xml`` says which ones the FMU declares: a
+``<CoSimulation>`` element, a ``<ModelExchange>`` element, or both (then with
+the same ``modelIdentifier``).  When Model Exchange is declared, the number of
+state derivatives and event indicators in the XML is written into
+``fmu_identity.h`` and checked against ``MODEL_NX`` / ``MODEL_NZ`` at compile
+time, so a plant whose XML and equations disagree does not build.
 
 A plant folder holds ``modelDescription.xml`` (FMI 2.0 or 3.0) and ``sources/``
 (``model.h``, ``model.c``); an optional ``sources.txt`` lists further files,
@@ -22,16 +30,18 @@ import sys
 import tempfile
 import xml.etree.ElementTree as ET
 import zipfile
+from dataclasses import dataclass
 from pathlib import Path
 
 from cosim.errors import FmuError
 
 from .locations import cache_dir, fmus_dir
 
-BUILDER_VERSION = "1"
+BUILDER_VERSION = "2"
 CFLAGS = ["-O2", "-shared", "-fPIC", "-std=c99", "-Wall"]
 _RUNTIME = ["plant.h", "plant.c"]
-_GLUE = {"2": "fmi2_plant.c", "3": "fmi3_plant.c"}
+_GLUE = {"2": ["fmi2_instance.h", "fmi2_plant.c", "fmi2_model_exchange.c"],
+         "3": ["fmi3_instance.h", "fmi3_plant.c", "fmi3_model_exchange.c"]}
 _PLATFORM = {"2": "linux64", "3": "x86_64-linux"}
 _ZIP_DATE = (2020, 1, 1, 0, 0, 0)
 
@@ -50,23 +60,47 @@ def _fmi_headers() -> Path:
     return Path(fmpy.__file__).parent / "c-code"
 
 
-def _read_description(xml: bytes, model: str) -> tuple[str, str, str]:
-    """Return (major FMI version, model identifier, guid/instantiation token)."""
+@dataclass(frozen=True)
+class _Description:
+    """What the builder reads from a plant's modelDescription.xml."""
+
+    major: str  # "2" or "3"
+    identifier: str  # modelIdentifier shared by the declared interfaces
+    token: str  # guid (2.0) / instantiationToken (3.0)
+    model_exchange: bool  # a <ModelExchange> element is declared
+    derivatives: int  # variables with a derivative attribute
+    event_indicators: int  # numberOfEventIndicators (2.0) / <EventIndicator> count (3.0)
+
+
+def _read_description(xml: bytes, model: str) -> _Description:
+    where = f"fmus/{model}/modelDescription.xml"
     try:
         root = ET.fromstring(xml)
     except ET.ParseError as exc:
-        raise FmuError(f"fmus/{model}/modelDescription.xml: {exc}") from exc
+        raise FmuError(f"{where}: {exc}") from exc
     version = root.get("fmiVersion", "")
     major = version.split(".")[0]
     if major not in _GLUE:
-        raise FmuError(f"fmus/{model}/modelDescription.xml: unsupported fmiVersion '{version}'")
-    cs = root.find("CoSimulation")
-    if cs is None or not cs.get("modelIdentifier"):
-        raise FmuError(f"fmus/{model}/modelDescription.xml: no CoSimulation modelIdentifier")
+        raise FmuError(f"{where}: unsupported fmiVersion '{version}'")
+    interfaces = [e for e in (root.find("CoSimulation"), root.find("ModelExchange")) if e is not None]
+    identifiers = {e.get("modelIdentifier", "") for e in interfaces}
+    if not interfaces or "" in identifiers:
+        raise FmuError(f"{where}: no CoSimulation or ModelExchange element with a modelIdentifier")
+    if len(identifiers) > 1:
+        raise FmuError(f"{where}: CoSimulation and ModelExchange must share one modelIdentifier "
+                       f"(one binary serves both), got {', '.join(sorted(identifiers))}")
     token = root.get("guid") if major == "2" else root.get("instantiationToken")
     if not token:
-        raise FmuError(f"fmus/{model}/modelDescription.xml: no guid / instantiationToken")
-    return major, cs.get("modelIdentifier", ""), token
+        raise FmuError(f"{where}: no guid / instantiationToken")
+    variables = root.find("ModelVariables")
+    if major == "2":
+        derivatives = sum(1 for r in root.iterfind("ModelVariables/ScalarVariable/Real") if r.get("derivative"))
+        indicators = int(root.get("numberOfEventIndicators", "0"))
+    else:
+        derivatives = sum(1 for v in (variables if variables is not None else []) if v.get("derivative"))
+        indicators = len(root.findall("ModelStructure/EventIndicator"))
+    return _Description(major, identifiers.pop(), token, root.find("ModelExchange") is not None,
+                        derivatives, indicators)
 
 
 def _collect(model: str) -> tuple[bytes, dict[str, bytes], str, str]:
@@ -77,9 +111,10 @@ def _collect(model: str) -> tuple[bytes, dict[str, bytes], str, str]:
     if not xml_path.is_file():
         raise FmuError(f"unknown model '{model}'; models under {root}: {', '.join(list_models()) or 'none'}")
     xml = xml_path.read_bytes()
-    major, identifier, token = _read_description(xml, model)
+    desc = _read_description(xml, model)
+    major, identifier = desc.major, desc.identifier
     sources: dict[str, bytes] = {}
-    for name in _RUNTIME + [_GLUE[major]]:
+    for name in _RUNTIME + _GLUE[major]:
         sources[name] = (root / "common" / name).read_bytes()
     extra = folder / "sources.txt"
     if extra.is_file():
@@ -95,11 +130,15 @@ def _collect(model: str) -> tuple[bytes, dict[str, bytes], str, str]:
             if path.suffix in (".c", ".h"):
                 sources[path.name] = path.read_bytes()
     define = "MODEL_GUID" if major == "2" else "MODEL_TOKEN"
-    sources["fmu_identity.h"] = (
+    identity = (
         "/* generated by cosim.fmi.build from modelDescription.xml */\n"
         f'#define MODEL_IDENTIFIER_STRING "{identifier}"\n'
-        f'#define {define} "{token}"\n'
-    ).encode()
+        f'#define {define} "{desc.token}"\n'
+    )
+    if desc.model_exchange:
+        identity += (f"#define MODEL_XML_DERIVATIVES {desc.derivatives}\n"
+                     f"#define MODEL_XML_EVENT_INDICATORS {desc.event_indicators}\n")
+    sources["fmu_identity.h"] = identity.encode()
     return xml, sources, major, identifier
 
 

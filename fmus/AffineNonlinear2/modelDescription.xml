@@ -14,8 +14,15 @@
     canGetAndSetFMUstate="true"
     canSerializeFMUstate="true"/>
 
+  <ModelExchange
+    modelIdentifier="AffineNonlinear2"
+    completedIntegratorStepNotNeeded="true"
+    canGetAndSetFMUstate="true"
+    canSerializeFMUstate="true"/>
+
   <UnitDefinitions>
     <Unit name="s"><BaseUnit s="1"/></Unit>
+    <Unit name="1/s"><BaseUnit s="-1"/></Unit>
   </UnitDefinitions>
 
   <DefaultExperiment startTime="0.0" stopTime="70.0" stepSize="1e-3"/>
@@ -41,6 +48,10 @@
       <Real unit="s" start="1e-3"/></ScalarVariable>
     <!-- index 10 --><ScalarVariable name="seed" valueReference="9" causality="parameter" variability="fixed" description="unused (deterministic plant)">
       <Integer start="0"/></ScalarVariable>
+    <!-- index 11 --><ScalarVariable name="der(x[1])" valueReference="100000" causality="local" variability="continuous" initial="calculated" description="derivative of x[1] (Model Exchange)">
+      <Real unit="1/s" derivative="1"/></ScalarVariable>
+    <!-- index 12 --><ScalarVariable name="der(x[2])" valueReference="100001" causality="local" variability="continuous" initial="calculated" description="derivative of x[2] (Model Exchange)">
+      <Real unit="1/s" derivative="2"/></ScalarVariable>
   </ModelVariables>
 
   <ModelStructure>
@@ -48,9 +59,15 @@
       <Unknown index="1" dependencies=""/>
       <Unknown index="2" dependencies=""/>
     </Outputs>
+    <Derivatives>
+      <Unknown index="11"/>
+      <Unknown index="12"/>
+    </Derivatives>
     <InitialUnknowns>
       <Unknown index="1" dependencies="7"/>
       <Unknown index="2" dependencies="8"/>
+      <Unknown index="11"/>
+      <Unknown index="12"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

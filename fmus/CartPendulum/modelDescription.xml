@@ -14,6 +14,12 @@
     canGetAndSetFMUstate="true"
     canSerializeFMUstate="true"/>
 
+  <ModelExchange
+    modelIdentifier="CartPendulum"
+    completedIntegratorStepNotNeeded="true"
+    canGetAndSetFMUstate="true"
+    canSerializeFMUstate="true"/>
+
   <UnitDefinitions>
     <Unit name="m"><BaseUnit m="1"/></Unit>
     <Unit name="m/s"><BaseUnit m="1" s="-1"/></Unit>
@@ -24,6 +30,7 @@
     <Unit name="N.m"><BaseUnit kg="1" m="2" s="-2"/></Unit>
     <Unit name="kg"><BaseUnit kg="1"/></Unit>
     <Unit name="s"><BaseUnit s="1"/></Unit>
+    <Unit name="rad/s2"><BaseUnit rad="1" s="-2"/></Unit>
   </UnitDefinitions>
 
   <DefaultExperiment startTime="0.0" stopTime="10.0" stepSize="1e-3"/>
@@ -77,6 +84,14 @@
       <Integer start="0"/></ScalarVariable>
     <!-- index 24 --><ScalarVariable name="seed" valueReference="23" causality="parameter" variability="fixed" description="unused (deterministic plant); kept for the shared runtime">
       <Integer start="0"/></ScalarVariable>
+    <!-- index 25 --><ScalarVariable name="der(q[1])" valueReference="100000" causality="local" variability="continuous" initial="calculated" description="derivative of q[1] (Model Exchange)">
+      <Real unit="m/s" derivative="1"/></ScalarVariable>
+    <!-- index 26 --><ScalarVariable name="der(q[2])" valueReference="100001" causality="local" variability="continuous" initial="calculated" description="derivative of q[2] (Model Exchange)">
+      <Real unit="rad/s" derivative="2"/></ScalarVariable>
+    <!-- index 27 --><ScalarVariable name="der(qd[1])" valueReference="100002" causality="local" variability="continuous" initial="calculated" description="derivative of qd[1] (Model Exchange)">
+      <Real unit="m/s2" derivative="3"/></ScalarVariable>
+    <!-- index 28 --><ScalarVariable name="der(qd[2])" valueReference="100003" causality="local" variability="continuous" initial="calculated" description="derivative of qd[2] (Model Exchange)">
+      <Real unit="rad/s2" derivative="4"/></ScalarVariable>
   </ModelVariables>
 
   <ModelStructure>
@@ -88,6 +103,12 @@
       <Unknown index="7" dependencies=""/>
       <Unknown index="8" dependencies=""/>
     </Outputs>
+    <Derivatives>
+      <Unknown index="25"/>
+      <Unknown index="26"/>
+      <Unknown index="27"/>
+      <Unknown index="28"/>
+    </Derivatives>
     <InitialUnknowns>
       <Unknown index="1" dependencies="13"/>
       <Unknown index="2" dependencies="14"/>
@@ -95,6 +116,10 @@
       <Unknown index="4" dependencies="16"/>
       <Unknown index="7" dependencies="17 19 20 23"/>
       <Unknown index="8" dependencies="18 19 20 23"/>
+      <Unknown index="25"/>
+      <Unknown index="26"/>
+      <Unknown index="27"/>
+      <Unknown index="28"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

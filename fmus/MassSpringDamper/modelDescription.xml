@@ -14,6 +14,12 @@
     canGetAndSetFMUstate="true"
     canSerializeFMUstate="true"/>
 
+  <ModelExchange
+    modelIdentifier="MassSpringDamper"
+    completedIntegratorStepNotNeeded="true"
+    canGetAndSetFMUstate="true"
+    canSerializeFMUstate="true"/>
+
   <UnitDefinitions>
     <Unit name="m"><BaseUnit m="1"/></Unit>
     <Unit name="m/s"><BaseUnit m="1" s="-1"/></Unit>
@@ -23,6 +29,7 @@
     <Unit name="N/m"><BaseUnit kg="1" s="-2"/></Unit>
     <Unit name="m/s1.5"/> <!-- m.s^-1.5: not expressible with integer BaseUnit exponents -->
     <Unit name="s"><BaseUnit s="1"/></Unit>
+    <Unit name="m/s2"><BaseUnit m="1" s="-2"/></Unit>
   </UnitDefinitions>
 
   <DefaultExperiment startTime="0.0" stopTime="10.0" stepSize="1e-3"/>
@@ -50,6 +57,10 @@
       <Real unit="s" start="1e-3"/></ScalarVariable>
     <!-- index 11 --><ScalarVariable name="seed" valueReference="10" causality="parameter" variability="fixed" description="noise seed (counter-based generator key)">
       <Integer start="0"/></ScalarVariable>
+    <!-- index 12 --><ScalarVariable name="der(x)" valueReference="100000" causality="local" variability="continuous" initial="calculated" description="derivative of x (Model Exchange)">
+      <Real unit="m/s" derivative="1"/></ScalarVariable>
+    <!-- index 13 --><ScalarVariable name="der(v)" valueReference="100001" causality="local" variability="continuous" initial="calculated" description="derivative of v (Model Exchange)">
+      <Real unit="m/s2" derivative="2"/></ScalarVariable>
   </ModelVariables>
 
   <ModelStructure>
@@ -57,9 +68,15 @@
       <Unknown index="1" dependencies=""/>
       <Unknown index="2" dependencies=""/>
     </Outputs>
+    <Derivatives>
+      <Unknown index="12"/>
+      <Unknown index="13"/>
+    </Derivatives>
     <InitialUnknowns>
       <Unknown index="1" dependencies="8"/>
       <Unknown index="2" dependencies="9"/>
+      <Unknown index="12"/>
+      <Unknown index="13"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

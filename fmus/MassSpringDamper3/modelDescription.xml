@@ -7,6 +7,12 @@
   generationTool="cosim"
   variableNamingConvention="structured">
 
+  <ModelExchange
+    modelIdentifier="MassSpringDamper3"
+    needsCompletedIntegratorStep="false"
+    canGetAndSetFMUState="true"
+    canSerializeFMUState="true"/>
+
   <CoSimulation
     modelIdentifier="MassSpringDamper3"
     canHandleVariableCommunicationStepSize="true"
@@ -23,6 +29,7 @@
     <Unit name="N/m"><BaseUnit kg="1" s="-2"/></Unit>
     <Unit name="m/s1.5"/> <!-- m.s^-1.5: not expressible with integer BaseUnit exponents -->
     <Unit name="s"><BaseUnit s="1"/></Unit>
+    <Unit name="m/s2"><BaseUnit m="1" s="-2"/></Unit>
   </UnitDefinitions>
 
   <DefaultExperiment startTime="0.0" stopTime="10.0" stepSize="1e-3"/>
@@ -40,12 +47,18 @@
     <Float64 name="v0" valueReference="8" causality="parameter" variability="fixed" unit="m/s" start="0.0" description="initial velocity"/>
     <Float64 name="dt" valueReference="9" causality="parameter" variability="fixed" unit="s" start="1e-3" description="internal fixed integration step"/>
     <Int32 name="seed" valueReference="10" causality="parameter" variability="fixed" start="0" description="noise seed (counter-based generator key)"/>
+    <Float64 name="der(x)" valueReference="100000" causality="local" variability="continuous" initial="calculated" unit="m/s" derivative="0" description="derivative of x (Model Exchange)"/>
+    <Float64 name="der(v)" valueReference="100001" causality="local" variability="continuous" initial="calculated" unit="m/s2" derivative="1" description="derivative of v (Model Exchange)"/>
   </ModelVariables>
 
   <ModelStructure>
     <Output valueReference="0" dependencies=""/>
     <Output valueReference="1" dependencies=""/>
+    <ContinuousStateDerivative valueReference="100000"/>
+    <ContinuousStateDerivative valueReference="100001"/>
     <InitialUnknown valueReference="0" dependencies="7"/>
     <InitialUnknown valueReference="1" dependencies="8"/>
+    <InitialUnknown valueReference="100000"/>
+    <InitialUnknown valueReference="100001"/>
   </ModelStructure>
 </fmiModelDescription>

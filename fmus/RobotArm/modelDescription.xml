@@ -14,6 +14,12 @@
     canGetAndSetFMUstate="true"
     canSerializeFMUstate="true"/>
 
+  <ModelExchange
+    modelIdentifier="RobotArm"
+    completedIntegratorStepNotNeeded="true"
+    canGetAndSetFMUstate="true"
+    canSerializeFMUstate="true"/>
+
   <UnitDefinitions>
     <Unit name="rad"><BaseUnit rad="1"/></Unit>
     <Unit name="rad/s"><BaseUnit rad="1" s="-1"/></Unit>
@@ -24,6 +30,7 @@
     <Unit name="m/s2"><BaseUnit m="1" s="-2"/></Unit>
     <Unit name="m"><BaseUnit m="1"/></Unit>
     <Unit name="s"><BaseUnit s="1"/></Unit>
+    <Unit name="rad/s2"><BaseUnit rad="1" s="-2"/></Unit>
   </UnitDefinitions>
 
   <DefaultExperiment startTime="0.0" stopTime="60.0" stepSize="1e-3"/>
@@ -55,6 +62,10 @@
       <Real unit="s" start="1e-3"/></ScalarVariable>
     <!-- index 13 --><ScalarVariable name="seed" valueReference="12" causality="parameter" variability="fixed" description="unused (deterministic plant)">
       <Integer start="0"/></ScalarVariable>
+    <!-- index 14 --><ScalarVariable name="der(x[1])" valueReference="100000" causality="local" variability="continuous" initial="calculated" description="derivative of x[1] (Model Exchange)">
+      <Real unit="rad/s" derivative="1"/></ScalarVariable>
+    <!-- index 15 --><ScalarVariable name="der(x[2])" valueReference="100001" causality="local" variability="continuous" initial="calculated" description="derivative of x[2] (Model Exchange)">
+      <Real unit="rad/s2" derivative="2"/></ScalarVariable>
   </ModelVariables>
 
   <ModelStructure>
@@ -62,9 +73,15 @@
       <Unknown index="1" dependencies=""/>
       <Unknown index="2" dependencies=""/>
     </Outputs>
+    <Derivatives>
+      <Unknown index="14"/>
+      <Unknown index="15"/>
+    </Derivatives>
     <InitialUnknowns>
       <Unknown index="1" dependencies="10"/>
       <Unknown index="2" dependencies="11"/>
+      <Unknown index="14"/>
+      <Unknown index="15"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -1,40 +1,20 @@
-/* fmi2_plant.c -- FMI 2.0 Co-Simulation API around the plant runtime.
+/* fmi2_plant.c -- FMI 2.0 API around the plant runtime: instantiation, variables
+ * of every FMI 2.0 type, FMU state, and Co-Simulation; the Model Exchange
+ * functions are in fmi2_model_exchange.c.
  * Needs fmu_identity.h (MODEL_GUID), written by the cosim builder. */
-#include <stdarg.h>
-#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
-#include "fmi2Functions.h"
+#include "fmi2_instance.h"
 #include "fmu_identity.h"
-#include "plant.h"
 
-typedef enum { MODE_INSTANTIATED, MODE_INIT, MODE_STEP, MODE_TERMINATED, MODE_ERROR } Mode;
-
-typedef struct {
-    PlantState s;
-    fmi2CallbackFunctions cb;
-    char name[256];
-    int logging_on;
-    Mode mode;
-} Instance;
-
-static void log_msg(Instance *inst, fmi2Status status, const char *category, const char *fmt, ...)
+/* ME: outputs are computed when read, after states, time or inputs changed. */
+static void refresh_outputs(Instance *inst)
 {
-    char buf[512];
-    va_list ap;
-    if (!inst || !inst->cb.logger) return;
-    if (status == fmi2OK && !inst->logging_on) return;
-    va_start(ap, fmt);
-    vsnprintf(buf, sizeof buf, fmt, ap);
-    va_end(ap);
-    inst->cb.logger(inst->cb.componentEnvironment, inst->name, status, category, "%s", buf);
-}
-
-static fmi2Status fail(Instance *inst, const char *fn, const char *what)
-{
-    log_msg(inst, fmi2Error, "logStatusError", "%s: %s", fn, what);
-    return fmi2Error;
+    if (inst->type == fmi2ModelExchange && inst->outputs_stale) {
+        model_outputs(&inst->s);
+        inst->outputs_stale = 0;
+    }
 }
 
 const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
@@ -57,7 +37,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     Instance *inst;
     (void)fmuResourceLocation;
     (void)visible;
-    if (!functions || fmuType != fmi2CoSimulation || !fmuGUID || strcmp(fmuGUID, MODEL_GUID) != 0) {
+    if (!functions || (fmuType != fmi2CoSimulation && fmuType != fmi2ModelExchange) || !fmuGUID || strcmp(fmuGUID, MODEL_GUID) != 0) {
         if (functions && functions->logger)
             functions->logger(functions->componentEnvironment, instanceName, fmi2Error,
                               "logStatusError", "fmi2Instantiate: wrong FMU type or GUID");
@@ -73,6 +53,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     model_defaults(&inst->s);
     plant_start(&inst->s, 0.0);
     inst->mode = MODE_INSTANTIATED;
+    inst->type = fmuType;
     return inst;
 }
 
@@ -107,6 +88,17 @@ fmi2Status fmi2ExitInitializationMode(fmi2Component c)
     plant_start(&inst->s, inst->s.t0);
     model_initialize(&inst->s);
     model_outputs(&inst->s);
+    if (inst->type == fmi2ModelExchange) {
+        /* ME integrates an ODE: a plant whose noise is on cannot be one. */
+        double g[MODEL_NX];
+        if (model_diffusion(&inst->s, plant_time(&inst->s), inst->s.x, g))
+            return fail(inst, "fmi2ExitInitializationMode",
+                        "the plant's noise is on (non-zero diffusion); Model Exchange integrates the drift "
+                        "only, so run it as Co-Simulation or set the noise to zero");
+        inst->outputs_stale = 0;
+        inst->mode = MODE_EVENT;
+        return fmi2OK;
+    }
     inst->mode = MODE_STEP;
     return fmi2OK;
 }
@@ -123,6 +115,8 @@ fmi2Status fmi2Reset(fmi2Component c)
     model_defaults(&inst->s);
     plant_start(&inst->s, 0.0);
     inst->mode = MODE_INSTANTIATED;
+    inst->terminated = 0;
+    inst->outputs_stale = 0;
     return fmi2OK;
 }
 
@@ -130,6 +124,7 @@ fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nv
 {
     Instance *inst = (Instance *)c;
     size_t n;
+    refresh_outputs(inst);
     for (n = 0; n < nvr; n++)
         if (plant_get_real(&inst->s, vr[n], &value[n])) return fail(inst, "fmi2GetReal", "unknown value reference");
     return fmi2OK;
@@ -141,6 +136,7 @@ fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nv
     size_t n;
     for (n = 0; n < nvr; n++)
         if (plant_set_real(&inst->s, vr[n], value[n])) return fail(inst, "fmi2SetReal", "unknown value reference");
+    inst->outputs_stale = 1;
     return fmi2OK;
 }
 
@@ -148,6 +144,7 @@ fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t
 {
     Instance *inst = (Instance *)c;
     size_t n;
+    refresh_outputs(inst);
     for (n = 0; n < nvr; n++) {
         int32_t v;
         if (plant_get_int(&inst->s, vr[n], &v)) return fail(inst, "fmi2GetInteger", "unknown value reference");
@@ -162,35 +159,54 @@ fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t
     size_t n;
     for (n = 0; n < nvr; n++)
         if (plant_set_int(&inst->s, vr[n], (int32_t)value[n])) return fail(inst, "fmi2SetInteger", "unknown value reference");
+    inst->outputs_stale = 1;
     return fmi2OK;
 }
 
 fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Boolean value[])
 {
-    (void)vr;
-    (void)value;
-    return nvr ? fail((Instance *)c, "fmi2GetBoolean", "no Boolean variables") : fmi2OK;
+    Instance *inst = (Instance *)c;
+    size_t n;
+    refresh_outputs(inst);
+    for (n = 0; n < nvr; n++) {
+        int v;
+        if (plant_get_bool(&inst->s, vr[n], &v)) return fail(inst, "fmi2GetBoolean", "unknown value reference");
+        value[n] = v ? fmi2True : fmi2False;
+    }
+    return fmi2OK;
 }
 
 fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Boolean value[])
 {
-    (void)vr;
-    (void)value;
-    return nvr ? fail((Instance *)c, "fmi2SetBoolean", "no Boolean variables") : fmi2OK;
+    Instance *inst = (Instance *)c;
+    size_t n;
+    for (n = 0; n < nvr; n++)
+        if (plant_set_bool(&inst->s, vr[n], value[n] != fmi2False)) return fail(inst, "fmi2SetBoolean", "unknown value reference");
+    inst->outputs_stale = 1;
+    return fmi2OK;
 }
 
 fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2String value[])
 {
-    (void)vr;
-    (void)value;
-    return nvr ? fail((Instance *)c, "fmi2GetString", "no String variables") : fmi2OK;
+    Instance *inst = (Instance *)c;
+    size_t n;
+    refresh_outputs(inst);
+    for (n = 0; n < nvr; n++)
+        if (plant_get_string(&inst->s, vr[n], &value[n])) return fail(inst, "fmi2GetString", "unknown value reference");
+    return fmi2OK;
 }
 
 fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2String value[])
 {
-    (void)vr;
-    (void)value;
-    return nvr ? fail((Instance *)c, "fmi2SetString", "no String variables") : fmi2OK;
+    Instance *inst = (Instance *)c;
+    size_t n;
+    for (n = 0; n < nvr; n++) {
+        int rc = plant_set_string(&inst->s, vr[n], value[n]);
+        if (rc == 2) return fail(inst, "fmi2SetString", "string longer than 255 bytes");
+        if (rc) return fail(inst, "fmi2SetString", "unknown value reference");
+    }
+    inst->outputs_stale = 1;
+    return fmi2OK;
 }
 
 /* FMU state: a heap copy of PlantState; an existing state is overwritten. */
@@ -210,6 +226,7 @@ fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate FMUstate)
     Instance *inst = (Instance *)c;
     if (!FMUstate) return fail(inst, "fmi2SetFMUstate", "NULL state");
     memcpy(&inst->s, FMUstate, sizeof(PlantState));
+    inst->outputs_stale = 1;
     return fmi2OK;
 }
 
@@ -285,8 +302,17 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint,
     char msg[256];
     (void)noSetFMUStatePriorToCurrentPoint;
     if (inst->mode != MODE_STEP) return fail(inst, "fmi2DoStep", "not in step mode");
+    if (inst->terminated) return fail(inst, "fmi2DoStep", "the plant has asked to stop; call fmi2Terminate");
     if (plant_do_step(&inst->s, currentCommunicationPoint, communicationStepSize, msg, sizeof msg))
         return fail(inst, "fmi2DoStep", msg);
+    if (plant_stop_requested(&inst->s, plant_time(&inst->s))) {
+        /* The step is complete (fmi2LastSuccessfulTime is its end); Discard with
+         * fmi2Terminated is how FMI 2.0 lets a slave ask to end the simulation. */
+        inst->terminated = 1;
+        log_msg(inst, fmi2Discard, "logStatusDiscard", "fmi2DoStep: stop time reached at t=%.17g s; asking to terminate",
+                plant_time(&inst->s));
+        return fmi2Discard;
+    }
     return fmi2OK;
 }
 
@@ -316,7 +342,7 @@ fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boo
 {
     Instance *inst = (Instance *)c;
     if (s != fmi2Terminated) return fail(inst, "fmi2GetBooleanStatus", "not supported");
-    *value = fmi2False;
+    *value = inst->terminated ? fmi2True : fmi2False;
     return fmi2OK;
 }
 

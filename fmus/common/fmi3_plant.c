@@ -1,38 +1,14 @@
-/* fmi3_plant.c -- FMI 3.0 Co-Simulation API around the plant runtime.
- * Needs fmu_identity.h (MODEL_TOKEN), written by the cosim builder.
- * Only Co-Simulation without event mode is supported; every other FMI 3.0
- * function exists (loaders require them) and returns fmi3Error. */
-#include <stdarg.h>
-#include <stdio.h>
+/* fmi3_plant.c -- FMI 3.0 API around the plant runtime: instantiation,
+ * variables of every FMI 3.0 type but Binary and Clock, FMU state, and
+ * Co-Simulation without event mode; the Model Exchange functions are in
+ * fmi3_model_exchange.c.  Every other FMI 3.0 function exists (loaders
+ * require them) and returns fmi3Error.
+ * Needs fmu_identity.h (MODEL_TOKEN), written by the cosim builder. */
 #include <stdlib.h>
 #include <string.h>
 
-#include "fmi3Functions.h"
+#include "fmi3_instance.h"
 #include "fmu_identity.h"
-#include "plant.h"
-
-typedef enum { MODE_INSTANTIATED, MODE_INIT, MODE_STEP, MODE_TERMINATED } Mode;
-
-typedef struct {
-    PlantState s;
-    fmi3InstanceEnvironment env;
-    fmi3LogMessageCallback logger;
-    char name[256];
-    int logging_on;
-    Mode mode;
-} Instance;
-
-static fmi3Status fail(Instance *inst, const char *fn, const char *what)
-{
-    char buf[512];
-    if (inst && inst->logger) {
-        snprintf(buf, sizeof buf, "%s: %s", fn, what);
-        inst->logger(inst->env, fmi3Error, "logStatusError", buf);
-    }
-    return fmi3Error;
-}
-
-#define UNSUPPORTED(fn) return fail((Instance *)instance, #fn, "not supported")
 
 const char *fmi3GetVersion(void) { return fmi3Version; }
 
@@ -43,16 +19,6 @@ fmi3Status fmi3SetDebugLogging(fmi3Instance instance, fmi3Boolean loggingOn, siz
     (void)categories;
     ((Instance *)instance)->logging_on = loggingOn;
     return fmi3OK;
-}
-
-fmi3Instance fmi3InstantiateModelExchange(fmi3String instanceName, fmi3String instantiationToken,
-                                          fmi3String resourcePath, fmi3Boolean visible,
-                                          fmi3Boolean loggingOn, fmi3InstanceEnvironment instanceEnvironment,
-                                          fmi3LogMessageCallback logMessage)
-{
-    (void)instanceName; (void)instantiationToken; (void)resourcePath; (void)visible;
-    (void)loggingOn; (void)instanceEnvironment; (void)logMessage;
-    return NULL;
 }
 
 fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String instantiationToken,
@@ -80,11 +46,7 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String ins
     inst->logger = logMessage;
     snprintf(inst->name, sizeof inst->name, "%s", instanceName ? instanceName : "");
     inst->logging_on = loggingOn;
-    inst->s.magic = PLANT_STATE_MAGIC;
-    inst->s.size = sizeof(PlantState);
-    model_defaults(&inst->s);
-    plant_start(&inst->s, 0.0);
-    inst->mode = MODE_INSTANTIATED;
+    instance_defaults(inst);
     return inst;
 }
 
@@ -123,11 +85,19 @@ fmi3Status fmi3ExitInitializationMode(fmi3Instance instance)
     plant_start(&inst->s, inst->s.t0);
     model_initialize(&inst->s);
     model_outputs(&inst->s);
+    if (inst->model_exchange) {
+        /* ME integrates an ODE: a plant whose noise is on cannot be one. */
+        double g[MODEL_NX];
+        if (model_diffusion(&inst->s, plant_time(&inst->s), inst->s.x, g))
+            return fail(inst, "fmi3ExitInitializationMode",
+                        "the plant's noise is on (non-zero diffusion); Model Exchange integrates the drift "
+                        "only, so run it as Co-Simulation or set the noise to zero");
+        inst->mode = MODE_EVENT;
+        return fmi3OK;
+    }
     inst->mode = MODE_STEP;
     return fmi3OK;
 }
-
-fmi3Status fmi3EnterEventMode(fmi3Instance instance) { UNSUPPORTED(fmi3EnterEventMode); }
 
 fmi3Status fmi3Terminate(fmi3Instance instance)
 {
@@ -137,82 +107,77 @@ fmi3Status fmi3Terminate(fmi3Instance instance)
 
 fmi3Status fmi3Reset(fmi3Instance instance)
 {
-    Instance *inst = (Instance *)instance;
-    model_defaults(&inst->s);
-    plant_start(&inst->s, 0.0);
-    inst->mode = MODE_INSTANTIATED;
+    instance_defaults((Instance *)instance);
     return fmi3OK;
 }
 
-fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference valueReferences[],
-                          size_t nValueReferences, fmi3Float64 values[], size_t nValues)
-{
-    Instance *inst = (Instance *)instance;
-    size_t n;
-    if (nValues != nValueReferences) return fail(inst, "fmi3GetFloat64", "nValues != nValueReferences");
-    for (n = 0; n < nValueReferences; n++)
-        if (plant_get_real(&inst->s, valueReferences[n], &values[n])) return fail(inst, "fmi3GetFloat64", "unknown value reference");
-    return fmi3OK;
-}
-
-fmi3Status fmi3SetFloat64(fmi3Instance instance, const fmi3ValueReference valueReferences[],
-                          size_t nValueReferences, const fmi3Float64 values[], size_t nValues)
-{
-    Instance *inst = (Instance *)instance;
-    size_t n;
-    if (nValues != nValueReferences) return fail(inst, "fmi3SetFloat64", "nValues != nValueReferences");
-    for (n = 0; n < nValueReferences; n++)
-        if (plant_set_real(&inst->s, valueReferences[n], values[n])) return fail(inst, "fmi3SetFloat64", "unknown value reference");
-    return fmi3OK;
-}
-
-fmi3Status fmi3GetInt32(fmi3Instance instance, const fmi3ValueReference valueReferences[],
-                        size_t nValueReferences, fmi3Int32 values[], size_t nValues)
-{
-    Instance *inst = (Instance *)instance;
-    size_t n;
-    if (nValues != nValueReferences) return fail(inst, "fmi3GetInt32", "nValues != nValueReferences");
-    for (n = 0; n < nValueReferences; n++)
-        if (plant_get_int(&inst->s, valueReferences[n], &values[n])) return fail(inst, "fmi3GetInt32", "unknown value reference");
-    return fmi3OK;
-}
-
-fmi3Status fmi3SetInt32(fmi3Instance instance, const fmi3ValueReference valueReferences[],
-                        size_t nValueReferences, const fmi3Int32 values[], size_t nValues)
-{
-    Instance *inst = (Instance *)instance;
-    size_t n;
-    if (nValues != nValueReferences) return fail(inst, "fmi3SetInt32", "nValues != nValueReferences");
-    for (n = 0; n < nValueReferences; n++)
-        if (plant_set_int(&inst->s, valueReferences[n], values[n])) return fail(inst, "fmi3SetInt32", "unknown value reference");
-    return fmi3OK;
-}
-
-/* Types this plant family has no variables of: zero references is OK. */
-#define NO_VARS_GET(T)                                                                            \
-    fmi3Status fmi3Get##T(fmi3Instance instance, const fmi3ValueReference valueReferences[],     \
-                          size_t nValueReferences, fmi3##T values[], size_t nValues)             \
-    {                                                                                             \
-        (void)valueReferences; (void)values; (void)nValues;                                      \
-        return nValueReferences ? fail((Instance *)instance, "fmi3Get" #T, "no such variables") : fmi3OK; \
+/* One getter/setter pair per FMI 3.0 type, over the runtime's typed helpers.
+ * Getters compute ME outputs first; setters mark them stale. */
+#define TYPED_ACCESS(T, ctype, get, set)                                                          \
+    fmi3Status fmi3Get##T(fmi3Instance instance, const fmi3ValueReference valueReferences[],      \
+                          size_t nValueReferences, fmi3##T values[], size_t nValues)              \
+    {                                                                                              \
+        Instance *inst = (Instance *)instance;                                                     \
+        size_t n;                                                                                  \
+        if (nValues != nValueReferences) return fail(inst, "fmi3Get" #T, "nValues != nValueReferences"); \
+        if (inst->model_exchange && inst->outputs_stale) {                                         \
+            model_outputs(&inst->s);                                                               \
+            inst->outputs_stale = 0;                                                               \
+        }                                                                                          \
+        for (n = 0; n < nValueReferences; n++) {                                                   \
+            ctype v;                                                                               \
+            if (get(&inst->s, valueReferences[n], &v)) return fail(inst, "fmi3Get" #T, "unknown value reference"); \
+            values[n] = (fmi3##T)v;                                                                \
+        }                                                                                          \
+        return fmi3OK;                                                                             \
+    }                                                                                              \
+    fmi3Status fmi3Set##T(fmi3Instance instance, const fmi3ValueReference valueReferences[],      \
+                          size_t nValueReferences, const fmi3##T values[], size_t nValues)        \
+    {                                                                                              \
+        Instance *inst = (Instance *)instance;                                                     \
+        size_t n;                                                                                  \
+        if (nValues != nValueReferences) return fail(inst, "fmi3Set" #T, "nValues != nValueReferences"); \
+        for (n = 0; n < nValueReferences; n++)                                                     \
+            if (set(&inst->s, valueReferences[n], (ctype)values[n])) return fail(inst, "fmi3Set" #T, "unknown value reference"); \
+        inst->outputs_stale = 1;                                                                   \
+        return fmi3OK;                                                                             \
     }
-#define NO_VARS_SET(T)                                                                            \
-    fmi3Status fmi3Set##T(fmi3Instance instance, const fmi3ValueReference valueReferences[],     \
-                          size_t nValueReferences, const fmi3##T values[], size_t nValues)       \
-    {                                                                                             \
-        (void)valueReferences; (void)values; (void)nValues;                                      \
-        return nValueReferences ? fail((Instance *)instance, "fmi3Set" #T, "no such variables") : fmi3OK; \
+TYPED_ACCESS(Float64, double, plant_get_real, plant_set_real)
+TYPED_ACCESS(Float32, float, plant_get_f32, plant_set_f32)
+TYPED_ACCESS(Int8, int8_t, plant_get_i8, plant_set_i8)
+TYPED_ACCESS(UInt8, uint8_t, plant_get_u8, plant_set_u8)
+TYPED_ACCESS(Int16, int16_t, plant_get_i16, plant_set_i16)
+TYPED_ACCESS(UInt16, uint16_t, plant_get_u16, plant_set_u16)
+TYPED_ACCESS(Int32, int32_t, plant_get_int, plant_set_int)
+TYPED_ACCESS(UInt32, uint32_t, plant_get_u32, plant_set_u32)
+TYPED_ACCESS(Int64, int64_t, plant_get_i64, plant_set_i64)
+TYPED_ACCESS(UInt64, uint64_t, plant_get_u64, plant_set_u64)
+TYPED_ACCESS(Boolean, int, plant_get_bool, plant_set_bool)
+
+fmi3Status fmi3GetString(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+                         size_t nValueReferences, fmi3String values[], size_t nValues)
+{
+    Instance *inst = (Instance *)instance;
+    size_t n;
+    if (nValues != nValueReferences) return fail(inst, "fmi3GetString", "nValues != nValueReferences");
+    for (n = 0; n < nValueReferences; n++)
+        if (plant_get_string(&inst->s, valueReferences[n], &values[n])) return fail(inst, "fmi3GetString", "unknown value reference");
+    return fmi3OK;
+}
+
+fmi3Status fmi3SetString(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+                         size_t nValueReferences, const fmi3String values[], size_t nValues)
+{
+    Instance *inst = (Instance *)instance;
+    size_t n;
+    if (nValues != nValueReferences) return fail(inst, "fmi3SetString", "nValues != nValueReferences");
+    for (n = 0; n < nValueReferences; n++) {
+        int rc = plant_set_string(&inst->s, valueReferences[n], values[n]);
+        if (rc == 2) return fail(inst, "fmi3SetString", "string longer than 255 bytes");
+        if (rc) return fail(inst, "fmi3SetString", "unknown value reference");
     }
-NO_VARS_GET(Float32) NO_VARS_SET(Float32)
-NO_VARS_GET(Int8) NO_VARS_SET(Int8)
-NO_VARS_GET(UInt8) NO_VARS_SET(UInt8)
-NO_VARS_GET(Int16) NO_VARS_SET(Int16)
-NO_VARS_GET(UInt16) NO_VARS_SET(UInt16)
-NO_VARS_GET(UInt32) NO_VARS_SET(UInt32)
-NO_VARS_GET(Int64) NO_VARS_SET(Int64)
-NO_VARS_GET(UInt64) NO_VARS_SET(UInt64)
-NO_VARS_GET(Boolean) NO_VARS_SET(Boolean)
-NO_VARS_GET(String) NO_VARS_SET(String)
+    return fmi3OK;
+}
 
 fmi3Status fmi3GetBinary(fmi3Instance instance, const fmi3ValueReference valueReferences[],
                          size_t nValueReferences, size_t valueSizes[], fmi3Binary values[], size_t nValues)
@@ -277,6 +242,7 @@ fmi3Status fmi3SetFMUState(fmi3Instance instance, fmi3FMUState FMUState)
     Instance *inst = (Instance *)instance;
     if (!FMUState) return fail(inst, "fmi3SetFMUState", "NULL state");
     memcpy(&inst->s, FMUState, sizeof(PlantState));
+    inst->outputs_stale = 1;
     return fmi3OK;
 }
 
@@ -356,42 +322,6 @@ fmi3Status fmi3SetShiftFraction(CLOCK_ARGS, const fmi3UInt64 counters[], const f
 
 fmi3Status fmi3EvaluateDiscreteStates(fmi3Instance instance) { UNSUPPORTED(fmi3EvaluateDiscreteStates); }
 
-fmi3Status fmi3UpdateDiscreteStates(fmi3Instance instance, fmi3Boolean *discreteStatesNeedUpdate,
-                                    fmi3Boolean *terminateSimulation,
-                                    fmi3Boolean *nominalsOfContinuousStatesChanged,
-                                    fmi3Boolean *valuesOfContinuousStatesChanged,
-                                    fmi3Boolean *nextEventTimeDefined, fmi3Float64 *nextEventTime)
-{
-    (void)discreteStatesNeedUpdate; (void)terminateSimulation; (void)nominalsOfContinuousStatesChanged;
-    (void)valuesOfContinuousStatesChanged; (void)nextEventTimeDefined; (void)nextEventTime;
-    UNSUPPORTED(fmi3UpdateDiscreteStates);
-}
-
-fmi3Status fmi3EnterContinuousTimeMode(fmi3Instance instance) { UNSUPPORTED(fmi3EnterContinuousTimeMode); }
-
-fmi3Status fmi3CompletedIntegratorStep(fmi3Instance instance, fmi3Boolean noSetFMUStatePriorToCurrentPoint,
-                                       fmi3Boolean *enterEventMode, fmi3Boolean *terminateSimulation)
-{
-    (void)noSetFMUStatePriorToCurrentPoint; (void)enterEventMode; (void)terminateSimulation;
-    UNSUPPORTED(fmi3CompletedIntegratorStep);
-}
-
-fmi3Status fmi3SetTime(fmi3Instance instance, fmi3Float64 time) { (void)time; UNSUPPORTED(fmi3SetTime); }
-
-#define STATES_UNSUPPORTED(fn, T)                                                   \
-    fmi3Status fn(fmi3Instance instance, T values[], size_t n)                     \
-    { (void)values; (void)n; UNSUPPORTED(fn); }
-STATES_UNSUPPORTED(fmi3SetContinuousStates, const fmi3Float64)
-STATES_UNSUPPORTED(fmi3GetContinuousStateDerivatives, fmi3Float64)
-STATES_UNSUPPORTED(fmi3GetEventIndicators, fmi3Float64)
-STATES_UNSUPPORTED(fmi3GetContinuousStates, fmi3Float64)
-STATES_UNSUPPORTED(fmi3GetNominalsOfContinuousStates, fmi3Float64)
-
-fmi3Status fmi3GetNumberOfEventIndicators(fmi3Instance instance, size_t *nEventIndicators)
-{ (void)nEventIndicators; UNSUPPORTED(fmi3GetNumberOfEventIndicators); }
-fmi3Status fmi3GetNumberOfContinuousStates(fmi3Instance instance, size_t *nContinuousStates)
-{ (void)nContinuousStates; UNSUPPORTED(fmi3GetNumberOfContinuousStates); }
-
 fmi3Status fmi3EnterStepMode(fmi3Instance instance) { UNSUPPORTED(fmi3EnterStepMode); }
 
 fmi3Status fmi3GetOutputDerivatives(fmi3Instance instance, const fmi3ValueReference valueReferences[],
@@ -419,6 +349,8 @@ fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 currentCommunicationPoi
         return fail(inst, "fmi3DoStep", msg);
     }
     *lastSuccessfulTime = plant_time(&inst->s);
+    /* The step is complete; terminateSimulation is how FMI 3.0 lets the FMU ask to end. */
+    *terminateSimulation = plant_stop_requested(&inst->s, plant_time(&inst->s)) ? fmi3True : fmi3False;
     return fmi3OK;
 }
 

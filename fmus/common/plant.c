@@ -15,6 +15,13 @@
  * split points inside the same substep the pieces are consistent but share
  * N2, so they are not independent bridge increments (an O(dt) approximation
  * that only matters inside a single internal substep).
+ *
+ * State events (MODEL_NZ > 0, deterministic plants only): after each RK4
+ * piece the event indicators are compared with those at its start; a crossing
+ * is bracketed by bisection on the substep fraction (PLANT_EVENT_TOL), the
+ * state is integrated to the right end of the bracket (where the indicator has
+ * crossed), model_event runs there, and the piece goes on from that point.
+ * Plants without event indicators take exactly the same path as before.
  */
 #include <math.h>
 #include <stdio.h>
@@ -23,6 +30,8 @@
 #include "plant.h"
 
 #define PLANT_SNAP 1e-8 /* substeps */
+#define PLANT_EVENT_TOL 1e-12 /* substeps: width of the bracket of a located event */
+#define PLANT_EVENTS_PER_PIECE 1000 /* guards against a Zeno plant looping forever */
 
 #ifdef MODEL_DETERMINISTIC
 /* A plant without noise defines MODEL_DETERMINISTIC in model.h instead of writing
@@ -86,6 +95,49 @@ static void rk4(PlantState *s, double t, double h)
         s->x[n] += h / 6.0 * (k1[n] + 2.0 * k2[n] + 2.0 * k3[n] + k4[n]);
 }
 
+#if MODEL_NZ > 0
+static int crossed(const double *z0, const double *z1)
+{
+    int k;
+    for (k = 0; k < MODEL_NZ; k++)
+        if ((z0[k] > 0.0 && z1[k] <= 0.0) || (z0[k] < 0.0 && z1[k] >= 0.0)) return 1;
+    return 0;
+}
+
+/* RK4 over fractions [a, b] of substep s->j with the crossings inside located. */
+static void rk4_with_events(PlantState *s, double a, double b)
+{
+    const double dt = MODEL_DT(s);
+    const double base = s->t0 + (double)s->j * dt;
+    double x0[MODEL_NX], z0[MODEL_NZ], z[MODEL_NZ];
+    int events = 0;
+    while (b > a && events < PLANT_EVENTS_PER_PIECE) {
+        const double ta = base + a * dt;
+        double lo = a, hi = b;
+        memcpy(x0, s->x, sizeof x0);
+        model_event_indicators(s, ta, x0, z0);
+        rk4(s, ta, (b - a) * dt);
+        model_event_indicators(s, base + b * dt, s->x, z);
+        if (!crossed(z0, z)) return;
+        while (hi - lo > PLANT_EVENT_TOL) {
+            const double mid = 0.5 * (lo + hi);
+            memcpy(s->x, x0, sizeof x0);
+            rk4(s, ta, (mid - a) * dt);
+            model_event_indicators(s, base + mid * dt, s->x, z);
+            if (crossed(z0, z))
+                hi = mid;
+            else
+                lo = mid;
+        }
+        memcpy(s->x, x0, sizeof x0);
+        rk4(s, ta, (hi - a) * dt);
+        model_event(s, base + hi * dt);
+        events++;
+        a = hi;
+    }
+}
+#endif
+
 static double bridge(double f, double w, double z, double dt)
 {
     if (f <= 0.0) return 0.0;
@@ -102,7 +154,12 @@ static void advance_piece(PlantState *s, double a, double b)
     double g[MODEL_NX], f[MODEL_NX];
     int n;
     if (!model_diffusion(s, t, s->x, g)) {
+#if MODEL_NZ > 0
+        (void)h;
+        rk4_with_events(s, a, b);
+#else
         rk4(s, t, h);
+#endif
         return;
     }
     model_derivatives(s, t, s->x, f);
@@ -158,8 +215,25 @@ int plant_do_step(PlantState *s, double tc, double h, char *msg, size_t msg_size
     return 0;
 }
 
+int plant_stop_requested(const PlantState *s, double t)
+{
+#ifdef MODEL_STOP_TIME
+    return t >= MODEL_STOP_TIME(s) - (PLANT_SNAP * MODEL_DT(s) + 1e-12 * fabs(t));
+#else
+    (void)s;
+    (void)t;
+    return 0;
+#endif
+}
+
 int plant_get_real(const PlantState *s, uint32_t vr, double *value)
 {
+    if (vr >= PLANT_VR_DERIVATIVE && vr < PLANT_VR_DERIVATIVE + MODEL_NX) {
+        double dxdt[MODEL_NX];
+        model_derivatives(s, plant_time(s), s->x, dxdt);
+        *value = dxdt[vr - PLANT_VR_DERIVATIVE];
+        return 0;
+    }
     if (vr >= MODEL_NR) return 1;
     *value = s->r[vr];
     return 0;
@@ -185,3 +259,57 @@ int plant_set_int(PlantState *s, uint32_t vr, int32_t value)
     s->i[vr - MODEL_NR] = value;
     return 0;
 }
+
+int plant_get_bool(const PlantState *s, uint32_t vr, int *value)
+{
+    if (vr < PLANT_VR_B || vr >= PLANT_VR_B + MODEL_NB) return 1;
+    *value = s->b[vr - PLANT_VR_B];
+    return 0;
+}
+
+int plant_set_bool(PlantState *s, uint32_t vr, int value)
+{
+    if (vr < PLANT_VR_B || vr >= PLANT_VR_B + MODEL_NB) return 1;
+    s->b[vr - PLANT_VR_B] = value != 0;
+    return 0;
+}
+
+int plant_get_string(const PlantState *s, uint32_t vr, const char **value)
+{
+    if (vr < PLANT_VR_S || vr >= PLANT_VR_S + MODEL_NS) return 1;
+    *value = s->str[vr - PLANT_VR_S];
+    return 0;
+}
+
+int plant_set_string(PlantState *s, uint32_t vr, const char *value)
+{
+    size_t n;
+    if (vr < PLANT_VR_S || vr >= PLANT_VR_S + MODEL_NS) return 1;
+    if (!value) value = "";
+    n = strlen(value);
+    if (n >= PLANT_STRING_SIZE) return 2;
+    memcpy(s->str[vr - PLANT_VR_S], value, n + 1);
+    return 0;
+}
+
+#define PLANT_TYPED_DEF(name, ctype, first, count)                          \
+    int plant_get_##name(const PlantState *s, uint32_t vr, ctype *value)   \
+    {                                                                       \
+        if (vr < (first) || vr >= (first) + (count)) return 1;             \
+        *value = s->name[vr - (first)];                                     \
+        return 0;                                                           \
+    }                                                                       \
+    int plant_set_##name(PlantState *s, uint32_t vr, ctype value)          \
+    {                                                                       \
+        if (vr < (first) || vr >= (first) + (count)) return 1;             \
+        s->name[vr - (first)] = value;                                      \
+        return 0;                                                           \
+    }
+PLANT_TYPED_DEF(f32, float, PLANT_VR_F32, MODEL_NF32)
+PLANT_TYPED_DEF(i8, int8_t, PLANT_VR_I8, MODEL_NI8)
+PLANT_TYPED_DEF(u8, uint8_t, PLANT_VR_U8, MODEL_NU8)
+PLANT_TYPED_DEF(i16, int16_t, PLANT_VR_I16, MODEL_NI16)
+PLANT_TYPED_DEF(u16, uint16_t, PLANT_VR_U16, MODEL_NU16)
+PLANT_TYPED_DEF(u32, uint32_t, PLANT_VR_U32, MODEL_NU32)
+PLANT_TYPED_DEF(i64, int64_t, PLANT_VR_I64, MODEL_NI64)
+PLANT_TYPED_DEF(u64, uint64_t, PLANT_VR_U64, MODEL_NU64)
