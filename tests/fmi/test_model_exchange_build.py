@@ -14,6 +14,15 @@ from fmpy.validation import validate_fmu
 
 from cosim.fmi import build_fmu, list_models, validate
 
+def _log(env, name, status, category, message) -> None:
+    """An explicit logger for every FMPy call that may log.
+
+    FMPy's native logger proxy keeps one global pointer to the last Python logger
+    registered; cosim's slaves register theirs, so once such a slave is gone an FMU
+    logging through FMPy's default callbacks would call freed memory.  Passing a
+    logger makes FMPy register a live one for the call."""
+
+
 ME_PLANTS = ["AffineNonlinear2", "BouncingBall", "CartPendulum", "LagWithStop", "MassSpringDamper",
              "MassSpringDamper3", "ModeCounter", "RobotArm"]
 CS_ONLY = ["NonStrictStochastic2", "StochasticMassSpringDamper"]  # noise on by default: SDEs
@@ -54,8 +63,8 @@ def test_model_exchange_build_equals_cosimulation_build(model):
     # a margin of 20 while a wrong derivative, state order or stale output is off by > 1e-3.
     path = str(build_fmu(model))
     start = SMOOTH[model]
-    cs = simulate_fmu(path, fmi_type="CoSimulation", stop_time=3.0, output_interval=0.01, start_values=start)
-    me = simulate_fmu(path, fmi_type="ModelExchange", stop_time=3.0, output_interval=0.01,
+    cs = simulate_fmu(path, logger=_log, fmi_type="CoSimulation", stop_time=3.0, output_interval=0.01, start_values=start)
+    me = simulate_fmu(path, logger=_log, fmi_type="ModelExchange", stop_time=3.0, output_interval=0.01,
                       start_values=start, relative_tolerance=RTOL)
     assert len(cs) == len(me) == 301
     np.testing.assert_allclose(me["time"], cs["time"], rtol=0, atol=1e-12)
@@ -70,7 +79,7 @@ def test_model_exchange_build_equals_cosimulation_build(model):
 def test_model_exchange_refuses_a_plant_whose_noise_is_on():
     path = str(build_fmu("MassSpringDamper"))
     with pytest.raises(Exception, match="fmi2ExitInitializationMode"):
-        simulate_fmu(path, fmi_type="ModelExchange", stop_time=0.1, start_values={"sigma": 0.2})
+        simulate_fmu(path, logger=_log, fmi_type="ModelExchange", stop_time=0.1, start_values={"sigma": 0.2})
 
 
 def _bounce_times(g: float, e: float, h0: float, n: int) -> np.ndarray:
@@ -87,7 +96,7 @@ def test_bouncing_ball_bounce_times_match_analytic(fmi_type, tol):
     # measured 7e-8 s.
     path = str(build_fmu("BouncingBall"))
     kw = {"relative_tolerance": 1e-8} if fmi_type == "ModelExchange" else {}
-    r = simulate_fmu(path, fmi_type=fmi_type, stop_time=3.0, output_interval=0.01,
+    r = simulate_fmu(path, logger=_log, fmi_type=fmi_type, stop_time=3.0, output_interval=0.01,
                      start_values={"e": 0.7, "h0": 1.5}, output=["h", "v", "t_bounce", "bounces"], **kw)
     times = np.unique(r["t_bounce"][r["t_bounce"] > 0])
     expected = _bounce_times(9.81, 0.7, 1.5, 20)

@@ -10,6 +10,16 @@ from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave, fmi2Discard, fmi2LastSuccessfulTime, fmi2Terminated
 
 from cosim.fmi import build_fmu, extract_fmu
+from cosim.fmi.callbacks import fmi2_callbacks
+
+def _log(env, name, status, category, message) -> None:
+    """An explicit logger for every FMPy call that may log.
+
+    FMPy's native logger proxy keeps one global pointer to the last Python logger
+    registered; cosim's slaves register theirs, so once such a slave is gone an FMU
+    logging through FMPy's default callbacks would call freed memory.  Passing a
+    logger makes FMPy register a live one for the call."""
+
 
 RATE, CAPACITY = 0.7, 0.3  # ModeCounter defaults
 
@@ -41,7 +51,7 @@ def test_mode_counter_variables_have_their_fmi_types():
 @pytest.mark.parametrize("fmi_type", ["CoSimulation", "ModelExchange"])
 @pytest.mark.parametrize("mode, increment", [(1, 1), (2, 3)])
 def test_mode_counter_counts_as_the_analytic_floor(fmi_type, mode, increment):
-    r = simulate_fmu(str(build_fmu("ModeCounter")), fmi_type=fmi_type, stop_time=2.95, output_interval=0.01,
+    r = simulate_fmu(str(build_fmu("ModeCounter")), logger=_log, fmi_type=fmi_type, stop_time=2.95, output_interval=0.01,
                      start_values={"mode": mode, "increment": increment, "offset": 5},
                      output=["level", "count", "total", "odd"], relative_tolerance=1e-9)
     assert r.dtype["count"] == np.int32 and r.dtype["total"] == np.int32 and r.dtype["odd"] == np.bool_
@@ -64,7 +74,8 @@ def test_mode_counter_boolean_input_disables_and_string_reads_back():
     vr = {v.name: v.valueReference for v in md.modelVariables}
     fmu = FMU2Slave(guid=md.guid, unzipDirectory=str(extract_fmu(path)),
                     modelIdentifier=md.coSimulation.modelIdentifier, instanceName="typed")
-    fmu.instantiate()
+    callbacks = fmi2_callbacks(fmu.instanceName)  # kept alive while the FMU may log
+    fmu.instantiate(callbacks=callbacks)
     try:
         fmu.setupExperiment(startTime=0.0)
         fmu.enterInitializationMode()
@@ -94,9 +105,9 @@ def test_mode_counter_boolean_input_disables_and_string_reads_back():
 @pytest.mark.parametrize("t_stop, cs_end", [(1.5, 1.5), (1.234, 1.24)])
 def test_stop_requesting_plant_stops_at_its_time(t_stop, cs_end):
     path = str(build_fmu("LagWithStop"))
-    cs = simulate_fmu(path, fmi_type="CoSimulation", stop_time=3.0, output_interval=0.01,
+    cs = simulate_fmu(path, logger=_log, fmi_type="CoSimulation", stop_time=3.0, output_interval=0.01,
                       start_values={"t_stop": t_stop})
-    me = simulate_fmu(path, fmi_type="ModelExchange", stop_time=3.0, output_interval=0.01,
+    me = simulate_fmu(path, logger=_log, fmi_type="ModelExchange", stop_time=3.0, output_interval=0.01,
                       start_values={"t_stop": t_stop}, relative_tolerance=1e-10)
     # CS: the first communication point at or after t_stop; ME: a time event at t_stop itself.
     assert cs["time"][-1] == pytest.approx(cs_end, abs=1e-12)
@@ -111,7 +122,8 @@ def test_stop_request_is_discard_with_terminated_status():
     md = read_model_description(str(path))
     fmu = FMU2Slave(guid=md.guid, unzipDirectory=str(extract_fmu(path)),
                     modelIdentifier=md.coSimulation.modelIdentifier, instanceName="stop")
-    fmu.instantiate()
+    callbacks = fmi2_callbacks(fmu.instanceName)  # kept alive while the FMU may log
+    fmu.instantiate(callbacks=callbacks)
     try:
         fmu.setupExperiment(startTime=0.0)
         fmu.enterInitializationMode()
