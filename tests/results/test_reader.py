@@ -10,7 +10,7 @@ import pandas as pd
 import pytest
 
 from cosim.errors import ConfigError
-from cosim.results import (ResultFolder, ResultStore, ResultsMissing, SignalsMissing, is_result_dir, write_json,
+from cosim.results import (RunRecord, StoredRun, encode_signals, table_columns, ResultFolder, ResultStore, ResultsMissing, SignalsMissing, is_result_dir, write_json,
                            write_parquet)
 
 REPO = Path(__file__).resolve().parents[2]
@@ -26,12 +26,13 @@ def folder(tmp_path: Path) -> Path:
     """Three stored runs, of which pipeline.json names two, in the order b, a."""
     store = ResultStore(tmp_path / "demo")
     for rid, variant, scale in (("a", "one", 1.0), ("b", "two", 2.0), ("old", "one", 3.0)):
-        record = {"run_id": rid, "pipeline": "demo", "variant": variant, "seed": None, "params": "{}",
-                  "status": "ok", "error": "", "wall_s": 0.5}
+        record = RunRecord(run_id=rid, pipeline="demo", variant=variant, seed=None, params="{}", status="ok",
+                           error="", wall_s=0.5, fmu_hashes="{}", cosim_version="0", started="", finished="")
         events = pd.DataFrame({"run_id": [rid], "time": [0.25], "component": ["tx"], "kind": ["transmit"],
                                "value": [1.0], "localized": [True]})
         metrics = pd.DataFrame({"run_id": [rid], "variant": [variant], "metric": ["rms"], "value": [scale]})
-        store.write_run(record, _signals(rid, scale), events, metrics)
+        store.write_run(StoredRun(record, table_columns(events), table_columns(metrics)),
+                        encode_signals(_signals(rid, scale)))
     store.finalize(["a", "b", "old"])
     write_json({"spec": {"name": "demo"}, "source": "/x/demo.yaml", "run_ids": ["b", "a"],
                 "units": {"p.x": "m", "c.u": "N"}}, store.root / "pipeline.json", sort_keys=False)
