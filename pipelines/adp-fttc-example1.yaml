@@ -68,7 +68,7 @@ report:
   tables:
     - {title: "Metrics per variant", by: [variant], stat: mean}
   scorecard:
-    - {name: "transmissions in 70 s (BEETS)", paper: 367, measured: "mean(transmissions, variant=beets)", test: "within 20%", note: "count of transmit events of trig"}
+    - {name: "transmissions in 70 s (BEETS)", paper: 367, measured: "mean(transmissions, variant=beets)", test: "within 10%", note: "count of transmit events of trig"}
     - {name: "final critic weights", paper: [0.211, 0.108, 0.001, 0.008, 0.008, 0.004], measured: "final(ctrl.W, variant=beets)", test: "abs <= 0.05"}
     - {name: "observation error stays below 0.01 after (x1)", paper: 30, measured: "mean(obs_err_settle_e1, variant=beets)", test: "abs <= 10", unit: s, note: "threshold 0.01 is ours"}
     - {name: "observation error stays below 0.01 after (x2)", paper: 30, measured: "mean(obs_err_settle_e2, variant=beets)", test: "abs <= 10", unit: s, note: "threshold 0.01 is ours"}
@@ -76,8 +76,8 @@ report:
     - {name: "tracking RMS of e1 after 20 s (BEETS)", paper: "tracks d", measured: "mean(tracking_rms_e1_after_20s, variant=beets)", test: "< 0.05", note: "0.05 = amplitude of d, our threshold"}
     - {name: "compensation improves tracking (RMS e1: with < without)", paper: "without: degraded", measured: "mean(tracking_rms_e1, variant=beets) < mean(tracking_rms_e1, variant=beets_no_compensation)", test: "true"}
     - {name: "compensation keeps the input smaller (max |u|: with < without)", paper: "with: bounded", measured: "mean(input_max, variant=beets) < mean(input_max, variant=beets_no_compensation)", test: "true"}
-    - {name: "minimum inter-event time >= T (no Zeno)", paper: 0.01, measured: "mean(iet_min, variant=beets)", test: ">= 0.0099", unit: s}
-    - {name: "transmissions, periodic every T", paper: 7001, measured: "mean(transmissions, variant=periodic)", test: info}
+    - {name: "minimum inter-event time >= T (no Zeno)", claim: by_construction, reason: "BEETS is evaluated every T = 0.01 s, so transmissions are at least T apart whatever the controller does", paper: 0.01, measured: "mean(iet_min, variant=beets)", test: ">= 0.0099", unit: s}
+    - {name: "transmissions, periodic every T", ours: 7001, measured: "mean(transmissions, variant=periodic)", test: info}
     - {name: "transmissions, discounted LQR with BEETS", measured: "mean(transmissions, variant=lqr)", test: info}
     - {name: "tracking RMS e1, discounted LQR", measured: "mean(tracking_rms_e1, variant=lqr)", test: info}
   notes:

@@ -95,19 +95,19 @@ report:
   scorecard:
     - {name: "x1 tracks y_d (RMS of z1 after 5 s)", paper: "small (Figure 2)", measured: "mean(rms_z1, variant=relative_csch)", test: "< 0.1", note: "threshold 0.1 (10 % of the reference amplitude) is ours"}
     - {name: "mean-square error of z1 after 5 s, E[(1/15) int_5^20 z1^2 dt]", paper: "-", measured: "mean(ise_z1_late, variant=relative_csch) / 15", test: "< 0.01", note: "ise_z1_late = int_5^20 z1^2 dt per run; threshold ours"}
-    - {name: "z1 enters |z1| <= 0.2 for good before t = 10 s (slowest seed)", paper: "finite time (Figure 3)", measured: "max(settling_z1_02, variant=relative_csch)", test: "< 10", nan_fails: true, unit: s, note: "settling time = last exit from the band (nan fails); the band radius is ours"}
+    - {name: "z1 enters |z1| <= 0.2 for good before t = 10 s (slowest seed)", claim: by_construction, reason: "z1(0) = 0 and |z1| never reaches 0.2, so the band is never left: vacuous", paper: "finite time (Figure 3)", measured: "max(settling_z1_02, variant=relative_csch)", test: "< 10", nan_fails: true, unit: s, note: "settling time = last exit from the band (nan fails); the band radius is ours"}
     - {name: "z1 enters |z1| <= 0.1 for good before t = 10 s (slowest seed)", paper: "finite time (Figure 3)", measured: "max(settling_z1_01, variant=relative_csch)", test: "< 10", nan_fails: true, unit: s, note: "a tighter band than the residual set our gains reach: see the next row"}
     - {name: "radius of the residual set: max |z1| after 5 s, 95 % quantile over seeds", paper: "small residual set", measured: "q95(max_abs_z1_late, variant=relative_csch)", test: "info"}
     - {name: "second moment of z1 after 10 s bounded (95 % quantile over seeds of the RMS)", paper: "bounded in probability", measured: "q95(rms_z1_after_10s, variant=relative_csch)", test: "< 0.15"}
-    - {name: "u(v) differs from v through the nonlinearity", paper: "Figure 4", measured: "mean(max_abs_u_minus_v, variant=relative_csch)", test: "> 0.1"}
+    - {name: "u(v) differs from v through the nonlinearity", claim: by_construction, reason: "a property of the actuator nonlinearity (dead-zone/hysteresis) itself, not of the controller", paper: "Figure 4", measured: "mean(max_abs_u_minus_v, variant=relative_csch)", test: "> 0.1"}
     - {name: "v is piecewise constant against varpi: fewer transmissions than periodic", paper: "Figure 5", measured: "mean(triggers, variant=relative_csch) < mean(triggers, variant=periodic)", test: "true"}
     - {name: "communication saving against periodic sending (H = 0.01 s)", paper: "saving claimed, no number", measured: "mean(saving_vs_periodic, variant=relative_csch)", test: "> 0.5"}
-    - {name: "xi2 bounded", paper: "Figure 6", measured: "peak(ctrl.xi[1], variant=relative_csch)", test: "< 1"}
-    - {name: "N(xi2) bounded", paper: "Figure 6", measured: "peak(ctrl.N[1], variant=relative_csch)", test: "< 10"}
+    - {name: "xi2 bounded", claim: by_construction, reason: "xi2 starts at 0 and barely moves (N(0) = 1 and h < 0 already give the right direction): a bound on a value that does not move", paper: "Figure 6", measured: "peak(ctrl.xi[1], variant=relative_csch)", test: "< 1"}
+    - {name: "N(xi2) bounded", claim: by_construction, reason: "N(xi2) stays near N(0) = 1 as xi2 barely moves: a bound on a value that does not move", paper: "Figure 6", measured: "peak(ctrl.N[1], variant=relative_csch)", test: "< 10"}
     - {name: "x2 bounded", paper: "Figure 7", measured: "peak(plant.x[1], variant=relative_csch)", test: "< 5"}
-    - {name: "theta-hat bounded", paper: "Figure 8", measured: "peak(ctrl.theta[0], variant=relative_csch)", test: "< 10"}
+    - {name: "theta-hat bounded", claim: by_construction, reason: "theta-hat barely moves over 20 s: a finite-horizon bound on a slowly moving value", paper: "Figure 8", measured: "peak(ctrl.theta[0], variant=relative_csch)", test: "< 10"}
     - {name: "no Zeno: minimum located inter-event time over the whole ensemble", paper: "bounded away from 0 (Figure 9)", measured: "min_gap(events, component=trig, variant=relative_csch)", test: "> 1e-4", unit: s, note: "1e-4 s = 10 x the event location tolerance"}
-    - {name: "all runs finished", paper: "-", measured: "count(runs, status=failed)", test: "< 1"}
+    - {name: "all runs finished", claim: info, paper: "-", measured: "count(runs, status=failed)", test: "< 1"}
   notes:
     - "PLACEHOLDER (ours): every controller and trigger gain, the horizon 20 s, the RBF layout, f1 = 0.1 x1 x2^2, f2 = x1 x2 - 0.5 x2, g1 = 0.1 x1 cos x2, g2 = 0.2 x1 x2, the dead-zone (1 - 0.3 sin v)(v - 0.5) / (0.8 - 0.2 cos v)(v + 0.5) with break points 0.5."
     - "RECONSTRUCTED (spec), each a named option: the compensation signals (ctrl.compensation), the quartic-Lyapunov adaptive law, the virtual controls with N(xi_i), the Nussbaum function (ctrl.nussbaum: exp_cos, the default, or sq_cos), the placement of N(xi_n) in varpi (ctrl.control_form), the tanh smoothing of sig^(4 beta - 3) (ctrl.smoothing), the trigger rule with csch (trig.mu0, trig.mu1, trig.shift, trig.z0)."

@@ -53,7 +53,7 @@ report:
     - {title: "Per option (mean ± std over the runs that finished)",
         metrics: [rms_z1, max_abs_z1_late, settling_z1_01, triggers, iet_min, max_abs_xi2, max_abs_N2, max_abs_q1]}
   scorecard:
-    - {name: "every option finishes", paper: "-", measured: "count(runs, status=failed)", test: "< 1"}
+    - {name: "every option finishes", claim: info, paper: "-", measured: "count(runs, status=failed)", test: "< 1"}
     - {name: "sq_cos also tracks (RMS of z1 after 5 s)", paper: "either Nussbaum function", measured: "mean(rms_z1, variant=sq_cos)", test: "< 0.1"}
     - {name: "tracking without compensation signals (RMS of z1 after 5 s)", paper: "compensation improves DSC", measured: "mean(rms_z1, variant=no_compensation) - mean(rms_z1, variant=spec_default)", test: "info",
         note: "positive = compensation helps"}

@@ -110,8 +110,8 @@ report:
     - {name: "worst max |θ| / a2 over the sweep < 1", paper: 1.0, measured: "max(qmax_theta, variant=pt_nn) / 2.0", test: "< 1"}
     - {name: "worst max |ẋ| / b1 over the sweep < 1", paper: 1.0, measured: "max(qdmax_x, variant=pt_nn) / 2.5", test: "< 1"}
     - {name: "worst max |θ̇| / b2 over the sweep < 1", paper: 1.0, measured: "max(qdmax_theta, variant=pt_nn) / 3.0", test: "< 1"}
-    - {name: "worst max |F| / c1 over the sweep", paper: 1.0, measured: "max(umax_x, variant=pt_nn) / 30.0", test: "<= 1"}
-    - {name: "worst max |τ| / c2 over the sweep", paper: 1.0, measured: "max(umax_theta, variant=pt_nn) / 15.0", test: "<= 1"}
+    - {name: "worst max |F| / c1 over the sweep", claim: by_construction, reason: "u = c1·tanh(x3) cannot exceed c1 whatever the controller does", paper: 1.0, measured: "max(umax_x, variant=pt_nn) / 30.0", test: "<= 1"}
+    - {name: "worst max |τ| / c2 over the sweep", claim: by_construction, reason: "u = c2·tanh(x3) cannot exceed c2 whatever the controller does", paper: 1.0, measured: "max(umax_theta, variant=pt_nn) / 15.0", test: "<= 1"}
     - {name: "computed-torque PD: worst x convergence time", measured: "max(conv_time_x, variant=ct_pd)", test: info, unit: s}
     - {name: "computed-torque PD: worst θ convergence time", measured: "max(conv_time_theta, variant=ct_pd)", test: info, unit: s}
     - {name: "runs", measured: "count(runs)", test: info}

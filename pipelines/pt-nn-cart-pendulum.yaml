@@ -137,8 +137,8 @@ report:
       by: [variant]
       stat: mean
   scorecard:
-    - {name: "T_d as the paper reports it, 3π/(2 k_r), from the gains", paper: 0.5604, measured: "final(ctrl.Td[1], variant=pt_nn)", test: "within 0.1%", unit: s}
-    - {name: "T_d from the theorem's formula 3π/(2 η min(k_r, k_s)), from the gains", paper: 0.5604, measured: "final(ctrl.Td[0], variant=pt_nn)", test: "within 1%", unit: s, note: "1.185 s: the paper dropped η and the min"}
+    - {name: "T_d as the paper reports it, 3π/(2 k_r), from the gains", claim: by_construction, reason: "the paper's own arithmetic on the gains, recomputed; no simulation enters it", paper: 0.5604, measured: "final(ctrl.Td[1], variant=pt_nn)", test: "within 0.1%", unit: s}
+    - {name: "T_d from the theorem's formula 3π/(2 η min(k_r, k_s)), from the gains", claim: by_construction, reason: "arithmetic on the gains (the theorem's formula against the paper's number); no simulation enters it", paper: 0.5604, measured: "final(ctrl.Td[0], variant=pt_nn)", test: "within 1%", unit: s, note: "1.185 s: the paper dropped η and the min"}
     - {name: "x error within 0.02 after T_d = 0.5604 s", paper: 0.5604, measured: "mean(conv_time_x, variant=pt_nn)", test: "<= paper", nan_fails: true, unit: s, note: "nan: never converges (counts as failing)"}
     - {name: "θ error within 0.02 after T_d = 0.5604 s", paper: 0.5604, measured: "mean(conv_time_theta, variant=pt_nn)", test: "<= paper", nan_fails: true, unit: s}
     - {name: "x error within 0.02 after the formula's T_d = 1.185 s", paper: 1.185, measured: "mean(conv_time_x, variant=pt_nn)", test: "<= paper", nan_fails: true, unit: s}
@@ -146,12 +146,12 @@ report:
     - {name: "max |θ| / a2 < 1", paper: 1.0, measured: "max(qmax_theta, variant=pt_nn) / 2.0", test: "< 1"}
     - {name: "max |ẋ| / b1 < 1", paper: 1.0, measured: "max(qdmax_x, variant=pt_nn) / 2.5", test: "< 1"}
     - {name: "max |θ̇| / b2 < 1", paper: 1.0, measured: "max(qdmax_theta, variant=pt_nn) / 3.0", test: "< 1"}
-    - {name: "max |F| / c1 < 1", paper: 1.0, measured: "max(umax_x, variant=pt_nn) / 30.0", test: "<= 1", note: "u = c tanh(x3) rounds to c once |x3| > 19"}
-    - {name: "max |τ| / c2 < 1", paper: 1.0, measured: "max(umax_theta, variant=pt_nn) / 15.0", test: "<= 1"}
+    - {name: "max |F| / c1 < 1", claim: by_construction, reason: "u = c1·tanh(x3) cannot exceed c1 whatever the controller does", paper: 1.0, measured: "max(umax_x, variant=pt_nn) / 30.0", test: "<= 1", note: "u = c tanh(x3) rounds to c once |x3| > 19"}
+    - {name: "max |τ| / c2 < 1", claim: by_construction, reason: "u = c2·tanh(x3) cannot exceed c2 whatever the controller does", paper: 1.0, measured: "max(umax_theta, variant=pt_nn) / 15.0", test: "<= 1"}
     - {name: "faster convergence than the finite-time NN comparator (x)", paper: "faster", measured: "mean(conv_time_x, variant=pt_nn) < mean(conv_time_x, variant=ft_nn)", test: "true"}
     - {name: "higher accuracy than the comparator (RMS x)", paper: "higher", measured: "mean(rms_x, variant=pt_nn) < mean(rms_x, variant=ft_nn)", test: "true"}
     - {name: "higher accuracy than the comparator (RMS θ)", paper: "higher", measured: "mean(rms_theta, variant=pt_nn) < mean(rms_theta, variant=ft_nn)", test: "true"}
-    - {name: "bounded control smaller than the comparator's (max |F|)", paper: "bounded", measured: "mean(umax_x, variant=pt_nn) < mean(umax_x, variant=ft_nn)", test: "true"}
+    - {name: "bounded control smaller than the comparator's (max |F|)", claim: by_construction, reason: "the PT-NN input is c·tanh(·), bounded by c, the comparator's is not saturated", paper: "bounded", measured: "mean(umax_x, variant=pt_nn) < mean(umax_x, variant=ft_nn)", test: "true"}
     - {name: "smooth switch (tanh) changes the outcome (RMS x, tanh vs sign)", measured: "mean(rms_x, variant=pt_nn_tanh)", test: info}
     - {name: "literal printed matrices (RMS x)", measured: "mean(rms_x, variant=pt_nn_literal)", test: info}
     - {name: "wide bounds b, c (RMS x)", measured: "mean(rms_x, variant=pt_nn_wide)", test: info}

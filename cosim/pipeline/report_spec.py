@@ -14,6 +14,7 @@ keyword values may be bare words (``variant=beets``) or strings.
 from __future__ import annotations
 
 import ast
+import copy
 import re
 from dataclasses import dataclass
 from typing import Any, Literal, Union
@@ -208,12 +209,27 @@ def parse_test(text: str | None, tolerance: float | None = None) -> ClaimTest:
 
 # ---------------------------------------------------------------- models
 
+ClaimClass = Literal["measured", "by_construction", "info"]
+"""``measured``: evidence, counted in "N of M hold"; ``by_construction``: true whatever the
+controller does (shown with its ``reason``, never counted); ``info``: only shown."""
+
+BAND_SEPARATOR = "~"
+"""A band run of variant ``v`` under perturbation ``p`` is an ordinary run of variant ``v~p``."""
+
+
 class ClaimConfig(Strict):
     """A scorecard row: a claim of the paper, its value, what we measure and the test."""
 
     name: str = Field(description="what the paper claims, in a few words")
+    claim: ClaimClass | None = Field(
+        None, description="measured (counted as evidence) | by_construction (needs reason) | info; "
+                          "default: info when the test is info, else measured")
+    reason: str = Field("", description="why a by_construction claim holds whatever the controller does")
     paper: Union[float, list[float], str, None] = Field(
-        None, description="the paper's value (number or vector for numeric tests; text is only shown)")
+        None, description="the paper's value, and only the paper's (number or vector for numeric tests; "
+                          "text is only shown)")
+    ours: Union[float, list[float], str, None] = Field(
+        None, description="a number of ours shown beside the paper's (baseline, threshold, estimate)")
     measured: str = Field(description="expression over the results, e.g. mean(trigger_count, variant=beets)")
     variant: str | None = Field(None, description="default variant of the functions in measured")
     test: str | None = Field(None, description="'< 0.05', '>= paper', 'within 10%', 'abs <= 0.1', "
@@ -221,8 +237,21 @@ class ClaimConfig(Strict):
     tolerance: float | None = Field(None, ge=0, description="for 'within' (fraction) or 'abs' without a number")
     unit: str = ""
     note: str = ""
-    nan_fails: bool = Field(False, description="a non-finite measured value (e.g. never settled) fails "
-                                                "the claim instead of making it n/a")
+    nan_fails: bool | None = Field(
+        None, description="a non-finite value fails the claim (default for a single value); false: "
+                          "unknown instead; true: also an aggregate over runs of which some have no value fails")
+    band: dict[str, dict[str, Any]] = Field(
+        default_factory=dict,
+        description="robustness band: perturbation name -> --set style overrides (dotted path -> value) "
+                    "applied on top of every variant the claim measures; each is run as variant "
+                    "'<variant>~<name>' and the claim holds only over the whole band")
+
+    @property
+    def kind(self) -> ClaimClass:
+        """The claim's class (its default resolved)."""
+        if self.claim is not None:
+            return self.claim
+        return "info" if parse_test(self.test, self.tolerance).kind == "info" else "measured"
 
     @field_validator("measured")
     @classmethod
@@ -231,6 +260,16 @@ class ClaimConfig(Strict):
             parse_measured(v)
         except ConfigError as exc:
             raise ValueError(exc.message) from None
+        return v
+
+    @field_validator("band")
+    @classmethod
+    def _band_names(cls, v: dict[str, dict[str, Any]]) -> dict[str, dict[str, Any]]:
+        for name, sets in v.items():
+            if not re.fullmatch(r"[A-Za-z0-9_.+-]+", name):
+                raise ValueError(f"band perturbation {name!r}: use letters, digits and _ . + - only")
+            if not sets:
+                raise ValueError(f"band perturbation {name!r} overrides nothing")
         return v
 
     @model_validator(mode="after")
@@ -242,7 +281,61 @@ class ClaimConfig(Strict):
         needs_paper = t.kind in ("within", "abs") or (t.kind == "compare" and t.value is None)
         if needs_paper and not isinstance(self.paper, (int, float, list)):
             raise ValueError(f"test {self.test!r} compares with the paper value, so paper must be a number or vector")
+        if self.kind == "by_construction" and not self.reason.strip():
+            raise ValueError("a by_construction claim needs a reason (why it holds whatever the controller does)")
+        if self.kind != "info" and t.kind == "info":
+            raise ValueError(f"a {self.kind} claim needs a test ('< X', 'within 10%', 'true', ...)")
+        if self.band and self.kind == "info":
+            raise ValueError("an info claim has no verdict, so it cannot carry a band")
         return self
+
+    def variants_measured(self) -> list[str]:
+        """Every variant the expression reads (its ``variant=`` words and the default)."""
+        out = [] if self.variant is None else [self.variant]
+        for node in ast.walk(parse_measured(self.measured)):
+            if isinstance(node, ast.Call):
+                for kw in node.keywords:
+                    if kw.arg == "variant" and (name := reference_text(kw.value)) is not None:
+                        out.append(name)
+        return list(dict.fromkeys(out))
+
+
+def band_variants(variants: dict[str, dict[str, Any]], claims: list[ClaimConfig]) -> dict[str, dict[str, Any]]:
+    """The extra variants ``<variant>~<perturbation>`` the claims' bands need, as variant documents.
+
+    Parameters
+    ----------
+    variants : variant name -> variant document (as in the pipeline, ``set`` etc.); ``{}`` is
+        read as the single variant ``base``
+    claims : the scorecard
+
+    Returns
+    -------
+    dict
+        name -> variant document: the measured variant's document with the perturbation's
+        overrides added to its ``set`` (they are applied after the variant's own).
+        Names already declared in ``variants`` are left to the declaration.
+    """
+    variants = variants or {"base": {}}
+    out: dict[str, dict[str, Any]] = {}
+    for c in claims:
+        if not c.band:
+            continue
+        measured = c.variants_measured() or list(variants)
+        for v in measured:
+            if v not in variants:
+                raise ConfigError(f"claim {c.name!r}: band of variant '{v}', which the pipeline does not define")
+            for p, sets in c.band.items():
+                name = f"{v}{BAND_SEPARATOR}{p}"
+                if name in variants:
+                    continue
+                doc = copy.deepcopy(variants[v])
+                doc["set"] = {**(doc.get("set") or {}), **copy.deepcopy(sets)}
+                doc["description"] = f"robustness band of '{v}': {p}"
+                if name in out and out[name] != doc:
+                    raise ConfigError(f"band perturbation '{p}' of variant '{v}' is defined differently by two claims")
+                out[name] = doc
+    return out
 
 
 FIGURE_KINDS: dict[str, str] = {

@@ -10,7 +10,7 @@ from cosim.pipeline.report_spec import FigureConfig
 from cosim.report.figures import figure_title, render_figure
 from cosim.report.resultset import ResultSet
 from cosim.report.scorecard import ClaimResult, evaluate_scorecard, tally
-from cosim.report.tables import comparison_table, default_tables, run_summary, scorecard_table
+from cosim.report.tables import comparison_table, default_tables, run_summary, scorecard_section
 from cosim.results import write_json
 
 FIGURES_DIR = "figures"
@@ -100,10 +100,7 @@ def render_report(result_dir: str | Path) -> Report:
 
     if rs.scorecard:
         report.scorecard = evaluate_scorecard(results)
-        t = report.tally
-        lines += ["## Scorecard", "",
-                  f"**{t['held']} of {t['total']} claims hold** ({t['failed']} do not, {t['na']} n/a).", "",
-                  scorecard_table(report.scorecard), ""]
+        lines += scorecard_section(report.scorecard, report.tally)
 
     lines += ["## Comparison", ""]
     for table in rs.tables or default_tables(results):

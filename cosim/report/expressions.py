@@ -12,9 +12,10 @@ import operator
 from typing import Any, Callable
 
 import numpy as np
+import pandas as pd
 
 from cosim.errors import CosimError
-from cosim.pipeline.report_spec import METRIC_AGGREGATES, parse_measured, reference_text
+from cosim.pipeline.report_spec import BAND_SEPARATOR, METRIC_AGGREGATES, parse_measured, reference_text
 from cosim.report.resultset import ResultSet
 
 Value = Any  # float | bool | np.ndarray
@@ -22,6 +23,10 @@ Value = Any  # float | bool | np.ndarray
 
 class Unavailable(CosimError):
     """The expression cannot be evaluated on these results (missing metric, no runs, ...)."""
+
+
+class Unknown(Unavailable):
+    """A value over runs of which some failed or have no value: not computed over the survivors."""
 
 
 _BIN: dict[type, Callable[[Any, Any], Any]] = {
@@ -32,12 +37,7 @@ _CMP: dict[type, Callable[[Any, Any], Any]] = {
 
 
 def _stat(fn: str, values: np.ndarray) -> float:
-    # the worst case is unknown when some run has no value (e.g. never settled)
-    if fn == "max" and np.isnan(values).any():
-        return float("nan")
-    values = values[~np.isnan(values)]
-    if values.size == 0:
-        return float("nan")
+    """A statistic over runs; ``values`` holds one finite value per run (the caller checks)."""
     if fn == "std":
         return float(np.std(values, ddof=1)) if values.size > 1 else float("nan")
     if fn.startswith("q"):
@@ -52,11 +52,26 @@ def _truth(v: Value) -> bool:
 
 
 class Evaluator:
-    """Evaluates measured expressions; ``variant`` is the default of ``variant=``."""
+    """Evaluates measured expressions; ``variant`` is the default of ``variant=``.
 
-    def __init__(self, results: ResultSet, variant: str | None = None) -> None:
+    Parameters
+    ----------
+    results : the result set
+    variant : default variant of the functions (None: every nominal variant)
+    perturbation : read the band runs ``<variant>~<perturbation>`` instead of the nominal ones
+    nan_fails : an aggregate over several runs of which some have no value (NaN) is NaN (so the
+        claim fails) when True; otherwise it is :class:`Unknown`
+
+    After a call, ``entered`` maps each variant read to (runs that entered, runs of the variant).
+    """
+
+    def __init__(self, results: ResultSet, variant: str | None = None, perturbation: str | None = None,
+                 nan_fails: bool = False) -> None:
         self.r = results
         self.variant = variant
+        self.perturbation = perturbation
+        self.nan_fails = nan_fails
+        self.entered: dict[str, tuple[int, int]] = {}
 
     def __call__(self, text: str) -> Value:
         return self._eval(parse_measured(text).body)
@@ -123,40 +138,65 @@ class Evaluator:
         return self._signal(fn, what, variant, kw)
 
     # ------------------------------------------------------------ functions
-    def _check_variant(self, variant: str | None) -> None:
-        if variant is not None and variant not in self.r.variants:
-            raise Unavailable(f"variant '{variant}' has no runs; variants: {', '.join(self.r.variants)}")
+    def _runs(self, variant: str | None) -> tuple[str, pd.DataFrame]:
+        """(label, every run of the selection, failed ones included) of a variant or of all."""
+        runs = self.r.runs
+        names = runs["variant"].astype(str)
+        if variant is None:
+            if self.perturbation is None:  # band runs never enter a nominal value
+                sel = runs[~names.str.contains(BAND_SEPARATOR, regex=False)]
+            else:
+                sel = runs[names.str.endswith(BAND_SEPARATOR + self.perturbation)]
+            label = "all" if self.perturbation is None else f"*{BAND_SEPARATOR}{self.perturbation}"
+        else:
+            label = variant if self.perturbation is None else f"{variant}{BAND_SEPARATOR}{self.perturbation}"
+            sel = runs[names == label]
+            if sel.empty:
+                known = [v for v in self.r.variants if BAND_SEPARATOR not in v or self.perturbation]
+                raise Unavailable(f"variant '{label}' has no runs; variants: {', '.join(known)}")
+        if sel.empty:
+            raise Unavailable(f"no runs{'' if self.perturbation is None else f' of band {self.perturbation!r}'}")
+        return label, sel
+
+    def _ok_ids(self, variant: str | None) -> list[str]:
+        """Ids of the selected runs; Unknown when some of them failed."""
+        label, runs = self._runs(variant)
+        failed = int((runs["status"] != "ok").sum())
+        self.entered[label] = (len(runs) - failed, len(runs))
+        if failed:
+            raise Unknown(f"{failed} of {len(runs)} runs of {label} failed")
+        return list(runs["run_id"])
 
     def _metric(self, fn: str, metric: str, variant: str | None) -> float:
-        self._check_variant(variant)
         m = self.r.metrics
         if metric not in set(m["metric"]):
             known = sorted(set(m["metric"]))
             raise Unavailable(f"metric '{metric}' not in the results; metrics: {', '.join(known) or 'none'}")
-        sel = m[m["metric"] == metric]
-        if variant is not None:
-            sel = sel[sel["variant"] == variant]
-        if sel.empty:
-            raise Unavailable(f"metric '{metric}' has no values for variant '{variant}'")
-        return _stat(fn, sel["value"].to_numpy(np.float64))
-
-    def _run_ids(self, variant: str | None) -> list[str]:
-        self._check_variant(variant)
-        ids = self.r.run_ids(variant)
-        if not ids:
-            raise Unavailable(f"no successful runs{f' of variant {variant!r}' if variant else ''}")
-        return ids
+        label, runs = self._runs(variant)
+        per_run = m[m["metric"] == metric].drop_duplicates("run_id", keep="last").set_index("run_id")["value"]
+        values = per_run.reindex(runs["run_id"]).to_numpy(np.float64)
+        finite = np.isfinite(values)
+        self.entered[label] = (int(finite.sum()), len(values))
+        failed = int((runs["status"] != "ok").sum())
+        if failed:
+            raise Unknown(f"{failed} of {len(values)} runs of {label} failed; {metric} is not taken "
+                          "over the survivors")
+        if finite.all():
+            return _stat(fn, values)
+        if values.size == 1 or self.nan_fails:
+            return float("nan")  # a measurement without a value (never settled, ...)
+        raise Unknown(f"{metric} has no value in {int((~finite).sum())} of {values.size} runs of {label}")
 
     def _count(self, what: str, variant: str | None, kw: dict[str, Any]) -> float:
         if what == "runs":
-            self._check_variant(variant)
-            runs = self.r.runs if variant is None else self.r.runs[self.r.runs["variant"] == variant]
+            label, runs = self._runs(variant)
+            self.entered[label] = (len(runs), len(runs))
             status = kw.get("status")
             return float(len(runs if status is None else runs[runs["status"] == status]))
         if what != "events":
             raise Unavailable(f"count() counts 'events' or 'runs', not '{what}'")
         counts = []
-        for rid in self._run_ids(variant):
+        for rid in self._ok_ids(variant):
             t = self.r.event_times(rid, kw.get("component"), kw.get("kind"))
             if kw.get("t_from") is not None:
                 t = t[t >= kw["t_from"]]
@@ -166,14 +206,14 @@ class Evaluator:
         return float(np.mean(counts))
 
     def _min_gap(self, variant: str | None, component: str | None, kind: str | None) -> float:
-        gaps = [np.diff(t) for rid in self._run_ids(variant)
+        gaps = [np.diff(t) for rid in self._ok_ids(variant)
                 if (t := self.r.event_times(rid, component, kind)).size > 1]
         if not gaps:
             raise Unavailable("fewer than two events in every run")
         return float(np.min(np.concatenate(gaps)))
 
     def _signal(self, fn: str, signal: str, variant: str | None, kw: dict[str, Any]) -> Value:
-        ids = self._run_ids(variant)
+        ids = self._ok_ids(variant)
         try:
             cols = self.r.expand([signal], ids[0])
         except CosimError as exc:
@@ -187,7 +227,7 @@ class Evaluator:
                 mask &= t <= kw["t_to"]
             if not mask.any():
                 raise Unavailable(f"no samples of {signal} in the window")
-            return float(np.nanmax(np.abs(v[:, mask, :])))
+            return float(np.max(np.abs(v[:, mask, :])))  # a NaN sample makes the peak NaN
         if fn == "final":
             per_run = v[:, -1, :]
         elif fn == "initial":
@@ -196,5 +236,5 @@ class Evaluator:
             if kw.get("t") is None:
                 raise Unavailable("at() needs t=")
             per_run = np.stack([[np.interp(kw["t"], t, run[:, j]) for j in range(run.shape[1])] for run in v])
-        mean = np.nanmean(per_run, axis=0)
+        mean = np.mean(per_run, axis=0)
         return float(mean[0]) if mean.size == 1 else mean

@@ -10,7 +10,7 @@ import pandas as pd
 
 from cosim.errors import ConfigError
 from cosim.metrics import METRIC_KINDS, aggregate, format_mean_std
-from cosim.pipeline.report_spec import TableConfig
+from cosim.pipeline.report_spec import BAND_SEPARATOR, TableConfig
 from cosim.report.resultset import ResultSet
 from cosim.report.scorecard import ClaimResult
 
@@ -73,6 +73,9 @@ def comparison_table(results: ResultSet, table: TableConfig) -> str:
     frame = metrics.drop(columns=[c for c in by if c in metrics.columns and c != "variant"])
     stats = aggregate(frame, runs, by=by)
     groups = list(dict.fromkeys(tuple(r) for r in stats[by].itertuples(index=False)))
+    if "variant" in by:  # band runs <variant>~<perturbation> are read by their claims only
+        pos = by.index("variant")
+        groups = [g for g in groups if BAND_SEPARATOR not in str(g[pos])]
     if "variant" in by:  # pipeline order
         pos = by.index("variant")
         order = {v: i for i, v in enumerate(results.variants)}
@@ -122,10 +125,15 @@ def run_summary(results: ResultSet) -> str:
     lines = [f"- **Pipeline:** `{spec.name}`" + (f" (from `{_shown_path(results.source)}`)" if results.source else "")]
     if spec.variants:
         names = results.variants + [v for v in spec.variants if v not in results.variants]
+        bands = [n for n in names if BAND_SEPARATOR in n]
+        names = [n for n in names if BAND_SEPARATOR not in n]
         lines.append("- **Variants:** " + "; ".join(
             f"`{name}`" + (f": {spec.variants[name].description.strip()}"
                            if name in spec.variants and spec.variants[name].description else "")
             for name in names))
+        if bands:
+            lines.append(f"- **Robustness-band runs** (variant{BAND_SEPARATOR}perturbation, read only by "
+                         f"the claims that declare them): " + ", ".join(f"`{b}`" for b in bands))
     else:
         lines.append("- **Variants:** `base` only")
     if spec.sweep is not None:
@@ -163,14 +171,55 @@ def run_summary(results: ResultSet) -> str:
     return "\n".join(lines)
 
 
+_HOLDS = {"yes": "✅ yes", "no": "❌ no", "unknown": "❔ unknown", "info": "–"}
+
+
 def scorecard_table(rows: list[ClaimResult]) -> str:
-    header = ["claim", "paper", "measured", "test", "holds", "note"]
+    """The measured claims: paper's value, ours, measured (with runs and band), test, verdict."""
+    with_band = any(r.band for r in rows)
+    header = ["claim", "paper", "ours", "measured", "runs", *(["band"] if with_band else []),
+              "test", "holds", "note"]
     body = []
     for r in rows:
-        holds = {"yes": "✅ yes", "no": "❌ no", "n/a": "n/a"}[r.holds]
         note = "; ".join(x for x in (r.reason, r.note) if x)
-        body.append([r.name, r.paper or "–", r.measured or "–", r.test, holds, note])
-    return markdown_table(header, body, ["l", "r", "r", "l", "l", "l"])
+        body.append([r.name, r.paper or "–", r.ours or "–", r.measured or "–", r.runs or "–",
+                     *([r.band or "–"] if with_band else []), r.test, _HOLDS[r.holds], note])
+    return markdown_table(header, body, ["l", "r", "r", "r", "r", *(["r"] if with_band else []), "l", "l", "l"])
+
+
+def construction_table(rows: list[ClaimResult]) -> str:
+    """Claims that hold whatever the controller does: shown with the reason, never counted."""
+    body = [[r.name, r.paper or "–", r.measured or "–", r.test, _HOLDS[r.holds], r.reason,
+             r.note or "–"] for r in rows]
+    return markdown_table(["claim", "paper", "measured", "test", "holds", "why by construction", "note"],
+                          body, ["l", "r", "r", "l", "l", "l", "l"])
+
+
+def info_table(rows: list[ClaimResult]) -> str:
+    """Rows shown for information (baselines, values without a test)."""
+    body = [[r.name, r.paper or "–", r.ours or "–", r.measured or r.reason or "–", r.runs or "–",
+             r.note or "–"] for r in rows]
+    return markdown_table(["quantity", "paper", "ours", "measured", "runs", "note"], body,
+                          ["l", "r", "r", "r", "r", "l"])
+
+
+def scorecard_section(rows: list[ClaimResult], t: dict[str, int]) -> list[str]:
+    """The Markdown lines of the ``## Scorecard`` section: the count over measured claims, then
+    the measured, by-construction and info tables."""
+    lines = ["## Scorecard", "",
+             f"**{t['held']} of {t['total']} measured claims hold** ({t['failed']} do not, "
+             f"{t['unknown']} unknown). Claims that hold by construction ({t['by_construction']}) and "
+             f"rows for information ({t['info']}) are shown apart and not counted.", ""]
+    measured = [r for r in rows if r.claim == "measured"]
+    if measured:
+        lines += [scorecard_table(measured), ""]
+    built = [r for r in rows if r.claim == "by_construction"]
+    if built:
+        lines += ["### Claims that hold by construction (not evidence)", "", construction_table(built), ""]
+    info = [r for r in rows if r.claim == "info"]
+    if info:
+        lines += ["### For information", "", info_table(info), ""]
+    return lines
 
 
 def _shown_path(source: str) -> str:

@@ -21,7 +21,7 @@ def test_report_rerenders_without_yaml(ensemble_dir: Path, ensemble_report, tmp_
     assert not source.exists()  # the fixture deleted the YAML it ran from
     result = CliRunner().invoke(report, [str(copy)])
     assert result.exit_code == 0, result.output
-    assert "6/11 claims hold" in result.output
+    assert "6/10 claims hold" in result.output
     text = (copy / "report.md").read_text()
     assert "## Scorecard" in text and "fine (n=3)" in text
     assert len(list((copy / "figures").glob("*.png"))) == 10

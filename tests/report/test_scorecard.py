@@ -21,8 +21,8 @@ EXPECTED = {
     "final position near 2": "no",
     "events counted": "yes",
     "no Zeno": "yes",
-    "ratio of rms": "n/a",
-    "missing metric": "n/a",
+    "ratio of rms": "info",
+    "missing metric": "unknown",
     "runs all ok": "yes",
 }
 
@@ -30,9 +30,10 @@ EXPECTED = {
 def test_rows_hold_and_fail_as_constructed(ensemble_report) -> None:
     got = {row.name: row.holds for row in ensemble_report.scorecard}
     assert got == EXPECTED
-    assert ensemble_report.tally == {"held": 6, "failed": 3, "na": 2, "tested": 9, "total": 11}
+    assert ensemble_report.tally == {"held": 6, "failed": 3, "unknown": 1, "na": 1, "tested": 9, "total": 10,
+                                     "by_construction": 0, "info": 1}
     text = ensemble_report.path.read_text()
-    assert "**6 of 11 claims hold** (3 do not, 2 n/a)." in text
+    assert "**6 of 10 measured claims hold** (3 do not, 1 unknown)." in text
     missing = next(r for r in ensemble_report.scorecard if r.name == "missing metric")
     assert "metric 'not_a_metric' not in the results" in missing.reason and missing.reason in text
     stored = json.loads((ensemble_report.path.parent / "scorecard.json").read_text())
@@ -88,11 +89,11 @@ def test_vector_claim_against_a_paper_vector(ensemble_dir: Path) -> None:
     assert evaluate_claim(r, near).holds == "yes"
     assert evaluate_claim(r, far).holds == "no"
     row = evaluate_claim(r, wrong_size)
-    assert row.holds == "n/a" and "3" in row.reason
+    assert row.holds == "unknown" and "3" in row.reason
     assert evaluate_claim(r, ClaimConfig(name="v", measured="mean(rms_error, variant=nope)", test="> 0")).reason \
         .startswith("variant 'nope' has no runs")
     boolean = evaluate_claim(r, ClaimConfig(name="b", measured="mean(rms_error)", test="true"))
-    assert boolean.holds == "n/a" and "boolean" in boolean.reason
+    assert boolean.holds == "unknown" and "boolean" in boolean.reason
 
 
 @pytest.mark.parametrize("text", [
@@ -144,12 +145,172 @@ def test_pipeline_loader_reports_claim_errors_with_position(tmp_path: Path) -> N
     assert "unknown function '__import__'" in str(info.value)
 
 
-def test_nan_fails_turns_a_never_measured_value_into_a_failed_claim() -> None:
-    from cosim.pipeline.report_spec import ClaimConfig
-    from cosim.report.scorecard import _judge, parse_test
+def test_a_nan_measurement_fails_unless_the_claim_says_otherwise() -> None:
+    from cosim.report.scorecard import _judge
 
-    claim = ClaimConfig(name="converges within T_d", measured="max(settling)", test="< 1.0", nan_fails=True)
-    test = parse_test(claim.test)
-    assert _judge(test, float("nan"), None, claim.nan_fails)[0] == "no"
-    assert _judge(test, float("nan"), None, False)[0] == "n/a"
-    assert _judge(test, 0.5, None, True)[0] == "yes"
+    test = parse_test("< 1.0")
+    assert _judge(test, float("nan"), None)[0] == "no"  # never settled is not a pass
+    assert _judge(test, float("nan"), None, True)[0] == "no"
+    assert _judge(test, float("nan"), None, False)[0] == "unknown"
+    assert _judge(test, 0.5, None)[0] == "yes"
+    assert _judge(parse_test("within 10%"), np.array([1.0, np.nan]), [1.0, 1.0])[0] == "no"
+
+
+def _copy_with(ensemble_dir: Path, tmp_path: Path, fail: str | None = None, nan_metric: str | None = None) -> Path:
+    """A copy of the ensemble results in which the first 'fine' run failed (as the store writes a
+    failed run: status failed, no metrics) or has no value (NaN) of one metric."""
+    out = tmp_path / "copy"
+    import shutil
+
+    shutil.copytree(ensemble_dir, out)
+    runs = pd.read_parquet(out / "runs.parquet")
+    metrics = pd.read_parquet(out / "metrics.parquet")
+    rid = runs.loc[runs.variant == "fine", "run_id"].iloc[0]
+    if fail:
+        runs.loc[runs.run_id == rid, ["status", "error"]] = ["failed", fail]
+        metrics = metrics[metrics.run_id != rid]
+    if nan_metric:
+        metrics.loc[(metrics.run_id == rid) & (metrics.metric == nan_metric), "value"] = np.nan
+    runs.to_parquet(out / "runs.parquet")
+    metrics.to_parquet(out / "metrics.parquet")
+    return out
+
+
+def test_a_claim_over_runs_with_one_failed_run_is_unknown(ensemble_dir: Path, tmp_path: Path) -> None:
+    from cosim.report.resultset import ResultSet
+    from cosim.report.scorecard import evaluate_claim
+
+    r = ResultSet.load(_copy_with(ensemble_dir, tmp_path, fail="FMU crashed"))
+    worst = evaluate_claim(r, ClaimConfig(name="w", measured="max(rms_error, variant=fine)", test="< 10"))
+    # the two survivors pass easily, but the worst case over 3 runs is not known
+    assert worst.holds == "unknown" and "1 of 3 runs of fine failed" in worst.reason
+    assert worst.runs == "2/3 runs"
+    for text in ("final(plant.x[0])", "count(events, kind=transmit)", "peak(ctrl.u[0])"):
+        row = evaluate_claim(r, ClaimConfig(name="s", measured=text, variant="fine", test="> -1e9"))
+        assert row.holds == "unknown", text
+    coarse = evaluate_claim(r, ClaimConfig(name="c", measured="max(rms_error, variant=coarse)", test="< 10"))
+    assert coarse.holds == "yes" and coarse.runs == "3/3 runs"
+    # counting runs reads every run, failed included
+    assert evaluate_claim(r, ClaimConfig(name="f", measured="count(runs, status=failed) == 1",
+                                         test="true")).holds == "yes"
+
+
+def test_an_aggregate_with_a_run_without_value_is_unknown(ensemble_dir: Path, tmp_path: Path) -> None:
+    from cosim.report.resultset import ResultSet
+    from cosim.report.scorecard import evaluate_claim
+
+    r = ResultSet.load(_copy_with(ensemble_dir, tmp_path, nan_metric="settling_time"))
+    claim = dict(name="settles", measured="max(settling_time, variant=fine)", test="< 10")
+    row = evaluate_claim(r, ClaimConfig(**claim))
+    assert row.holds == "unknown" and "no value in 1 of 3 runs" in row.reason and row.runs == "2/3 runs"
+    assert evaluate_claim(r, ClaimConfig(**claim, nan_fails=True)).holds == "no"
+    assert evaluate_claim(r, ClaimConfig(**{**claim, "measured": "mean(settling_time, variant=coarse)"})).holds \
+        == "yes"
+
+
+def test_counts_exclude_by_construction_and_info(ensemble_dir: Path) -> None:
+    from cosim.report.resultset import ResultSet
+    from cosim.report.scorecard import evaluate_claim, tally
+
+    r = ResultSet.load(ensemble_dir)
+    rows = [evaluate_claim(r, ClaimConfig(name="m", measured="mean(rms_error)", test="< 0.5")),
+            evaluate_claim(r, ClaimConfig(name="m2", measured="mean(rms_error)", test="< 1e-9")),
+            evaluate_claim(r, ClaimConfig(name="b", claim="by_construction", reason="|u| <= c as u = c tanh(.)",
+                                          measured="peak(ctrl.u[0])", test="< 1e9")),
+            evaluate_claim(r, ClaimConfig(name="i", measured="mean(effort)"))]
+    assert [x.holds for x in rows] == ["yes", "no", "yes", "info"]
+    assert rows[2].claim == "by_construction" and "tanh" in rows[2].reason
+    t = tally(rows)
+    assert (t["held"], t["failed"], t["total"], t["by_construction"], t["info"]) == (1, 1, 2, 1, 1)
+    with pytest.raises(ValueError, match="needs a reason"):
+        ClaimConfig(name="b", claim="by_construction", measured="mean(a)", test="> 0")
+    with pytest.raises(ValueError, match="needs a test"):
+        ClaimConfig(name="b", claim="measured", measured="mean(a)")
+
+
+def test_the_paper_column_holds_only_the_paper_value(ensemble_dir: Path) -> None:
+    from cosim.report.resultset import ResultSet
+    from cosim.report.scorecard import evaluate_claim
+    from cosim.report.tables import info_table
+
+    r = ResultSet.load(ensemble_dir)
+    row = evaluate_claim(r, ClaimConfig(name="periodic count", ours=60, measured="mean(trigger_count)"))
+    assert row.paper == "" and row.ours == "60"
+    assert "| periodic count | – | 60 |" in info_table([row])
+
+
+def test_band_verdict_holds_only_over_the_whole_interval() -> None:
+    from cosim.report.scorecard import _band_verdict
+
+    less = parse_test("< 1.0")
+    assert _band_verdict(less, [0.5, 0.7, 0.9], None, None)[0] == "yes"
+    assert _band_verdict(less, [0.5, 1.2, 0.9], None, None)[0] == "no"  # one perturbed run breaks it
+    within = parse_test("within 10%")
+    # paper 100 lies in [80, 95] widened by 10 % of 100 -> holds; in [80, 85] widened -> does not
+    assert _band_verdict(within, [80.0, 95.0], 100.0, None)[0] == "yes"
+    assert _band_verdict(within, [80.0, 85.0], 100.0, None)[0] == "no"
+    assert _band_verdict(within, [80.0, float("nan")], 100.0, None)[0] == "no"
+    ab = parse_test("abs <= 0.05")
+    assert _band_verdict(ab, [np.array([0.1, 0.2]), np.array([0.3, 0.2])], [0.33, 0.24], None)[0] == "yes"
+    assert _band_verdict(ab, [np.array([0.1, 0.2]), np.array([0.3, 0.2])], [0.36, 0.24], None)[0] == "no"
+
+
+def test_band_variants_are_the_measured_variants_with_the_overrides() -> None:
+    from cosim.pipeline.report_spec import band_variants
+
+    claim = ClaimConfig(name="count", paper=10.0, measured="mean(trigger_count, variant=fine)", test="within 10%",
+                        band={"x0+": {"plant.x0": 1e-6}, "H2": {"experiment.step": 2e-3}})
+    made = band_variants({"fine": {"set": {"tx.delta": 0.02}}, "coarse": {}}, [claim])
+    assert sorted(made) == ["fine~H2", "fine~x0+"]
+    assert made["fine~x0+"]["set"] == {"tx.delta": 0.02, "plant.x0": 1e-6}
+    with pytest.raises(ConfigError, match="does not define"):
+        band_variants({"coarse": {}}, [claim])
+    with pytest.raises(ValueError, match="letters"):
+        ClaimConfig(name="c", measured="mean(a)", test="> 0", band={"x 0": {"a.b": 1}})
+
+
+def test_a_band_claim_reads_its_band_runs_back(tmp_path: Path) -> None:
+    """The band runs are ordinary variants `<variant>~<perturbation>` of the pipeline: written into
+    the YAML from band_variants (what the run expansion generates), run, and read back."""
+    from ruamel.yaml import YAML
+
+    from cosim.pipeline import load_pipeline, run_pipeline
+    from cosim.pipeline.report_spec import band_variants
+    from cosim.report import render_report
+
+    y = YAML(typ="safe")
+    doc = y.load((Path(__file__).parent / "msd-ensemble.yaml").read_text())
+    doc.update(seeds=None, variants={"fine": {"description": "delta 0.02"}})
+    doc["experiment"]["stop"] = 1.5
+    doc["report"]["figures"] = []
+    band = {"x0+": {"plant.x0": 1e-6}, "x0-": {"plant.x0": -1e-6}, "delta_x2": {"tx.delta": 0.04}}
+    doc["report"]["scorecard"] = [
+        {"name": "count", "paper": 10.0, "measured": "mean(trigger_count, variant=fine)", "test": "within 10%",
+         "band": band},
+        {"name": "rms", "measured": "mean(rms_error, variant=fine)", "test": "< 1.0", "band": band}]
+    first = tmp_path / "first.yaml"
+    with first.open("w") as fh:
+        y.dump(doc, fh)
+    spec, _ = load_pipeline(first)
+    doc["variants"].update(band_variants({k: v.model_dump(exclude_unset=True) for k, v in spec.variants.items()},
+                                         spec.report.scorecard))
+    path = tmp_path / "band.yaml"
+    with path.open("w") as fh:
+        y.dump(doc, fh)
+    summary = run_pipeline(path, tmp_path / "out")
+    assert summary.exit_code == 0 and summary.total == 4
+    report = render_report(summary.out_dir)
+    metrics = pd.read_parquet(summary.out_dir / "metrics.parquet")
+    runs = pd.read_parquet(summary.out_dir / "runs.parquet")
+    counts = metrics[metrics.metric == "trigger_count"].merge(runs[["run_id", "variant"]], on="run_id",
+                                                              suffixes=("", "_r"))
+    by = dict(zip(counts["variant_r"], counts["value"]))
+    assert by["fine~delta_x2"] < by["fine"]  # a coarser threshold sends less: the band is real
+    lo, hi = min(by.values()), max(by.values())
+    row = report.scorecard[0]
+    assert row.band.startswith(f"{lo:.4g}…{hi:.4g}")
+    expected = "yes" if lo - 1.0 <= 10.0 <= hi + 1.0 else "no"
+    assert row.holds == expected
+    text = report.path.read_text()
+    assert "fine~x0+" in text  # listed as band runs, not as a table column
+    assert "fine~x0+ (n=" not in text
