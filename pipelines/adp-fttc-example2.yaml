@@ -15,14 +15,14 @@ system:
       parameters: {shape: sine, amplitude: [0.06], omega: 0.07639437268410976, offset: [0.4], t_on: 7.0, t_off: 60.0}
     ref:
       block: reference.ode
-      parameters:
-        family: time_harmonic
-        family_params: {amplitude: [0.08, 0.08], omega: 3.0, phase: [0.0, 1.5707963267948966]}
+      parameters:               # ambiguity 1: the autonomous oscillator d' = [3 d2, -3 d1]
+        family: linear
+        family_params: {S: [[0.0, 3.0], [-3.0, 0.0]]}
         d0: [0.002, -0.001]
     ctrl:
       parameters:
         model: robot_arm
-        reference_params: {amplitude: [0.08, 0.08], omega: 3.0, phase: [0.0, 1.5707963267948966]}
+        reference_params: {S: [[0.0, 3.0], [-3.0, 0.0]]}
     obs:
       parameters: {model: robot_arm}
 experiment: {stop: 60.0}
@@ -32,6 +32,16 @@ variants:
   beets_no_compensation:
     description: BEETS, the fault estimate is not added (u = mu)
     set: {comp.compensate: false}
+  time_reading:
+    description: "ambiguity 1, named alternative: phi read as a function of time (T = t), BEETS with compensation"
+    set:
+      ref.family: time_harmonic
+      ref.family_params: {amplitude: [0.08, 0.08], omega: 3.0, phase: [0.0, 1.5707963267948966]}
+      ctrl.reference: time_harmonic
+      ctrl.reference_params: {amplitude: [0.08, 0.08], omega: 3.0, phase: [0.0, 1.5707963267948966]}
+  hold_mu:
+    description: "ambiguity 5, named alternative: hold mu only, uf_hat applied every communication step"
+    set: {comp.hold: mu}
   periodic:
     description: time-triggered transmission every T, with compensation
     components:
@@ -57,7 +67,9 @@ metrics:
   - {name: iet_mean, kind: iet_mean, options: {component: trig}}
   - {name: tracking_rms_e1, kind: rms, signal: "eps.y[0]"}
   - {name: tracking_rms_e2, kind: rms, signal: "eps.y[1]"}
-  - {name: tracking_rms_e1_after_20s, kind: rms, signal: "eps.y[0]", options: {t_from: 20.0}}
+  - {name: tracking_rms_e1_first_20s, kind: rms, signal: "eps.y[0]", options: {t_to: 20.0}}
+  - {name: obs_err_peak_e1_after_30s, kind: max_abs, signal: "obs_err.y[0]", options: {t_from: 30.0}}
+  - {name: obs_err_peak_e2_after_30s, kind: max_abs, signal: "obs_err.y[1]", options: {t_from: 30.0}}
   - {name: fault_est_rms_after_onset, kind: rms, signal: "uf_err.y[0]", options: {t_from: 7.0}}
   - {name: fault_est_rms_after_30s, kind: rms, signal: "uf_err.y[0]", options: {t_from: 30.0}}
   - {name: obs_err_settle_e1, kind: settling_time, signal: "obs_err.y[0]", options: {band: 1.0, reference_scale: 0.01}}
@@ -70,10 +82,12 @@ report:
     Reproduction of Example 2 (single-link robot arm) of paper 002. PLACEHOLDER: the paper's Table I
     (Q, R, Omega, A, l_h, Upsilon, Theta, basis, W(0)) was lost, so Example 1's values are reused, and
     xhat(0) = [0.6, -0.6] is Example 1's too; all of these are ours, not the paper's. (spec ../shared/papers/spec-002-adp-fttc.md). Defaults of
-    the spec's ambiguities: (1) phi reads "sin(2T)" with T as time t; (2) 6 critic weights; (3) the BEETS
+    the spec's ambiguities: (1) phi(d) is the autonomous oscillator d' = [3 d2, -3 d1] (revised default; the
+    time reading "sin(2T)" with T = t is the named variant time_reading, shown beside it); (2) 6 critic weights; (3) the BEETS
     condition on the whole chi (trig.select null); (4) RECONSTRUCTED law uf_hat' = Theta (g'(xhat - x) - 2 R mu)
-    with the printed sign (obs.error_signal observer_error, obs.sign +1); (5) hold mu only, uf_hat applied every
-    communication step (comp.hold mu); (6) chi' in delta from the nominal model (ctrl.chi_dot nominal).
+    with the printed sign (obs.error_signal observer_error, obs.sign +1); (5) the total input mu + uf_hat held
+    between events as the text says (comp.hold both; "hold mu only" is the named variant hold_mu); (6) chi' in
+    delta from the nominal model (ctrl.chi_dot nominal).
     Discretisation (ours): communication step H = 1 ms, plant RK4 with dt = 1 ms inside the FMU, observer and
     reference RK4 over H with held inputs; trigger and critic act every T = 0.01 s. PLACEHOLDER thresholds (ours):
     "observation error small" means |x_i - xhat_i| < 0.01; the fault-estimate and tracking RMS have no paper value.
@@ -94,14 +108,18 @@ report:
     - {name: "observation error stays below 0.01 after (x1)", paper: "in a short time", measured: "mean(obs_err_settle_e1, variant=beets)", test: "< 10", unit: s, note: "threshold 0.01 and 10 s are ours"}
     - {name: "observation error stays below 0.01 after (x2)", paper: "in a short time", measured: "mean(obs_err_settle_e2, variant=beets)", test: "< 10", unit: s, note: "threshold 0.01 and 10 s are ours"}
     - {name: "RMS of uf_hat - u_f after the onset (7 s)", paper: "close to u_f from 5 s", measured: "mean(fault_est_rms_after_onset, variant=beets)", test: "< 0.05", note: "0.05 (12% of the 0.4 fault) is our threshold"}
-    - {name: "tracking RMS of e1 after 20 s (BEETS)", paper: "tracks d", measured: "mean(tracking_rms_e1_after_20s, variant=beets)", test: "< 0.027", note: "0.027 = amplitude of d, our threshold"}
+    - {name: "tracking RMS of e1 during the first 20 s (BEETS)", paper: "tracks d in the first 20 s", measured: "mean(tracking_rms_e1_first_20s, variant=beets)", test: "< 0.027", note: "0.027 = amplitude of d, our threshold"}
     - {name: "compensation improves tracking (RMS e1: with < without)", paper: "without: degraded", measured: "mean(tracking_rms_e1, variant=beets) < mean(tracking_rms_e1, variant=beets_no_compensation)", test: "true"}
     - {name: "compensation keeps the input smaller (max |u|: with < without)", paper: "with: bounded", measured: "mean(input_max, variant=beets) < mean(input_max, variant=beets_no_compensation)", test: "true"}
     - {name: "minimum inter-event time >= T (no Zeno)", claim: by_construction, reason: "BEETS is evaluated every T = 0.01 s, so transmissions are at least T apart whatever the controller does", paper: 0.01, measured: "mean(iet_min, variant=beets)", test: ">= 0.0099", unit: s}
     - {name: "transmissions, periodic every T", ours: 6001, measured: "mean(transmissions, variant=periodic)", test: info}
+    - {name: "transmissions in 60 s, time reading of phi (ambiguity 1 alternative)", paper: 298, measured: "mean(transmissions, variant=time_reading)", test: info}
+    - {name: "transmissions in 60 s, hold mu only (ambiguity 5 alternative)", paper: 298, measured: "mean(transmissions, variant=hold_mu)", test: info}
     - {name: "transmissions, discounted LQR with BEETS", measured: "mean(transmissions, variant=lqr)", test: info}
     - {name: "tracking RMS e1, discounted LQR", measured: "mean(tracking_rms_e1, variant=lqr)", test: info}
   notes:
+    - "Why the observation error is slow here: with g = [0, 0.1] and Example 1's Theta = 17.52 and A = 1.66 (PLACEHOLDER), law (29) filters the fault with time constant A / (Theta |g|^2) = 1.66 / (17.52 x 0.01) = 9.5 s, so after the 0.4 step at 7 s uf_hat needs tens of seconds to reach u_f. The paper's own Table I values were lost."
+    - "The example violates its theorem's conditions as Example 1 does: lambda_min(Q_bar) = 0 with Q_bar = diag(Q, 0)."
     - "Counts come from the events table (transmit events of component trig), never from a constant."
     - "The discounted LQR value eps' P eps has a cross term eps1 eps2 that the paper's basis lacks, so the paper's weights are where the gradient descent settles, not the HJB solution."
     - "pipelines/adp-fttc-options.yaml flips each ambiguity option one at a time and reports the trigger count and the final weights."

@@ -7,14 +7,14 @@ name: adp-fttc-options
 description: One-at-a-time variants over the spec-002 ambiguity options (Example 1, BEETS with compensation).
 variants:
   defaults:
-    description: "the spec's defaults: T read as t, whole chi in the trigger, observer-error law, sign +1, hold mu only, nominal chi_dot"
-  amb1_oscillator:
-    description: "ambiguity 1: the reference as the autonomous oscillator d' = [2 d2, -2 d1]"
+    description: "the spec's defaults: the oscillator d' = [2 d2, -2 d1], whole chi in the trigger, observer-error law, sign +1, total input held, nominal chi_dot"
+  amb1_time_reading:
+    description: "ambiguity 1: phi read as a function of time, [0.1 sin 2t, 0.1 cos 2t]"
     set:
-      ref.family: linear
-      ref.family_params: {S: [[0.0, 2.0], [-2.0, 0.0]]}
-      ctrl.reference: linear
-      ctrl.reference_params: {S: [[0.0, 2.0], [-2.0, 0.0]]}
+      ref.family: time_harmonic
+      ref.family_params: {amplitude: [0.1, 0.1], omega: 2.0, phase: [0.0, 1.5707963267948966]}
+      ctrl.reference: time_harmonic
+      ctrl.reference_params: {amplitude: [0.1, 0.1], omega: 2.0, phase: [0.0, 1.5707963267948966]}
   amb3_trigger_on_eps:
     description: "ambiguity 3: BEETS on the tracking-error part eps only"
     set: {trig.select: [0, 1]}
@@ -22,14 +22,14 @@ variants:
     description: "ambiguity 4: the conventional chi_hat = [x_hat - d; d] in the fault law"
     set: {obs.error_signal: extended_estimate}
   amb4_sign_minus:
-    description: "ambiguity 4: the opposite sign of the fault-estimate law"
+    description: "ambiguity 4: the whole bracket of law (29) negated, the sign the proof's cancellation needs"
     set: {obs.sign: -1.0}
   amb4_no_mu_term:
     description: "ambiguity 4: fault law without the -2 R mu term"
     set: {obs.mu_term: false}
-  amb5_hold_both:
-    description: "ambiguity 5: hold both mu and uf_hat between events"
-    set: {comp.hold: both}
+  amb5_hold_mu:
+    description: "ambiguity 5: hold mu only, uf_hat applied every communication step"
+    set: {comp.hold: mu}
   amb6_finite_difference:
     description: "ambiguity 6: chi_dot inside delta by finite difference"
     set: {ctrl.chi_dot: finite_difference}
@@ -55,8 +55,8 @@ report:
     - {name: "largest trigger count over the options", paper: 367, measured: "max(transmissions)", test: info}
     - {name: "smallest trigger count over the options", paper: 367, measured: "min(transmissions)", test: info}
     - {name: "transmissions in 70 s, spec defaults", paper: 367, measured: "mean(transmissions, variant=defaults)", test: "within 10%"}
-    - {name: "transmissions in 70 s, oscillator reading of phi (ambiguity 1)", paper: 367, measured: "mean(transmissions, variant=amb1_oscillator)", test: "within 10%"}
+    - {name: "transmissions in 70 s, time reading of phi (ambiguity 1)", paper: 367, measured: "mean(transmissions, variant=amb1_time_reading)", test: "within 10%"}
     - {name: "final critic weights, spec defaults", paper: [0.211, 0.108, 0.001, 0.008, 0.008, 0.004], measured: "final(ctrl.W, variant=defaults)", test: "within 25%"}
-    - {name: "final critic weights, oscillator reading of phi (ambiguity 1)", paper: [0.211, 0.108, 0.001, 0.008, 0.008, 0.004], measured: "final(ctrl.W, variant=amb1_oscillator)", test: "within 25%"}
+    - {name: "final critic weights, time reading of phi (ambiguity 1)", paper: [0.211, 0.108, 0.001, 0.008, 0.008, 0.004], measured: "final(ctrl.W, variant=amb1_time_reading)", test: "within 25%"}
     - {name: "final critic weights, finite-difference chi_dot (ambiguity 6)", paper: [0.211, 0.108, 0.001, 0.008, 0.008, 0.004], measured: "final(ctrl.W, variant=amb6_finite_difference)", test: "within 25%"}
     - {name: "the conventional chi_hat law diverges (the spec's trial)", paper: "diverged in a trial", measured: "count(runs, status=failed, variant=amb4_extended_estimate)", test: "> 0"}

@@ -11,11 +11,11 @@ system:
     fault:                      # u_f = 8 cos(t / (2 pi)) for 5 < t <= 70
       block: fault.profile
       parameters: {shape: cosine, amplitude: [8.0], omega: 0.15915494309189535, t_on: 5.0, t_off: 70.0}
-    ref:                        # d' = phi(d, t), ambiguity 1: T read as time t
+    ref:                        # d' = phi(d), ambiguity 1: the autonomous oscillator [2 d2, -2 d1]
       block: reference.ode
       parameters:
-        family: time_harmonic
-        family_params: {amplitude: [0.1, 0.1], omega: 2.0, phase: [0.0, 1.5707963267948966]}
+        family: linear
+        family_params: {S: [[0.0, 2.0], [-2.0, 0.0]]}
         d0: [0.053, -0.041]
     eps:                        # tracking error eps = x - d
       block: sum
@@ -27,8 +27,8 @@ system:
       block: controller.adp_critic
       parameters:
         model: affine2
-        reference: time_harmonic
-        reference_params: {amplitude: [0.1, 0.1], omega: 2.0, phase: [0.0, 1.5707963267948966]}
+        reference: linear                            # ambiguity 1 (as ref)
+        reference_params: {S: [[0.0, 2.0], [-2.0, 0.0]]}
         basis: [[2, 0, 0, 0], [0, 2, 0, 0], [0, 0, 2, 0], [0, 0, 0, 2], [1, 0, 1, 0], [0, 1, 0, 1]]
         W0: [0.0, 0.004, 0.001, 0.007, 0.009, 0.0]   # ambiguity 2: 6 weights
         Qbar: [270.0, 40.0, 0.0, 0.0]
@@ -47,11 +47,11 @@ system:
         R: 0.01
         xhat0: [0.6, -0.6]
         error_signal: observer_error                 # ambiguity 4 (RECONSTRUCTED)
-        sign: 1.0                                    # ambiguity 4: printed sign
+        sign: 1.0                                    # ambiguity 4: printed sign of law (29)
         mu_term: true
-    comp:                       # u = mu + uf_hat, ambiguity 5: hold mu only
+    comp:                       # u = mu + uf_hat, ambiguity 5: the total input held between events
       block: controller.fault_compensation
-      parameters: {size: 1, compensate: true, hold: mu}
+      parameters: {size: 1, compensate: true, hold: both}
     obs_err:                    # observation error E = x - xhat
       block: sum
       parameters: {signs: "+-", size: 2}

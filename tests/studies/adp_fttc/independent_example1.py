@@ -26,6 +26,11 @@ def phi_ref(t: float) -> np.ndarray:
     return np.array([0.1 * np.sin(2 * t), 0.1 * np.cos(2 * t)])
 
 
+def phi_osc(d: np.ndarray) -> np.ndarray:
+    """Ambiguity 1 default: the autonomous oscillator d' = [2 d2, -2 d1]."""
+    return np.array([2.0 * d[1], -2.0 * d[0]])
+
+
 def basis(c: np.ndarray) -> np.ndarray:
     return np.array([c[0] ** 2, c[1] ** 2, c[2] ** 2, c[3] ** 2, c[0] * c[2], c[1] * c[3]])
 
@@ -67,6 +72,8 @@ class Options:
     theta: float = 17.52
     W0: tuple = (0.0, 0.004, 0.001, 0.007, 0.009, 0.0)
     compensate: bool = True
+    reference: str = "oscillator"   # ambiguity 1: oscillator | time
+    hold: str = "both"              # ambiguity 5: both (total input held between events) | mu
 
 
 @dataclass
@@ -98,7 +105,10 @@ def simulate(o: Options) -> Result:
             tp = (k - 1) * o.H
             u_held, uf_held, x_held, mu_held = u, uf, x.copy(), mu
             x = rk4(lambda s, y: f(y) + G * (u_held - uf_held), tp, x, o.H, int(round(o.H / o.dt)))
-            d = rk4(lambda s, y: phi_ref(s), tp, d, o.H, o.substeps)
+            if o.reference == "time":
+                d = rk4(lambda s, y: phi_ref(s), tp, d, o.H, o.substeps)
+            else:
+                d = rk4(lambda s, y: phi_osc(y), tp, d, o.H, o.substeps)
 
             def obs_rhs(s, z):
                 xh, ufh = z[:2], z[2]
@@ -121,7 +131,9 @@ def simulate(o: Options) -> Result:
                 Gs = np.concatenate([G, np.zeros(2)])
                 mu = -0.5 / o.R * Gs @ (basis_jac(chi_s).T @ W)
                 events.append(t)
-        u = mu + obs[2] if o.compensate else mu
+                uf_latched = obs[2]
+        uf_applied = uf_latched if o.hold == "both" else obs[2]
+        u = mu + uf_applied if o.compensate else mu
         ts.append(t)
         Ws.append(W.copy())
         xs.append(x.copy())
@@ -129,7 +141,8 @@ def simulate(o: Options) -> Result:
         us.append(u)
         if sample:
             Gc = np.concatenate([G, np.zeros(2)])
-            F = np.concatenate([f(x) - phi_ref(t), phi_ref(t)])
+            ph = phi_ref(t) if o.reference == "time" else phi_osc(d)
+            F = np.concatenate([f(x) - ph, ph])
             chidot = F + Gc * mu
             delta = basis_jac(chi) @ chidot - o.ups * basis(chi)
             gh = W @ delta + chi @ Qbar @ chi + o.R * mu * mu

@@ -113,3 +113,23 @@ def test_reference_families_and_compensation_hold():
     assert hc.step(mu=[1.0], uf_hat=[0.5])["u"][0] == 1.5
     assert hc.step(mu=[1.0], uf_hat=[0.9])["u"][0] == 1.5      # mu unchanged: uf_hat latched
     assert hc.step(mu=[2.0], uf_hat=[0.9])["u"][0] == pytest.approx(2.9)
+
+
+def test_observer_sign_negates_the_whole_bracket_of_law_29():
+    from cosim.blocks.models.affine import affine_model
+
+    model = affine_model("affine2")
+    x, xhat, mu, u = np.array([0.3, -0.2]), np.array([0.25, -0.1]), 0.4, 1.1
+    state = np.concatenate([xhat, [0.5]])
+    out = {}
+    for sign in (1.0, -1.0):
+        obs = NnFaultObserver("obs", model="affine2", xhat0=list(xhat), sign=sign, Theta=17.52, R=0.01)
+        h = Harness(obs, h=0.01)
+        h.set_inputs(x=x, u=[u], mu=[mu], d=[0.0, 0.0])
+        out[sign] = obs.derivatives(0.0, state)
+    g = model.g(xhat)[:, 0]
+    bracket = g @ (xhat - x) - 2 * 0.01 * mu  # both terms of (29), computed here independently
+    assert out[1.0][2] == pytest.approx(17.52 * bracket, rel=1e-12)
+    assert out[-1.0][2] == pytest.approx(-17.52 * bracket, rel=1e-12)  # the mu term flips too
+    np.testing.assert_array_equal(out[1.0][:2], out[-1.0][:2])  # the state estimate does not depend on it
+    assert FaultCompensation("c").p["hold"] == "both"  # ambiguity 5 default: the total input is held

@@ -3,14 +3,15 @@
 Observer, in x-coordinates (the d-part of chi_hat is d itself):
 
     xhat'  = f(xhat) + g(xhat) (u - uf_hat) + A (x - xhat)
-    uf_hat' = Theta (sign * g(xhat)' e - 2 R mu)                      (29)
+    uf_hat' = sign * Theta (g(xhat)' e - 2 R mu)                      (29)
 
 Spec ambiguity 4: the printed law "chi_hat' G'" does not conform. ``error_signal``
 chooses e: ``observer_error`` e = xhat - x (RECONSTRUCTED default; the text defines
 eps_hat = xhat - x) or ``extended_estimate`` e = xhat - d (the conventional
-chi_hat = [xhat - d; d], whose G' chi_hat is g' (xhat - d)). ``sign`` is +1 as printed;
--1 is the sign the paper's Lyapunov cancellation needs. ``mu_term`` drops the
--2 R mu part when false.
+chi_hat = [xhat - d; d], whose G' chi_hat is g' (xhat - d)). ``sign`` multiplies the
+whole bracket of (29): +1 as printed; -1 is the sign the paper's Lyapunov cancellation
+needs (the cancellation uses the whole law, the -2 R mu term included). ``mu_term`` drops
+the -2 R mu part when false.
 """
 
 from __future__ import annotations
@@ -41,7 +42,7 @@ class NnFaultObserver(Block):
         Param("uf0", "vector", None, "initial fault estimate, shape (m,); default zeros"),
         Param("error_signal", "str", "observer_error", "e in (29): observer_error (xhat - x) | "
               "extended_estimate (xhat - d)", "", choices=("observer_error", "extended_estimate")),
-        Param("sign", "float", 1.0, "sign of the g' e term: +1 as printed, -1 as the proof needs", "",
+        Param("sign", "float", 1.0, "sign of the whole bracket of law (29): +1 as printed, -1 as the proof needs", "",
               choices=(1.0, -1.0)),
         Param("mu_term", "bool", True, "include -2 R mu in (29)"),
     )
@@ -74,7 +75,7 @@ class NnFaultObserver(Block):
         g = self.model.g(xhat)
         dxhat = self.model.f(xhat) + g @ (self.u.u - ufh) + self.A @ (self.u.x - xhat)
         e = xhat - (self.u.d if self.p["error_signal"] == "extended_estimate" else self.u.x)
-        dufh = self.p["Theta"] * (self.p["sign"] * (g.T @ e) - self._c * (self.R @ self.u.mu))
+        dufh = (self.p["sign"] * self.p["Theta"]) * (g.T @ e - self._c * (self.R @ self.u.mu))
         return np.concatenate([dxhat, dufh])
 
     def output(self, t: float) -> None:
@@ -91,8 +92,9 @@ class FaultCompensation(Block):
     params = (
         Param("size", "int", 1, "input size m", ""),
         Param("compensate", "bool", True, "add the fault estimate (false: u = mu)"),
-        Param("hold", "str", "mu", "spec ambiguity 5: mu (uf_hat applied continuously) | both (uf_hat latched "
-              "when mu changes, i.e. at transmissions)", "", choices=("mu", "both")),
+        Param("hold", "str", "both", "spec ambiguity 5: both (the total input held between events, as the "
+              "text says: uf_hat latched when mu changes, i.e. at transmissions) | mu (uf_hat applied "
+              "continuously)", "", choices=("both", "mu")),
     )
     state_fields: ClassVar[tuple[str, ...]] = ("_mu_last", "_uf_held", "_started")
 
