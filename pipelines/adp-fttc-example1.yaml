@@ -19,9 +19,6 @@ variants:
       ref.family_params: {amplitude: [0.1, 0.1], omega: 2.0, phase: [0.0, 1.5707963267948966]}
       ctrl.reference: time_harmonic
       ctrl.reference_params: {amplitude: [0.1, 0.1], omega: 2.0, phase: [0.0, 1.5707963267948966]}
-  hold_mu:
-    description: "ambiguity 5, named alternative: hold mu only, uf_hat applied every communication step"
-    set: {comp.hold: mu}
   periodic:
     description: time-triggered transmission every T, with compensation
     components:
@@ -64,7 +61,7 @@ report:
     time reading "sin(2T)" with T = t is the named variant time_reading, shown beside it); (2) 6 critic weights; (3) the BEETS
     condition on the whole chi (trig.select null); (4) RECONSTRUCTED law uf_hat' = Theta (g'(xhat - x) - 2 R mu)
     with the printed sign (obs.error_signal observer_error, obs.sign +1); (5) the total input mu + uf_hat held
-    between events as the text says (comp.hold both; "hold mu only" is the named variant hold_mu); (6) chi' in
+    between events as the text says (comp.hold both; "hold mu only" is the band run beets~hold_mu, shown beside it); (6) chi' in
     delta from the nominal model (ctrl.chi_dot nominal).
     Discretisation (ours): communication step H = 1 ms, plant RK4 with dt = 1 ms inside the FMU, observer and
     reference RK4 over H with held inputs; trigger and critic act every T = 0.01 s. PLACEHOLDER thresholds (ours):
@@ -100,8 +97,8 @@ report:
       band: *band002
     - {name: "transmissions in 70 s, time reading of phi (ambiguity 1 alternative)", paper: 367, measured: "mean(transmissions, variant=time_reading)", test: info}
     - {name: "final critic weights, time reading of phi (ambiguity 1 alternative)", paper: [0.211, 0.108, 0.001, 0.008, 0.008, 0.004], measured: "final(ctrl.W, variant=time_reading)", test: info}
-    - {name: "transmissions in 70 s, hold mu only (ambiguity 5 alternative)", paper: 367, measured: "mean(transmissions, variant=hold_mu)", test: info}
-    - {name: "final critic weights, hold mu only (ambiguity 5 alternative)", paper: [0.211, 0.108, 0.001, 0.008, 0.008, 0.004], measured: "final(ctrl.W, variant=hold_mu)", test: info}
+    - {name: "transmissions in 70 s, hold mu only (ambiguity 5 alternative)", paper: 367, measured: "mean(transmissions, variant='beets~hold_mu')", test: info, note: "the band run beets~hold_mu"}
+    - {name: "final critic weights, hold mu only (ambiguity 5 alternative)", paper: [0.211, 0.108, 0.001, 0.008, 0.008, 0.004], measured: "final(ctrl.W, variant='beets~hold_mu')", test: info, note: "the band run beets~hold_mu"}
     - {name: "observation error stays below 0.01 after (x1)", paper: 30, measured: "mean(obs_err_settle_e1, variant=beets)", test: "abs <= 10", unit: s, note: "threshold 0.01 is ours"}
     - {name: "observation error stays below 0.01 after (x2)", paper: 30, measured: "mean(obs_err_settle_e2, variant=beets)", test: "abs <= 10", unit: s, note: "threshold 0.01 is ours"}
     - {name: "RMS of uf_hat - u_f after the onset (5 s)", paper: "close to u_f from 5 s", measured: "mean(fault_est_rms_after_onset, variant=beets)", test: "< 0.5", note: "0.5 (6% of the 8 amplitude) is our threshold"}

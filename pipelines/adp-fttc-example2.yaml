@@ -107,7 +107,7 @@ report:
     - {name: "transmissions in 60 s (BEETS)", paper: 298, measured: "mean(transmissions, variant=beets)", test: "within 10%", note: "count of transmit events of trig"}
     - {name: "observation error stays below 0.01 after (x1)", paper: "in a short time", measured: "mean(obs_err_settle_e1, variant=beets)", test: "< 10", unit: s, note: "threshold 0.01 and 10 s are ours"}
     - {name: "observation error stays below 0.01 after (x2)", paper: "in a short time", measured: "mean(obs_err_settle_e2, variant=beets)", test: "< 10", unit: s, note: "threshold 0.01 and 10 s are ours"}
-    - {name: "RMS of uf_hat - u_f after the onset (7 s)", paper: "close to u_f from 5 s", measured: "mean(fault_est_rms_after_onset, variant=beets)", test: "< 0.05", note: "0.05 (12% of the 0.4 fault) is our threshold"}
+    - {name: "RMS of uf_hat - u_f after the onset (7 s)", paper: "close to u_f after the onset at 7 s", measured: "mean(fault_est_rms_after_onset, variant=beets)", test: "< 0.05", note: "0.05 (12% of the 0.4 fault) is our threshold"}
     - {name: "tracking RMS of e1 during the first 20 s (BEETS)", paper: "tracks d in the first 20 s", measured: "mean(tracking_rms_e1_first_20s, variant=beets)", test: "< 0.027", note: "0.027 = amplitude of d, our threshold"}
     - {name: "compensation improves tracking (RMS e1: with < without)", paper: "without: degraded", measured: "mean(tracking_rms_e1, variant=beets) < mean(tracking_rms_e1, variant=beets_no_compensation)", test: "true"}
     - {name: "compensation keeps the input smaller (max |u|: with < without)", paper: "with: bounded", measured: "mean(input_max, variant=beets) < mean(input_max, variant=beets_no_compensation)", test: "true"}

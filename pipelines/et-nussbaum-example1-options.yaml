@@ -52,5 +52,5 @@ report:
   scorecard:
     - {name: "every option finishes", claim: info, paper: "-", measured: "count(runs, status=failed)", test: "< 1"}
     - {name: "sq_cos also tracks (RMS of z1 after 5 s)", paper: "either Nussbaum function", measured: "mean(rms_z1, variant=sq_cos)", test: "< 0.1"}
-    - {name: "tracking without compensation signals (RMS of z1 after 5 s)", paper: "compensation improves DSC", measured: "mean(rms_z1, variant=no_compensation) - mean(rms_z1, variant=spec_default)", test: "info",
+    - {name: "difference of the RMS of z1 after 5 s, without minus with compensation signals (> 0: they help)", paper: "compensation improves DSC", measured: "mean(rms_z1, variant=no_compensation) - mean(rms_z1, variant=spec_default)", test: "info",
         note: "positive = compensation helps"}

@@ -156,6 +156,7 @@ report:
     - {name: "literal printed matrices (RMS x)", measured: "mean(rms_x, variant=pt_nn_literal)", test: info}
     - {name: "wide bounds b, c (RMS x)", measured: "mean(rms_x, variant=pt_nn_wide)", test: info}
     - {name: "computed-torque PD reference: x error within 0.02 after", measured: "mean(conv_time_x, variant=ct_pd)", test: info, unit: s}
+    - {name: "first constraint violation (constraint_violated events per run, PT-NN)", measured: "count(events, kind=constraint_violated, variant=pt_nn)", test: info, note: "the block emits the event once, at the first sample with |q_i| >= a_i or |q̇_i| >= b_i (value: which state); after it the mapped states are clipped and every value is meaningless"}
     - {name: "independence of the initial condition: see pt-nn-cart-pendulum-ic-sweep", measured: "count(runs)", test: info}
   notes:
     - "Does not reproduce with the spec's placeholders: the first virtual law asks for |θ̇| ≈ 8 rad/s (> b2 = 3) and |ẋ| ≈ 4.4 m/s (> b1 = 2.5) from q(0) = [0.5, 1.0]; the second asks for |F| ≈ 1500 N (c1 = 30); the input saturates, x3 = v integrates on (wind-up), and q̇, then q leave their bounds. The mapping is in the controller only, so nothing stops the plant."

@@ -30,8 +30,10 @@ class _Required:
 
 REQUIRED: Any = _Required()
 
-WINDOW_OPTIONS: dict[str, Any] = {"t_from": None, "t_to": None}
-"""Options every kind accepts: the time window in s (None: start / end of the run)."""
+WINDOW_OPTIONS: dict[str, Any] = {"t_from": None, "t_to": None, "until_event": None}
+"""Options every kind accepts: the time window in s (None: start / end of the run), and
+``until_event``: an event kind whose first event of the run ends the window (e.g.
+``constraint_violated``, after which a run's values are meaningless; no such event: no cut)."""
 
 
 @dataclass(frozen=True)
@@ -200,7 +202,7 @@ def _kinds() -> dict[str, MetricKind]:
 METRIC_KINDS: dict[str, MetricKind] = _kinds()
 """Kind name -> :class:`MetricKind`; ``METRIC_KINDS[name].doc`` is its one-line doc."""
 
-_STRING_OPTIONS = {"component", "kind", "window_unit"}
+_STRING_OPTIONS = {"until_event", "component", "kind", "window_unit"}
 
 
 def _is_number(value: Any) -> bool:

@@ -72,6 +72,10 @@ def _window(
     opts = spec.resolved_options()
     t_from = -np.inf if opts["t_from"] is None else float(opts["t_from"])
     t_to = np.inf if opts["t_to"] is None else float(opts["t_to"])
+    if opts.get("until_event") is not None and run_events is not None:
+        cut = run_events.loc[run_events["kind"] == opts["until_event"], "time"].to_numpy(dtype=np.float64)
+        if cut.size:
+            t_to = min(t_to, float(cut.min()))
     mask = (t >= t_from) & (t <= t_to)
     n = int(np.count_nonzero(mask))
     if n < 2:
@@ -139,7 +143,8 @@ def compute_metrics(
     specs = list(specs)
     _check_inputs(signals, events, specs)
     events_by_run: dict[object, pd.DataFrame] = {}
-    if events is not None and any(METRIC_KINDS[s.kind].source == "events" for s in specs):
+    if events is not None and any(METRIC_KINDS[s.kind].source == "events"
+                                  or s.resolved_options().get("until_event") is not None for s in specs):
         events_by_run = {rid: grp for rid, grp in events.groupby("run_id", sort=False)}
     run_ids: list[object] = []
     names: list[str] = []

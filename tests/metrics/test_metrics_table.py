@@ -234,3 +234,16 @@ def test_metrics_layer_imports_only_errors_from_cosim():
                     top = name.split(".")[0]
                     assert top in {"numpy", "scipy", "pandas", "control", "__future__", "collections",
                                    "dataclasses", "typing", "math", "numbers", "difflib", "json"}, (path, name)
+
+
+def test_until_event_ends_the_window_at_the_first_event_of_that_kind() -> None:
+    t = np.linspace(0.0, 2.0, 201)
+    e = np.where(t < 1.0, 0.1 * t, 1e15)  # meaningless after the violation at t = 1
+    signals = pd.DataFrame({"run_id": ["a"] * t.size + ["b"] * t.size, "time": np.r_[t, t],
+                            "e": np.r_[e, 0.1 * t]})
+    events = pd.DataFrame({"run_id": ["a", "a"], "time": [0.995, 1.5], "component": ["c", "c"],
+                           "kind": ["constraint_violated", "constraint_violated"]})
+    spec = MetricSpec(name="peak", kind="max_abs", signal="e", options={"until_event": "constraint_violated"})
+    out = compute_metrics(signals, events, [spec]).set_index("run_id")["value"]
+    assert out["a"] == pytest.approx(np.abs(e[t <= 0.995]).max()) and out["a"] < 0.1  # up to the event only
+    assert out["b"] == pytest.approx(0.2)  # no event: the whole run

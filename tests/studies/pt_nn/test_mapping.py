@@ -82,3 +82,34 @@ def test_norm_rate_and_sig() -> None:
     th = np.array([4.0])
     rate = norm_rate(th, np.array([-2.0]), 0.5, 1.0, 0.5, 0.5, 1.5)
     np.testing.assert_allclose(rate, [2.0 * 0.5 - 2.0 - 0.5 * 8.0])
+
+
+def test_block_flags_the_first_constraint_violation_once() -> None:
+    blk = PredefinedTimeNN("c", n=2, a=[1.0, 2.0], b=[3.0, 3.0])
+    inputs = {n: np.zeros(2) for n in ("q", "qd", "r", "rd")}
+    outs = {p.name: np.zeros(p.size) for p in blk.outputs}
+    events = []
+    blk.bind(inputs, outs, emit=lambda name, kind, t, v: events.append((name, kind, t, v)))
+    blk.x = blk.initial_state()
+    blk.output(0.0)
+    assert outs["violated"][0] == 0.0 and events == []
+    inputs["qd"][1] = 3.0  # |q̇_2| reaches b_2: the 4th state (n + 2) is the first one out
+    blk.output(0.1)
+    inputs["q"][0] = 1.5   # later a second state leaves: no second event
+    blk.output(0.2)
+    assert outs["violated"][0] == 1.0
+    assert events == [("c", "constraint_violated", 0.1, 4.0)]
+
+
+def test_z3_is_computed_without_the_cancellation() -> None:
+    blk = PredefinedTimeNN("c", n=2)
+    inputs = {"q": np.array([0.3, 0.2]), "qd": np.array([0.1, -0.2]), "r": np.zeros(2), "rd": np.zeros(2)}
+    outs = {p.name: np.zeros(p.size) for p in blk.outputs}
+    blk.bind(inputs, outs)
+    x = blk.initial_state()
+    small = blk.law(x)["z3"]
+    x[:2] = 1e17  # x3 wound up: x3 - (rest + x3) would read 0 in floating point
+    wound = blk.law(x)["z3"]
+    assert np.all(np.abs(small) > 1e-3)
+    # with u = c tanh(x3) saturated, z3 = -rest stays of the size of the other terms, not 0
+    assert np.all(np.abs(wound) > 1e-3) and np.all(np.abs(wound) < 1e6)

@@ -176,9 +176,11 @@ class PredefinedTimeNN(Block):
         self.outputs = (Port("u", n, doc="control input"), Port("z1", n, doc="error z1 = x1 − y_d"),
                         Port("z2", n, doc="error z2 = x2 − α1"), Port("z3", n, doc="error z3 = x3 − α2"),
                         Port("theta", 2 * self.n_theta, doc="[θ̂2, θ̂3]"),
-                        Port("Td", 2, "s", doc="[T_d formula, T_d as reported]"))
+                        Port("Td", 2, "s", doc="[T_d formula, T_d as reported]"),
+                        Port("violated", 1, doc="1 from the first sample with |q_i| >= a_i or |q̇_i| >= b_i on, else 0"))
         self.n_continuous = n + 2 * self.n_theta
         self.feedthrough = True  # z1..z3 read q; u itself depends on the state x3 only
+        self._violated = False
 
     def _vec(self, key: str) -> np.ndarray:
         v = np.asarray(self.p[key], dtype=float)
@@ -192,8 +194,28 @@ class PredefinedTimeNN(Block):
     def exposed(self) -> dict[str, str]:
         return {"u": "u", "z1": "z1", "z2": "z2", "z3": "z3", "theta_hat": "theta", "T_d": "Td"}
 
+    state_fields = ("_violated",)
+
+    def start(self, t0: float) -> None:
+        self._violated = False
+
     def initial_state(self) -> np.ndarray:
         return np.concatenate([self.x3_0, np.full(2 * self.n_theta, self.p["theta0"])])
+
+    def _check_constraints(self, t: float) -> None:
+        """Emit ``constraint_violated`` once, at the first sample outside the constraint set.
+
+        The event's value names the state: i + 1 for q_i, n + i + 1 for q̇_i (first one out).
+        After it the mapped states are clipped at ``_EDGE`` and every value is meaningless;
+        metrics with ``until_event: constraint_violated`` stop there.
+        TODO(master): end the run here (end_reason constraint_violated) once the master can.
+        """
+        if self._violated:
+            return
+        out = np.concatenate([np.abs(self.u.q) >= self.a, np.abs(self.u.qd) >= self.b])
+        if out.any():
+            self._violated = True
+            self.emit(t, "constraint_violated", float(np.argmax(out) + 1))
 
     # ------------------------------------------------------------ the law
     def _switch(self, z: np.ndarray) -> np.ndarray:
@@ -231,9 +253,11 @@ class PredefinedTimeNN(Block):
         g = row[:, None] * np.linalg.inv(self.mech.inertia(q))
         u = self._input(x3)
         psi2 = self.net2.regressor_norm(np.concatenate([x1, x2]))
-        alpha2 = (-self._switch(z2) * th2 * psi2 - g @ u - k[2] * sig(z2, rp) - k[3] * sig(z2, sp)
-                  - k[4] * z2 - z1 + x3)
-        z3 = x3 - alpha2
+        # alpha2 = rest + x3, so z3 = x3 - alpha2 = -rest: written without the cancellation,
+        # which reads exactly 0 once x3 winds up to ~1e16
+        rest = (-self._switch(z2) * th2 * psi2 - g @ u - k[2] * sig(z2, rp) - k[3] * sig(z2, sp)
+                - k[4] * z2 - z1)
+        z3 = -rest
         psi3 = self.net3.regressor_norm(np.concatenate([x1, x2, x3]))
         v = -self._switch(z3) * th3 * psi3 - k[5] * sig(z3, rp) - k[6] * sig(z3, sp) - k[7] * z3 - z2
         e2 = np.abs(z2).sum(keepdims=True) if nt == 1 else z2
@@ -255,6 +279,8 @@ class PredefinedTimeNN(Block):
         self.y.theta[:] = self.x[self.n:]
         td = np.array([self.bound.T_d, self.bound.T_d_paper])
         self.y.Td[:] = np.where(np.isfinite(td), td, 0.0)  # the bus must stay finite
+        self._check_constraints(t)
+        self.y.violated[0] = 1.0 if self._violated else 0.0
 
 
 @register
