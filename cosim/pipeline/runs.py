@@ -19,6 +19,7 @@ from cosim.errors import ConfigError
 from cosim.master import Experiment
 from cosim.pipeline.model import (ChoiceSpec, FmuComponentSpec, PipelineSpec, SweepSpec, SystemSpec,
                                   ExperimentSpec, UniformSpec)
+from cosim.pipeline.report_spec import band_variants
 from cosim.pipeline.overrides import Overrides, apply_set, resolve_path
 
 
@@ -187,6 +188,8 @@ def expand_runs(spec: PipelineSpec, base_dir: Path, overrides: Overrides | None 
     overrides = overrides or Overrides()
     base = {"system": spec.system.model_dump(mode="json"), "experiment": spec.experiment.model_dump(mode="json")}
     variants = {k: v.model_dump(mode="json", exclude_unset=True) for k, v in spec.variants.items()} or {"base": {}}
+    # scorecard robustness bands: ordinary runs of hidden variants '<variant>~<band>'
+    variants.update(band_variants(variants, spec.report.scorecard))
     points = sweep_points(spec.sweep)
     seeds = seed_list(spec.seeds)
     runs = []
