@@ -177,11 +177,9 @@ def _fmi3_stopping_at(sandbox, t_stop: float, flag: str):
 
     src = sandbox / "common" / "fmi3_plant.c"
     text = src.read_text()
-    ok = "    *lastSuccessfulTime = plant_time(&inst->s);\n    return fmi3OK;"
-    assert ok in text
-    src.write_text(text.replace(ok, "    *lastSuccessfulTime = plant_time(&inst->s);\n"
-                                    f"    if (*lastSuccessfulTime >= {t_stop!r} - 1e-12) *{flag} = fmi3True;\n"
-                                    "    return fmi3OK;"))
+    ok = "    return fmi3OK;\n}\n\nfmi3Status fmi3ActivateModelPartition"
+    assert text.count(ok) == 1
+    src.write_text(text.replace(ok, f"    if (*lastSuccessfulTime >= {t_stop!r} - 1e-12) *{flag} = fmi3True;\n" + ok))
     return build_fmu("MassSpringDamper3")
 
 
