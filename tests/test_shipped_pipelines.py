@@ -9,6 +9,7 @@ import pytest
 from click.testing import CliRunner
 
 from cosim.cli.main import main
+from cosim.pipeline.report_spec import band_variants
 from cosim.pipeline import load_pipeline, run_pipeline
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -34,7 +35,9 @@ def test_short_run_of_every_variant(path, tmp_path):
             "seeds=null" if spec.seeds is None else "seeds=1"]
     summary = run_pipeline(path, tmp_path, sets)
     runs = pd.read_parquet(tmp_path / spec.name / "runs.parquet")
-    assert len(runs) == max(1, len(spec.variants))
+    declared = {k: v.model_dump(mode="json", exclude_unset=True) for k, v in spec.variants.items()}
+    bands = band_variants(declared, spec.report.scorecard)  # robustness-band runs of the scorecard
+    assert len(runs) == max(1, len(spec.variants)) + len(bands)
     bad = runs[runs.status != "ok"]
     assert bad.empty, bad[["variant", "error"]].to_string()
     assert summary.exit_code == 0
