@@ -72,6 +72,12 @@ class ConfigErrors(ConfigError):
         self.key = errors[0].key if errors else None
 
 
+class OutputError(CosimError):
+    """The result folder cannot be used (a file in its way, no permission): a usage error."""
+
+    exit_code = 2
+
+
 @dataclass(frozen=True)
 class SystemProblem:
     """One problem of a system definition, with the place in the document it is about.

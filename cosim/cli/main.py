@@ -14,7 +14,7 @@ from pathlib import Path
 import click
 
 from cosim import __version__
-from cosim.cli.options import execution_options, force_option
+from cosim.cli.options import execution_options, force_option, max_runs_option
 from cosim.errors import CosimError
 
 
@@ -45,11 +45,16 @@ def main(ctx: click.Context, verbose: bool) -> None:
 @click.argument("pipeline", type=click.Path(dir_okay=False, path_type=Path))
 @click.option("--set", "sets", multiple=True, metavar="PATH=VALUE", help="Override a value (repeatable).")
 @click.option("--json", "as_json", is_flag=True, help="Print the parsed pipeline summary as JSON.")
-def check(pipeline: Path, sets: tuple[str, ...], as_json: bool) -> None:
-    """Validate PIPELINE without running it (builds the FMUs and checks the system)."""
+@max_runs_option
+def check(pipeline: Path, sets: tuple[str, ...], as_json: bool, max_runs: int) -> None:
+    """Validate PIPELINE without running it: every check `run` makes before the first step.
+
+    Builds the FMUs, checks every value against the model descriptions, instantiates every
+    distinct system of the runs and resolves the recorded, metric and figure signals.
+    """
     from cosim.pipeline import check_pipeline
 
-    info = check_pipeline(pipeline, list(sets))
+    info = check_pipeline(pipeline, list(sets), max_runs=max_runs)
     if as_json:
         click.echo(json.dumps(info))
     else:
@@ -66,18 +71,19 @@ def check(pipeline: Path, sets: tuple[str, ...], as_json: bool) -> None:
 @force_option
 @click.option("--json", "as_json", is_flag=True, help="Print a machine-readable summary on stdout.")
 @click.option("--no-report", is_flag=True, help="Do not write report.md.")
+@max_runs_option
 @click.option("--verbose", "verbose_here", is_flag=True, help="Show tracebacks (also `cosim --verbose run`).")
 @click.pass_context
 def run(ctx: click.Context, pipeline: Path, out: Path, sets: tuple[str, ...], executor: str,
         workers: int | None, scheduler: str | None, force: bool, as_json: bool, no_report: bool,
-        verbose_here: bool) -> None:
+        verbose_here: bool, max_runs: int) -> None:
     """Run every run of PIPELINE that is not stored yet, then write the report."""
     from cosim.cli.running import run_command
 
     if verbose_here:
         ctx.obj["verbose"] = True
     code = run_command(pipeline, out, list(sets), executor, workers, scheduler, force, as_json,
-                       not no_report, ctx.obj.get("verbose", False))
+                       not no_report, ctx.obj.get("verbose", False), max_runs=max_runs)
     sys.exit(code)
 
 

@@ -28,3 +28,8 @@ execution_options = _stack(
 
 #: --force: recompute stored runs
 force_option = click.option("--force", is_flag=True, help="Recompute runs that are already stored.")
+
+#: --max-runs: the run-count limit, checked before a pipeline is expanded (the number is
+#: cosim.pipeline.checks.MAX_RUNS, written out so that --help imports no pipeline code)
+max_runs_option = click.option("--max-runs", type=click.IntRange(min=1), default=100_000, show_default=True,
+                               help="Refuse a pipeline of more runs (variants x sweep points x seeds).")

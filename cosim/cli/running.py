@@ -17,8 +17,9 @@ from cosim.errors import CosimError
 
 
 def run_command(pipeline: Path, out: Path, sets: list[str], executor: str, workers: int | None,
-                scheduler: str | None, force: bool, as_json: bool, report: bool, verbose: bool) -> int:
-    """Run the pipeline; return the exit code."""
+                scheduler: str | None, force: bool, as_json: bool, report: bool, verbose: bool,
+                max_runs: int = 100_000) -> int:
+    """Run the pipeline; return the exit code (``max_runs``: see ``--max-runs``)."""
     from cosim.cli.progress import RunProgress
     from cosim.pipeline import run_pipeline
     from cosim.pipeline.executors import make_executor
@@ -33,7 +34,8 @@ def run_command(pipeline: Path, out: Path, sets: list[str], executor: str, worke
                 progress.start(summary, todo)
 
             summary = run_pipeline(pipeline, out, sets, force=force, executor=runner,
-                                   on_result=progress.advance, verbose=verbose, on_start=on_start)
+                                   on_result=progress.advance, verbose=verbose, on_start=on_start,
+                                   max_runs=max_runs)
     except KeyboardInterrupt:
         s = state.get("summary")
         done = f"{s.ran} run(s) finished and stored, " if s is not None else ""

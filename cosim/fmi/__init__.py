@@ -2,7 +2,7 @@
 
 Public API
 ----------
-resolve_fmu, build_fmu, build_all, list_models, fmu_hash, validate, extract_fmu, describe,
+check_value, resolve_fmu, build_fmu, build_all, list_models, fmu_hash, validate, extract_fmu, describe,
 FmuDescription, FmuSlave, FmuStepper
 """
 
@@ -14,12 +14,14 @@ from .model_description import FmuDescription, Variable, describe
 from .slave import FmuSlave
 from .stepper import FmuStepper
 from .validation import validate
+from .value_limits import check_value
 
 __all__ = [
     "FmuDescription",
     "FmuSlave",
     "FmuStepper",
     "build_all",
+    "check_value",
     "build_fmu",
     "describe",
     "extract_fmu",

@@ -2,20 +2,20 @@
 
 from __future__ import annotations
 
-import json
+import os
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
 
-from cosim.fmi import describe, fmu_hash, resolve_fmu
+from cosim.errors import ConfigError, OutputError
+from cosim.fmi import describe, fmu_hash
+from cosim.pipeline.checks import MAX_RUNS, Placer, check_runs, check_spec, resolve_fmus
 from cosim.pipeline.execute import RunOutcome, execute_run, metric_specs, run_metrics
-from cosim.errors import ConfigError
-from cosim.pipeline.loader import apply_overrides, load_pipeline
-from cosim.pipeline.build import build_system
-from cosim.pipeline.model import FmuComponentSpec, PipelineSpec, SystemSpec
+from cosim.pipeline.loader import Pos, _locate, apply_overrides, load_pipeline
+from cosim.pipeline.model import FmuComponentSpec, PipelineSpec
 from cosim.pipeline.overrides import Overrides
-from cosim.pipeline.runs import RunSpec, expand_runs, fmu_refs
+from cosim.pipeline.runs import RunSpec, expand_runs
 from cosim.pipeline.units import signal_units
 from cosim.results import EVENT_COLUMNS, ResultStore, RunRecord, StoredRun, table_columns, write_json
 
@@ -47,25 +47,46 @@ class PipelineRun:
 
 def prepare(path: str | Path | PipelineSpec, sets: list[str] | Overrides | None = None,
             variants: list[str] | None = None,
-            base_dir: str | Path | None = None) -> tuple[PipelineSpec, list[RunSpec]]:
-    """Load, validate and expand a pipeline file (this also builds the FMUs it names).
+            base_dir: str | Path | None = None,
+            max_runs: int = MAX_RUNS) -> tuple[PipelineSpec, list[RunSpec]]:
+    """Load, validate, expand and check a pipeline (this also builds the FMUs it names).
 
     ``sets`` are ``--set`` strings (parsed here, once) or already parsed :class:`Overrides`.
     ``path`` may also be an already loaded pipeline; its relative FMU paths resolve
     against ``base_dir`` (default: the working folder). ``variants`` keeps only the
     named variants (``base`` names the base system of a pipeline without variants).
+    ``max_runs`` limits the number of runs, counted before they are expanded.
+
+    Every configuration check happens here (see :mod:`cosim.pipeline.checks`), so that
+    ``cosim check`` and ``cosim run`` find the same mistakes, before any FMU steps.
     """
+    spec, runs, _ = _load_checked(path, sets, variants, base_dir, max_runs)
+    return spec, runs
+
+
+def _load_checked(path: str | Path | PipelineSpec, sets: list[str] | Overrides | None,
+                  variants: list[str] | None, base_dir: str | Path | None,
+                  max_runs: int) -> tuple[PipelineSpec, list[RunSpec], int]:
+    """:func:`prepare`, and the number of distinct systems it built."""
     overrides = Overrides.parse(sets)
+    pos: dict[tuple, Pos] = {}
     if isinstance(path, PipelineSpec):
         spec = apply_overrides(path, overrides)
         # _expand takes the pipeline file for its folder; a pipeline held in memory has none
         path = Path(base_dir if base_dir is not None else Path.cwd()) / f"{spec.name}.yaml"
+        file = spec.name
     else:
         path = Path(path)
-        spec, _pos = load_pipeline(path, overrides)
+        spec, pos = load_pipeline(path, overrides)
+        file = str(path)
     if variants is not None:
         spec = _only_variants(spec, variants)
-    return spec, _expand(spec, path, overrides)
+    placer = Placer(spec, pos, file, overrides)
+    check_spec(spec, placer, max_runs)
+    fmus = resolve_fmus(spec, path.resolve().parent, placer)
+    runs = _expand(spec, path, overrides, fmus, placer)
+    systems = check_runs(spec, runs, fmus, placer)
+    return spec, runs, systems
 
 
 def _only_variants(spec: PipelineSpec, names: list[str]) -> PipelineSpec:
@@ -79,43 +100,59 @@ def _only_variants(spec: PipelineSpec, names: list[str]) -> PipelineSpec:
     return spec.model_copy(update={"variants": {n: spec.variants[n] for n in known if n in names}})
 
 
-def check_pipeline(path: str | Path, sets: list[str] | Overrides | None = None) -> dict[str, Any]:
+def check_pipeline(path: str | Path, sets: list[str] | Overrides | None = None,
+                   max_runs: int = MAX_RUNS) -> dict[str, Any]:
     """Validate a pipeline and instantiate every distinct system of its runs, without running.
 
-    Problems of the base system are reported at their file positions.
+    The checks are those of :func:`run_pipeline` before it executes anything.
 
     Returns
     -------
     dict
         pipeline, runs, variants (sorted), systems_checked.
     """
-    path, overrides = Path(path), Overrides.parse(sets)
-    spec, pos = load_pipeline(path, overrides)
-    runs = _expand(spec, path, overrides)
-    checked: set[str] = set()
-    for r in runs:
-        key = json.dumps(r.system, sort_keys=True)
-        if key not in checked:
-            checked.add(key)
-            build_system(SystemSpec.model_validate(r.system), Path(r.base_dir), str(path),
-                         pos if r.variant == "base" or not spec.variants else None)
+    spec, runs, systems = _load_checked(Path(path), sets, None, None, max_runs)
     return {"pipeline": spec.name, "runs": len(runs), "variants": sorted({r.variant for r in runs}),
-            "systems_checked": len(checked)}
+            "systems_checked": systems}
 
 
-def _expand(spec: PipelineSpec, path: Path, overrides: Overrides) -> list[RunSpec]:
+def _expand(spec: PipelineSpec, path: Path, overrides: Overrides, fmus: dict[str, Path],
+            placer: Placer) -> list[RunSpec]:
     """Every run of a loaded pipeline, with FMU hashes and FMU parameter names resolved."""
     base_dir = path.resolve().parent
-    hashes, params = {}, {}
-    for ref in sorted(fmu_refs(spec)):
-        hashes[ref] = fmu_hash(resolve_fmu(ref, base_dir))
+    hashes = {ref: fmu_hash(p) for ref, p in sorted(fmus.items())}
+    params = {}
     comps = dict(spec.system.components) if spec.system else {}
     for v in spec.variants.values():
         comps.update({k: c for k, c in v.components.items() if c is not None})
     for name, c in comps.items():
-        if isinstance(c, FmuComponentSpec):
-            params[name] = set(describe(resolve_fmu(c.fmu, base_dir)).settable)
-    return expand_runs(spec, base_dir, overrides, hashes, params)
+        if isinstance(c, FmuComponentSpec) and c.fmu in fmus:
+            params[name] = set(describe(fmus[c.fmu]).settable)
+
+    def where(key: tuple) -> dict[str, Any]:
+        f, ln, col = _locate(placer.pos, key, placer.file)
+        return {"file": f, "line": ln, "column": col}
+
+    return expand_runs(spec, base_dir, overrides, hashes, params, where)
+
+
+def writable_folder(folder: Path) -> None:
+    """Create ``folder`` (and its parents) or say in plain words why it cannot be used.
+
+    Raises
+    ------
+    OutputError
+        A part of the path is a file, or the folder cannot be created or written.
+    """
+    for parent in (folder, *folder.parents):
+        if parent.exists() and not parent.is_dir():
+            raise OutputError(f"result folder '{folder}' cannot be created: '{parent}' is a file, not a folder")
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise OutputError(f"result folder '{folder}' cannot be created: {exc.strerror}") from None
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise OutputError(f"result folder '{folder}' is not writable (permission denied)")
 
 
 def run_pipeline(path: str | Path | PipelineSpec, out: str | Path, sets: list[str] | Overrides | None = None,
@@ -125,7 +162,8 @@ def run_pipeline(path: str | Path | PipelineSpec, out: str | Path, sets: list[st
                  verbose: bool = False,
                  on_start: Callable[[PipelineRun, int], None] | None = None,
                  variants: list[str] | None = None,
-                 base_dir: str | Path | None = None) -> PipelineRun:
+                 base_dir: str | Path | None = None,
+                 max_runs: int = MAX_RUNS) -> PipelineRun:
     """Execute every run of the pipeline at ``path`` that is not stored yet.
 
     Parameters
@@ -137,7 +175,10 @@ def run_pipeline(path: str | Path | PipelineSpec, out: str | Path, sets: list[st
         optional ``warm_up()`` is called first, before the pipeline is expanded.
     on_result : called in this process with each outcome, after it is stored
     on_start : called with the summary (total, skipped known) and the number of runs to execute
-    variants, base_dir : see :func:`prepare` (``path`` may be an already loaded pipeline)
+    variants, base_dir, max_runs : see :func:`prepare` (``path`` may be an already loaded pipeline)
+
+    Every configuration mistake (those :func:`check_pipeline` reports) raises ConfigError
+    before anything runs; an unusable ``out`` raises OutputError.
 
     Runs finished before an interruption (``KeyboardInterrupt`` or any error) are stored
     and consolidated before the exception propagates; the summary is then incomplete.
@@ -146,7 +187,8 @@ def run_pipeline(path: str | Path | PipelineSpec, out: str | Path, sets: list[st
     warm_up = getattr(executor, "warm_up", None)
     if warm_up is not None:  # e.g. start worker processes while the pipeline is expanded
         warm_up()
-    spec, runs = prepare(path, sets, variants, base_dir)
+    spec, runs = prepare(path, sets, variants, base_dir, max_runs)
+    writable_folder(Path(out) / spec.name)
     in_memory = isinstance(path, PipelineSpec)
     folder = Path(base_dir if base_dir is not None else Path.cwd()) if in_memory else Path(path).resolve().parent
     store = ResultStore(Path(out) / spec.name)

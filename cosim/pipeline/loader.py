@@ -1,6 +1,11 @@
 """Read pipeline YAML (YAML 1.2 via ruamel.yaml) into a validated :class:`PipelineSpec`.
 
 Every problem of a file is reported at once, each as ``file:line:column: key.path: message``.
+
+Limits that keep a hostile or mistaken file from hanging the loader: a file is at most
+:data:`MAX_FILE_BYTES` (5 MB, far above any real pipeline), and its YAML aliases may expand
+the document to at most :data:`MAX_NODES` nodes (an "alias bomb" of 10 levels of 10
+aliases would expand to 10^10).
 """
 
 from __future__ import annotations
@@ -20,6 +25,25 @@ from cosim.pipeline.overrides import Overrides
 
 Pos = tuple[str, int | None, int | None]
 
+#: largest pipeline file read, bytes
+MAX_FILE_BYTES = 5_000_000
+#: most nodes a document may have once its aliases are expanded; a file within
+#: MAX_FILE_BYTES has fewer without aliases (every node takes at least two characters)
+MAX_NODES = 5_000_000
+
+
+class _Budget:
+    """Counts expanded nodes; an alias bomb exhausts it long before memory does."""
+
+    def __init__(self, file: str, limit: int = MAX_NODES) -> None:
+        self.file, self.left = file, limit
+
+    def spend(self) -> None:
+        self.left -= 1
+        if self.left < 0:
+            raise ConfigError(f"document expands to more than {MAX_NODES} nodes through YAML aliases "
+                              f"(an alias bomb?); write the values out or use fewer aliases", file=self.file)
+
 
 def _yaml() -> YAML:
     y = YAML(typ="rt")
@@ -27,11 +51,12 @@ def _yaml() -> YAML:
     return y
 
 
-def _plain(node: Any) -> Any:
+def _plain(node: Any, budget: _Budget) -> Any:
+    budget.spend()
     if isinstance(node, CommentedMap):
-        return {str(k): _plain(v) for k, v in node.items()}
+        return {str(k): _plain(v, budget) for k, v in node.items()}
     if isinstance(node, CommentedSeq):
-        return [_plain(v) for v in node]
+        return [_plain(v, budget) for v in node]
     if hasattr(node, "__float__") and type(node).__name__ == "ScalarFloat":
         return float(node)
     if type(node).__name__ in ("ScalarInt",) or (isinstance(node, int) and not isinstance(node, bool)):
@@ -41,9 +66,11 @@ def _plain(node: Any) -> Any:
     return node
 
 
-def _positions(node: Any, file: str, path: tuple = (), out: dict | None = None) -> dict[tuple, Pos]:
+def _positions(node: Any, file: str, budget: _Budget, path: tuple = (),
+               out: dict | None = None) -> dict[tuple, Pos]:
     """Map every key path of a ruamel tree to (file, line, column), 1-based."""
     out = {} if out is None else out
+    budget.spend()
     if isinstance(node, CommentedMap):
         if not path:
             out[path] = (file, node.lc.line + 1, node.lc.col + 1)
@@ -53,7 +80,7 @@ def _positions(node: Any, file: str, path: tuple = (), out: dict | None = None) 
                 out[path + (str(k),)] = (file, ln + 1, col + 1)
             except (KeyError, TypeError):
                 out[path + (str(k),)] = out.get(path, (file, None, None))
-            _positions(v, file, path + (str(k),), out)
+            _positions(v, file, budget, path + (str(k),), out)
     elif isinstance(node, CommentedSeq):
         for i, v in enumerate(node):
             try:
@@ -61,16 +88,27 @@ def _positions(node: Any, file: str, path: tuple = (), out: dict | None = None) 
                 out[path + (i,)] = (file, ln + 1, col + 1)
             except (KeyError, TypeError, IndexError):
                 out[path + (i,)] = out.get(path, (file, None, None))
-            _positions(v, file, path + (i,), out)
+            _positions(v, file, budget, path + (i,), out)
     return out
 
 
 def read_yaml(path: Path) -> tuple[dict[str, Any], dict[tuple, Pos]]:
     """Plain data and key positions of one YAML file (ConfigError on syntax errors)."""
     try:
-        text = path.read_text()
+        size = path.stat().st_size
+        if size > MAX_FILE_BYTES:
+            raise ConfigError(f"file is {size / 1e6:.1f} MB; a pipeline file may be at most "
+                              f"{MAX_FILE_BYTES / 1e6:.0f} MB", file=str(path))
+        raw = path.read_bytes()
     except OSError as exc:
         raise ConfigError(f"cannot read pipeline: {exc.strerror}", file=str(path)) from None
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = raw[:exc.start].count(b"\n") + 1
+        column = exc.start - (raw.rfind(b"\n", 0, exc.start) + 1) + 1
+        raise ConfigError(f"not UTF-8 text (byte 0x{raw[exc.start]:02x}); save the file as UTF-8",
+                          file=str(path), line=line, column=column) from None
     try:
         tree = _yaml().load(text)
     except MarkedYAMLError as exc:
@@ -79,7 +117,7 @@ def read_yaml(path: Path) -> tuple[dict[str, Any], dict[tuple, Pos]]:
                           line=mark.line + 1 if mark else None, column=mark.column + 1 if mark else None) from None
     if not isinstance(tree, CommentedMap):
         raise ConfigError("a pipeline file must be a mapping (name:, system:, experiment:, ...)", file=str(path))
-    return _plain(tree), _positions(tree, str(path))
+    return _plain(tree, _Budget(str(path))), _positions(tree, str(path), _Budget(str(path)))
 
 
 def _merge(base: Any, over: Any) -> Any:
@@ -114,18 +152,37 @@ def _clean_loc(loc: tuple) -> tuple:
                  and not (isinstance(p, str) and ("[" in p and "]" in p and "(" in p)))
 
 
-def load_document(path: Path) -> tuple[dict[str, Any], dict[tuple, Pos]]:
-    """The merged document (after ``extends``) and positions of every key."""
+def _replaced(data: Any, path: tuple = ()) -> list[tuple]:
+    """Key paths whose value (a list or scalar) replaces, not merges into, the base's."""
+    if not isinstance(data, dict):
+        return [path] if path else []
+    return [p for k, v in data.items() for p in _replaced(v, path + (k,))]
+
+
+def load_document(path: Path, _chain: tuple[Path, ...] = ()) -> tuple[dict[str, Any], dict[tuple, Pos]]:
+    """The merged document (after ``extends``) and positions of every key.
+
+    A position names the file that holds the key: an error in a base file points there.
+    """
     data, pos = read_yaml(path)
     ext = data.get("extends")
     if ext:
         base_path = (path.parent / str(ext)).resolve()
+        p = pos.get(("extends",), (str(path), None, None))
+        where = {"file": p[0], "line": p[1], "column": p[2], "key": "extends"}
         if not base_path.is_file():
-            p = pos.get(("extends",), (str(path), None, None))
-            raise ConfigError(f"extends: file '{ext}' not found", file=p[0], line=p[1], column=p[2], key="extends")
-        base, base_pos = load_document(base_path)
+            raise ConfigError(f"file '{ext}' not found", **where)
+        chain = (*_chain, path.resolve())
+        if base_path in chain:
+            cycle = " -> ".join(q.name for q in (*chain[chain.index(base_path):], base_path))
+            raise ConfigError(f"extends cycle: {cycle}", **where)
+        base, base_pos = load_document(base_path, chain)
         base.pop("name", None)
         base.pop("extends", None)
+        # a list this file gives replaces the base's whole: forget the base's element positions
+        for rp in _replaced(data):
+            for k in [k for k in base_pos if len(k) > len(rp) and k[:len(rp)] == rp]:
+                del base_pos[k]
         data = _merge(base, data)
         base_pos.update(pos)
         pos = base_pos
@@ -149,6 +206,8 @@ def validate(data: dict[str, Any], pos: dict[tuple, Pos], file: str) -> Pipeline
                 msg = "unknown key"
             elif err["type"] == "missing":
                 msg = "required key missing"
+            elif err["type"] == "value_error":
+                msg = msg.removeprefix("Value error, ")
             errors.append(ConfigError(msg, file=f, line=ln, column=col, key=_key_path(loc)))
         raise ConfigErrors(errors) from None
     problems = []

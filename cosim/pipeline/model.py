@@ -143,7 +143,8 @@ class MetricConfig(Strict):
 class PipelineSpec(Strict):
     """A whole pipeline file."""
 
-    name: str = Field(pattern=r"^[A-Za-z0-9_.-]+$")
+    name: str = Field(pattern=r"^[A-Za-z0-9_.-]+$",
+                      description="result folder name under --out: letters, digits, _ . - (not . or ..)")
     description: str = ""
     extends: str | None = Field(None, description="YAML file whose system (and experiment) this one starts from")
     system: SystemSpec | None = None
@@ -155,3 +156,25 @@ class PipelineSpec(Strict):
     seed_targets: list[str] | None = Field(None, description="components receiving the run seed; default all with a 'seed' parameter")
     metrics: list[MetricConfig] = Field(default_factory=list)
     report: ReportSpec = Field(default_factory=ReportSpec)
+
+    @field_validator("name")
+    @classmethod
+    def _plain_folder(cls, v: str) -> str:
+        # the name is a folder under --out: `.` and `..` would put results in or above it
+        if set(v) == {"."}:
+            raise ValueError(f"'{v}' is not a folder name (results go to OUT/<name>/)")
+        return v
+
+    @field_validator("seeds", mode="before")
+    @classmethod
+    def _seeds(cls, v: Any) -> Any:
+        # checked before the union, so that one message says what seeds may be (no `seeds.int`)
+        if v is None:
+            return v
+        if isinstance(v, int) and not isinstance(v, bool):
+            if v < 1:
+                raise ValueError(f"a count of seeds must be 1 or more, got {v}")
+            return v
+        if isinstance(v, list) and v and all(isinstance(x, int) and not isinstance(x, bool) for x in v):
+            return v
+        raise ValueError(f"must be a count (1 or more) or a non-empty list of integers, got {v!r}")

@@ -75,7 +75,8 @@ def parse_set(text: str) -> tuple[str, Any]:
     try:
         value = y.load(raw) if raw.strip() else ""
     except Exception as exc:  # ruamel raises several unrelated classes
-        raise ConfigError(f"--set {key}: cannot parse value '{raw}': {exc}", key="--set") from None
+        problem = getattr(exc, "problem", None) or str(exc).strip().splitlines()[0]
+        raise ConfigError(f"cannot parse value '{raw}' as YAML: {problem}", key=f"--set {key.strip()}") from None
     return key.strip(), value
 
 

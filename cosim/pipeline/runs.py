@@ -10,9 +10,10 @@ import json
 import zlib
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
+from pydantic import ValidationError
 
 from cosim.blocks import block_class
 from cosim.errors import ConfigError
@@ -120,7 +121,42 @@ def _has_seed_parameter(name: str, comp: dict[str, Any], fmu_params: dict[str, s
     return "seed" in fmu_params.get(name, set())
 
 
-def _apply_variant(system: dict[str, Any], variant: dict[str, Any], name: str) -> None:
+Where = Callable[[tuple], dict[str, Any]]
+
+
+def _nowhere(path: tuple) -> dict[str, Any]:
+    return {}
+
+
+def _at(where: Where, path: tuple, message: str) -> ConfigError:
+    """A ConfigError at ``path`` of the pipeline file (``where`` gives file, line, column)."""
+    key = ""
+    for part in path:
+        key += f"[{part}]" if isinstance(part, int) else ("." if key else "") + str(part)
+    return ConfigError(message, key=key, **where(path))
+
+
+def connection_origins(spec: PipelineSpec, vname: str) -> list[tuple]:
+    """Key path in the pipeline file of each connection of a variant's system, in order."""
+    base = spec.system.connections if spec.system is not None else []
+    origins: list[tuple] = [("system", "connections", i) for i in range(len(base))]
+    variant = spec.variants.get(vname)
+    if variant is None:
+        return origins
+    conns = list(base)
+    if variant.connections is not None:
+        conns = list(variant.connections)
+        origins = [("variants", vname, "connections", i) for i in range(len(conns))]
+    norm = [c.replace(" ", "") for c in conns]
+    for c in variant.remove_connections:
+        if c.replace(" ", "") in norm:
+            i = norm.index(c.replace(" ", ""))
+            norm.pop(i)
+            origins.pop(i)
+    return origins + [("variants", vname, "add_connections", i) for i in range(len(variant.add_connections))]
+
+
+def _apply_variant(system: dict[str, Any], variant: dict[str, Any], name: str, where: Where = _nowhere) -> None:
     comps = system.setdefault("components", {})
     for cname, cspec in (variant.get("components") or {}).items():
         if cspec is None:
@@ -131,24 +167,33 @@ def _apply_variant(system: dict[str, Any], variant: dict[str, Any], name: str) -
         system["connections"] = list(variant["connections"])
     conns = system.setdefault("connections", [])
     norm = [c.replace(" ", "") for c in conns]
-    for c in variant.get("remove_connections") or []:
+    for j, c in enumerate(variant.get("remove_connections") or []):
         if c.replace(" ", "") not in norm:
-            raise ConfigError(f"variant '{name}' removes connection '{c}' that does not exist",
-                              key=f"variants.{name}.remove_connections")
+            raise _at(where, ("variants", name, "remove_connections", j),
+                      f"variant '{name}' removes connection '{c}' that does not exist")
         i = norm.index(c.replace(" ", ""))
         conns.pop(i)
         norm.pop(i)
     conns.extend(variant.get("add_connections") or [])
 
 
-def _validated(doc: dict[str, Any], vname: str, point: dict[str, Any]) -> dict[str, Any]:
+def _validated(doc: dict[str, Any], vname: str, point: dict[str, Any], where: Where = _nowhere) -> dict[str, Any]:
     """The resolved documents validated and normalised (a variant or sweep may break them)."""
     try:
-        return {"system": SystemSpec.model_validate(doc["system"]).model_dump(mode="json"),
-                "experiment": ExperimentSpec.model_validate(doc["experiment"]).model_dump(mode="json")}
-    except Exception as exc:
-        where = f"variant '{vname}'" + (f" point {point}" if point else "")
-        raise ConfigError(f"{where}: {exc}".splitlines()[0] + " ...", key=f"variants.{vname}") from None
+        return {"system": _dump(SystemSpec.model_validate(doc["system"])),
+                "experiment": _dump(ExperimentSpec.model_validate(doc["experiment"]))}
+    except ValidationError as exc:
+        err = exc.errors()[0]
+        loc = ".".join(str(p) for p in err["loc"])
+        what = f"variant '{vname}'" + (f" point {point}" if point else "")
+        raise _at(where, ("sweep",) if point else ("variants", vname),
+                  f"{what} makes {loc} invalid: {err['msg']}") from None
+
+
+def _dump(model: Any) -> dict[str, Any]:
+    # mode="python" keeps .inf and .nan as floats (the JSON mode would turn them into None);
+    # the documents hold only plain YAML values, so the result is as plain as JSON's
+    return model.model_dump(mode="python")
 
 
 _GUARDS = {f.name: f.default for f in dataclasses.fields(Experiment) if f.metadata["guard"]}
@@ -161,13 +206,16 @@ def _identity(experiment: dict[str, Any]) -> dict[str, Any]:
 
 
 def _is_parameter(doc: dict[str, Any], key: str) -> bool:
-    path = resolve_path(doc, key)
+    try:
+        path = resolve_path(doc, key)
+    except ConfigError:
+        return False  # reported where the override is applied, at its own position
     return len(path) >= 5 and path[:2] == ["system", "components"] and path[3] == "parameters"
 
 
 def expand_runs(spec: PipelineSpec, base_dir: Path, overrides: Overrides | None = None,
                 fmu_hashes: dict[str, str] | None = None,
-                fmu_params: dict[str, set[str]] | None = None) -> list[RunSpec]:
+                fmu_params: dict[str, set[str]] | None = None, where: Where = _nowhere) -> list[RunSpec]:
     """Every run of the pipeline, in a deterministic order (variant, point, seed).
 
     Parameters
@@ -182,41 +230,51 @@ def expand_runs(spec: PipelineSpec, base_dir: Path, overrides: Overrides | None 
         FMU reference (as written in ``fmu:``) -> content hash; part of the run id.
     fmu_params : dict
         Component name -> its FMU's parameter names (to find ``seed`` parameters).
+    where : callable
+        Key path of the pipeline file -> ``file``, ``line``, ``column`` keyword arguments
+        of the ConfigError reported there.
     """
     assert spec.system is not None and spec.experiment is not None
     overrides = overrides or Overrides()
-    base = {"system": spec.system.model_dump(mode="json"), "experiment": spec.experiment.model_dump(mode="json")}
-    variants = {k: v.model_dump(mode="json", exclude_unset=True) for k, v in spec.variants.items()} or {"base": {}}
+    base = {"system": _dump(spec.system), "experiment": _dump(spec.experiment)}
+    variants = {k: v.model_dump(mode="python", exclude_unset=True) for k, v in spec.variants.items()} or {"base": {}}
     points = sweep_points(spec.sweep)
     seeds = seed_list(spec.seeds)
     runs = []
     for vname, variant in variants.items():
         doc = copy.deepcopy(base)
-        _apply_variant(doc["system"], variant, vname)
+        _apply_variant(doc["system"], variant, vname, where)
         for key, value in (variant.get("set") or {}).items():
-            apply_set(doc, key, value)
-        vdoc = _validated(doc, vname, {})
+            try:
+                apply_set(doc, key, value)
+            except ConfigError as exc:
+                raise _at(where, ("variants", vname, "set", key), exc.message) from None
+        vdoc = _validated(doc, vname, {}, where)
         for point in points:
             for seed in seeds:
                 # a parameter value cannot break the schema (parameters are free-form), so
                 # only overrides of anything else make the run document be validated again
-                rdoc = json.loads(json.dumps(vdoc))
+                rdoc = copy.deepcopy(vdoc)
                 revalidate = False
                 for key in [*point, *(o.key for o in overrides)]:
                     revalidate |= not _is_parameter(rdoc, key)
                 for key, value in point.items():
-                    apply_set(rdoc, key, value)
+                    try:
+                        apply_set(rdoc, key, value)
+                    except ConfigError as exc:
+                        raise _at(where, ("sweep", *_section(spec.sweep, key), key), exc.message) from None
                 if seed is not None:
                     comps = rdoc["system"]["components"]
                     targets = spec.seed_targets if spec.seed_targets is not None else [
                         n for n, c in comps.items() if _has_seed_parameter(n, c, fmu_params or {})]
-                    for t in targets:
+                    for j, t in enumerate(targets):
                         if t not in comps:
-                            raise ConfigError(f"seed target '{t}' is not a component", key="seed_targets")
+                            raise _at(where, ("seed_targets", j),
+                                      f"seed target '{t}' is not a component ({', '.join(comps)})")
                         comps[t].setdefault("parameters", {})["seed"] = component_seed(seed, t)
                 overrides.apply(rdoc)
                 if revalidate:
-                    rdoc = _validated(rdoc, vname, point)
+                    rdoc = _validated(rdoc, vname, point, where)
                 system, experiment = rdoc["system"], rdoc["experiment"]
                 refs = {n: c["fmu"] for n, c in system["components"].items() if "fmu" in c}
                 hashes = {n: (fmu_hashes or {}).get(r, "") for n, r in refs.items()}
@@ -232,6 +290,13 @@ def expand_runs(spec: PipelineSpec, base_dir: Path, overrides: Overrides | None 
         twins = [f"{r.variant}{r.point}" for r in runs if r.run_id == dup]
         raise ConfigError(f"runs {' and '.join(twins)} resolve to the same configuration", key="variants")
     return runs
+
+
+def _section(sweep: SweepSpec | None, key: str) -> tuple[str, ...]:
+    """Where a sweep key is written: ``grid``, ``zip`` or ``random.parameters``."""
+    if sweep is not None and key in sweep.grid:
+        return ("grid",)
+    return ("zip",) if sweep is not None and key in sweep.zip else ("random", "parameters")
 
 
 def fmu_refs(spec: PipelineSpec) -> set[str]:

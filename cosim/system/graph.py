@@ -111,6 +111,7 @@ class System:
         self.components = dict(components)
         problems: list[SystemProblem] = []
         self.connections: list[Connection] = []
+        self._unparsed = False  # an unreadable connection may be the one that drives an input
         self._position: list[int] = []  # index of each parsed connection in the given list
         for i, c in enumerate(connections):
             if isinstance(c, Connection):
@@ -122,6 +123,7 @@ class System:
                 self._position.append(i)
             except ValueError as exc:
                 problems.append(SystemProblem(str(exc), ("system", "connections", i)))  # names the text
+                self._unparsed = True
         for name, comp in self.components.items():
             if comp.name != name:
                 problems.append(SystemProblem(f"component registered as '{name}' is named '{comp.name}'",
@@ -190,13 +192,24 @@ class System:
                 twice = sorted({d for d in driven if driven.count(d) > 1})
                 if twice:
                     problems.append(SystemProblem(
-                        f"input {name}.{port.name}{twice} is driven by more than one connection", at))
+                        f"input {name}.{port.name}{twice} is driven by more than one connection",
+                        self._second_driver(name, port.name, port.size, twice[0]) or at))
                 missing = [i for i in range(port.size) if i not in driven]
                 if (name, port.name) in self._failed_targets:
                     continue  # already reported with the connection that failed
-                if missing and not comp.may_leave_unconnected(port.name):
+                if missing and not self._unparsed and not comp.may_leave_unconnected(port.name):
                     sel = "" if len(missing) == port.size else str(missing)
                     problems.append(SystemProblem(f"input {name}.{port.name}{sel} is not connected", at))
+
+    def _second_driver(self, name: str, port: str, size: int, element: int) -> tuple | None:
+        """Key path of the connection that drives an input element a second time."""
+        seen = 0
+        for i, c in zip(self._position, self.connections):
+            if (c.dst.component, c.dst.port) == (name, port) and element in c.dst.elements(size):
+                seen += 1
+                if seen == 2:
+                    return ("system", "connections", i)
+        return None
 
     def _topological_order(self, problems: list[SystemProblem]) -> list[str]:
         # edge src -> dst when dst's outputs depend directly on its inputs

@@ -106,7 +106,7 @@ CASES: list[Case] = [
       block: gain
       parameters: {K: [[-3.0, -1.5]]}""", """    ctrl:
       block: controller.state_feedback
-      parameters: {A: [[0.0, 1.0], [-2.0, -0.5]], B: [[0.0], [1.0]], Q: [[10.0, 0.0], [0.0, 1.0]], R: [[-1.0]]}  #!"""),
+      parameters: {A: [[0.0, 1.0], [-2.0, -0.5]], B: [[0.0, 0.0], [1.0, 1.0]], Q: [[10.0, 0.0], [0.0, 1.0]], R: [[1.0, 2.0], [0.0, 1.0]]}  #!"""),
          r"(R|positive|definite|symmetric)"),
     Case("fmu-input-unconnected", "load-time", _sub("    - sum.y -> plant.F\n", ""), r"plant.F", marked=False),
     Case("record-unknown-signal", "load-time", _sub("record: [plant.x, plant.v, ctrl.y]",
@@ -118,7 +118,7 @@ CASES: list[Case] = [
     Case("metric-signal-not-recorded", "load-time",
          BASE + "metrics:\n  - {name: m, kind: rms, signal: \"ref.y[0]\"}  #!\n", r"ref\.y\[0\].*record"),
     Case("figure-unknown-signal", "load-time",
-         BASE + "report:\n  figures:\n    - {kind: response, signals: [\"plant.q[0]\"]}  #!\n", r"plant\.q"),
+         BASE + "report:\n  figures:\n    - {kind: signals, signals: [\"plant.q[0]\"]}  #!\n", r"plant\.q"),
     Case("stop-before-start", "load-time", _sub(STEP_OK, "  start: 1.0\n  stop: 0.2  #!\n  step: 0.01\n"),
          r"stop"),
     Case("stop-equals-start", "load-time", _sub(STEP_OK, "  start: 0.2\n  stop: 0.2  #!\n  step: 0.01\n"),
