@@ -64,7 +64,7 @@ def check(pipeline: Path, sets: tuple[str, ...], as_json: bool, max_runs: int) -
 
 @main.command()
 @click.argument("pipeline", type=click.Path(dir_okay=False, path_type=Path))
-@click.option("--out", type=click.Path(file_okay=False, path_type=Path), default=Path("results"),
+@click.option("--out", type=click.Path(path_type=Path), default=Path("results"),
               show_default=True, help="Result root; results go to OUT/<pipeline name>/.")
 @click.option("--set", "sets", multiple=True, metavar="PATH=VALUE", help="Override a value (repeatable).")
 @execution_options
