@@ -169,6 +169,10 @@ CASES: list[Case] = [
          _sub("    - plant.x -> ctrl.u[0]\n", "    - plant.x[3] -> ctrl.u[0]  #!\n"), r"(range|index|3)"),
     Case("connection-unknown-component", "location",
          _sub("    - plant.x -> ctrl.u[0]\n", "    - ghost.x -> ctrl.u[0]  #!\n"), r"ghost"),
+    Case("variant-set-nan-fmu-value", "location", BASE + "variants:\n  a:\n    set: {plant.m: .nan}  #!\n",
+         r"plant\.m.*finite"),
+    Case("sweep-value-wrong-type", "location", BASE + "sweep:\n  grid:\n    plant.m: [1.0, heavy]  #!\n",
+         r"sweep\.grid\.plant\.m.*number"),
     # ---- 3. tracebacks and wrong codes -------------------------------------------------------
     Case("fmu-not-a-zip", "traceback", _sub("fmu: MassSpringDamper", "fmu: broken.fmu  #!"), r"broken\.fmu",
          files={"broken.fmu": "this is not a zip file\n"}),
@@ -189,6 +193,7 @@ CASES: list[Case] = [
          + "".join(f"a{i}: &a{i} [" + ", ".join([f"*a{i - 1}"] * 10) + "]\n" for i in range(1, 10)),
          r"(alias|too large|expan)", marked=False),
     Case("seeds-too-many", "hang", BASE + "seeds: 100000000  #!\n", r"(runs|limit)"),
+    Case("file-too-large", "hang", BASE + "description: " + "x" * 5_100_000 + "\n", r"at most 5 MB", marked=False),
     Case("extends-cycle", "hang", "name: a\nextends: b.yaml\n", r"(cycle|a\.yaml|b\.yaml)",
          files={"b.yaml": "name: b\nextends: p.yaml\n"}, marked=False),
     # ---- 12. small ones ----------------------------------------------------------------------
