@@ -54,18 +54,18 @@ class Placer:
     seen: set[str] = field(default_factory=set)
     errors: list[ConfigError] = field(default_factory=list)
 
-    def at(self, path: Path_, message: str) -> None:
-        """A problem at a key path of the pipeline file itself."""
+    def at(self, path: Path_, message: str, label: str = "") -> None:
+        """A problem at a key path of the pipeline file itself (``label`` follows the key)."""
         f, ln, col = _locate(self.pos, path, self.file)
-        self._add(ConfigError(message, file=f, line=ln, column=col, key=_key_path(path) or None))
+        self._add(ConfigError(message, file=f, line=ln, column=col, key=(_key_path(path) + label) or None))
 
-    def in_run(self, run: RunSpec | None, path: Path_, message: str) -> None:
+    def in_run(self, run: RunSpec | None, path: Path_, message: str, label: str = "") -> None:
         """A problem at a key path of a run's resolved document, placed where it was written."""
         origin = self._origin(run, path) if run is not None else path
         if isinstance(origin, str):  # a --set override
-            self._add(ConfigError(message, key=origin))
+            self._add(ConfigError(message, key=origin + label))
         else:
-            self.at(origin, message)
+            self.at(origin, message, label)
 
     def _add(self, err: ConfigError) -> None:
         if str(err) not in self.seen:
@@ -320,8 +320,7 @@ def _system(run: RunSpec, comps: dict[str, Any], cache: _Cache, placer: Placer) 
         system = System(comps, conns)
     except SystemDefinitionError as exc:
         for p in exc.problems:
-            text = f"'{p.connection}': {p.message}" if p.connection else p.message
-            placer.in_run(run, p.path, text)
+            placer.in_run(run, p.path, p.message, f" '{p.connection}'" if p.connection else "")
         system = None
     cache.systems[key] = system
     return system
