@@ -157,8 +157,10 @@ class Results:
     def scorecard(self) -> pd.DataFrame:
         """The pipeline's claims evaluated on these results, one row per claim.
 
-        Columns: name, paper, measured, value, test, holds (``yes``/``no``/``n/a``),
-        reason, note. Empty when the pipeline declares no scorecard.
+        Columns: name, claim (``measured``/``by_construction``/``info``), paper, ours,
+        measured, value, runs (how many entered the value), band (interval over the
+        robustness band), test, holds (``yes``/``no``/``unknown``/``info``), reason, note.
+        Empty when the pipeline declares no scorecard.
         """
         rows = [c.to_dict() for c in evaluate_scorecard(self._set)]
         return pd.DataFrame(rows, columns=SCORECARD_COLUMNS)

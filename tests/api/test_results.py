@@ -100,7 +100,8 @@ def test_scorecard_rows(tmp_path: Path, lqr) -> None:
         {"name": "shown only", "measured": "mean(effort)"}]}
     res = cosim.run(data, out=tmp_path, set={"experiment.stop": 1.0}, executor="serial")
     card = res.scorecard()
-    assert list(card["holds"]) == ["yes", "no", "n/a"]
+    assert list(card["holds"]) == ["yes", "no", "info"]
+    assert list(card["claim"]) == ["measured", "measured", "info"]
     values = lqr.metrics.set_index("metric")["value"]
     np.testing.assert_allclose(card["value"].astype(float), values[["max_u", "rms_error", "effort"]], rtol=1e-12)
     assert lqr.scorecard().empty and list(lqr.scorecard().columns) == list(card.columns)
