@@ -292,6 +292,18 @@ class Block:
     has_event_indicator: ClassVar[bool] = False
     """Set True by blocks that override ``event_indicator`` (the master checks it once)."""
 
+    vectorised: ClassVar[bool] = False
+    """Set True by blocks whose ``output``/``update`` also serve an ensemble in one call.
+
+    The master then binds ``self.u.*`` and ``self.y.*`` as arrays of shape (N, size),
+    one row per member (column slices of the ensemble's bus: not contiguous), and
+    calls the block once per step for all N members. Such a block must treat the
+    leading axis element-wise (each row computed as the one-run path computes it).
+    Used for blocks whose parameters are equal in every member and that have no
+    continuous state or event indicator; otherwise the master runs one instance
+    per member, as for any block that is not vectorised.
+    """
+
     def finish(self, t: float) -> None:
         """Called once after the last step (release resources)."""
 

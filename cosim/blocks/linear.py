@@ -16,6 +16,7 @@ class Gain(Block):
     """Matrix gain y = K u; u has K's columns, y its rows."""
 
     kind = "gain"
+    vectorised = True
     params = (Param("K", "matrix", doc="gain matrix, shape (p, m); a scalar is 1x1", unit=""),)
 
     def setup(self) -> None:
@@ -30,9 +31,13 @@ class Gain(Block):
     def bind(self, inputs, outputs, emit=None) -> None:  # noqa: D102 - cache the views
         super().bind(inputs, outputs, emit)
         self._uv, self._yv = self.u.u, self.y.y
+        self._KT = np.ascontiguousarray(self._K.T)
 
     def output(self, t: float) -> None:
-        self._K.dot(self._uv, out=self._yv)
+        if self._yv.ndim == 1:
+            self._K.dot(self._uv, out=self._yv)
+        else:  # an ensemble: (N, m) @ (m, p), equal to the one-run K u up to BLAS summation order
+            np.matmul(self._uv, self._KT, out=self._yv)
 
 
 @register
@@ -40,6 +45,7 @@ class Sum(Block):
     """Signed sum y = s1 u1 + s2 u2 + ... of equally sized inputs u1..un."""
 
     kind = "sum"
+    vectorised = True
     params = (
         Param("signs", "any", "++", "one sign per input: a string like '+-' or a list of +1/-1", ""),
         Param("size", "int", 1, "size of every input and of the output", ""),

@@ -16,6 +16,7 @@ class Saturation(Block):
     """Saturation y = min(max(u, lower), upper), element-wise."""
 
     kind = "saturation"
+    vectorised = True
     params = (
         Param("lower", "vector", -np.inf, "lower limit, shape (n,) or scalar", ""),
         Param("upper", "vector", np.inf, "upper limit, shape (n,) or scalar", ""),

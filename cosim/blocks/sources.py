@@ -26,6 +26,7 @@ class Constant(Source):
     """Constant vector y = value."""
 
     kind = "constant"
+    vectorised = True
     params = (Param("value", "vector", doc="output value, shape (n,)", unit=""),)
 
     def setup(self) -> None:
@@ -41,6 +42,7 @@ class Step(Source):
     """Step y = initial for t < time, final for t >= time."""
 
     kind = "step"
+    vectorised = True
     params = (
         Param("initial", "vector", 0.0, "value before the step, shape (n,) or scalar", ""),
         Param("final", "vector", 1.0, "value from the step time on, shape (n,) or scalar", ""),
@@ -63,6 +65,7 @@ class Sine(Source):
     """Sinusoid y = offset + amplitude sin(omega t + phase)."""
 
     kind = "sine"
+    vectorised = True
     params = (
         Param("amplitude", "vector", 1.0, "amplitude, shape (n,) or scalar", ""),
         Param("omega", "float", 1.0, "angular frequency", "rad/s"),
@@ -89,6 +92,7 @@ class Table(Source):
     """Tabulated signal: linear or previous-value interpolation, held outside the table."""
 
     kind = "table"
+    vectorised = True
     params = (
         Param("times", "vector", doc="breakpoints, non-decreasing (repeat one for a jump)", unit="s"),
         Param("values", "matrix", doc="values, shape (len(times), n); one row per breakpoint", unit=""),

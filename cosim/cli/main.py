@@ -14,7 +14,7 @@ from pathlib import Path
 import click
 
 from cosim import __version__
-from cosim.cli.options import execution_options, force_option
+from cosim.cli.options import ensemble_options, execution_options, force_option
 from cosim.errors import CosimError
 
 
@@ -63,21 +63,23 @@ def check(pipeline: Path, sets: tuple[str, ...], as_json: bool) -> None:
               show_default=True, help="Result root; results go to OUT/<pipeline name>/.")
 @click.option("--set", "sets", multiple=True, metavar="PATH=VALUE", help="Override a value (repeatable).")
 @execution_options
+@ensemble_options
 @force_option
 @click.option("--json", "as_json", is_flag=True, help="Print a machine-readable summary on stdout.")
 @click.option("--no-report", is_flag=True, help="Do not write report.md.")
 @click.option("--verbose", "verbose_here", is_flag=True, help="Show tracebacks (also `cosim --verbose run`).")
 @click.pass_context
 def run(ctx: click.Context, pipeline: Path, out: Path, sets: tuple[str, ...], executor: str,
-        workers: int | None, scheduler: str | None, force: bool, as_json: bool, no_report: bool,
-        verbose_here: bool) -> None:
+        workers: int | None, scheduler: str | None, no_ensemble: bool, ensemble_size: int | None,
+        force: bool, as_json: bool, no_report: bool, verbose_here: bool) -> None:
     """Run every run of PIPELINE that is not stored yet, then write the report."""
     from cosim.cli.running import run_command
 
     if verbose_here:
         ctx.obj["verbose"] = True
     code = run_command(pipeline, out, list(sets), executor, workers, scheduler, force, as_json,
-                       not no_report, ctx.obj.get("verbose", False))
+                       not no_report, ctx.obj.get("verbose", False),
+                       ensemble=(not no_ensemble, ensemble_size))
     sys.exit(code)
 
 

@@ -26,5 +26,14 @@ execution_options = _stack(
     click.option("--scheduler", default=None, help="Dask scheduler address tcp://HOST:PORT (dask)."),
 )
 
+#: --no-ensemble, --ensemble-size: whether runs of one structure are stepped together
+ensemble_options = _stack(
+    click.option("--no-ensemble", is_flag=True,
+                 help="Simulate every run alone (the reference path) instead of in ensembles."),
+    click.option("--ensemble-size", type=click.IntRange(min=1), default=None,
+                 help="Members per ensemble at most [default: automatic, within a 256 MiB "
+                      "budget of recorded signals]."),
+)
+
 #: --force: recompute stored runs
 force_option = click.option("--force", is_flag=True, help="Recompute runs that are already stored.")

@@ -17,7 +17,8 @@ from cosim.errors import CosimError
 
 
 def run_command(pipeline: Path, out: Path, sets: list[str], executor: str, workers: int | None,
-                scheduler: str | None, force: bool, as_json: bool, report: bool, verbose: bool) -> int:
+                scheduler: str | None, force: bool, as_json: bool, report: bool, verbose: bool,
+                ensemble: tuple[bool, int | None] = (True, None)) -> int:
     """Run the pipeline; return the exit code."""
     from cosim.cli.progress import RunProgress
     from cosim.pipeline import run_pipeline
@@ -26,7 +27,10 @@ def run_command(pipeline: Path, out: Path, sets: list[str], executor: str, worke
     state: dict[str, Any] = {}
 
     try:
-        runner = make_executor(executor, workers, scheduler)
+        from cosim.pipeline.ensemble import EnsembleOptions
+
+        runner = make_executor(executor, workers, scheduler,
+                               EnsembleOptions(enabled=ensemble[0], size=ensemble[1]))
         with RunProgress() as progress:
             def on_start(summary: Any, todo: int) -> None:
                 state["summary"] = summary

@@ -12,12 +12,13 @@ from .archive import extract_fmu, fmu_hash
 from .build import build_all, build_fmu, list_models, resolve_fmu
 from .model_description import FmuDescription, Variable, describe
 from .slave import FmuSlave
-from .stepper import FmuStepper
+from .stepper import EnsembleStepper, FmuStepper
 from .validation import validate
 
 __all__ = [
     "FmuDescription",
     "FmuSlave",
+    "EnsembleStepper",
     "FmuStepper",
     "build_all",
     "build_fmu",

@@ -20,6 +20,9 @@ from ctypes import POINTER, Structure, byref, c_double, c_int, c_int32, c_uint, 
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+import numpy as np
+
+from cosim.errors import CosimError
 from cosim.fmi.build import compile_shared
 from cosim.fmi.locations import cache_dir
 from cosim.fmi.status import check_status
@@ -47,6 +50,13 @@ class _Outcome(Structure):
     _fields_ = [("status", c_int32), ("flags", c_int32), ("last_time", c_double)]
 
 
+class _MemberOutcome(Structure):
+    """``CosimMemberOutcome`` of csrc/stepper.c: one member's reported call."""
+
+    _fields_ = [("where", c_int32), ("status", c_int32), ("flags", c_int32), ("pad", c_int32),
+                ("last_time", c_double)]
+
+
 def _library() -> ctypes.CDLL:
     """The compiled stepper (built once per source hash, atomically)."""
     global _LIB
@@ -69,6 +79,7 @@ def _library() -> ctypes.CDLL:
     lib = ctypes.CDLL(str(target))
     lib.cosim_advance.restype = c_int
     lib.cosim_advance_grid.restype = c_int
+    lib.cosim_advance_members.restype = c_int
     _LIB = lib
     return lib
 
@@ -92,19 +103,7 @@ class FmuStepper:
         self._array = (_CosimFmu * max(self._n, 1))()
         self._paths = [s.fast_path() for s in self.slaves]
         for rec, fp in zip(self._array, self._paths):
-            rec.version = fp.version
-            rec.component = fp.component
-            rec.set_fn = _fn_address(fp.set_fn)
-            rec.step_fn = _fn_address(fp.step_fn)
-            rec.get_fn = _fn_address(fp.get_fn)
-            rec.in_vr = fp.in_vr
-            rec.in_values = fp.inputs.ctypes.data
-            rec.n_in = fp.inputs.size
-            rec.out_vr = fp.out_vr
-            rec.out_values = fp.outputs.ctypes.data
-            rec.n_out = fp.outputs.size
-            rec.t_cell = ctypes.pointer(fp.t_cell)
-            rec.h_cell = ctypes.pointer(fp.h_cell)
+            _fill(rec, fp)
         self._fn = _library().cosim_advance
         self._outcome = _Outcome()
         self._status_ref = byref(self._outcome)
@@ -138,3 +137,83 @@ class FmuStepper:
         function = (fp.set_name, fp.step_name, fp.get_name)[where % 4]
         out = self._outcome
         check_status(fp.instance_name, function, t, int(out.status), int(out.flags), float(out.last_time))
+
+
+def _fill(rec: _CosimFmu, fp: object) -> None:
+    rec.version = fp.version
+    rec.component = fp.component
+    rec.set_fn = _fn_address(fp.set_fn)
+    rec.step_fn = _fn_address(fp.step_fn)
+    rec.get_fn = _fn_address(fp.get_fn)
+    rec.in_vr = fp.in_vr
+    rec.in_values = fp.inputs.ctypes.data
+    rec.n_in = fp.inputs.size
+    rec.out_vr = fp.out_vr
+    rec.out_values = fp.outputs.ctypes.data
+    rec.n_out = fp.outputs.size
+    rec.t_cell = ctypes.pointer(fp.t_cell)
+    rec.h_cell = ctypes.pointer(fp.h_cell)
+
+
+class EnsembleStepper:
+    """One-call advance of the FMUs of every member of an ensemble.
+
+    Member m's FMUs are advanced exactly as :class:`FmuStepper` advances one system
+    (set all, step all, read all), so each instance sees the calls of the one-run
+    path; a member whose call fails is reported alone and the others go on.
+
+    Parameters
+    ----------
+    members : list of (list of FmuSlave or None)
+        N members, each the same number F of set-up, bound FMUs, in the same order;
+        None for a member that failed before the first step (never called).
+
+    Attributes
+    ----------
+    active : ndarray of uint8, shape (N,)
+        Members still running; the stepper skips a member whose entry is 0.
+    """
+
+    def __init__(self, members: list[list[FmuSlave] | None]) -> None:
+        self.n = len(members)
+        self.per_member = F = max((len(m) for m in members if m is not None), default=0)
+        if any(m is not None and len(m) != F for m in members):
+            raise ValueError("every member needs the same number of FMUs")
+        self._array = (_CosimFmu * max(self.n * F, 1))()
+        self._paths = [[s.fast_path() for s in m] if m is not None else [] for m in members]
+        for m, paths in enumerate(self._paths):
+            for f, fp in enumerate(paths):
+                _fill(self._array[m * F + f], fp)
+        self.active = np.array([m is not None for m in members], dtype=np.uint8)
+        self._outs = (_MemberOutcome * max(self.n, 1))()
+        self._fn = _library().cosim_advance_members
+        self._args = (self._array, self.n, self.per_member,
+                      self.active.ctypes.data_as(ctypes.POINTER(ctypes.c_uint8)))
+
+    def advance(self, t: float, h: float) -> list[tuple[int, CosimError]]:
+        """Advance every active member over [t, t + h] (s).
+
+        Returns
+        -------
+        list of (int, CosimError)
+            The members whose call failed (or asked to stop), with the typed error
+            the one-run path raises; empty when all went on. A Warning is logged.
+        """
+        reported = self._fn(*self._args, c_double(t), c_double(h), self._outs)
+        if not reported:
+            return []
+        failed: list[tuple[int, CosimError]] = []
+        for m in range(self.n):
+            out = self._outs[m]
+            if not self.active[m] or out.where < 0:
+                continue
+            where = int(out.where)
+            out.where = -1
+            fp = self._paths[m][where // 4]
+            function = (fp.set_name, fp.step_name, fp.get_name)[where % 4]
+            try:
+                check_status(fp.instance_name, function, t, int(out.status), int(out.flags),
+                             float(out.last_time))
+            except CosimError as exc:
+                failed.append((m, exc))
+        return failed

@@ -31,6 +31,23 @@ def _contiguous(idx: np.ndarray) -> bool:
     return idx.size > 0 and bool(np.all(np.diff(idx) == 1))
 
 
+def layout(system: System) -> tuple[dict[tuple[str, str], np.ndarray], int]:
+    """Bus index of every output element by (component, port), and the bus size."""
+    out_index: dict[tuple[str, str], np.ndarray] = {}
+    size = 0
+    for name, comp in system.components.items():
+        if isinstance(comp, FmuComponent):
+            n = len(comp.slave.output_names)
+            for lay in comp.out_layout:
+                out_index[(name, lay.port.name)] = size + np.array(lay.positions, dtype=np.intp)
+            size += n
+        else:
+            for port in comp.outputs:
+                out_index[(name, port.name)] = np.arange(size, size + port.size, dtype=np.intp)
+                size += port.size
+    return out_index, size
+
+
 class Bus:
     """Lay out the bus of a checked :class:`System` and bind every component to it.
 
@@ -41,22 +58,15 @@ class Bus:
         Event sink ``emit(component, kind, time, value)`` handed to every block.
     """
 
-    def __init__(self, system: System, emit: Callable[[str, str, float, float], None] | None = None) -> None:
+    def __init__(self, system: System, emit: Callable[[str, str, float, float], None] | None = None,
+                 values: np.ndarray | None = None) -> None:
         self.system = system
         self._emit = emit  # the event sink handed to every block
-        self.out_index: dict[tuple[str, str], np.ndarray] = {}
-        size = 0
-        for name, comp in system.components.items():
-            if isinstance(comp, FmuComponent):
-                n = len(comp.slave.output_names)
-                for lay in comp.out_layout:
-                    self.out_index[(name, lay.port.name)] = size + np.array(lay.positions, dtype=np.intp)
-                size += n
-            else:
-                for port in comp.outputs:
-                    self.out_index[(name, port.name)] = np.arange(size, size + port.size, dtype=np.intp)
-                    size += port.size
-        self.values = np.zeros(size)
+        self.out_index, size = layout(system)
+        if values is not None and values.shape != (size,):
+            raise ValueError(f"bus values must have shape ({size},), got {values.shape}")
+        # an ensemble hands each member one row of its (N, size) bus
+        self.values = np.zeros(size) if values is None else values
         self.inputs: dict[str, InputBinding] = {}
         for name, comp in system.components.items():
             self.inputs[name] = self._bind_inputs(name, comp)

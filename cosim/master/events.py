@@ -128,15 +128,29 @@ class EventLocator:
 
     def step_with_events(self, k: int) -> None:
         """Advance from t_k to t_{k+1}, locating continuous-time events inside."""
+        ta = self.start + k * self.step
+        tb = self.start + (k + 1) * self.step
+        snap = self.snapshot()
+        self.advance(ta, tb - ta)
+        if self.probe(tb, k + 1):
+            self.resolve(k, snap)
+
+    def resolve(self, k: int, snap: tuple) -> None:
+        """Locate the events of step k once a trigger fired at its end.
+
+        The step was advanced from t_k with ``snap`` taken there (an ensemble
+        advances all its members first and resolves only the ones that fired).
+        """
         H, t0, tol = self.step, self.start, self.tolerance
         advance, probe = self.advance, self.probe
         ta = t0 + k * H
         tb = t0 + (k + 1) * H
-        for _ in range(self.max_events + 1):
-            snap = self.snapshot()
-            advance(ta, tb - ta)
-            if not probe(tb, k + 1):
-                return
+        for i in range(self.max_events + 1):
+            if i:
+                snap = self.snapshot()
+                advance(ta, tb - ta)
+                if not probe(tb, k + 1):
+                    return
             lo, hi = ta, tb
             while hi - lo > tol:
                 mid = 0.5 * (lo + hi)

@@ -8,17 +8,18 @@ import traceback
 from dataclasses import dataclass
 from datetime import datetime, timezone
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 import pandas as pd
 
 import cosim
 from cosim.errors import CosimError
-from cosim.master import Master
+from cosim.master import Master, SimulationResult
 from cosim.metrics import MetricSpec, compute_metrics
 from cosim.pipeline.build import build_system
 from cosim.pipeline.model import MetricConfig, SystemSpec
 from cosim.pipeline.runs import RunSpec
+from cosim.system import System
 from cosim.results import RunRecord, StoredRun, encode_signals, table_columns
 
 
@@ -72,9 +73,19 @@ def failed_outcome(run: RunSpec, error: str, started: str | None = None,
     return RunOutcome(StoredRun(_record(run, started or _now(), "failed", error, wall_s)))
 
 
-def execute_batch(runs: list[RunSpec], metrics: list[MetricSpec], verbose: bool = False) -> list[RunOutcome]:
-    """:func:`execute_run` over a batch, in order (what a Dask task runs)."""
-    return [execute_run(r, metrics, verbose) for r in runs]
+def execute_batch(runs: list[RunSpec], metrics: list[MetricSpec], verbose: bool = False,
+                  ensemble: Any = None) -> list[RunOutcome]:
+    """Every run of a batch, in order (what a Dask task runs).
+
+    Runs that share their structure are simulated together as the members of an
+    ensemble (:mod:`cosim.pipeline.ensemble`), unless ``ensemble`` (an
+    :class:`~cosim.pipeline.ensemble.EnsembleOptions`) says otherwise.
+    """
+    from cosim.pipeline.ensemble import EnsembleOptions, execute_runs
+
+    options = ensemble if ensemble is not None else EnsembleOptions()
+    done = dict(execute_runs(runs, metrics, verbose, options))
+    return [done[i] for i in range(len(runs))]
 
 
 def run_metrics(signals: pd.DataFrame, events: pd.DataFrame, metrics: list[MetricSpec],
@@ -87,20 +98,35 @@ def run_metrics(signals: pd.DataFrame, events: pd.DataFrame, metrics: list[Metri
     return table
 
 
-def execute_run(run: RunSpec, metrics: list[MetricSpec], verbose: bool = False) -> RunOutcome:
+def execute_run(run: RunSpec, metrics: list[MetricSpec], verbose: bool = False,
+                system: System | None = None) -> RunOutcome:
     """Run one configuration; a failure becomes a ``failed`` record, never an exception.
 
     The tables are encoded here (signals to Parquet bytes, events and metrics to
     columns): in a worker process that spares the single writer, and a table that
-    cannot be stored fails its run here rather than in the writer.
+    cannot be stored fails its run here rather than in the writer. ``system`` is
+    the run's system when already built.
     """
     started = _now()
     t0 = time.perf_counter()
+
+    def simulate() -> SimulationResult:
+        built = system if system is not None else build_system(SystemSpec.model_validate(run.system),
+                                                               Path(run.base_dir))
+        return Master(built, run.experiment).run()
+    return outcome_of(run, metrics, verbose, started, simulate, lambda: time.perf_counter() - t0)
+
+
+def outcome_of(run: RunSpec, metrics: list[MetricSpec], verbose: bool, started: str,
+               simulate: Callable[[], SimulationResult], wall: Callable[[], float]) -> RunOutcome:
+    """The stored outcome of ``simulate()`` for ``run``: signals, events, metrics or the error.
+
+    ``wall()`` gives the run's wall time in s once simulated and evaluated.
+    """
     error = trace = ""
     signals = events = table = None
     try:
-        system = build_system(SystemSpec.model_validate(run.system), Path(run.base_dir))
-        result = Master(system, run.experiment).run()
+        result = simulate()
         signals = result.signals_frame(run.run_id)
         events = result.events_frame(run.run_id)
         table = run_metrics(signals, events, metrics, run.variant)
@@ -109,7 +135,7 @@ def execute_run(run: RunSpec, metrics: list[MetricSpec], verbose: bool = False) 
         trace = traceback.format_exc() if verbose else ""
     except Exception as exc:  # a bug or a block that raised outside the master
         error, trace = f"{type(exc).__name__}: {exc}", traceback.format_exc()
-    wall_s = time.perf_counter() - t0
+    wall_s = wall()
     try:  # what was computed is kept, also when a later stage failed (e.g. a metric)
         data = encode_signals(signals) if signals is not None else None
         ev, me = table_columns(events), table_columns(table)

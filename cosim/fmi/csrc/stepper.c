@@ -109,3 +109,36 @@ int cosim_advance_grid(CosimFmu *fmus, int n, const double *t0, const double *H,
     double t = *t0 + (double)k * *H;
     return cosim_advance(fmus, n, t, *H, out);
 }
+
+/* The ensemble: n_members members of per_member FMUs each, records laid out member
+ * by member (record m * per_member + f). Every active member is advanced exactly as
+ * cosim_advance() advances one system, so each instance sees the same calls in the
+ * same order as on the one-run path; a member whose call failed is reported in
+ * outs[m] and the others go on. Returns the number of members reported (0: all OK). */
+typedef struct {
+    int32_t where;            /* -1 OK, else 4 * fmu_index (within the member) + phase */
+    int32_t status;
+    int32_t flags;
+    int32_t pad;
+    double last_time;
+} CosimMemberOutcome;
+
+int cosim_advance_members(CosimFmu *fmus, int n_members, int per_member, const uint8_t *active,
+                          double t, double h, CosimMemberOutcome *outs)
+{
+    int m, reported = 0;
+    for (m = 0; m < n_members; m++) {
+        CosimOutcome o;
+        int where;
+        if (!active[m]) continue;
+        where = cosim_advance(fmus + (size_t)m * per_member, per_member, t, h, &o);
+        outs[m].where = where;
+        if (where >= 0) {
+            outs[m].status = o.status;
+            outs[m].flags = o.flags;
+            outs[m].last_time = o.last_time;
+            reported++;
+        }
+    }
+    return reported;
+}

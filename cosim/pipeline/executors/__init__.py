@@ -18,6 +18,7 @@ from typing import Callable, Protocol, Sequence
 
 from cosim.errors import ConfigError
 from cosim.metrics import MetricSpec
+from cosim.pipeline.ensemble import EnsembleOptions
 from cosim.pipeline.execute import RunOutcome
 from cosim.pipeline.executors.local import LocalExecutor
 from cosim.pipeline.executors.serial import SerialExecutor
@@ -32,26 +33,29 @@ class Executor(Protocol):
 EXECUTORS = ("local", "dask", "serial")
 
 
-def make_executor(name: str, workers: int | None = None, scheduler: str | None = None) -> Executor:
+def make_executor(name: str, workers: int | None = None, scheduler: str | None = None,
+                  ensemble: EnsembleOptions | None = None) -> Executor:
     """The executor called ``name`` (one of :data:`EXECUTORS`).
 
     Parameters
     ----------
     workers : worker processes (local; dask local cluster), default one per core
     scheduler : Dask scheduler address ``tcp://HOST:PORT`` (dask); a local cluster when None
+    ensemble : how runs of one structure are grouped into ensembles (default: automatic)
     """
+    ensemble = ensemble or EnsembleOptions()
     if workers is not None and workers < 1:
         raise ConfigError(f"--workers must be at least 1, got {workers}")
     if scheduler is not None and name != "dask":
         raise ConfigError(f"--scheduler only applies to --executor dask, not '{name}'")
     if name == "local":
-        return LocalExecutor(workers=workers)
+        return LocalExecutor(workers=workers, ensemble=ensemble)
     if name == "serial":
-        return SerialExecutor()
+        return SerialExecutor(ensemble=ensemble)
     if name == "dask":
         from cosim.pipeline.executors.dask import DaskExecutor
 
-        return DaskExecutor(scheduler=scheduler, workers=workers)
+        return DaskExecutor(scheduler=scheduler, workers=workers, ensemble=ensemble)
     raise ConfigError(f"unknown executor '{name}'; choose from {', '.join(EXECUTORS)}")
 
 

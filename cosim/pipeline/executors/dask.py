@@ -41,7 +41,8 @@ class DaskExecutor:
     """
 
     def __init__(self, scheduler: str | None = None, workers: int | None = None,
-                 batch: int | None = None, timeout: float = 30.0) -> None:
+                 batch: int | None = None, timeout: float = 30.0, ensemble: Any = None) -> None:
+        self.ensemble = ensemble
         self.scheduler = scheduler
         self.workers = workers
         self.batch = batch
@@ -76,7 +77,7 @@ class DaskExecutor:
             n = max(1, len(client.scheduler_info().get("workers", {})) or (self.workers or 1))
             size = self.batch or batch_size(len(runs), n)
             [metrics_f] = client.scatter([metrics], broadcast=True)
-            futures = {client.submit(execute_batch, b, metrics_f, verbose, pure=False): b
+            futures = {client.submit(execute_batch, b, metrics_f, verbose, self.ensemble, pure=False): b
                        for b in batches(runs, size)}
             pending = as_completed(list(futures))
             for fut in pending:
@@ -89,7 +90,7 @@ class DaskExecutor:
                                                             "(KilledWorker)"))
                         continue
                     for run in batch:  # find the run that kills its worker
-                        f = client.submit(execute_batch, [run], metrics_f, verbose, pure=False)
+                        f = client.submit(execute_batch, [run], metrics_f, verbose, self.ensemble, pure=False)
                         futures[f] = [run]
                         pending.add(f)
                     continue

@@ -26,7 +26,8 @@ from typing import Any, Callable, Iterator, Sequence
 
 from cosim.errors import CosimError
 from cosim.metrics import MetricSpec
-from cosim.pipeline.execute import RunOutcome, execute_run, failed_outcome
+from cosim.pipeline.ensemble import EnsembleOptions, execute_runs, split_after_crash
+from cosim.pipeline.execute import RunOutcome, failed_outcome
 from cosim.pipeline.executors.batching import DispatchError, batch_size, batches, picklable
 from cosim.pipeline.runs import RunSpec
 
@@ -38,7 +39,7 @@ def _worker_main(conn: Connection, init: bytes) -> None:
     """Worker loop: receive a pickled batch, send ``(index, outcome)`` per run; b"" stops."""
     # Ctrl-C reaches the whole process group: the parent decides, the workers ignore it
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    metrics, verbose = pickle.loads(init)
+    metrics, verbose, ensemble = pickle.loads(init)
     while True:
         try:
             data = conn.recv_bytes()
@@ -51,8 +52,9 @@ def _worker_main(conn: Connection, init: bytes) -> None:
             except OSError:
                 pass
             return
-        for i, run in enumerate(pickle.loads(data)):
-            outcome = execute_run(run, metrics, verbose)  # already encoded: the writer only writes
+        batch = pickle.loads(data)
+        for i, outcome in execute_runs(batch, metrics, verbose, ensemble):  # encoded: the writer only writes
+            run = batch[i]
             try:
                 msg = pickle.dumps((i, outcome), protocol=pickle.HIGHEST_PROTOCOL)
             except Exception as exc:  # e.g. a metric value pickle cannot take
@@ -171,8 +173,10 @@ class LocalExecutor:
         Runs per message; default :func:`~cosim.pipeline.executors.batching.batch_size`.
     """
 
-    def __init__(self, workers: int | None = None, batch: int | None = None) -> None:
+    def __init__(self, workers: int | None = None, batch: int | None = None,
+                 ensemble: EnsembleOptions | None = None) -> None:
         self.workers = workers
+        self.ensemble = ensemble or EnsembleOptions()
         self.batch = batch
         #: CPU seconds used by the workers that exited normally (not the ones that died)
         self.worker_cpu_s = 0.0
@@ -195,7 +199,7 @@ class LocalExecutor:
         size = self.batch or batch_size(len(runs), n)
         queue: deque[list[RunSpec]] = deque(batches(runs, size))
         n = min(n, len(queue))
-        init = picklable((metrics, verbose), "the pipeline's metric list")
+        init = picklable((metrics, verbose, self.ensemble), "the pipeline's metric list")
         ctx = _context()
         pool: list[_Worker] = []
         lost = 0  # workers in a row that died before taking a batch
@@ -236,9 +240,10 @@ class LocalExecutor:
                     w.process.join()
                     if w.busy:  # died inside its batch: blame the run it was executing
                         left = [r for i, r in enumerate(batch) if i not in w.done]
-                        on_outcome(failed_outcome(left[0], death_reason(w.process.exitcode)))
-                        if left[1:]:
-                            queue.appendleft(left[1:])
+                        blame, again = split_after_crash(left, self.ensemble)
+                        if blame is not None:
+                            on_outcome(failed_outcome(blame, death_reason(w.process.exitcode)))
+                        queue.extendleft(reversed(again))
                     w.conn.close()
                     pool[k] = _Worker(ctx, init) if queue else _Idle()
         except BaseException:

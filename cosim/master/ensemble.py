@@ -1,0 +1,336 @@
+"""The ensemble master: N members of one structure simulated in lock-step.
+
+The members are N checked systems of the same structure (components, block
+kinds, port sizes, connections) under one :class:`Experiment`, differing in
+seeds and parameters. Each communication step follows the one-run algorithm
+(:mod:`cosim.master.algorithm`) for every member:
+
+* one bus of shape (N, bus_size); member m's components are bound to row m;
+* every FMU instance of every member is advanced by one call into the C stepper
+  (:class:`~cosim.fmi.EnsembleStepper`);
+* a block that is not vectorised runs once per member (its own instance); a
+  vectorised block (``vectorised = True``, equal parameters in every member, no
+  continuous state or event indicator) is one instance called once, with port
+  arrays of shape (N, size);
+* continuous block states of all members are integrated at once
+  (:class:`~cosim.master.ensemble_parts.EnsembleStates`);
+* continuous-time events: all members advance together, then only the members
+  whose indicator fired are rolled back and bisected, each on its own;
+* a member that fails (FMU status, a block that raised, a non-finite value) is
+  terminated and masked; the others finish.
+
+Each member's arithmetic is that of the one-run path, so its signals and events
+equal :class:`~cosim.master.algorithm.Master`'s bitwise.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+from cosim.blocks.base import Block
+from cosim.errors import CosimError, SimulationError
+from cosim.fmi import EnsembleStepper, FmuStepper
+from cosim.master.bus import Bus, layout
+from cosim.master.ensemble_parts import EnsembleStates, StateRow, bind_member_axis, same_parameters
+from cosim.master.events import EventLocator
+from cosim.master.experiment import Event, Experiment, SimulationResult
+from cosim.master.schedule import Schedule
+from cosim.system import System
+
+Call = Callable[[float], None]
+# (multiple, label, per-member calls or None, vectorised call or None)
+_Op = tuple[int, str, "list[Call] | None", "Call | None"]
+
+
+@dataclass(frozen=True)
+class MemberResult:
+    """What one member produced: its result, or the error that failed it."""
+
+    result: SimulationResult | None
+    error: str = ""
+
+
+class EnsembleMaster:
+    """Co-simulate N systems of one structure over one :class:`Experiment` in lock-step.
+
+    Parameters
+    ----------
+    systems : list of System
+        The members; built independently, each with its own FMU instances and blocks.
+    experiment : Experiment
+    """
+
+    def __init__(self, systems: list[System], experiment: Experiment) -> None:
+        if not systems:
+            raise SimulationError("an ensemble needs at least one member")
+        if experiment.step <= 0 or experiment.stop <= experiment.start:
+            raise SimulationError("experiment needs step > 0 and stop > start")
+        self.exp = experiment
+        self.n = n = len(systems)
+        _, size = layout(systems[0])
+        self.values = np.zeros((n, size))
+        self.events: list[list[Event]] = [[] for _ in range(n)]
+        self.errors: dict[int, str] = {}
+        self.fmus = [s.fmus() for s in systems]
+        self.blocks = [s.blocks() for s in systems]
+        ct_names = [b.name for b in self.blocks[0] if b.has_event_indicator and b.period is None]
+        can_locate = all(f.can_rollback for f in self.fmus[0])
+        self._grid_only = set(ct_names) if not can_locate else set()
+        self.buses = [Bus(s, emit=self._emitter(m), values=self.values[m]) for m, s in enumerate(systems)]
+        self.rec_idx, self.rec_names = self.buses[0].record_indices(tuple(experiment.record))
+        self.schedules = [Schedule(s, bus, experiment.step) for s, bus in zip(systems, self.buses)]
+        self.live: tuple[int, ...] = tuple(range(n))
+        self.cont = EnsembleStates(self.blocks, experiment.integrator, experiment.substeps, self._fail)
+        self.locate = bool(ct_names) and can_locate
+        self.vectorised = self._vectorised_blocks()
+        self._label, self._t = "setup", experiment.start
+        self.stepper: EnsembleStepper | None = None
+        self.locators: list[EventLocator | None] = [None] * n
+
+    # ------------------------------------------------------------------ set-up
+    def _emitter(self, m: int) -> Callable[[str, str, float, float], None]:
+        events, grid_only = self.events[m], self._grid_only
+
+        def emit(component: str, kind: str, time: float, value: float) -> None:
+            events.append(Event(time, component, kind, value, component not in grid_only))
+        return emit
+
+    def _vectorised_blocks(self) -> dict[str, tuple[Block, Callable[[], None] | None]]:
+        """The blocks served by one call: vectorised, stateless in time, equal parameters."""
+        if self.locate or self.n == 1:  # event location rolls members back one by one
+            return {}
+        out = {}
+        for j, b in enumerate(self.blocks[0]):
+            if not getattr(b, "vectorised", False) or b.n_continuous or b.has_event_indicator:
+                continue
+            if not same_parameters([blocks[j] for blocks in self.blocks]):
+                continue
+            out[b.name] = (b, bind_member_axis(b, self.buses[0], self.values))
+        return out
+
+    def _ops(self, which: str) -> list[_Op]:
+        ops: list[_Op] = []
+        for j, op in enumerate(getattr(self.schedules[0], which)):
+            vec = self.vectorised.get(op.component)
+            if vec is None:
+                ops.append((op.multiple, op.label, [getattr(s, which)[j].call for s in self.schedules], None))
+                continue
+            block, gather = vec
+            fn = block.output if which == "outputs" else block.update
+            ops.append((op.multiple, op.label, None, fn if gather is None or which != "outputs"
+                        else _chain(gather, fn)))
+        return ops
+
+    def _gathers(self, which: str) -> list[Callable[[], None]]:
+        skip = {id(self.buses[m].inputs[name].gather) for name in self.vectorised for m in range(self.n)}
+        out = [g for s in self.schedules for g in getattr(s, which) if id(g) not in skip]
+        if which == "late_gathers":
+            out += [g for b, g in self.vectorised.values()
+                    if g is not None and not b.feedthrough and type(b).update is not Block.update]
+        return out
+
+    def _fail(self, m: int, exc: BaseException | str) -> None:
+        """Fail member m: record its error, terminate its FMUs, mask its slot."""
+        if m in self.errors:
+            return
+        if isinstance(exc, str):
+            text = exc
+        elif isinstance(exc, CosimError):
+            text = str(exc)
+        else:
+            text = f"{self._label} failed at t={self._t:.9g} s: {type(exc).__name__}: {exc}"
+        self.errors[m] = text
+        self.live = tuple(i for i in self.live if i != m)
+        self.cont.live = self.live
+        if self.stepper is not None:
+            self.stepper.active[m] = 0
+        self._terminate_member(m)
+
+    def _terminate_member(self, m: int) -> None:
+        loc = self.locators[m]
+        if loc is not None:
+            loc.free_states()
+        for f in self.fmus[m]:
+            try:
+                f.slave.terminate()
+            except CosimError:
+                pass
+
+    def _setup(self) -> None:
+        t0, exp = self.exp.start, self.exp
+        for m in range(self.n):
+            try:
+                for f in self.fmus[m]:
+                    f.slave.setup(t0, exp.stop)
+            except Exception as exc:
+                self._fail(m, exc)
+        if self.fmus[0]:
+            self.stepper = EnsembleStepper([[f.slave for f in fmus] if m not in self.errors else None
+                                            for m, fmus in enumerate(self.fmus)])
+        started: set[int] = set()
+        for m in self.live:
+            try:
+                for b in self.blocks[m]:
+                    if b.name in self.vectorised and m:
+                        continue
+                    b.start(t0)
+                self.cont.initialize(m)
+            except Exception as exc:
+                self._fail(m, exc)
+        if self.locate:
+            for m in self.live:
+                self.locators[m] = self._locator(m)
+        del started
+
+    def _locator(self, m: int) -> EventLocator:
+        exp = self.exp
+        stepper = FmuStepper([f.slave for f in self.fmus[m]]) if self.fmus[m] else None
+        gathers = self.schedules[m].advance_gathers
+        cont = self.cont
+
+        def advance(t: float, h: float) -> None:  # member m alone (bisection)
+            for g in gathers:
+                g()
+            if cont.n:
+                cont.advance_member(m, t, h)
+            if stepper is not None:
+                stepper.advance(t, h)
+        ct = [b for b in self.blocks[m] if b.has_event_indicator and b.period is None]
+        return EventLocator(self.fmus[m], self.blocks[m], ct, self.schedules[m], self.values[m],
+                            StateRow(cont, m), self.events[m], advance, exp.start, exp.step,  # type: ignore[arg-type]
+                            exp.event_tolerance, exp.max_events_per_step)
+
+    # ------------------------------------------------------------------ stepping
+    def _advance(self, t: float, h: float) -> None:
+        for g in self.gathers:
+            g()
+        if self.cont.n:
+            self.cont.advance(t, h)
+        if self.stepper is not None:
+            for m, exc in self.stepper.advance(t, h):
+                self._fail(m, exc)
+
+    def _step_with_events(self, k: int) -> None:
+        exp = self.exp
+        ta = exp.start + k * exp.step
+        tb = exp.start + (k + 1) * exp.step
+        snaps = {}
+        for m in self.live:
+            try:
+                snaps[m] = self.locators[m].snapshot()  # type: ignore[union-attr]
+            except Exception as exc:
+                self._fail(m, exc)
+        self._advance(ta, tb - ta)
+        for m in self.live:
+            loc = self.locators[m]
+            try:
+                if loc.probe(tb, k + 1):  # type: ignore[union-attr]
+                    loc.resolve(k, snaps[m])  # type: ignore[union-attr]
+            except Exception as exc:
+                self._fail(m, exc)
+
+    def _call(self, label: str, calls: list[Call] | None, vec: Call | None, t: float) -> None:
+        self._label = label
+        if vec is not None:
+            try:
+                vec(t)
+            except Exception as exc:  # one call serves every member: all fail
+                for m in self.live:
+                    self._fail(m, exc)
+            return
+        for m in self.live:
+            try:
+                calls[m](t)  # type: ignore[index]
+            except Exception as exc:
+                self._fail(m, exc)
+
+    def _check_finite(self, t: float) -> None:
+        live = np.array(self.live, dtype=np.intp)
+        if not live.size:
+            return
+        bad = ~np.isfinite(self.values[live]).all(axis=1)
+        for m in live[bad].tolist():
+            self._fail(m, _non_finite_message(self.buses[m], t))
+
+    # ------------------------------------------------------------------ run
+    def run(self) -> list[MemberResult]:
+        """Simulate every member; return each one's result or error, in member order."""
+        exp = self.exp
+        H, t0, N = exp.step, exp.start, exp.n_steps
+        rows = list(range(0, N + 1, max(1, exp.record_every)))
+        if rows[-1] != N:
+            rows.append(N)
+        idx = self.rec_idx
+        rec = np.empty((len(rows), self.n, idx.size))
+        values = self.values
+        out_ops = self._ops("outputs")
+        upd_ops = self._ops("updates")
+        self.gathers = self._gathers("advance_gathers")
+        late = self._gathers("late_gathers")
+        call = self._call
+        r = next_rec = 0
+        t = t0
+        quiet = np.errstate(over="ignore", invalid="ignore", divide="ignore")
+        quiet.__enter__()
+        try:
+            self._setup()
+            for k in range(N + 1):
+                if not self.live:
+                    break
+                t = self._t = t0 + k * H
+                if k:
+                    if self.locate:
+                        self._label = "event location"
+                        self._step_with_events(k - 1)
+                    else:
+                        self._label = "doStep"
+                        self._advance(t0 + (k - 1) * H, H)
+                for mult, label, calls, vec in out_ops:
+                    if mult == 1 or k % mult == 0:
+                        call(label, calls, vec, t)
+                if k == next_rec:
+                    np.take(values, idx, axis=1, out=rec[r])
+                    r += 1
+                    next_rec = rows[r] if r < len(rows) else -1
+                if k == N:
+                    break
+                for g in late:
+                    g()
+                for mult, label, calls, vec in upd_ops:
+                    if mult == 1 or k % mult == 0:
+                        call(label, calls, vec, t)
+                if k % 1000 == 0:
+                    self._check_finite(t)
+            self._check_finite(t)
+            for m in self.live:
+                try:
+                    for b in self.blocks[m]:
+                        if not (b.name in self.vectorised and m):
+                            b.finish(t)
+                except Exception as exc:
+                    self._fail(m, exc)
+        finally:
+            quiet.__exit__(None, None, None)
+            for m in range(self.n):
+                self._terminate_member(m)
+        times = t0 + np.array(rows) * H
+        return [MemberResult(None, self.errors[m]) if m in self.errors else
+                MemberResult(SimulationResult(times.copy(), list(self.rec_names),
+                                              np.ascontiguousarray(rec[:, m, :]), list(self.events[m])))
+                for m in range(self.n)]
+
+
+def _non_finite_message(bus: Bus, t: float) -> str:
+    bad = set(np.flatnonzero(~np.isfinite(bus.values)).tolist())
+    names = [f"{c}.{p}[{e}]" for (c, p), ix in bus.out_index.items() for e, i in enumerate(ix) if i in bad]
+    return f"non-finite value in {', '.join(names[:5])} at t={t:.9g} s"
+
+
+def _chain(first: Callable[[], None], second: Call) -> Call:
+    def op(t: float) -> None:
+        first()
+        second(t)
+    return op

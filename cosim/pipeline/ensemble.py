@@ -1,0 +1,153 @@
+"""Ensembles of runs: the runs of a batch that share their structure run in lock-step.
+
+A batch (what an executor hands one worker) is split by :func:`structure_key`:
+runs with the same components, block kinds, port sizes, connections and
+experiment are the members of one :class:`~cosim.master.ensemble.EnsembleMaster`
+(at most :attr:`EnsembleOptions.size`, and never more than the recorded signals of
+:attr:`EnsembleOptions.memory_budget` bytes); a run alone in its group takes the
+one-run path. Each member's outcome is built exactly as
+:func:`~cosim.pipeline.execute.execute_run` builds a run's.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Hashable, Iterator, Sequence
+
+from cosim.blocks.base import Block
+from cosim.errors import CosimError, SimulationError
+from cosim.master import Experiment
+from cosim.master.bus import layout
+from cosim.master.ensemble import EnsembleMaster, MemberResult
+from cosim.metrics import MetricSpec
+from cosim.pipeline.build import build_system
+from cosim.pipeline.execute import RunOutcome, _now, execute_run, outcome_of
+from cosim.pipeline.model import SystemSpec
+from cosim.pipeline.runs import RunSpec
+from cosim.system import FmuComponent, System
+
+log = logging.getLogger(__name__)
+
+#: members of one ensemble at most, whatever the memory budget allows
+MAX_MEMBERS = 1000
+
+
+@dataclass(frozen=True)
+class EnsembleOptions:
+    """How runs are grouped into ensembles.
+
+    Attributes
+    ----------
+    enabled : bool
+        False: every run alone (``cosim run --no-ensemble``).
+    size : int or None
+        Members per ensemble at most (``--ensemble-size``); None: automatic.
+    memory_budget : int
+        Bytes of recorded signals one ensemble may hold (automatic size), 256 MiB.
+    """
+
+    enabled: bool = True
+    size: int | None = None
+    memory_budget: int = 256 * 2**20
+
+    def members(self, system: System, experiment: Experiment) -> int:
+        """Members per ensemble for runs of this structure."""
+        rows = experiment.n_steps // max(1, experiment.record_every) + 2
+        cols = len(experiment.record) * 8 if experiment.record else layout(system)[1]  # upper bound
+        per_member = 2 * 8 * rows * max(1, cols)  # the (rows, N, cols) table + each member's copy
+        auto = max(1, min(MAX_MEMBERS, self.memory_budget // per_member))
+        return max(1, min(auto, self.size)) if self.size else auto
+
+
+def structure_key(system: System, experiment: Experiment) -> Hashable:
+    """What members of one ensemble share: components, kinds, ports, connections, experiment."""
+    comps = []
+    for name, c in system.components.items():
+        ports = (tuple((p.name, p.size) for p in c.inputs), tuple((p.name, p.size) for p in c.outputs))
+        if isinstance(c, FmuComponent):
+            comps.append((name, "fmu", str(c.slave.path), ports, c.feedthrough, c.can_rollback))
+        else:
+            b: Block = c
+            comps.append((name, type(b).__module__, type(b).__qualname__, ports, b.period, b.feedthrough,
+                          b.n_continuous, b.has_event_indicator))
+    sources = tuple(sorted((k, tuple(v)) for k, v in system.sources.items()))
+    return (tuple(comps), tuple(system.order), sources, repr(experiment))
+
+
+def _build(run: RunSpec) -> System:
+    return build_system(SystemSpec.model_validate(run.system), Path(run.base_dir))
+
+
+def execute_runs(runs: Sequence[RunSpec], metrics: list[MetricSpec], verbose: bool,
+                 options: EnsembleOptions) -> Iterator[tuple[int, RunOutcome]]:
+    """``(index in runs, outcome)`` of every run, as each finishes (members of one
+    ensemble together)."""
+    if not options.enabled or len(runs) < 2:
+        for i, run in enumerate(runs):
+            yield i, execute_run(run, metrics, verbose)
+        return
+    groups: dict[Hashable, list[tuple[int, RunSpec, System]]] = {}
+    for i, run in enumerate(runs):
+        try:
+            system = _build(run)
+        except Exception:  # the one-run path reports it as it always does
+            yield i, execute_run(run, metrics, verbose)
+            continue
+        groups.setdefault(structure_key(system, run.experiment), []).append((i, run, system))
+    for members in groups.values():
+        size = options.members(members[0][2], members[0][1].experiment)
+        for a in range(0, len(members), size):
+            chunk = members[a:a + size]
+            if len(chunk) == 1:
+                i, run, system = chunk[0]
+                yield i, execute_run(run, metrics, verbose, system=system)
+            else:
+                yield from _ensemble(chunk, metrics, verbose)
+
+
+def _ensemble(chunk: list[tuple[int, RunSpec, System]], metrics: list[MetricSpec],
+              verbose: bool) -> Iterator[tuple[int, RunOutcome]]:
+    started = _now()
+    t0 = time.perf_counter()
+    try:
+        results = EnsembleMaster([s for _, _, s in chunk], chunk[0][1].experiment).run()
+    except CosimError as exc:  # common to every member (e.g. a bad record list): one at a time
+        log.info("ensemble of %d runs falls back to one run at a time: %s", len(chunk), exc)
+        for _, _, system in chunk:
+            for f in system.fmus():
+                f.slave.terminate()
+        for i, run, _ in chunk:
+            yield i, execute_run(run, metrics, verbose)
+        return
+    share = (time.perf_counter() - t0) / len(chunk)
+    for (i, run, _), res in zip(chunk, results):
+        yield i, outcome_of(run, metrics, verbose, started, _member(res), _wall(share))
+
+
+def _member(res: MemberResult) -> Any:
+    def simulate() -> Any:
+        if res.result is None:
+            raise SimulationError(res.error)
+        return res.result
+    return simulate
+
+
+def _wall(share: float) -> Any:
+    t0 = time.perf_counter()
+    return lambda: share + time.perf_counter() - t0
+
+
+def split_after_crash(left: list[RunSpec], options: EnsembleOptions) -> tuple[RunSpec | None, list[list[RunSpec]]]:
+    """After a worker died in a batch: the run to blame (if known) and the batches to redo.
+
+    On the one-run path the first unfinished run was executing: it is blamed. An
+    ensemble's unfinished members were all executing: they are split in halves
+    and redone, down to single runs, until the crashing one runs alone.
+    """
+    if not options.enabled or len(left) == 1:
+        return left[0], ([left[1:]] if left[1:] else [])
+    half = (len(left) + 1) // 2
+    return None, [left[:half], left[half:]]
