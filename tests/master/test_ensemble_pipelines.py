@@ -37,7 +37,10 @@ def _sorted(df: pd.DataFrame, keys: list[str]) -> pd.DataFrame:
 def test_ensemble_equals_one_run_at_a_time(path, tmp_path):
     spec, _ = load_pipeline(path)
     stop = spec.experiment.start + min(0.3, spec.experiment.stop - spec.experiment.start)
-    sets = [f"experiment.stop={stop}", "sweep=null", "seeds=null" if spec.seeds is None else "seeds=3"]
+    # metrics with windows past the short horizon would fail every run: compared on signals
+    # and events (metrics are functions of these); a failing metric per member is tested apart
+    sets = [f"experiment.stop={stop}", "sweep=null", "metrics=[]",
+            "seeds=null" if spec.seeds is None else "seeds=3"]
     one = _run(path, tmp_path / "one", sets, False) / spec.name
     ens = _run(path, tmp_path / "ens", sets, True) / spec.name
     runs_one = _sorted(pd.read_parquet(one / "runs.parquet"), ["run_id"])

@@ -1,0 +1,121 @@
+"""The ensemble master: members equal single runs, events and failures per member."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.optimize import brentq
+
+from cosim.blocks.base import Block, Param, Port
+from cosim.master import Experiment, simulate
+from cosim.master.ensemble import EnsembleMaster
+from cosim.system import FmuComponent, System
+
+from .helpers import block, msd_state_feedback
+
+M, C, K = 1.0, 0.5, 2.0
+
+
+def test_members_with_different_parameters_equal_single_runs_bitwise(msd_fmu):
+    exp = Experiment(0.0, 2.0, 1e-2, ())
+    cases = [({"m": 1.0 + 0.1 * i, "x0": 1.0 - 0.05 * i}, (1.0, 0.7 + 0.1 * i)) for i in range(5)]
+    master = EnsembleMaster([msd_state_feedback(msd_fmu, k, p) for p, k in cases], exp)
+    assert master.vectorised == {}  # the gains differ: one instance per member
+    got = master.run()
+    for (p, k), member in zip(cases, got):
+        ref = simulate(msd_state_feedback(msd_fmu, k, p), exp)
+        assert member.error == ""
+        assert member.result.names == ref.names
+        np.testing.assert_array_equal(member.result.time, ref.time)
+        np.testing.assert_array_equal(member.result.values, ref.values)
+    # the members really differ
+    assert not np.array_equal(got[0].result.values, got[4].result.values)
+
+
+def test_vectorised_gain_serves_all_members_to_1e_12(msd_fmu):
+    exp = Experiment(0.0, 2.0, 1e-2, ())
+    plants = [{"m": 1.0 + 0.1 * i, "x0": 1.0 - 0.05 * i} for i in range(4)]
+    master = EnsembleMaster([msd_state_feedback(msd_fmu, (1.0, 0.7), p) for p in plants], exp)
+    assert list(master.vectorised) == ["ctrl"]
+    for p, member in zip(plants, master.run()):
+        ref = simulate(msd_state_feedback(msd_fmu, (1.0, 0.7), p), exp)
+        np.testing.assert_allclose(member.result.values, ref.values, rtol=1e-12, atol=1e-15)
+
+
+def _free_response(t, x0, m=M, c=C, k=K):
+    zeta_w = c / (2 * m)
+    wd = np.sqrt(k / m - zeta_w**2)
+    return x0 * np.exp(-zeta_w * t) * (np.cos(wd * t) + zeta_w / wd * np.sin(wd * t))
+
+
+def _trigger_system(fmu, x0, delta, k=K):
+    comps = {
+        "plant": FmuComponent("plant", fmu, {"m": M, "c": C, "k": k, "x0": x0, "v0": 0.0}),
+        "zero": block("constant", "zero", value=[0.0]),
+        "trig": block("trigger.send_on_delta", "trig", delta=delta),
+    }
+    return System(comps, ["zero.y -> plant.F", "plant.x -> trig.u"])
+
+
+def test_events_located_per_member_at_closed_form_crossings(msd_fmu):
+    exp = Experiment(0.0, 1.5, 0.1, ("plant.x", "trig.y"))
+    cases = [(1.0, 0.3, 2.0), (0.8, 0.2, 3.0), (1.2, 0.5, 2.0), (1.0, 0.3, 2.0)]
+    got = EnsembleMaster([_trigger_system(msd_fmu, *c) for c in cases], exp).run()
+    firsts = []
+    for (x0, delta, k), member in zip(cases, got):
+        times = member.result.event_times("trig", "transmit")
+        t1 = brentq(lambda t: _free_response(t, x0, k=k) - (x0 - delta), 1e-6, 1.5, xtol=1e-15)
+        assert times[0] == 0.0
+        assert abs(times[1] - t1) < 1e-8, (times[1], t1)
+        ref = simulate(_trigger_system(msd_fmu, x0, delta, k), exp)
+        np.testing.assert_allclose(times, ref.event_times("trig", "transmit"), rtol=0, atol=1e-12)
+        np.testing.assert_array_equal(member.result.values, ref.values)
+        firsts.append(times[1])
+    assert len(set(firsts[:3])) == 3  # different parameters, different instants
+
+
+class _FailsAt(Block):
+    """y = u until t_fail, then raises (t_fail < 0: never)."""
+
+    kind = "test.fails_at"
+    params = (Param("t_fail", "float", -1.0), Param("nan", "bool", False))
+
+    def setup(self) -> None:
+        self.inputs = (Port("u", 1),)
+        self.outputs = (Port("y", 1),)
+
+    def output(self, t: float) -> None:
+        if 0 <= self.p["t_fail"] <= t:
+            if self.p["nan"]:
+                self.y.y[0] = float("nan")
+                return
+            raise RuntimeError("boom")
+        self.y.y[0] = self.u.u[0]
+
+
+def _failing_system(fmu, t_fail, nan=False):
+    comps = {
+        "plant": FmuComponent("plant", fmu, {"m": M, "c": C, "k": K, "x0": 1.0, "v0": 0.0}),
+        "pass": _FailsAt("pass", t_fail=t_fail, nan=nan),
+        "ctrl": block("gain", "ctrl", K=[[-1.0]]),
+    }
+    return System(comps, ["plant.x -> pass.u", "pass.y -> ctrl.u", "ctrl.y -> plant.F"])
+
+
+@pytest.mark.parametrize("nan", [False, True], ids=["raises", "non-finite"])
+def test_a_failing_member_fails_alone(msd_fmu, nan):
+    exp = Experiment(0.0, 1.0, 1e-2, ())
+    t_fail = [-1.0, 0.5, -1.0, -1.0]
+    got = EnsembleMaster([_failing_system(msd_fmu, tf, nan) for tf in t_fail], exp).run()
+    for tf, member in zip(t_fail, got):
+        try:
+            ref = simulate(_failing_system(msd_fmu, tf, nan), exp)
+            err = ""
+        except Exception as exc:
+            ref, err = None, str(exc)
+        assert member.error == err
+        if ref is None:
+            assert member.result is None and ("0.5" in err or "1" in err)
+        else:
+            np.testing.assert_array_equal(member.result.values, ref.values)
+    assert got[1].error and all(not m.error for i, m in enumerate(got) if i != 1)
