@@ -1,0 +1,141 @@
+"""Ensemble engine: ns per member-step against the one-run path, FMPy and a pure-C loop.
+
+Part 1, the MassSpringDamper + gain loop of benchmarks/step_overhead.py, at N members:
+
+* ensemble -- :class:`cosim.master.ensemble.EnsembleMaster` over N systems (one C call
+              per step for all N FMU instances, the gain vectorised, every step recorded)
+* single   -- the one-run master (``Master``), per step
+* fmpy     -- a hand-written FMPy loop, per step
+* c loop   -- benchmarks/c_loop/c_loop_ensemble.c: N instances stepped from C (the limit)
+
+Part 2: ``et-nussbaum-example1`` with SEEDS seeds x 4 rules, ``--no-ensemble`` vs the
+ensemble path (local executor, same machine, same run), wall time in s.
+
+usage: python benchmarks/ensemble.py [--json] [--steps S] [--sizes 1,10,100,1000]
+       [--study-seeds 100] [--study-stop T] [--no-study]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+
+import step_overhead as so  # noqa: E402  (the single-run loops, measured the same way)
+
+
+def _systems(fmu: Path, n: int) -> list:
+    from cosim.blocks import block_class
+    from cosim.system import FmuComponent, System
+
+    k1, k2 = so.K
+    return [System({"plant": FmuComponent("plant", fmu, {"x0": so.X0}),
+                    "ctrl": block_class("gain")("ctrl", K=[[-k1, -k2]])},
+                   ["plant.x -> ctrl.u[0]", "plant.v -> ctrl.u[1]", "ctrl.y -> plant.F"])
+            for _ in range(n)]
+
+
+def ensemble_ns(fmu: Path, n: int, steps: int, h: float) -> tuple[float, np.ndarray]:
+    """ns per member-step of the ensemble master (set-up, recording and tear-down included)."""
+    from cosim.master import Experiment
+    from cosim.master.ensemble import EnsembleMaster
+
+    master = EnsembleMaster(_systems(fmu, n), Experiment(0.0, steps * h, h, ("plant.x", "plant.v")))
+    t0 = time.perf_counter_ns()
+    res = master.run()
+    elapsed = time.perf_counter_ns() - t0
+    return elapsed / (steps * n), res[-1].result.values[-1].copy()
+
+
+def c_loop_ns(fmu: Path, n: int, steps: int, h: float) -> tuple[float, np.ndarray]:
+    import fmpy
+    from fmpy import read_model_description
+
+    from cosim.fmi import extract_fmu
+    from cosim.fmi.locations import cache_dir
+
+    md = read_model_description(str(fmu))
+    library = extract_fmu(fmu) / "binaries" / "linux64" / f"{md.coSimulation.modelIdentifier}.so"
+    exe = cache_dir() / "c_loop_ensemble"
+    source = HERE / "c_loop" / "c_loop_ensemble.c"
+    if not exe.exists() or exe.stat().st_mtime < source.stat().st_mtime:
+        headers = Path(fmpy.__file__).parent / "c-code"
+        subprocess.run(["gcc", "-O2", "-std=c99", f"-I{headers}", str(source), "-o", str(exe), "-ldl"],
+                       check=True)
+    out = subprocess.run([str(exe), str(library), md.guid, str(steps), repr(h), repr(so.X0),
+                          repr(so.K[0]), repr(so.K[1]), str(n)], check=True, capture_output=True, text=True)
+    ns, x, v = (float(s) for s in out.stdout.split())
+    return ns, np.array([x, v])
+
+
+def study_wall(seeds: int, stop: float | None, enabled: bool) -> float:
+    """Wall time in s of et-nussbaum-example1 (SEEDS seeds x 4 rules), local executor."""
+    from cosim.pipeline import run_pipeline
+    from cosim.pipeline.ensemble import EnsembleOptions
+    from cosim.pipeline.executors import make_executor
+
+    sets = [f"seeds={seeds}"] + ([f"experiment.stop={stop}"] if stop else [])
+    with tempfile.TemporaryDirectory() as out:
+        t0 = time.perf_counter()
+        run_pipeline(HERE.parent / "pipelines" / "et-nussbaum-example1.yaml", out, sets,
+                     executor=make_executor("local", ensemble=EnsembleOptions(enabled=enabled)))
+        return time.perf_counter() - t0
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--json", action="store_true")
+    ap.add_argument("--steps", type=int, default=2000)
+    ap.add_argument("--h", type=float, default=1e-3)
+    ap.add_argument("--sizes", default="1,10,100,1000")
+    ap.add_argument("--study-seeds", type=int, default=100)
+    ap.add_argument("--study-stop", type=float, default=None, help="shorten the study horizon (s)")
+    ap.add_argument("--no-study", action="store_true")
+    args = ap.parse_args(argv)
+    from cosim.fmi import resolve_fmu
+
+    fmu = resolve_fmu("MassSpringDamper")
+    sizes = [int(s) for s in args.sizes.split(",")]
+    single, ref = so._cosim(fmu, args.steps, args.h)
+    fmpy_ns, _ = so._fmpy_loop(fmu, args.steps, args.h)
+    ens, cl = {}, {}
+    for n in sizes:
+        ens[n], last = ensemble_ns(fmu, n, args.steps, args.h)
+        assert np.allclose(last, ref, rtol=1e-12, atol=1e-14), (n, last, ref)  # same loop, same answer
+        cl[n], _ = c_loop_ns(fmu, n, args.steps, args.h)
+    report: dict = {
+        "ensemble_ns_per_member_step": {str(n): round(ens[n], 1) for n in sizes},
+        "single_ns_per_step": round(single, 1),
+        "fmpy_loop_ns_per_step": round(fmpy_ns, 1),
+        "c_loop_ns_per_member_step": {str(n): round(cl[n], 1) for n in sizes},
+    }
+    if not args.no_study:
+        report["study_seeds"] = args.study_seeds
+        report["study_stop_s"] = args.study_stop
+        report["study_no_ensemble_s"] = round(study_wall(args.study_seeds, args.study_stop, False), 2)
+        report["study_ensemble_s"] = round(study_wall(args.study_seeds, args.study_stop, True), 2)
+    if args.json:
+        print(json.dumps(report))
+        return 0
+    print(f"single run: {single:.1f} ns/step   FMPy loop: {fmpy_ns:.1f} ns/step")
+    print(f"{'N':>6}{'ensemble ns/member-step':>26}{'C loop ns/member-step':>24}{'vs FMPy':>10}")
+    for n in sizes:
+        print(f"{n:>6}{ens[n]:>26.1f}{cl[n]:>24.1f}{fmpy_ns / ens[n]:>9.1f}x")
+    if not args.no_study:
+        a, b = report["study_no_ensemble_s"], report["study_ensemble_s"]
+        print(f"et-nussbaum-example1 ({args.study_seeds} seeds x 4): --no-ensemble {a:.1f} s, "
+              f"ensemble {b:.1f} s ({a / b:.2f}x)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
