@@ -182,6 +182,8 @@ class Block:
     kind: ClassVar[str] = ""
     params: ClassVar[tuple[Param, ...]] = ()
     state_fields: ClassVar[tuple[str, ...]] = ()
+    # the master's list of end requests while it runs this block (see end_run)
+    _end_requests: list[tuple[str, float, str]] | None = None
 
     def __init__(self, name: str, **parameters: Any) -> None:
         self.name = name
@@ -310,6 +312,23 @@ class Block:
         """Record an event (transmission, fault onset, detection, ...) at time t (s)."""
         if self._emit is not None:
             self._emit(self.name, kind, float(t), float(value))
+
+    def end_run(self, t: float, reason: str) -> None:
+        """Ask the master to end the run at this communication point.
+
+        The master completes the point (outputs, record, updates), ends the run there
+        and stores ``end_time = t`` and ``end_reason = reason`` with an ``ok`` status.
+
+        Parameters
+        ----------
+        t : float
+            Current time in s.
+        reason : str
+            Short snake_case reason, e.g. ``constraint_violated``.
+        """
+        if self._end_requests is None:
+            raise RuntimeError(f"block '{self.name}': end_run({reason!r}) outside a master run")
+        self._end_requests.append((self.name, float(t), str(reason)))
 
     def exposed(self) -> dict[str, str]:
         """Named quantities of interest a report may plot, mapped to output port names."""

@@ -26,7 +26,7 @@ from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave
 from fmpy.fmi3 import FMU3Slave
 
-from cosim.errors import ConfigError, FmiCallError, FmuError
+from cosim.errors import ConfigError, FmiCallError, FmuError, FmuTerminated
 
 from .archive import extract_fmu
 from .description import FmuInterface, read_interface
@@ -113,7 +113,10 @@ class FmuSlave:
     :meth:`do_step` (or a shared :class:`~cosim.fmi.stepper.FmuStepper`) ->
     :meth:`terminate`.  Status Warning is logged and ignored; Discard, Error and
     Fatal raise :class:`~cosim.errors.FmiCallError`; an FMI 3.0 request to terminate
-    raises :class:`~cosim.errors.FmuTerminated`.
+    raises :class:`~cosim.errors.FmuTerminated`, and :meth:`after_failure` tells an
+    FMI 2.0 request to terminate (Discard with ``fmi2Terminated``) from a failure.
+    After Error, :meth:`terminate` only frees the instance; after Fatal it makes no
+    FMI call at all (the standard allows none in that state).
     """
 
     def __init__(self, path: Path | str, instance_name: str,
@@ -166,6 +169,7 @@ class FmuSlave:
         self._states: dict[int, tuple[c_void_p, float]] = {}
         self._keep: list[Any] = []
         self._instantiated = False
+        self._failed_status = 0  # worst status above Discard returned so far (Error 3, Fatal 4)
         self._loaded = True
         self._own_stepper: FmuStepper | None = None  # for do_step(); built on first use
 
@@ -240,8 +244,9 @@ class FmuSlave:
                 self.set_inputs()
             fmu.exitInitializationMode()
         except FMICallException as exc:
-            raise FmiCallError(self.instance_name, exc.function, float(start_time),
-                               int(getattr(exc, "status", 3))) from exc
+            status = int(getattr(exc, "status", 3))
+            self._note(status)
+            raise FmiCallError(self.instance_name, exc.function, float(start_time), status) from exc
         except (ConfigError, FmiCallError):
             raise
         except Exception as exc:  # FMPy's instantiate raises bare Exception
@@ -249,7 +254,46 @@ class FmuSlave:
         self.get_outputs()
 
     def _status(self, status: int, function: str, time: float) -> None:
+        self._note(status)
         check_status(self.instance_name, function, time, status)
+
+    def _note(self, status: int) -> None:
+        if status >= 3 and status != 5:  # Error, Fatal (Pending leaves the state machine as is)
+            self._failed_status = max(self._failed_status, status)
+
+    def after_failure(self, exc: FmuError) -> FmuTerminated | None:
+        """Classify an error raised while this FMU was called; the request to stop, if it is one.
+
+        Records an Error or Fatal status so that :meth:`terminate` respects the FMI state
+        machine. An FMI 2.0 ``fmi2DoStep`` that returned Discard with
+        ``fmi2GetBooleanStatus(fmi2Terminated)`` true is the FMU asking to end the
+        simulation, as is an FMI 3.0 :class:`~cosim.errors.FmuTerminated`.
+
+        Returns
+        -------
+        FmuTerminated or None
+            The request to end the simulation (``time``: the communication point the
+            failed step started from, s), or None when ``exc`` is a failure.
+        """
+        if isinstance(exc, FmuTerminated):
+            return exc
+        if not isinstance(exc, FmiCallError):
+            return None
+        self._note(exc.status)
+        if exc.status != 2 or exc.function != "fmi2DoStep" or self._is3 or not self._instantiated:
+            return None
+        try:
+            from fmpy.fmi2 import fmi2LastSuccessfulTime, fmi2Terminated
+
+            if not self._fmu.getBooleanStatus(fmi2Terminated):
+                return None
+            try:
+                last = float(self._fmu.getRealStatus(fmi2LastSuccessfulTime))
+            except FMICallException:  # optional for the FMU; the request stands without it
+                last = float("nan")
+        except FMICallException:  # fmi2GetBooleanStatus not supported: a plain Discard
+            return None
+        return FmuTerminated(self.instance_name, "fmi2DoStep Discard with fmi2Terminated", exc.time, last)
 
     # ---- hot path -------------------------------------------------------------------
     def set_inputs(self) -> None:
@@ -281,7 +325,11 @@ class FmuSlave:
         """
         if self._own_stepper is None:
             self._own_stepper = FmuStepper([self])
-        self._own_stepper.advance(t, h)
+        try:
+            self._own_stepper.advance(t, h)
+        except FmiCallError as exc:
+            self._note(exc.status)
+            raise
 
     def fast_path(self) -> FastPath:
         """What :class:`cosim.fmi.stepper.FmuStepper` needs to call this FMU from C.
@@ -350,7 +398,7 @@ class FmuSlave:
             return
         fmu = self._fmu
         try:
-            if self._instantiated:
+            if self._instantiated and self._failed_status < 3:
                 for handle, _ in list(self._states.values()):
                     try:
                         self.free_state(handle)
@@ -361,7 +409,10 @@ class FmuSlave:
                 except Exception as exc:  # a failed FMU may refuse; still free it
                     log.debug("FMU '%s': terminate failed: %s", self.instance_name, exc)
                 fmu.freeInstance()
-            else:
+            elif self._instantiated and self._failed_status == 3:
+                # after Error the standard allows freeing the instance (it frees the states too)
+                fmu.freeInstance()
+            else:  # not instantiated, or Fatal: no FMI call is allowed, only unload
                 fmu.freeLibrary()
         finally:
             self._own_stepper = None

@@ -15,14 +15,22 @@ One communication step [t_k, t_k + H]:
    *record* (:mod:`cosim.master.recorder`); then discrete ``update``.
 
 Time is ``start + k * H`` with an integer k, never accumulated.
+
+A run may end before ``stop``: when an FMU asks to end the simulation it ends at the
+last communication point every component completed (the start of the step that
+asked), and when a block calls :meth:`~cosim.blocks.base.Block.end_run` at the point
+where it asked, once that point's outputs, record and updates are done. Signals and
+events up to there are kept; the result names the end time and reason.
 """
 
 from __future__ import annotations
 
+import logging
+
 import numpy as np
 
 from cosim.blocks.base import Block
-from cosim.errors import CosimError, SimulationError
+from cosim.errors import CosimError, FmuError, FmuTerminated, SimulationError
 from cosim.fmi import FmuStepper
 from cosim.master.bus import Bus
 from cosim.master.events import EventLocator
@@ -32,6 +40,7 @@ from cosim.master.recorder import Recorder
 from cosim.master.schedule import Schedule
 from cosim.system import FmuComponent, System
 
+log = logging.getLogger(__name__)
 
 class Master:
     """Co-simulate a checked :class:`System` over an :class:`Experiment`.
@@ -65,6 +74,7 @@ class Master:
                 self.events, self._advance, experiment.start, experiment.step,
                 experiment.event_tolerance, experiment.max_events_per_step)
         self.stepper: FmuStepper | None = None
+        self._end_requests: list[tuple[str, float, str]] = []  # filled by Block.end_run
 
     # ------------------------------------------------------------------ set-up
     def _emit(self, component: str, kind: str, time: float, value: float) -> None:
@@ -77,6 +87,7 @@ class Master:
         if self.fmus:
             self.stepper = FmuStepper([f.slave for f in self.fmus])
         for b in self.blocks:
+            b._end_requests = self._end_requests
             b.start(t0)
         self.cont.initialize()
 
@@ -98,8 +109,6 @@ class Master:
         ------
         FmiCallError
             An FMU returned a status above OK (names FMU, function, time, status).
-        FmuTerminated
-            An FMU asked to terminate the simulation (names FMU, function, time).
         SimulationError
             A block raised, or a signal became non-finite (names block and time).
         """
@@ -112,6 +121,8 @@ class Master:
         upd_ops = self.schedule.loop(self.schedule.updates)
         late_gathers = self.schedule.late_gathers
         bus = self.bus.values
+        end_requests = self._end_requests
+        end_k, reason = N, "stop_time"
         r = 0
         next_rec = 0
         k = 0
@@ -154,12 +165,24 @@ class Master:
                 for m, fn, label in upd_ops:
                     if m == 1 or k % m == 0:
                         fn(t)
+                if end_requests:
+                    break
                 if k % 1000 == 0 and not np.isfinite(bus).all():
                     self._raise_non_finite(t)
+            if end_requests:
+                end_k, reason = k, end_requests[0][2]
             if not np.isfinite(bus).all():
                 self._raise_non_finite(t)
             for b in self.blocks:
                 b.finish(t)
+        except FmuError as exc:
+            stop = self._stop_request(exc)
+            if stop is None or k < 1:
+                raise
+            end_k, reason = k - 1, "fmu_terminated"
+            log.info("%s; the run ends at t=%.9g s", stop, t0 + end_k * H)
+            for b in self.blocks:
+                b.finish(t0 + end_k * H)
         except CosimError:
             raise
         except Exception as exc:
@@ -167,8 +190,26 @@ class Master:
         finally:
             quiet.__exit__(None, None, None)
             self._terminate()
-        return SimulationResult(recorder.times(t0, H), list(self.rec_names), recorder.table(),
-                                list(self.events))
+        if end_k == N:
+            return SimulationResult(recorder.times(t0, H), list(self.rec_names), recorder.table(),
+                                    list(self.events), t0 + N * H, reason)
+        # ended early: keep the rows recorded so far, and the end point itself
+        grid = rows[:r]
+        if not grid or grid[-1] != end_k:
+            record_row(r)
+            r += 1
+            grid = grid + [end_k]
+        end_time = t0 + end_k * H
+        return SimulationResult(t0 + np.array(grid) * H, list(self.rec_names), recorder.table()[:r].copy(),
+                                [e for e in self.events if e.time <= end_time], end_time, reason)
+
+    def _stop_request(self, exc: FmuError) -> FmuTerminated | None:
+        """The FMU's request to end the simulation that ``exc`` is, or None for a failure."""
+        name = getattr(exc, "fmu", None)
+        for f in self.fmus:
+            if f.slave.instance_name == name:
+                return f.slave.after_failure(exc)
+        return None
 
     def _raise_non_finite(self, t: float) -> None:
         bad = set(np.flatnonzero(~np.isfinite(self.bus.values)).tolist())
@@ -177,6 +218,8 @@ class Master:
         raise SimulationError(f"non-finite value in {', '.join(names[:5])} at t={t:.9g} s")
 
     def _terminate(self) -> None:
+        for b in self.blocks:
+            b._end_requests = None
         if self.locator is not None:
             self.locator.free_states()
         for f in self.fmus:

@@ -97,12 +97,18 @@ class SimulationResult:
         Column names ``comp.port[i]``.
     values : ndarray, shape (n, len(names))
     events : list of Event
+    end_time : float
+        Time in s at which the run ended (the experiment's stop, or earlier when asked to).
+    end_reason : str
+        ``stop_time``, ``fmu_terminated`` or the reason a block gave to ``end_run``.
     """
 
     time: np.ndarray
     names: list[str]
     values: np.ndarray
     events: list[Event] = field(default_factory=list)
+    end_time: float = float("nan")
+    end_reason: str = "stop_time"
 
     def signal(self, name: str) -> np.ndarray:
         """One recorded column by name, shape (n,)."""

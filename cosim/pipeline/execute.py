@@ -58,8 +58,9 @@ def _now() -> str:
 
 
 def _record(run: RunSpec, started: str, status: str = "ok", error: str = "",
-            wall_s: float = float("nan"), traceback_text: str = "") -> RunRecord:
-    return RunRecord(run_id=run.run_id, pipeline=run.pipeline, variant=run.variant, seed=run.seed,
+            wall_s: float = float("nan"), traceback_text: str = "",
+            end: tuple[float, str] = (float("nan"), "")) -> RunRecord:
+    return RunRecord(end_time=end[0], end_reason=end[1],run_id=run.run_id, pipeline=run.pipeline, variant=run.variant, seed=run.seed,
                      params=run.params_json(), status=status, error=error.splitlines()[0] if error else "",
                      wall_s=wall_s, fmu_hashes=json.dumps(run.fmu_hashes, sort_keys=True),
                      cosim_version=cosim.__version__, started=started, finished=_now(),
@@ -98,9 +99,11 @@ def execute_run(run: RunSpec, metrics: list[MetricSpec], verbose: bool = False) 
     t0 = time.perf_counter()
     error = trace = ""
     signals = events = table = None
+    end = (float("nan"), "")
     try:
         system = build_system(SystemSpec.model_validate(run.system), Path(run.base_dir))
         result = Master(system, run.experiment).run()
+        end = (result.end_time, result.end_reason)
         signals = result.signals_frame(run.run_id)
         events = result.events_frame(run.run_id)
         table = run_metrics(signals, events, metrics, run.variant)
@@ -116,5 +119,6 @@ def execute_run(run: RunSpec, metrics: list[MetricSpec], verbose: bool = False) 
     except Exception as exc:  # e.g. a block put something unstorable in a table
         data = ev = me = None
         error = error or f"result cannot be stored: {type(exc).__name__}: {exc}"
-    record = _record(run, started, "failed" if error else "ok", error, wall_s, trace)
+    record = _record(run, started, "failed" if error else "ok", error, wall_s, trace,
+                     end if not error else (float("nan"), ""))
     return RunOutcome(StoredRun(record, ev, me), data)

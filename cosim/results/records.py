@@ -12,7 +12,7 @@ Documents of format 1 (the record's fields at the top level, the tables under
 from __future__ import annotations
 
 import dataclasses
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 #: A small table as {column: values}: how events and metrics travel and sit in run.json.
@@ -37,6 +37,12 @@ class RunRecord:
         ``ok`` or ``failed``.
     error : str
         One line; '' when ok.
+    end_time : float
+        Time in s at which the simulation ended (NaN when it failed or is unknown).
+    end_reason : str
+        Why it ended there: ``stop_time`` (the experiment's stop), ``fmu_terminated``
+        (an FMU asked to end the simulation), or a reason a block gave
+        (:meth:`cosim.blocks.base.Block.end_run`, e.g. ``constraint_violated``); '' when failed.
     wall_s : float
         Wall time of the run in s (NaN when unknown, e.g. its worker died).
     fmu_hashes : str
@@ -55,6 +61,10 @@ class RunRecord:
     params: str
     status: str
     error: str
+    # keyword-only so that positional construction keeps working; declared here so that
+    # runs.parquet shows them beside the status
+    end_time: float = field(default=float("nan"), kw_only=True)
+    end_reason: str = field(default="", kw_only=True)
     wall_s: float
     fmu_hashes: str
     cosim_version: str
@@ -68,7 +78,8 @@ class RunRecord:
 
     def failed(self, error: str) -> "RunRecord":
         """This record marked failed with ``error`` (its first line)."""
-        return dataclasses.replace(self, status="failed", error=error.splitlines()[0] if error else "")
+        return dataclasses.replace(self, status="failed", error=error.splitlines()[0] if error else "",
+                                   end_time=float("nan"), end_reason="")
 
     def relabel(self, labels: dict[str, Any]) -> "RunRecord":
         """This record with some fields replaced (e.g. a renamed variant)."""
@@ -89,8 +100,9 @@ class RunRecord:
         values.setdefault("traceback", "")
         values.setdefault("wall_s", float("nan"))
         values.setdefault("finished", "")
-        if values.get("wall_s") is None:  # JSON has no NaN in strict readers; None stands in
-            values["wall_s"] = float("nan")
+        for key in ("wall_s", "end_time"):  # JSON has no NaN in strict readers; None stands in
+            if values.get(key) is None:
+                values[key] = float("nan")
         return cls(**values)
 
 

@@ -87,7 +87,8 @@ def _extend(acc: dict[str, list[Any]], cols: dict[str, list[Any]] | None) -> Non
         values.extend(cols.get(c, [None] * n))
 
 
-_DTYPES = {"time": "float64", "value": "float64", "localized": "bool", "wall_s": "float64"}
+_DTYPES = {"time": "float64", "value": "float64", "localized": "bool", "wall_s": "float64",
+           "end_time": "float64"}
 
 
 def _frame(cols: dict[str, list[Any]]) -> pd.DataFrame:
@@ -95,8 +96,7 @@ def _frame(cols: dict[str, list[Any]]) -> pd.DataFrame:
 
 
 def _empty(columns: list[str]) -> pd.DataFrame:
-    dtypes = {"time": "float64", "value": "float64", "localized": "bool", "wall_s": "float64"}
-    return pd.DataFrame({c: pd.Series(dtype=dtypes.get(c, "object")) for c in columns})
+    return pd.DataFrame({c: pd.Series(dtype=_DTYPES.get(c, "object")) for c in columns})
 
 
 class ResultStore:
