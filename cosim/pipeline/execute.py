@@ -59,7 +59,7 @@ def _now() -> str:
 
 def _record(run: RunSpec, started: str, status: str = "ok", error: str = "",
             wall_s: float = float("nan"), traceback_text: str = "",
-            end: tuple[float, str] = (float("nan"), "")) -> RunRecord:
+            end: tuple[float | None, str] = (None, "")) -> RunRecord:
     return RunRecord(end_time=end[0], end_reason=end[1],run_id=run.run_id, pipeline=run.pipeline, variant=run.variant, seed=run.seed,
                      params=run.params_json(), status=status, error=error.splitlines()[0] if error else "",
                      wall_s=wall_s, fmu_hashes=json.dumps(run.fmu_hashes, sort_keys=True),
@@ -99,7 +99,7 @@ def execute_run(run: RunSpec, metrics: list[MetricSpec], verbose: bool = False) 
     t0 = time.perf_counter()
     error = trace = ""
     signals = events = table = None
-    end = (float("nan"), "")
+    end: tuple[float | None, str] = (None, "")
     try:
         system = build_system(SystemSpec.model_validate(run.system), Path(run.base_dir))
         result = Master(system, run.experiment).run()
@@ -120,5 +120,5 @@ def execute_run(run: RunSpec, metrics: list[MetricSpec], verbose: bool = False) 
         data = ev = me = None
         error = error or f"result cannot be stored: {type(exc).__name__}: {exc}"
     record = _record(run, started, "failed" if error else "ok", error, wall_s, trace,
-                     end if not error else (float("nan"), ""))
+                     end if not error else (None, ""))
     return RunOutcome(StoredRun(record, ev, me), data)

@@ -37,8 +37,9 @@ class RunRecord:
         ``ok`` or ``failed``.
     error : str
         One line; '' when ok.
-    end_time : float
-        Time in s at which the simulation ended (NaN when it failed or is unknown).
+    end_time : float or None
+        Time in s at which the simulation ended; None when it failed or is unknown
+        (NaN in ``runs.parquet``; None so that records compare equal after a round trip).
     end_reason : str
         Why it ended there: ``stop_time`` (the experiment's stop), ``fmu_terminated``
         (an FMU asked to end the simulation), or a reason a block gave
@@ -63,7 +64,7 @@ class RunRecord:
     error: str
     # keyword-only so that positional construction keeps working; declared here so that
     # runs.parquet shows them beside the status
-    end_time: float = field(default=float("nan"), kw_only=True)
+    end_time: float | None = field(default=None, kw_only=True)
     end_reason: str = field(default="", kw_only=True)
     wall_s: float
     fmu_hashes: str
@@ -79,7 +80,7 @@ class RunRecord:
     def failed(self, error: str) -> "RunRecord":
         """This record marked failed with ``error`` (its first line)."""
         return dataclasses.replace(self, status="failed", error=error.splitlines()[0] if error else "",
-                                   end_time=float("nan"), end_reason="")
+                                   end_time=None, end_reason="")
 
     def relabel(self, labels: dict[str, Any]) -> "RunRecord":
         """This record with some fields replaced (e.g. a renamed variant)."""
@@ -100,9 +101,8 @@ class RunRecord:
         values.setdefault("traceback", "")
         values.setdefault("wall_s", float("nan"))
         values.setdefault("finished", "")
-        for key in ("wall_s", "end_time"):  # JSON has no NaN in strict readers; None stands in
-            if values.get(key) is None:
-                values[key] = float("nan")
+        if values.get("wall_s") is None:  # JSON has no NaN in strict readers; None stands in
+            values["wall_s"] = float("nan")
         return cls(**values)
 
 
