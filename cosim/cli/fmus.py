@@ -51,10 +51,13 @@ def info(ref: str, as_json: bool) -> None:
         "outputs": {n: face.units.get(n, "") for n in face.output_names},
         "parameters": list(desc.parameters),
         "can_rollback": face.can_rollback, "output_feedthrough": face.output_feedthrough,
-        "default_step": face.default_step,
+        "default_step": face.default_step, "default_tolerance": face.default_tolerance,
+        "platforms": list(desc.platforms), "not_ports": list(face.unported),
     }
+    columns = ("name", "type", "causality", "variability", "start", "min", "max", "unit", "port")
+    variables = [{c: getattr(v, c) for c in columns} for v in desc.variables]
     if as_json:
-        click.echo(json.dumps(data))
+        click.echo(json.dumps({**data, "variables": variables}))
         return
     for key, value in data.items():
         if isinstance(value, dict):
@@ -62,6 +65,11 @@ def info(ref: str, as_json: bool) -> None:
         elif isinstance(value, list):
             value = ", ".join(value) or "-"
         click.echo(f"{key:<19}{value}")
+    rows = [[str(r[c]) if r[c] not in (None, "") else "-" for c in columns] for r in variables]
+    widths = [max(len(c), *(len(r[i]) for r in rows)) if rows else len(c) for i, c in enumerate(columns)]
+    click.echo("")
+    for row in [list(columns), *rows]:
+        click.echo("  ".join(x.ljust(w) for x, w in zip(row, widths)).rstrip())
 
 
 @fmus.command("validate")

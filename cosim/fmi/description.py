@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any
 
-from cosim.errors import FmuError
+from cosim.errors import ConfigError, FmuError
 
 _REAL_TYPES = ("Real", "Float64")
 _SETTABLE = ("parameter", "structuralParameter", "input")
@@ -36,6 +36,11 @@ class FmuInterface:
         ``DefaultExperiment/@stepSize`` in s.
     settable : dict
         Name -> FMPy variable, for every parameter and input that can be set.
+    unported : tuple of str
+        Inputs and outputs that cannot be ports yet (not Float64 scalars), as
+        ``"name (Type causality)"``; their start values can still be set.
+    default_tolerance : float or None
+        ``DefaultExperiment/@tolerance`` (relative).
     """
 
     model_name: str
@@ -52,6 +57,8 @@ class FmuInterface:
     output_feedthrough: bool
     default_step: float | None
     settable: dict[str, Any] = field(repr=False)
+    unported: tuple[str, ...] = ()
+    default_tolerance: float | None = None
 
 
 def _unit(variable: Any) -> str:
@@ -72,13 +79,13 @@ def read_interface(md: Any, where: str) -> FmuInterface:
     where : str
         Name of the FMU for error messages.
     """
-    if md.coSimulation is None:
-        raise FmuError(f"FMU '{where}' has no Co-Simulation interface (model exchange only)")
     version = str(md.fmiVersion)
-    if not (version.startswith("2.") or version.startswith("3.")):
-        raise FmuError(f"FMU '{where}' has unsupported fmiVersion '{version}' (need 2.0 or 3.0)")
-    inputs = [v for v in md.modelVariables if v.causality == "input" and v.type in _REAL_TYPES and not v.dimensions]
-    outputs = [v for v in md.modelVariables if v.causality == "output" and v.type in _REAL_TYPES and not v.dimensions]
+    if md.coSimulation is None or not (version.startswith("2.") or version.startswith("3.")):
+        raise ConfigError(f"FMU '{where}' offers {offered(md)}; cosim runs FMI 2.0 and 3.0 Co-Simulation")
+    inputs = [v for v in md.modelVariables if v.causality == "input" and _is_port(v)]
+    outputs = [v for v in md.modelVariables if v.causality == "output" and _is_port(v)]
+    unported = tuple(f"{v.name} ({v.type}{'[]' if v.dimensions else ''} {v.causality})"
+                     for v in md.modelVariables if v.causality in ("input", "output") and not _is_port(v))
     start = {}
     for v in inputs + outputs:
         if v.start is not None:
@@ -92,6 +99,7 @@ def read_interface(md: Any, where: str) -> FmuInterface:
         elif any(id(d) in input_set for d in deps):
             feedthrough = True
     step = md.defaultExperiment.stepSize if md.defaultExperiment is not None else None
+    tol = md.defaultExperiment.tolerance if md.defaultExperiment is not None else None
     token = md.guid if version.startswith("2.") else md.instantiationToken
     return FmuInterface(
         model_name=str(md.modelName),
@@ -108,4 +116,18 @@ def read_interface(md: Any, where: str) -> FmuInterface:
         output_feedthrough=feedthrough,
         default_step=float(step) if step is not None else None,
         settable={v.name: v for v in md.modelVariables if v.causality in _SETTABLE},
+        unported=unported,
+        default_tolerance=float(tol) if tol is not None else None,
     )
+
+
+def _is_port(v: Any) -> bool:
+    return v.type in _REAL_TYPES and not v.dimensions
+
+
+def offered(md: Any) -> str:
+    """What an FMU offers, e.g. ``FMI 3.0 Model Exchange and Scheduled Execution``."""
+    kinds = [label for attr, label in (("coSimulation", "Co-Simulation"), ("modelExchange", "Model Exchange"),
+                                       ("scheduledExecution", "Scheduled Execution"))
+             if getattr(md, attr, None) is not None]
+    return f"FMI {md.fmiVersion} " + (" and ".join(kinds) or "no interface")

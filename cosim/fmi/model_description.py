@@ -6,14 +6,19 @@ ask :func:`describe` instead of importing FMPy, so that FMPy stays inside ``cosi
 
 from __future__ import annotations
 
+import logging
+import re
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from cosim.errors import FmuError
+from cosim.errors import ConfigError, FmuError
 
 from .archive import fmu_hash
 from .description import FmuInterface, read_interface
+
+log = logging.getLogger(__name__)
+_ARRAY = re.compile(r"^(?P<base>.+)\[(?P<i>\d+)\]$")
 
 
 @dataclass(frozen=True)
@@ -37,6 +42,11 @@ class Variable:
     description : str
     shape : tuple of int
         Array dimensions (FMI 3.0); ``()`` for a scalar.
+    min, max : str or None
+        Declared bounds (of the variable, else of its declared type), as written.
+    port : str
+        The port element it maps to, ``"q[0]"`` (the FMI 2.0 array convention ``q[1]``,
+        ``q[2]`` makes one port ``q``); '' when it is no port.
     """
 
     name: str
@@ -48,6 +58,9 @@ class Variable:
     start: str | None
     description: str
     shape: tuple[int, ...]
+    min: str | None = None
+    max: str | None = None
+    port: str = ""
 
 
 @dataclass(frozen=True)
@@ -64,6 +77,11 @@ class FmuDescription:
         Ports, units and capabilities as the master uses them.
     variables : tuple of Variable
         Every model variable in declared order.
+    platforms : tuple of str
+        Platforms the archive has binaries for (FMPy's names, e.g. ``linux64``, ``c-code``);
+        ``()`` when what was described is not an archive.
+    problems : tuple of str
+        What breaks the standard (FMPy's validation), when read with ``validate=False``.
     """
 
     path: Path
@@ -72,6 +90,24 @@ class FmuDescription:
     generation_tool: str
     interface: FmuInterface
     variables: tuple[Variable, ...]
+    platforms: tuple[str, ...] = ()
+    problems: tuple[str, ...] = ()
+
+    def check_platform(self, where: str) -> None:
+        """Raise a ConfigError when the archive has no binary for this machine.
+
+        Parameters
+        ----------
+        where : str
+            Instance or FMU name for the message.
+        """
+        from fmpy import platform
+
+        if self.platforms and platform not in self.platforms:
+            has = ", ".join(p for p in self.platforms if p != "c-code") or "none"
+            src = " (it has sources: rebuild it for this platform)" if "c-code" in self.platforms else ""
+            raise ConfigError(f"FMU '{where}' ({self.model_name}) has no binary for {platform}; "
+                              f"its platforms: {has}{src}")
 
     @property
     def settable(self) -> frozenset[str]:
@@ -105,13 +141,16 @@ def _key(path: Path) -> tuple[str, ...]:
     return ("xml", str(xml.resolve()), stamp)
 
 
-def describe(path: str | Path) -> FmuDescription:
+def describe(path: str | Path, validate: bool = True) -> FmuDescription:
     """The description of the FMU at ``path``, parsed once per FMU and cached.
 
     Parameters
     ----------
     path : str or Path
         A ``.fmu`` archive, a folder holding ``modelDescription.xml``, or that file.
+    validate : bool
+        Reject a description that breaks the standard (FMPy's validation). With False
+        it is read anyway, its problems kept in ``problems`` and one warning logged.
 
     Returns
     -------
@@ -125,29 +164,86 @@ def describe(path: str | Path) -> FmuDescription:
     p = Path(path)
     if not p.exists():
         raise FmuError(f"FMU '{p}': file not found")
-    key = _key(p)
+    key = _key(p) + (str(validate),)
     cached = _CACHE.get(key)
     if cached is None:
-        cached = _CACHE[key] = _read(p)
+        cached = _CACHE[key] = _read(p, validate)
     return cached
 
 
-def _read(path: Path) -> FmuDescription:
+def read_validated(path: Path, validate: bool, where: str) -> tuple[Any, tuple[str, ...]]:
+    """FMPy's ``ModelDescription`` of ``path`` and, with ``validate=False``, its problems.
+
+    Raises
+    ------
+    FmuError
+        Unreadable, or (``validate=True``) it breaks the standard: the first problem
+        and how many there are, in one line.
+    """
     from fmpy import read_model_description
+    from fmpy.model_description import ValidationError
 
     try:
-        md = read_model_description(str(path))
-    except Exception as exc:  # FMPy raises ValidationError, bare Exception, zip and XML errors
-        raise FmuError(f"FMU '{path.name}': cannot read its model description: {exc}") from exc
+        return read_model_description(str(path)), ()
+    except ValidationError as exc:
+        problems = tuple(str(p).replace("\n", " ") for p in exc.problems) or (str(exc),)
+        if validate:
+            raise FmuError(f"FMU '{where}': its modelDescription breaks the standard: {problems[0]}"
+                           f"{_more(problems)} (set validate: false to run it anyway)") from exc
+    except Exception as exc:  # FMPy raises bare Exception, zip and XML errors
+        raise FmuError(f"FMU '{where}': cannot read its model description: {exc}") from exc
+    log.warning("FMU '%s': modelDescription breaks the standard: %s%s; running it with validate: false",
+                where, problems[0], _more(problems))
+    try:
+        return read_model_description(str(path), validate=False), problems
+    except Exception as exc:
+        raise FmuError(f"FMU '{where}': cannot read its model description: {exc}") from exc
+
+
+def _more(problems: tuple[str, ...]) -> str:
+    return f" (1 of {len(problems)} problems)" if len(problems) > 1 else ""
+
+
+def _read(path: Path, validate: bool) -> FmuDescription:
+    md, problems = read_validated(path, validate, path.name)
     interface = read_interface(md, path.name)
+    platforms: tuple[str, ...] = ()
+    if path.is_file() and path.suffix == ".fmu":
+        from fmpy import supported_platforms
+
+        platforms = tuple(supported_platforms(str(path)))
+    ports = port_elements(interface.input_names) | port_elements(interface.output_names)
     return FmuDescription(path=path, model_name=interface.model_name, fmi_version=interface.fmi_version,
                           generation_tool=str(md.generationTool or ""), interface=interface,
-                          variables=tuple(_variable(v, interface.units) for v in md.modelVariables))
+                          variables=tuple(_variable(v, interface.units, ports) for v in md.modelVariables),
+                          platforms=platforms, problems=problems)
 
 
-def _variable(v: Any, units: dict[str, str]) -> Variable:
+def port_elements(names: list[str]) -> dict[str, str]:
+    """Variable name -> port element ``"base[i]"``, grouping FMI 2.0 ``q[1]``, ``q[2]`` into ``q``.
+
+    The same grouping as :func:`cosim.system.fmu_component.group_ports`: elements in
+    order of the index, ports in order of their first variable.
+    """
+    groups: dict[str, list[tuple[int, str]]] = {}
+    for name in names:
+        m = _ARRAY.match(name)
+        base, idx = (m.group("base"), int(m.group("i"))) if m else (name, 0)
+        groups.setdefault(base, []).append((idx, name))
+    return {name: f"{base}[{k}]" for base, members in groups.items()
+            for k, (_, name) in enumerate(sorted(members))}
+
+
+def _bound(v: Any, attr: str) -> str | None:
+    raw = getattr(v, attr, None)
+    if raw is None:
+        raw = getattr(getattr(v, "declaredType", None), attr, None)
+    return None if raw is None else str(raw)
+
+
+def _variable(v: Any, units: dict[str, str], ports: dict[str, str]) -> Variable:
     shape = tuple(int(d.start) if d.start is not None else 0 for d in (v.dimensions or []))
     return Variable(name=str(v.name), value_reference=int(v.valueReference), causality=str(v.causality),
                     variability=str(v.variability), type=str(v.type), unit=units.get(v.name, ""),
                     start=None if v.start is None else str(v.start), description=str(v.description or ""),
-                    shape=shape)
+                    shape=shape, min=_bound(v, "min"), max=_bound(v, "max"), port=ports.get(v.name, ""))

@@ -1,8 +1,14 @@
-"""Checking and applying parameter values of any FMI type."""
+"""Checking and applying start and parameter values of any FMI type.
+
+:func:`check_values` is the load-time check (every problem of every value, with the
+variable's name, so that the pipeline can point at the key); :func:`apply_parameters`
+sets the converted values through FMPy's typed setters before initialisation.
+"""
 
 from __future__ import annotations
 
 from collections.abc import Mapping
+from dataclasses import dataclass
 from typing import Any
 
 from cosim.errors import ConfigError
@@ -10,51 +16,150 @@ from cosim.errors import ConfigError
 from .description import FmuInterface
 
 _FLOAT = ("Real", "Float64", "Float32")
-_INT = ("Integer", "Enumeration", "Int8", "UInt8", "Int16", "UInt16", "Int32", "UInt32",
-        "Int64", "UInt64")
+_INT = ("Integer", "Int8", "UInt8", "Int16", "UInt16", "Int32", "UInt32", "Int64", "UInt64")
+_INT_RANGE = {"Int8": (-2**7, 2**7 - 1), "UInt8": (0, 2**8 - 1), "Int16": (-2**15, 2**15 - 1),
+              "UInt16": (0, 2**16 - 1), "Int32": (-2**31, 2**31 - 1), "Integer": (-2**31, 2**31 - 1),
+              "UInt32": (0, 2**32 - 1), "Int64": (-2**63, 2**63 - 1), "UInt64": (0, 2**64 - 1)}
 
 
-def check_parameters(itf: FmuInterface, values: Mapping[str, Any], instance: str) -> None:
-    """Reject unknown names and values that cannot be converted to the variable type.
+@dataclass(frozen=True)
+class ValueProblem:
+    """One value that cannot be set.
 
-    Raises
-    ------
-    ConfigError
-        Naming the instance, the parameter and the valid names.
+    Attributes
+    ----------
+    name : str
+        The variable (the key under ``parameters:`` or ``start:``).
+    message : str
+        What is wrong, one line, without the FMU's name.
     """
+
+    name: str
+    message: str
+
+    def __str__(self) -> str:
+        return f"'{self.name}' is invalid: {self.message}"
+
+
+class _Invalid(ValueError):
+    pass
+
+
+def _interface(description: Any) -> FmuInterface:
+    return description.interface if hasattr(description, "interface") else description
+
+
+def check_values(description: Any, values: Mapping[str, Any]) -> list[ValueProblem]:
+    """Every problem of ``values`` for this FMU: unknown name, wrong type, outside min/max.
+
+    Parameters
+    ----------
+    description : FmuDescription or FmuInterface
+        From :func:`cosim.fmi.describe`.
+    values : mapping
+        Variable name -> value as written in the pipeline: a number for Float and
+        Integer variables, ``true``/``false`` for Boolean, a number or an item name for
+        Enumeration, text for String.
+
+    Returns
+    -------
+    list of ValueProblem
+        Empty when every value can be set; in the order of ``values``.
+    """
+    itf = _interface(description)
+    problems = []
     for name, value in values.items():
         var = itf.settable.get(name)
         if var is None:
             valid = ", ".join(sorted(itf.settable)) or "none"
-            raise ConfigError(f"FMU '{instance}' ({itf.model_name}) has no parameter '{name}'; "
-                              f"valid: {valid}")
-        _convert(var, value, instance)
+            problems.append(ValueProblem(name, f"{itf.model_name} has no parameter '{name}' (nor input); "
+                                               f"valid: {valid}"))
+            continue
+        try:
+            converted = convert_value(var, value)
+            _check_range(var, converted)
+        except _Invalid as exc:
+            problems.append(ValueProblem(name, str(exc)))
+    return problems
 
 
-def _convert(var: Any, value: Any, instance: str) -> Any:
+def check_parameters(itf: FmuInterface, values: Mapping[str, Any], instance: str) -> None:
+    """Raise the first problem of :func:`check_values` as a ConfigError naming the instance."""
+    problems = check_values(itf, values)
+    if problems:
+        more = f" (and {len(problems) - 1} more)" if len(problems) > 1 else ""
+        raise ConfigError(f"FMU '{instance}' ({itf.model_name}): parameter {problems[0]}{more}")
+
+
+def convert_value(var: Any, value: Any) -> Any:
+    """``value`` as the Python value of the variable's FMI type.
+
+    Raises
+    ------
+    ValueError
+        The value does not fit the type (message names type and value).
+    """
     kind = var.type
-    where = f"FMU '{instance}': parameter '{name_of(var)}' ({kind})"
     if kind in _FLOAT:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise ConfigError(f"{where} needs a number, got {value!r}")
+            raise _Invalid(f"{kind} variable needs a number, got {value!r}")
         return float(value)
     if kind in _INT:
         if isinstance(value, bool) or not isinstance(value, (int, float)) or int(value) != value:
-            raise ConfigError(f"{where} needs an integer, got {value!r}")
+            raise _Invalid(f"{kind} variable needs an integer, got {value!r}")
+        lo, hi = _INT_RANGE[kind]
+        if not lo <= int(value) <= hi:
+            raise _Invalid(f"{kind} variable cannot hold {int(value)} (range {lo}..{hi})")
         return int(value)
+    if kind == "Enumeration":
+        return _enumeration(var, value)
     if kind == "Boolean":
-        if not isinstance(value, (bool, int)) or value not in (0, 1):
-            raise ConfigError(f"{where} needs true/false, got {value!r}")
+        if not isinstance(value, bool) and not (isinstance(value, int) and value in (0, 1)):
+            raise _Invalid(f"Boolean variable needs true or false, got {value!r}")
         return bool(value)
     if kind == "String":
         if not isinstance(value, str):
-            raise ConfigError(f"{where} needs a string, got {value!r}")
+            raise _Invalid(f"String variable needs text, got {value!r}")
         return value
-    raise ConfigError(f"{where}: type {kind} cannot be set from a pipeline")
+    raise _Invalid(f"a {kind} variable cannot be set from a pipeline")
 
 
-def name_of(var: Any) -> str:
-    return str(var.name)
+def _items(var: Any) -> dict[str, int]:
+    declared = getattr(var, "declaredType", None)
+    return {str(i.name): int(i.value) for i in (getattr(declared, "items", None) or [])}
+
+
+def _enumeration(var: Any, value: Any) -> int:
+    items = _items(var)
+    names = ", ".join(f"{n} ({v})" for n, v in items.items()) or "none declared"
+    if isinstance(value, str):
+        if value not in items:
+            raise _Invalid(f"Enumeration has no item {value!r}; items: {names}")
+        return items[value]
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or int(value) != value:
+        raise _Invalid(f"Enumeration needs an item name or number, got {value!r}")
+    if items and int(value) not in items.values():
+        raise _Invalid(f"Enumeration has no item {int(value)}; items: {names}")
+    return int(value)
+
+
+def _bound(var: Any, attr: str) -> float | None:
+    raw = getattr(var, attr, None)
+    if raw is None:
+        raw = getattr(getattr(var, "declaredType", None), attr, None)
+    try:
+        return None if raw is None else float(raw)
+    except (TypeError, ValueError):
+        return None
+
+
+def _check_range(var: Any, value: Any) -> None:
+    if isinstance(value, (str, bool)) or var.type == "Enumeration":
+        return
+    lo, hi = _bound(var, "min"), _bound(var, "max")
+    if lo is not None and value < lo or hi is not None and value > hi:
+        span = f"[{'-inf' if lo is None else f'{lo:g}'}, {'inf' if hi is None else f'{hi:g}'}]"
+        raise _Invalid(f"{value!r} is outside the declared range {span}")
 
 
 def apply_parameters(fmu: Any, itf: FmuInterface, values: Mapping[str, Any]) -> None:
@@ -68,7 +173,7 @@ def apply_parameters(fmu: Any, itf: FmuInterface, values: Mapping[str, Any]) -> 
     is3 = itf.fmi_version == "3.0"
     for name, value in values.items():
         var = itf.settable[name]
-        v = _convert(var, value, fmu.instanceName)
+        v = convert_value(var, value)
         vr = [var.valueReference]
         kind = var.type
         if not is3:

@@ -21,7 +21,7 @@ from types import TracebackType
 from typing import Any
 
 import numpy as np
-from fmpy import read_model_description
+from fmpy import platform, supported_platforms
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave
 from fmpy.fmi3 import FMU3Slave
@@ -30,6 +30,7 @@ from cosim.errors import ConfigError, FmiCallError, FmuError, FmuTerminated
 
 from .archive import extract_fmu
 from .description import FmuInterface, read_interface
+from .model_description import read_validated
 from .parameters import apply_parameters, check_parameters
 from .callbacks import fmi2_callbacks, fmi3_log_callback
 from .status import check_status
@@ -81,18 +82,25 @@ class FastPath:
     h_cell: c_double
 
 
-_DESCRIPTIONS: dict[str, Any] = {}
+_DESCRIPTIONS: dict[tuple[str, bool], tuple[Any, tuple[str, ...]]] = {}
+_WARNED: set[str] = set()  # FMUs whose unported variables were named once already
 
 
-def _model_description(unzip: Path, instance_name: str, fmu_name: str) -> Any:
+def _model_description(unzip: Path, instance_name: str, validate: bool) -> Any:
     """FMPy's parsed model description, once per extracted FMU (the folder is named by its hash)."""
-    key = str(unzip)
+    key = (str(unzip), validate)
     if key not in _DESCRIPTIONS:
-        try:
-            _DESCRIPTIONS[key] = read_model_description(str(unzip / "modelDescription.xml"))
-        except Exception as exc:  # FMPy raises ValidationError or bare Exception
-            raise FmuError(f"FMU '{instance_name}' ({fmu_name}): {exc}") from exc
-    return _DESCRIPTIONS[key]
+        _DESCRIPTIONS[key] = read_validated(unzip / "modelDescription.xml", validate, instance_name)
+    return _DESCRIPTIONS[key][0]
+
+
+def _check_platform(path: Path, unzip: Path, instance_name: str, model_name: str) -> None:
+    # a missing binary is a configuration problem: say so at load time, naming what it has
+    found = supported_platforms(str(unzip))
+    if platform not in found:
+        has = ", ".join(p for p in found if p != "c-code") or "none"
+        raise ConfigError(f"FMU '{instance_name}' ({path.name}, {model_name}) has no binary for {platform}; "
+                          f"its platforms: {has}" + (" (it ships sources)" if "c-code" in found else ""))
 
 
 class FmuSlave:
@@ -106,6 +114,12 @@ class FmuSlave:
         Name of this instance (used in errors and log messages).
     parameters : mapping, optional
         Parameter (or input start) values by variable name, applied in :meth:`setup`.
+    tolerance : float, optional
+        Relative tolerance passed to ``fmi2SetupExperiment`` / ``fmi3EnterInitializationMode``
+        (for FMUs with a variable-step solver inside); None: the FMU's default experiment
+        tolerance, else none is passed.
+    validate : bool
+        False runs an FMU whose modelDescription breaks the standard (one warning line).
 
     Notes
     -----
@@ -120,15 +134,22 @@ class FmuSlave:
     """
 
     def __init__(self, path: Path | str, instance_name: str,
-                 parameters: Mapping[str, Value] | None = None) -> None:
+                 parameters: Mapping[str, Value] | None = None, tolerance: float | None = None,
+                 validate: bool = True) -> None:
         self.path = Path(path)
         self.instance_name = instance_name
         if not self.path.is_file():
             raise FmuError(f"FMU '{instance_name}': file {self.path} not found")
         self._unzip = extract_fmu(self.path)
-        md = _model_description(self._unzip, instance_name, self.path.name)
+        md = _model_description(self._unzip, instance_name, validate)
         self.interface: FmuInterface = read_interface(md, instance_name)
         itf = self.interface
+        _check_platform(self.path, self._unzip, instance_name, itf.model_name)
+        if itf.unported and str(self._unzip) not in _WARNED:
+            _WARNED.add(str(self._unzip))
+            log.warning("FMU '%s' (%s): not ports yet (only Float64 scalars are), neither connected nor "
+                        "recorded: %s", instance_name, itf.model_name, ", ".join(itf.unported))
+        self._own_tolerance = tolerance
         self.model_name = itf.model_name
         self.fmi_version = itf.fmi_version
         self.input_names = list(itf.input_names)
@@ -209,7 +230,8 @@ class FmuSlave:
             self._get_args = (self._c, out_vr, c_size_t(n_out), out_ptr)
 
     # ---- life cycle -----------------------------------------------------------------
-    def setup(self, start_time: float, stop_time: float | None = None) -> None:
+    def setup(self, start_time: float, stop_time: float | None = None,
+              tolerance: float | None = None) -> None:
         """Instantiate, initialize and read the initial outputs.
 
         Parameters
@@ -218,7 +240,12 @@ class FmuSlave:
             Start of the simulation in s.
         stop_time : float, optional
             End of the simulation in s, passed to the FMU when given.
+        tolerance : float, optional
+            The experiment's relative tolerance; used when this instance has none of its
+            own (the one given at construction wins, then this, then the FMU's default).
         """
+        tol = self._own_tolerance if self._own_tolerance is not None else (
+            tolerance if tolerance is not None else self.interface.default_tolerance)
         if self._inputs is None:
             raise FmuError(f"FMU '{self.instance_name}': bind() must be called before setup()")
         fmu = self._fmu
@@ -230,13 +257,14 @@ class FmuSlave:
                 self._instantiated = True
                 self._c.value = fmu.component
                 apply_parameters(fmu, self.interface, self.parameters)
-                fmu.enterInitializationMode(startTime=start_time, stopTime=stop_time)
+                fmu.enterInitializationMode(tolerance=tol, startTime=start_time,
+                                            stopTime=stop_time)
             else:
                 self._callbacks = fmi2_callbacks(self.instance_name)
                 fmu.instantiate(callbacks=self._callbacks)
                 self._instantiated = True
                 self._c.value = fmu.component
-                fmu.setupExperiment(startTime=start_time, stopTime=stop_time)
+                fmu.setupExperiment(tolerance=tol, startTime=start_time, stopTime=stop_time)
                 apply_parameters(fmu, self.interface, self.parameters)
                 fmu.enterInitializationMode()
             self._set_time(float(start_time))

@@ -83,7 +83,7 @@ class Master:
     def _setup(self) -> None:
         t0 = self.exp.start
         for f in self.fmus:
-            f.slave.setup(t0, self.exp.stop)
+            f.slave.setup(t0, self.exp.stop, self.exp.tolerance)
         if self.fmus:
             self.stepper = FmuStepper([f.slave for f in self.fmus])
         for b in self.blocks:

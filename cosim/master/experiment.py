@@ -50,6 +50,10 @@ class Experiment:
     substeps: int = option(1, "integrator substeps per communication step", ge=1)
     max_events_per_step: int = option(1000, "Zeno guard: more located events inside one step is an error",
                                       ge=1, guard=True)
+    # guard=True only so that runs which do not set it keep their ids
+    tolerance: float | None = option(None, "relative tolerance passed to every FMU's set-up (fmi2SetupExperiment, "
+                                     "fmi3EnterInitializationMode); default: each FMU's DefaultExperiment "
+                                     "tolerance, else none; a component's own tolerance wins", gt=0, guard=True)
 
     def __post_init__(self) -> None:
         # a list given from Python (or JSON) would make the frozen object unhashable

@@ -9,7 +9,7 @@ from __future__ import annotations
 import dataclasses
 from typing import Annotated, Any, Literal, Union, get_type_hints
 
-from pydantic import ConfigDict, Discriminator, Field, Tag, create_model, field_validator
+from pydantic import ConfigDict, Discriminator, Field, Tag, create_model, field_validator, model_serializer
 
 from cosim.master.experiment import Experiment
 
@@ -22,7 +22,23 @@ class FmuComponentSpec(Strict):
 
     fmu: str = Field(description="model name under fmus/ or path to a .fmu (relative to the pipeline file)")
     parameters: dict[str, Any] = Field(default_factory=dict, description="parameter values set before initialisation")
-    start: dict[str, float] = Field(default_factory=dict, description="start values of variables (inputs listed here may stay unconnected)")
+    start: dict[str, Any] = Field(default_factory=dict, description="start values of variables, of the variable's type: number, true/false, Enumeration item name or number, text (inputs listed here may stay unconnected)")
+    tolerance: float | None = Field(None, gt=0, description="relative tolerance passed to this FMU's set-up (default: experiment.tolerance, else the FMU's DefaultExperiment tolerance)")
+    validate_: bool = Field(True, alias="validate", description="false: run an FMU whose modelDescription breaks the standard (one warning naming the first problem)")
+
+    # `validate` would shadow BaseModel.validate, hence the alias
+    model_config = ConfigDict(extra="forbid", frozen=False, populate_by_name=True)
+
+    @model_serializer(mode="wrap")
+    def _dump(self, handler: Any) -> dict[str, Any]:
+        # options at their defaults are left out, so that runs which do not use them keep their ids
+        doc = handler(self)
+        validate = doc.pop("validate_", doc.pop("validate", True))
+        if not validate:
+            doc["validate"] = False
+        if doc.get("tolerance") is None:
+            doc.pop("tolerance", None)
+        return doc
 
 
 class BlockComponentSpec(Strict):

@@ -57,14 +57,18 @@ class FmuComponent:
         may stay unconnected: they keep this value for the whole run.
     fmu_ref : str
         What the pipeline named (model name or path), for messages.
+    tolerance : float, optional
+        Relative tolerance for the FMU's set-up (see :class:`~cosim.fmi.FmuSlave`).
+    validate : bool
+        False runs an FMU whose modelDescription breaks the standard.
     """
 
     def __init__(self, name: str, fmu_path: Any, parameters: Mapping[str, Any] | None = None,
-                 fmu_ref: str = "") -> None:
+                 fmu_ref: str = "", tolerance: float | None = None, validate: bool = True) -> None:
         self.name = name
         self.fmu_ref = fmu_ref or str(fmu_path)
         self.parameters = dict(parameters or {})
-        self.slave = FmuSlave(fmu_path, name, self.parameters)
+        self.slave = FmuSlave(fmu_path, name, self.parameters, tolerance=tolerance, validate=validate)
         self.fmu_path = fmu_path
         self.in_layout = group_ports(self.slave.input_names, self.slave.units)
         self.out_layout = group_ports(self.slave.output_names, self.slave.units)
@@ -81,9 +85,14 @@ class FmuComponent:
         return next((p for p in self.outputs if p.name == name), None)
 
     def may_leave_unconnected(self, port: str) -> bool:
+        """True when every element has a value without a connection: given, or a declared start."""
+        return not self.unconnected_needs(port)
+
+    def unconnected_needs(self, port: str) -> list[str]:
+        """Input variables of ``port`` with neither a given value nor a declared start."""
         layout = next(p for p in self.in_layout if p.port.name == port)
         names = [self.slave.input_names[i] for i in layout.positions]
-        return all(n in self.parameters for n in names)
+        return [n for n in names if n not in self.parameters and n not in self.slave.start_values]
 
     def input_start(self, position: int) -> float:
         """Value of the input variable at ``position`` before any connection drives it."""

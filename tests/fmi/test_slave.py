@@ -219,10 +219,10 @@ def test_master_reports_fmu_termination_with_the_step_it_happened_in(plant_sandb
         if with_state:
             comps["int"] = block_class("integrator")("int", x0=[0.0])
             conns.append("plant.x -> int.u")
-        with pytest.raises(FmuTerminated) as info:
-            simulate(System(comps, conns), Experiment(start=0.0, stop=1.0, step=0.1))
-        assert info.value.time == pytest.approx(0.2, abs=1e-12)
-        assert info.value.fmu_time == pytest.approx(0.3, abs=1e-12)
+        # the request ends the run ok at the start of the step that asked (issue 14)
+        res = simulate(System(comps, conns), Experiment(start=0.0, stop=1.0, step=0.1, record=("plant.x",)))
+        assert res.end_reason == "fmu_terminated"
+        assert res.end_time == pytest.approx(0.2, abs=1e-12) and res.time[-1] == res.end_time
 
 
 def test_fast_path_is_a_frozen_record_of_the_bound_buffers(msd2, run):
