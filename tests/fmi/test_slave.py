@@ -177,11 +177,13 @@ def _fmi3_stopping_at(sandbox, t_stop: float, flag: str):
 
     src = sandbox / "common" / "fmi3_plant.c"
     text = src.read_text()
-    ok = "    *lastSuccessfulTime = plant_time(&inst->s);\n    return fmi3OK;"
-    assert ok in text
-    src.write_text(text.replace(ok, "    *lastSuccessfulTime = plant_time(&inst->s);\n"
-                                    f"    if (*lastSuccessfulTime >= {t_stop!r} - 1e-12) *{flag} = fmi3True;\n"
-                                    "    return fmi3OK;"))
+    # the end of fmi3DoStep (the runtime sets terminateSimulation itself since h-fmuc)
+    ok = ("    *terminateSimulation = plant_stop_requested(&inst->s, plant_time(&inst->s)) ? fmi3True : fmi3False;\n"
+          "    return fmi3OK;")
+    assert text.count(ok) == 1
+    src.write_text(text.replace(ok, ok.replace("    return fmi3OK;",
+                                               f"    if (*lastSuccessfulTime >= {t_stop!r} - 1e-12) *{flag} = fmi3True;\n"
+                                               "    return fmi3OK;")))
     return build_fmu("MassSpringDamper3")
 
 
