@@ -85,8 +85,15 @@ class FmuComponent:
         return next((p for p in self.outputs if p.name == name), None)
 
     def may_leave_unconnected(self, port: str) -> bool:
-        """True when every element has a value without a connection: given, or a declared start."""
-        return not self.unconnected_needs(port)
+        """True when every element of ``port`` is given a value (``parameters:``/``start:``).
+
+        A declared start value alone does not yet count: FMI 2.0 requires one on every
+        input, so a forgotten connection would pass silently until ``cosim check`` lists
+        the inputs left at their start values (see :meth:`unconnected_needs`).
+        """
+        layout = next(p for p in self.in_layout if p.port.name == port)
+        names = [self.slave.input_names[i] for i in layout.positions]
+        return all(n in self.parameters for n in names)
 
     def unconnected_needs(self, port: str) -> list[str]:
         """Input variables of ``port`` with neither a given value nor a declared start."""

@@ -90,14 +90,11 @@ def test_unported_variables_are_named_in_one_warning(caplog):
     assert len(lines) == 1 and "odd (Boolean output)" in lines[0] and "count (Integer output)" in lines[0]
 
 
-def test_input_with_declared_start_may_stay_unconnected():
-    comp = FmuComponent("lag", build_fmu("LagWithStop"))  # u declares start=1.0
-    assert comp.may_leave_unconnected("u") and comp.input_start(0) == 1.0
-    msd = FmuComponent("p", build_fmu("MassSpringDamper"))
-    needs = [p.name for p in msd.inputs if not msd.may_leave_unconnected(p.name)]
-    assert needs == [p.name for p in msd.inputs if any(
-        msd.slave.input_names[i] not in msd.slave.start_values for i in
-        next(l for l in msd.in_layout if l.port.name == p.name).positions)]
+def test_unconnected_needs_names_inputs_without_value_or_declared_start():
+    lag = FmuComponent("lag", build_fmu("LagWithStop"))  # u declares start=1.0
+    assert lag.unconnected_needs("u") == [] and lag.input_start(0) == 1.0
+    assert not lag.may_leave_unconnected("u")  # not yet: a declared start alone does not count
+    assert FmuComponent("lag", build_fmu("LagWithStop"), {"u": 0.5}).may_leave_unconnected("u")
 
 
 def _rewrite(src, dst, edit_xml=None, drop_binaries=False):
