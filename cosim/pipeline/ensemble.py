@@ -124,6 +124,13 @@ def _ensemble(chunk: list[tuple[int, RunSpec, System]], metrics: list[MetricSpec
         return
     share = (time.perf_counter() - t0) / len(chunk)
     for (i, run, _), res in zip(chunk, results):
+        if res.result is None:
+            # A member that did not finish normally (an FMU error or stop request, a block
+            # that raised or asked to end the run, a non-finite value) is simulated again on
+            # the one-run path, the reference: its stored signals up to the failure, its end
+            # time and reason and its message are then exactly what --no-ensemble gives.
+            yield i, execute_run(run, metrics, verbose)
+            continue
         yield i, outcome_of(run, metrics, verbose, started, _member(res), _wall(share))
 
 

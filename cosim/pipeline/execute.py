@@ -59,8 +59,9 @@ def _now() -> str:
 
 
 def _record(run: RunSpec, started: str, status: str = "ok", error: str = "",
-            wall_s: float = float("nan"), traceback_text: str = "") -> RunRecord:
-    return RunRecord(run_id=run.run_id, pipeline=run.pipeline, variant=run.variant, seed=run.seed,
+            wall_s: float = float("nan"), traceback_text: str = "",
+            end: tuple[float | None, str] = (None, "")) -> RunRecord:
+    return RunRecord(end_time=end[0], end_reason=end[1],run_id=run.run_id, pipeline=run.pipeline, variant=run.variant, seed=run.seed,
                      params=run.params_json(), status=status, error=error.splitlines()[0] if error else "",
                      wall_s=wall_s, fmu_hashes=json.dumps(run.fmu_hashes, sort_keys=True),
                      cosim_version=cosim.__version__, started=started, finished=_now(),
@@ -125,8 +126,10 @@ def outcome_of(run: RunSpec, metrics: list[MetricSpec], verbose: bool, started: 
     """
     error = trace = ""
     signals = events = table = None
+    end: tuple[float | None, str] = (None, "")
     try:
         result = simulate()
+        end = (result.end_time, result.end_reason)
         signals = result.signals_frame(run.run_id)
         events = result.events_frame(run.run_id)
         table = run_metrics(signals, events, metrics, run.variant)
@@ -142,5 +145,6 @@ def outcome_of(run: RunSpec, metrics: list[MetricSpec], verbose: bool, started: 
     except Exception as exc:  # e.g. a block put something unstorable in a table
         data = ev = me = None
         error = error or f"result cannot be stored: {type(exc).__name__}: {exc}"
-    record = _record(run, started, "failed" if error else "ok", error, wall_s, trace)
+    record = _record(run, started, "failed" if error else "ok", error, wall_s, trace,
+                     end if not error else (None, ""))
     return RunOutcome(StoredRun(record, ev, me), data)
