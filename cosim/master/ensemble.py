@@ -319,7 +319,8 @@ class EnsembleMaster:
         times = t0 + np.array(rows) * H
         return [MemberResult(None, self.errors[m]) if m in self.errors else
                 MemberResult(SimulationResult(times.copy(), list(self.rec_names),
-                                              np.ascontiguousarray(rec[:, m, :]), list(self.events[m])))
+                                              np.ascontiguousarray(rec[:, m, :]), list(self.events[m]),
+                                              t0 + N * H, "stop_time"))
                 for m in range(self.n)]
 
 

@@ -184,6 +184,9 @@ class _Cache:
     systems: dict[str, System | None] = field(default_factory=dict)
     recorded: dict[str, list[str] | None] = field(default_factory=dict)
     experiments: set[str] = field(default_factory=set)
+    # a figure draws some variants: its signal must exist in one of them, not in every run
+    figure_found: set[Path_] = field(default_factory=set)
+    figure_missing: dict[Path_, str] = field(default_factory=dict)
 
 
 def check_runs(spec: PipelineSpec, runs: list[RunSpec], fmus: dict[str, Path], placer: Placer) -> int:
@@ -207,6 +210,9 @@ def check_runs(spec: PipelineSpec, runs: list[RunSpec], fmus: dict[str, Path], p
         system = _system(run, comps, cache, placer)
         if system is not None:
             _check_signals(spec, run, system, cache, placer)
+    for path, message in cache.figure_missing.items():
+        if path not in cache.figure_found:
+            placer.at(path, message)
     placer.raise_any()
     return sum(1 for s in cache.systems.values() if s is not None)
 
@@ -331,7 +337,7 @@ def _check_signals(spec: PipelineSpec, run: RunSpec, system: System, cache: _Cac
     from cosim.master.bus import Bus
 
     record = list(run.experiment.record)
-    key = json.dumps([id(system), record])
+    key = json.dumps([id(system), record, run.variant])  # figures depend on the variant drawn
     if key in cache.recorded:
         return
     bus = Bus(system)
@@ -345,17 +351,30 @@ def _check_signals(spec: PipelineSpec, run: RunSpec, system: System, cache: _Cac
         names = bus.record_indices(())[1]
     cache.recorded[key] = names
 
-    def check(path: Path_, signal: Any, whole_ports: bool) -> None:
+    def problem(path: Path_, signal: Any, whole_ports: bool) -> str | None:
         if not isinstance(signal, str):
-            return
+            return None
         if signal in names or (whole_ports and any(n.startswith(signal + "[") for n in names)):
-            return
+            return None
         try:
             bus.record_indices((signal,))
         except ConfigError as exc:
-            placer.at(path, exc.message.replace("cannot record", "no signal"))
+            return exc.message.replace("cannot record", "no signal")
+        return f"signal '{signal}' is not recorded; add it to experiment.record"
+
+    def check(path: Path_, signal: Any, whole_ports: bool) -> None:
+        message = problem(path, signal, whole_ports)
+        if message is not None:
+            placer.at(path, message)
+
+    def check_figure(path: Path_, signal: Any, drawn: bool) -> None:
+        if not drawn:
             return
-        placer.at(path, f"signal '{signal}' is not recorded; add it to experiment.record")
+        message = problem(path, signal, True)
+        if message is None:
+            cache.figure_found.add(path)
+        else:
+            cache.figure_missing.setdefault(path, message)
 
     for i, m in enumerate(spec.metrics):
         for field_ in ("signal", "reference"):
@@ -363,11 +382,13 @@ def _check_signals(spec: PipelineSpec, run: RunSpec, system: System, cache: _Cac
             for j, s in enumerate(value if isinstance(value, list) else [value]):
                 check(("metrics", i, field_) + ((j,) if isinstance(value, list) else ()), s, False)
     for i, fig in enumerate(spec.report.figures):
+        drawn = fig.variants is None or run.variant in fig.variants
         for j, s in enumerate(fig.signals):
-            check(("report", "figures", i, "signals", j), s, True)
+            check_figure(("report", "figures", i, "signals", j), s, drawn)
         refs = fig.reference if isinstance(fig.reference, list) else [fig.reference]
         for j, s in enumerate(refs):
-            check(("report", "figures", i, "reference") + ((j,) if isinstance(fig.reference, list) else ()), s, True)
+            check_figure(("report", "figures", i, "reference") + ((j,) if isinstance(fig.reference, list) else ()),
+                         s, drawn)
 
 
 def _one_line(exc: BaseException) -> str:

@@ -48,10 +48,11 @@ def _pipelines(tmp_path: Path, failing: bool) -> Path:
     (folder / "_base.yaml").write_text("name: base-not-run\n")
     (folder / "shared" / "plant.yaml").write_text(text.replace("name: msd-lqr", "name: shared-one"))
     (folder / "system-only.yaml").write_text("system: {components: {}}\n")
-    if failing:  # one variant's trigger gets an invalid threshold: its run fails, the other runs
+    if failing:  # one variant's plant is violently unstable: its run fails at run time (a
+        # non-finite value; a bad parameter would now be refused at load time), the other runs
         bad = (REPO / "tests" / "report" / "msd-ensemble.yaml").read_text() \
             .replace("seeds: 3", "seeds: 1").replace("stop: 3.0", "stop: 0.5") \
-            .replace("set: {tx.delta: 0.1}", "set: {tx.delta: -1.0}")
+            .replace("set: {tx.delta: 0.1}", "set: {tx.delta: 0.1, plant.k: -1.0e8}")
         (folder / "msd-ensemble.yaml").write_text(bad)
     return folder
 
