@@ -66,18 +66,22 @@ def check(pipeline: Path, sets: tuple[str, ...], as_json: bool) -> None:
 @force_option
 @click.option("--json", "as_json", is_flag=True, help="Print a machine-readable summary on stdout.")
 @click.option("--no-report", is_flag=True, help="Do not write report.md.")
+@click.option("--run-timeout", type=float, default=None, metavar="S",
+              help="Wall-clock limit of one run in s (0: none); a run over it is killed and failed. "
+                   "experiment.timeout overrides it per run. [default: 600 with more than one run, "
+                   "none for a single run]")
 @click.option("--verbose", "verbose_here", is_flag=True, help="Show tracebacks (also `cosim --verbose run`).")
 @click.pass_context
 def run(ctx: click.Context, pipeline: Path, out: Path, sets: tuple[str, ...], executor: str,
         workers: int | None, scheduler: str | None, force: bool, as_json: bool, no_report: bool,
-        verbose_here: bool) -> None:
+        run_timeout: float | None, verbose_here: bool) -> None:
     """Run every run of PIPELINE that is not stored yet, then write the report."""
     from cosim.cli.running import run_command
 
     if verbose_here:
         ctx.obj["verbose"] = True
     code = run_command(pipeline, out, list(sets), executor, workers, scheduler, force, as_json,
-                       not no_report, ctx.obj.get("verbose", False))
+                       not no_report, ctx.obj.get("verbose", False), run_timeout=run_timeout)
     sys.exit(code)
 
 

@@ -21,7 +21,7 @@ def _stack(*decorators: Callable[[F], F]) -> Callable[[F], F]:
 #: cosim.pipeline.executors.EXECUTORS, written out so that --help imports no pipeline code)
 execution_options = _stack(
     click.option("--executor", type=click.Choice(["local", "dask", "serial"]), default="local",
-                 show_default=True, help="Where runs execute: worker processes, a Dask cluster, this process."),
+                 show_default=True, help="Where runs execute: worker processes, a Dask cluster, this process (serial: no isolation, an FMU crash ends cosim; finished runs stay stored)."),
     click.option("--workers", type=int, default=None, help="Worker processes (local) [default: one per core]."),
     click.option("--scheduler", default=None, help="Dask scheduler address tcp://HOST:PORT (dask)."),
 )

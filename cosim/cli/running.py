@@ -1,12 +1,14 @@
 """``cosim run``: execute a pipeline, show progress, print the summary.
 
 Exit codes: 0 ok, 1 runtime failure, 2 configuration error, 3 some runs failed,
-130 interrupted (Ctrl-C).
+130 interrupted (Ctrl-C), 143 terminated (SIGTERM). SIGTERM is handled like Ctrl-C:
+the workers are stopped, finished runs are consolidated, one line says so.
 """
 
 from __future__ import annotations
 
 import json
+import signal
 import traceback
 from pathlib import Path
 from typing import Any
@@ -16,17 +18,27 @@ import click
 from cosim.errors import CosimError
 
 
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised in the main thread so that it unwinds like Ctrl-C."""
+
+
+def _on_sigterm(signum: int, frame: Any) -> None:
+    raise Terminated()
+
+
 def run_command(pipeline: Path, out: Path, sets: list[str], executor: str, workers: int | None,
-                scheduler: str | None, force: bool, as_json: bool, report: bool, verbose: bool) -> int:
+                scheduler: str | None, force: bool, as_json: bool, report: bool, verbose: bool,
+                run_timeout: float | None = None) -> int:
     """Run the pipeline; return the exit code."""
     from cosim.cli.progress import RunProgress
     from cosim.pipeline import run_pipeline
     from cosim.pipeline.executors import make_executor
 
     state: dict[str, Any] = {}
+    signal.signal(signal.SIGTERM, _on_sigterm)  # the CLI process ends after this command
 
     try:
-        runner = make_executor(executor, workers, scheduler)
+        runner = make_executor(executor, workers, scheduler, run_timeout)
         with RunProgress() as progress:
             def on_start(summary: Any, todo: int) -> None:
                 state["summary"] = summary
@@ -34,11 +46,12 @@ def run_command(pipeline: Path, out: Path, sets: list[str], executor: str, worke
 
             summary = run_pipeline(pipeline, out, sets, force=force, executor=runner,
                                    on_result=progress.advance, verbose=verbose, on_start=on_start)
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as exc:
         s = state.get("summary")
         done = f"{s.ran} run(s) finished and stored, " if s is not None else ""
-        click.echo(f"interrupted: {done}rerun the same command to complete the rest", err=True)
-        return 130
+        what = "terminated (SIGTERM)" if isinstance(exc, Terminated) else "interrupted"
+        click.echo(f"{what}: {done}rerun the same command to complete the rest", err=True)
+        return 143 if isinstance(exc, Terminated) else 130
     except CosimError as exc:
         if verbose:
             traceback.print_exc()

@@ -1,6 +1,6 @@
 """The co-simulation master algorithm over a checked System."""
 
-from cosim.master.algorithm import Master, simulate
+from cosim.master.algorithm import Master, NonFiniteValue, simulate
 from cosim.master.experiment import Event, Experiment, SimulationResult
 
-__all__ = ["Event", "Experiment", "Master", "SimulationResult", "simulate"]
+__all__ = ["Event", "Experiment", "Master", "NonFiniteValue", "SimulationResult", "simulate"]

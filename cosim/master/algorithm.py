@@ -28,9 +28,22 @@ from cosim.master.bus import Bus
 from cosim.master.events import EventLocator
 from cosim.master.experiment import Event, Experiment, SimulationResult
 from cosim.master.integrate import ContinuousStates
+from cosim.master import progress
 from cosim.master.recorder import Recorder
 from cosim.master.schedule import Schedule
 from cosim.system import FmuComponent, System
+
+
+#: steps between checks of the bus for non-finite values
+_CHECK_EVERY = 100
+
+
+class NonFiniteValue(SimulationError):
+    """A signal became non-finite; ``partial`` holds the signals recorded before it."""
+
+    def __init__(self, message: str, partial: SimulationResult) -> None:
+        super().__init__(message)
+        self.partial = partial
 
 
 class Master:
@@ -115,11 +128,15 @@ class Master:
         r = 0
         next_rec = 0
         k = 0
+        checked = 0  # last grid index at which every bus value was finite
         t = t0
         label = "setup"
         # non-finite values are detected and reported as one SimulationError below
         quiet = np.errstate(over="ignore", invalid="ignore", divide="ignore")
         quiet.__enter__()
+        # where the run is, for a watchdog that kills it (cosim.master.progress)
+        cell = progress.cell()
+        cell[2], cell[0], cell[1] = progress.SETUP, t0, np.nan
         try:
             self._setup()
             advance = self._advance
@@ -128,9 +145,12 @@ class Master:
                 self.stepper.start_grid(t0, H)
                 grid_step = self.stepper.advance_grid
             step_with_events = self.locator.step_with_events if self.locator is not None else None
+            cell[2] = progress.EVENTS if step_with_events is not None else progress.DOSTEP
+            cell[0] = cell[1] = t0 - H
             for k in range(N + 1):
                 t = t0 + k * H
                 if k:
+                    cell[0] = t_step = t0 + (k - 1) * H
                     if step_with_events is not None:
                         label = "event location"
                         step_with_events(k - 1)
@@ -139,7 +159,8 @@ class Master:
                         grid_step(k - 1)
                     else:
                         label = "doStep"
-                        advance(t0 + (k - 1) * H, H)
+                        advance(t_step, H)
+                    cell[1] = t_step
                 for m, fn, label in out_ops:
                     if m == 1 or k % m == 0:
                         fn(t)
@@ -154,10 +175,15 @@ class Master:
                 for m, fn, label in upd_ops:
                     if m == 1 or k % m == 0:
                         fn(t)
-                if k % 1000 == 0 and not np.isfinite(bus).all():
-                    self._raise_non_finite(t)
+                # every _CHECK_EVERY steps (a per-step check would cost more than the step);
+                # the first non-finite grid point is then found in the recorded rows
+                if k % _CHECK_EVERY == 0:
+                    if not np.isfinite(bus).all():
+                        self._raise_non_finite(t, recorder, r, checked)
+                    checked = k
             if not np.isfinite(bus).all():
-                self._raise_non_finite(t)
+                self._raise_non_finite(t, recorder, r, checked)
+            cell[2] = progress.FINISH
             for b in self.blocks:
                 b.finish(t)
         except CosimError:
@@ -170,11 +196,29 @@ class Master:
         return SimulationResult(recorder.times(t0, H), list(self.rec_names), recorder.table(),
                                 list(self.events))
 
-    def _raise_non_finite(self, t: float) -> None:
+    def _raise_non_finite(self, t: float, recorder: Recorder, n_rows: int, checked: int) -> None:
+        """Raise :class:`NonFiniteValue` at the first recorded grid point with a non-finite
+        value (between the last finite check and ``t``), keeping the rows before it."""
+        exp = self.exp
         bad = set(np.flatnonzero(~np.isfinite(self.bus.values)).tolist())
         names = [f"{c}.{p}[{e}]" for (c, p), ix in self.bus.out_index.items()
                  for e, i in enumerate(ix) if i in bad]
-        raise SimulationError(f"non-finite value in {', '.join(names[:5])} at t={t:.9g} s")
+        times = recorder.times(exp.start, exp.step)[:n_rows]
+        table = recorder.table()[:n_rows]
+        finite = np.isfinite(table).all(axis=1)
+        first = int(np.argmin(finite)) if n_rows and not finite.all() else n_rows
+        t_checked = exp.start + checked * exp.step
+        # exact when the bad values are recorded on every grid point since the last check
+        exact = first < n_rows and exp.record_every == 1 and bad <= set(self.rec_idx.tolist())
+        if exact:
+            where = f"at t={times[first]:.9g} s"
+        else:
+            keep = int(np.searchsorted(times, t_checked, side="right"))
+            first = min(first, keep)
+            where = f"between t={t_checked:.9g} s and t={t:.9g} s"
+        partial = SimulationResult(times[:first].copy(), list(self.rec_names), table[:first].copy(),
+                                   list(self.events))
+        raise NonFiniteValue(f"non-finite value in {', '.join(names[:5])} {where}", partial)
 
     def _terminate(self) -> None:
         if self.locator is not None:

@@ -50,6 +50,9 @@ class Experiment:
     substeps: int = option(1, "integrator substeps per communication step", ge=1)
     max_events_per_step: int = option(1000, "Zeno guard: more located events inside one step is an error",
                                       ge=1, guard=True)
+    timeout: float | None = option(None, "wall-clock limit of one run, s, after which its worker is killed "
+                                         "and the run failed; none = the executor's --run-timeout",
+                                   gt=0, guard=True)
 
     def __post_init__(self) -> None:
         # a list given from Python (or JSON) would make the frozen object unhashable

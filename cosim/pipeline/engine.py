@@ -171,8 +171,19 @@ def run_pipeline(path: str | Path | PipelineSpec, out: str | Path, sets: list[st
                 "units": signal_units(spec, folder)},
                store.root / "pipeline.json", sort_keys=False)
 
+    def consolidate() -> None:
+        store.finalize([r.run_id for r in runs],
+                       {r.run_id: {"pipeline": r.pipeline, "variant": r.variant, "seed": r.seed,
+                                   "params": r.params_json()} for r in runs})
+
+    # an executor without isolation (serial) has the results consolidated after every run,
+    # so that a crash of the whole process keeps runs.parquet up to date
+    each_run = bool(getattr(executor, "consolidates_each_run", False))
+
     def collect(outcome: RunOutcome) -> None:
         store.write_run(outcome.run, outcome.signals)
+        if each_run:
+            consolidate()
         summary.ran += 1
         if not outcome.record.ok:
             summary.failed.append(outcome.record)
@@ -191,9 +202,7 @@ def run_pipeline(path: str | Path | PipelineSpec, out: str | Path, sets: list[st
         summary.interrupted = True
         raise
     finally:
-        store.finalize([r.run_id for r in runs],
-                       {r.run_id: {"pipeline": r.pipeline, "variant": r.variant, "seed": r.seed,
-                                   "params": r.params_json()} for r in runs})
+        consolidate()
         summary.wall_s = time.perf_counter() - t0
     return summary
 

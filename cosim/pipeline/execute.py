@@ -14,7 +14,7 @@ import pandas as pd
 
 import cosim
 from cosim.errors import CosimError
-from cosim.master import Master
+from cosim.master import Master, NonFiniteValue
 from cosim.metrics import MetricSpec, compute_metrics
 from cosim.pipeline.build import build_system
 from cosim.pipeline.model import MetricConfig, SystemSpec
@@ -104,6 +104,11 @@ def execute_run(run: RunSpec, metrics: list[MetricSpec], verbose: bool = False) 
         signals = result.signals_frame(run.run_id)
         events = result.events_frame(run.run_id)
         table = run_metrics(signals, events, metrics, run.variant)
+    except NonFiniteValue as exc:  # the signals before the first non-finite value are kept
+        error = str(exc)
+        trace = traceback.format_exc() if verbose else ""
+        signals = exc.partial.signals_frame(run.run_id)
+        events = exc.partial.events_frame(run.run_id)
     except CosimError as exc:
         error = str(exc)
         trace = traceback.format_exc() if verbose else ""

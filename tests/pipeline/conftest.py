@@ -10,9 +10,8 @@ import pytest
 from .helpers import REPO
 
 
-@pytest.fixture(scope="session")
-def crasher_fmu(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """The test-only Crasher plant (``fmus/Crasher`` here) built into an FMU.
+def build_test_fmu(tmp_path_factory: pytest.TempPathFactory, model: str) -> Path:
+    """A test-only plant (``fmus/<model>`` here) built into an FMU.
 
     ``cosim.fmi.build`` builds from one source tree (``COSIM_FMUS``) holding
     ``common/`` and the plant folders, so the fixture assembles one from links.
@@ -21,13 +20,25 @@ def crasher_fmu(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
     tree = tmp_path_factory.mktemp("fmus")
     (tree / "common").symlink_to(REPO / "fmus" / "common")
-    (tree / "Crasher").symlink_to(Path(__file__).parent / "fmus" / "Crasher")
+    (tree / model).symlink_to(Path(__file__).parent / "fmus" / model)
     old = os.environ.get("COSIM_FMUS")
     os.environ["COSIM_FMUS"] = str(tree)
     try:
-        return build_fmu("Crasher")
+        return build_fmu(model)
     finally:
         if old is None:
             del os.environ["COSIM_FMUS"]
         else:
             os.environ["COSIM_FMUS"] = old
+
+
+@pytest.fixture(scope="session")
+def crasher_fmu(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The Crasher plant: SIGSEGV (mode 0) or SIGABRT (mode 1) once t >= crash_at."""
+    return build_test_fmu(tmp_path_factory, "Crasher")
+
+
+@pytest.fixture(scope="session")
+def hanger_fmu(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The Hanger plant: doStep spins forever once t >= t_hang; x is NaN from nan_at on."""
+    return build_test_fmu(tmp_path_factory, "Hanger")

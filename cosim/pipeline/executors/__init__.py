@@ -32,26 +32,32 @@ class Executor(Protocol):
 EXECUTORS = ("local", "dask", "serial")
 
 
-def make_executor(name: str, workers: int | None = None, scheduler: str | None = None) -> Executor:
+def make_executor(name: str, workers: int | None = None, scheduler: str | None = None,
+                  run_timeout: float | None = None) -> Executor:
     """The executor called ``name`` (one of :data:`EXECUTORS`).
 
     Parameters
     ----------
     workers : worker processes (local; dask local cluster), default one per core
     scheduler : Dask scheduler address ``tcp://HOST:PORT`` (dask); a local cluster when None
+    run_timeout : wall-clock limit of a run without ``experiment.timeout``, s; 0 = none;
+        None = 600 s for a pipeline of more than one run, none for a single run
+        (:mod:`cosim.pipeline.executors.watchdog`)
     """
     if workers is not None and workers < 1:
         raise ConfigError(f"--workers must be at least 1, got {workers}")
+    if run_timeout is not None and not run_timeout >= 0:
+        raise ConfigError(f"--run-timeout must be a number of seconds >= 0 (0 = no limit), got {run_timeout}")
     if scheduler is not None and name != "dask":
         raise ConfigError(f"--scheduler only applies to --executor dask, not '{name}'")
     if name == "local":
-        return LocalExecutor(workers=workers)
+        return LocalExecutor(workers=workers, run_timeout=run_timeout)
     if name == "serial":
-        return SerialExecutor()
+        return SerialExecutor(run_timeout=run_timeout)
     if name == "dask":
         from cosim.pipeline.executors.dask import DaskExecutor
 
-        return DaskExecutor(scheduler=scheduler, workers=workers)
+        return DaskExecutor(scheduler=scheduler, workers=workers, run_timeout=run_timeout)
     raise ConfigError(f"unknown executor '{name}'; choose from {', '.join(EXECUTORS)}")
 
 

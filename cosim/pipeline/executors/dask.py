@@ -11,7 +11,13 @@ Outcomes come back to the caller, the only writer of results.
 A worker that dies under a task (an FMU crash) makes Dask reschedule the task and,
 after ``allowed-failures`` deaths, give up with ``KilledWorker``; the batch is then
 split into single runs so that only the run that kills its worker is recorded as
-``failed``.
+``failed``. The metric list travels inside each task (it is small), never scattered:
+scattered data lives on workers and dies with them, which cancelled the healthy runs
+that needed it (``FutureCancelledError``).
+
+Per-run wall-clock limits (``experiment.timeout``, ``--run-timeout``) are not enforced
+here: Dask cannot stop a task stuck inside a C call short of restarting its worker.
+Use the local executor for pipelines that may hang.
 """
 
 from __future__ import annotations
@@ -41,7 +47,9 @@ class DaskExecutor:
     """
 
     def __init__(self, scheduler: str | None = None, workers: int | None = None,
-                 batch: int | None = None, timeout: float = 30.0) -> None:
+                 batch: int | None = None, timeout: float = 30.0,
+                 run_timeout: float | None = None) -> None:
+        self.run_timeout = run_timeout  # accepted for a uniform interface; not enforced (see above)
         self.scheduler = scheduler
         self.workers = workers
         self.batch = batch
@@ -75,8 +83,7 @@ class DaskExecutor:
         try:
             n = max(1, len(client.scheduler_info().get("workers", {})) or (self.workers or 1))
             size = self.batch or batch_size(len(runs), n)
-            [metrics_f] = client.scatter([metrics], broadcast=True)
-            futures = {client.submit(execute_batch, b, metrics_f, verbose, pure=False): b
+            futures = {client.submit(execute_batch, b, metrics, verbose, pure=False): b
                        for b in batches(runs, size)}
             pending = as_completed(list(futures))
             for fut in pending:
@@ -89,11 +96,17 @@ class DaskExecutor:
                                                             "(KilledWorker)"))
                         continue
                     for run in batch:  # find the run that kills its worker
-                        f = client.submit(execute_batch, [run], metrics_f, verbose, pure=False)
+                        f = client.submit(execute_batch, [run], metrics, verbose, pure=False)
                         futures[f] = [run]
                         pending.add(f)
                     continue
-                except Exception as exc:
+                except Exception as exc:  # noqa: BLE001 - e.g. a task cancelled with a lost worker
+                    if len(batch) > 1 and type(exc).__name__ in ("FutureCancelledError", "CancelledError"):
+                        for run in batch:  # not the batch's fault: retry its runs one by one
+                            f = client.submit(execute_batch, [run], metrics, verbose, pure=False)
+                            futures[f] = [run]
+                            pending.add(f)
+                        continue
                     for run in batch:
                         on_outcome(failed_outcome(run, f"dask task failed: {type(exc).__name__}: {exc}"))
                     continue

@@ -9,6 +9,14 @@ as ``failed`` with the signal, the rest of the batch goes back to the queue, and
 fresh worker takes the dead one's place. ``concurrent.futures.ProcessPoolExecutor``
 cannot do this: one dead worker breaks the whole pool.
 
+A run that overruns its wall-clock limit (:mod:`cosim.pipeline.executors.watchdog`:
+``experiment.timeout``, else ``run_timeout``) has its worker killed and is recorded as
+``failed`` with where it was (the worker's master publishes its phase and time in a
+shared cell). A pipeline of one run does not start the pool: its single worker is
+forked from this process (about a millisecond, against a second or more for a warm
+fork server), which keeps the isolation and the limit. Workers ask the kernel to kill
+them when their parent dies, so none outlives a killed pipeline.
+
 The parent is the only writer of results (``on_outcome`` runs in the parent).
 """
 
@@ -19,25 +27,33 @@ import os
 import pickle
 import signal
 import sys
+import time
 from collections import deque
 from contextlib import contextmanager
 from multiprocessing.connection import Connection, wait
 from typing import Any, Callable, Iterator, Sequence
 
 from cosim.errors import CosimError
+from cosim.master import progress
 from cosim.metrics import MetricSpec
 from cosim.pipeline.execute import RunOutcome, execute_run, failed_outcome
 from cosim.pipeline.executors.batching import DispatchError, batch_size, batches, picklable
+from cosim.pipeline.executors.watchdog import default_limit, die_with_parent, run_limit, timeout_error
 from cosim.pipeline.runs import RunSpec
 
 _STOP = b""
 _PRELOAD = ["cosim.pipeline.executors.preload"]
 
 
-def _worker_main(conn: Connection, init: bytes) -> None:
+def _worker_main(conn: Connection, init: bytes, cell: Any) -> None:
     """Worker loop: receive a pickled batch, send ``(index, outcome)`` per run; b"" stops."""
-    # Ctrl-C reaches the whole process group: the parent decides, the workers ignore it
+    # Ctrl-C reaches the whole process group: the parent decides, the workers ignore it;
+    # SIGTERM (from the parent) ends a worker at once, also inside an FMU call
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    die_with_parent()
+    progress.attach(cell)
+    here = progress.cell()
     metrics, verbose = pickle.loads(init)
     while True:
         try:
@@ -52,6 +68,7 @@ def _worker_main(conn: Connection, init: bytes) -> None:
                 pass
             return
         for i, run in enumerate(pickle.loads(data)):
+            here[2] = progress.IDLE  # building the system until the master starts
             outcome = execute_run(run, metrics, verbose)  # already encoded: the writer only writes
             try:
                 msg = pickle.dumps((i, outcome), protocol=pickle.HIGHEST_PROTOCOL)
@@ -80,7 +97,9 @@ def death_reason(exitcode: int | None) -> str:
 _SINGLE_THREADED = {v: "1" for v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")}
 
 
-def _context() -> mp.context.BaseContext:
+def _context(fork: bool = False) -> mp.context.BaseContext:
+    if sys.platform.startswith("linux") and fork:  # one worker: a copy of this process
+        return mp.get_context("fork")
     if sys.platform.startswith("linux"):
         ctx = mp.get_context("forkserver")
         # workers fork from a server that has already imported numpy, pandas, fmpy...
@@ -106,7 +125,8 @@ class _Worker:
 
     def __init__(self, ctx: mp.context.BaseContext, init: bytes) -> None:
         parent, child = ctx.Pipe(duplex=True)
-        self.process = ctx.Process(target=_worker_main, args=(child, init), daemon=True,
+        self.cell = ctx.RawArray("d", progress.SIZE)
+        self.process = ctx.Process(target=_worker_main, args=(child, init, self.cell), daemon=True,
                                    name="cosim-worker")
         with _worker_environment():  # the forkserver starts with the first worker
             self.process.start()
@@ -114,6 +134,12 @@ class _Worker:
         self.conn = parent
         self.batch: list[RunSpec] = []
         self.done: set[int] = set()
+        self.since = 0.0  # time.monotonic() at which the current run started
+
+    @property
+    def current(self) -> RunSpec:
+        """The run the worker is executing (runs of a batch execute in order)."""
+        return self.batch[len(self.done)]
 
     @property
     def busy(self) -> bool:
@@ -122,6 +148,7 @@ class _Worker:
     def send(self, batch: list[RunSpec], data: bytes) -> None:
         self.conn.send_bytes(data)
         self.batch, self.done = batch, set()
+        self.since = time.monotonic()
 
     def receive(self) -> list[tuple[int, RunOutcome]]:
         """Every outcome the worker has sent so far (without blocking on a dead worker)."""
@@ -133,6 +160,8 @@ class _Worker:
             pass
         for i, _ in got:
             self.done.add(i)
+        if got:
+            self.since = time.monotonic()
         if len(self.done) == len(self.batch):
             self.batch, self.done = [], set()
         return got
@@ -150,7 +179,10 @@ class _Worker:
             self.process.join(timeout)
         return cpu
 
-    def kill(self) -> None:
+    def kill(self, now: bool = False) -> None:
+        if now and self.process.is_alive():
+            self.process.kill()
+            self.process.join(2.0)
         if self.process.is_alive():
             self.process.terminate()
             self.process.join(2.0)
@@ -169,11 +201,17 @@ class LocalExecutor:
         Worker processes; default one per core (never more than there are batches).
     batch : int, optional
         Runs per message; default :func:`~cosim.pipeline.executors.batching.batch_size`.
+    run_timeout : float, optional
+        Wall-clock limit of a run without ``experiment.timeout``, s; 0 = none; default
+        :func:`~cosim.pipeline.executors.watchdog.default_limit` (600 s when there is
+        more than one run, none for a single run).
     """
 
-    def __init__(self, workers: int | None = None, batch: int | None = None) -> None:
+    def __init__(self, workers: int | None = None, batch: int | None = None,
+                 run_timeout: float | None = None) -> None:
         self.workers = workers
         self.batch = batch
+        self.run_timeout = run_timeout
         #: CPU seconds used by the workers that exited normally (not the ones that died)
         self.worker_cpu_s = 0.0
 
@@ -196,7 +234,8 @@ class LocalExecutor:
         queue: deque[list[RunSpec]] = deque(batches(runs, size))
         n = min(n, len(queue))
         init = picklable((metrics, verbose), "the pipeline's metric list")
-        ctx = _context()
+        ctx = _context(fork=len(runs) == 1)
+        default = default_limit(self.run_timeout, len(runs))
         pool: list[_Worker] = []
         lost = 0  # workers in a row that died before taking a batch
         try:
@@ -223,7 +262,29 @@ class LocalExecutor:
                 busy = [w for w in pool if w.busy]
                 if not busy:
                     break
-                ready = set(wait([w.conn for w in busy] + [w.process.sentinel for w in busy]))
+                deadlines = [(w.since + lim, w, lim) for w in busy
+                             if (lim := run_limit(w.current, default)) is not None]
+                wake = min((d for d, _, _ in deadlines), default=None)
+                ready = set(wait([w.conn for w in busy] + [w.process.sentinel for w in busy],
+                                 None if wake is None else max(0.0, wake - time.monotonic())))
+                now = time.monotonic()
+                for d, w, lim in deadlines:
+                    if now < d or w.conn in ready:
+                        continue
+                    k = pool.index(w)
+                    batch = w.batch
+                    for i, outcome in w.receive():  # what it finished just before
+                        on_outcome(outcome)
+                    if not w.busy:
+                        continue
+                    run = w.current
+                    message = timeout_error(run, lim, w.cell)  # read before the kill
+                    w.kill(now=True)
+                    on_outcome(failed_outcome(run, message, wall_s=now - w.since))
+                    left = [r for i, r in enumerate(batch) if i not in w.done][1:]
+                    if left:
+                        queue.appendleft(left)
+                    pool[k] = _Worker(ctx, init) if queue else _Idle()
                 for k, w in enumerate(pool):
                     if not w.busy or (w.conn not in ready and w.process.sentinel not in ready):
                         continue
@@ -241,13 +302,35 @@ class LocalExecutor:
                             queue.appendleft(left[1:])
                     w.conn.close()
                     pool[k] = _Worker(ctx, init) if queue else _Idle()
-        except BaseException:
+        except BaseException as exc:
             for w in pool:
-                w.kill()
+                w.kill(now=True)
+            if isinstance(exc, KeyboardInterrupt):  # Ctrl-C / SIGTERM: end the whole tree now
+                _stop_forkserver()
             raise
         self.worker_cpu_s += sum(w.stop(timeout=5.0) for w in pool)
         for w in pool:
             w.kill()
+
+
+def _stop_forkserver() -> None:
+    """Kill the fork server (started again on demand), rather than wait for it to notice
+    that its parent has gone: a loaded machine takes seconds to unwind its imports."""
+    if not sys.platform.startswith("linux"):
+        return
+    from multiprocessing import forkserver
+
+    server = forkserver._forkserver
+    pid = getattr(server, "_forkserver_pid", None)
+    if pid:
+        try:
+            os.kill(pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+        try:
+            server._stop()  # closes its pipe, reaps it, forgets it (a private API, since 3.8)
+        except (OSError, AttributeError):
+            pass
 
 
 class _Idle:

@@ -1,0 +1,165 @@
+"""A run whose FMU never returns from doStep: time limits, SIGTERM/SIGINT, no orphan process.
+
+Uses the test-only Hanger plant (tests/pipeline/fmus/Hanger): its doStep spins forever
+once t >= t_hang.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pandas as pd
+import psutil
+import pytest
+
+from .helpers import REPO, cli_env, cosim_cli, write_pipeline
+
+HANG = """
+name: hang
+system:
+  components:
+    plant: {{fmu: {fmu}, parameters: {{k: 2.0}}}}
+    ctrl: {{block: gain, parameters: {{K: [[-1.0, -0.5]]}}}}
+  connections:
+    - plant.x -> ctrl.u[0]
+    - plant.v -> ctrl.u[1]
+    - ctrl.y -> plant.F
+experiment: {{start: 0.0, stop: {stop}, step: 1e-3, record: [plant.x]}}
+variants:
+  fine: {{}}
+  hung: {{set: {{system.components.plant.parameters.t_hang: 0.3}}}}
+sweep:
+  grid: {{system.components.plant.parameters.k: {ks}}}
+"""
+
+
+def _pipeline(tmp_path: Path, fmu: Path, stop: float = 0.5, ks: str = "[1.0, 2.0]") -> Path:
+    return write_pipeline(tmp_path, "hang", HANG.format(fmu=fmu, stop=stop, ks=ks))
+
+
+def _runs(tmp_path: Path) -> pd.DataFrame:
+    return pd.read_parquet(tmp_path / "out" / "hang" / "runs.parquet")
+
+
+def _start(*args: str) -> subprocess.Popen:
+    return subprocess.Popen([sys.executable, "-m", "cosim.cli.main", *args], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, env=cli_env(), cwd=REPO)
+
+
+def _tree(proc: subprocess.Popen) -> list[psutil.Process]:
+    return [psutil.Process(proc.pid)] + psutil.Process(proc.pid).children(recursive=True)
+
+
+def _wait_for(predicate, timeout: float) -> bool:
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if predicate():
+            return True
+        time.sleep(0.05)
+    return False
+
+
+def _alive(procs: list[psutil.Process]) -> list[psutil.Process]:
+    return [p for p in procs if p.is_running() and p.status() != psutil.STATUS_ZOMBIE]
+
+
+def test_hung_run_times_out_alone(hanger_fmu, tmp_path):
+    pipe = _pipeline(tmp_path, hanger_fmu)
+    proc = cosim_cli("run", str(pipe), "--out", str(tmp_path / "out"), "--workers", "2", "--json",
+                     "--no-report", "--run-timeout", "3", check_rc=3, timeout=120)
+    info = json.loads(proc.stdout)
+    assert (info["runs"], info["ran"], info["failed"]) == (4, 4, 2)
+    for f in info["failures"]:
+        assert f["variant"] == "hung"
+        m = re.fullmatch(r"timed out after 3 s in FMU 'plant' fmi2DoStep at t = ([0-9.]+) s", f["error"])
+        assert m, f["error"]
+        # the step that does not return is the one that reaches t_hang = 0.3 s
+        assert abs(float(m.group(1)) - 0.299) < 1.5e-3
+    runs = _runs(tmp_path)
+    assert runs.groupby("variant")["status"].agg(set).to_dict() == {"fine": {"ok"}, "hung": {"failed"}}
+    signals = pd.read_parquet(tmp_path / "out" / "hang" / "signals")
+    assert set(signals["run_id"]) == set(runs.loc[runs.variant == "fine", "run_id"])
+    assert signals.groupby("run_id").size().eq(501).all()
+
+
+def test_experiment_timeout_overrides_the_default(hanger_fmu, tmp_path):
+    text = HANG.format(fmu=hanger_fmu, stop=0.5, ks="[1.0]").replace("record: [plant.x]",
+                                                                     "record: [plant.x], timeout: 2")
+    pipe = write_pipeline(tmp_path, "hang", text)
+    t0 = time.monotonic()
+    proc = cosim_cli("run", str(pipe), "--out", str(tmp_path / "out"), "--workers", "2", "--json",
+                     "--no-report", check_rc=3, timeout=120)
+    assert time.monotonic() - t0 < 60  # the default of 600 s did not apply
+    [f] = json.loads(proc.stdout)["failures"]
+    assert f["error"].startswith("timed out after 2 s in FMU 'plant' fmi2DoStep at t = 0.29")
+
+
+def test_serial_limit_holds_and_the_pipeline_goes_on(hanger_fmu, tmp_path):
+    pipe = _pipeline(tmp_path, hanger_fmu, ks="[1.0]")
+    proc = cosim_cli("run", str(pipe), "--out", str(tmp_path / "out"), "--executor", "serial", "--json",
+                     "--no-report", "--run-timeout", "2", check_rc=3, timeout=120)
+    info = json.loads(proc.stdout)
+    assert (info["ran"], info["failed"]) == (2, 1)
+    [f] = info["failures"]
+    assert f["variant"] == "hung" and f["error"].startswith("timed out after 2 s in FMU 'plant' fmi2DoStep")
+    assert set(_runs(tmp_path)["status"]) == {"ok", "failed"}
+
+
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT])
+def test_signal_ends_the_whole_tree_and_the_rerun_completes(hanger_fmu, tmp_path, sig):
+    # 2 hung runs occupy both workers forever; the 4 fine ones are batched after or before them
+    pipe = _pipeline(tmp_path, hanger_fmu, ks="[1.0, 2.0, 3.0, 4.0]")
+    proc = _start("run", str(pipe), "--out", str(tmp_path / "out"), "--workers", "2", "--no-report",
+                  "--run-timeout", "0")
+    parts = tmp_path / "out" / "hang" / ".runs"
+    try:
+        # both workers stuck in the hung FMU: the fine runs are done, the CPU is spinning
+        assert _wait_for(lambda: len(list(parts.glob("*/run.json"))) >= 1, 60), proc.communicate()
+        time.sleep(1.0)
+        tree = _tree(proc)
+        assert len(tree) >= 3  # cosim, the fork server, its workers
+        proc.send_signal(sig)
+        assert _wait_for(lambda: not _alive(tree), 2.0), [p.cmdline() for p in _alive(tree)]
+        _, err = proc.communicate(timeout=5)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == (143 if sig == signal.SIGTERM else 130)
+    lines = [ln for ln in err.splitlines() if ln.strip()]
+    assert len(lines) == 1 and "finished and stored, rerun the same command" in lines[0], err
+    stored = _runs(tmp_path)
+    n_done = len(stored)
+    assert n_done >= 1 and set(stored["status"]) == {"ok"}
+    # the rerun computes only what is missing (the hung runs now time out)
+    again = json.loads(cosim_cli("run", str(pipe), "--out", str(tmp_path / "out"), "--workers", "2",
+                                 "--json", "--no-report", "--run-timeout", "2", check_rc=3,
+                                 timeout=120).stdout)
+    assert (again["skipped"], again["ran"], again["failed"]) == (n_done, 8 - n_done, 4)
+    assert _runs(tmp_path).groupby("variant")["status"].agg(set).to_dict() == {"fine": {"ok"},
+                                                                               "hung": {"failed"}}
+
+
+def test_sigint_ends_a_serial_run_stuck_in_an_fmu(hanger_fmu, tmp_path):
+    text = HANG.format(fmu=hanger_fmu, stop=0.5, ks="[1.0]").replace("  fine: {}\n", "")
+    pipe = write_pipeline(tmp_path, "hang", text)
+    proc = _start("run", str(pipe), "--out", str(tmp_path / "out"), "--executor", "serial", "--no-report")
+    try:
+        # spinning: the process uses a full core
+        me = psutil.Process(proc.pid)
+        me.cpu_percent()
+        time.sleep(4.0)
+        assert me.cpu_percent() > 50
+        proc.send_signal(signal.SIGINT)
+        assert _wait_for(lambda: proc.poll() is not None, 2.0)
+        _, err = proc.communicate(timeout=5)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 130, err
+    assert err.strip().startswith("interrupted: 0 run(s) finished and stored")
