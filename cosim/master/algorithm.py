@@ -208,9 +208,10 @@ class Master:
         finite = np.isfinite(table).all(axis=1)
         first = int(np.argmin(finite)) if n_rows and not finite.all() else n_rows
         t_checked = exp.start + checked * exp.step
-        # exact when the bad values are recorded on every grid point since the last check
-        exact = first < n_rows and exp.record_every == 1 and bad <= set(self.rec_idx.tolist())
+        # exact on every grid point when a recorded signal is among the non-finite ones
+        exact = first < n_rows and exp.record_every == 1
         if exact:
+            names = [n for n, ok in zip(self.rec_names, np.isfinite(table[first])) if not ok]
             where = f"at t={times[first]:.9g} s"
         else:
             keep = int(np.searchsorted(times, t_checked, side="right"))

@@ -38,7 +38,7 @@ def test_crashing_fmu_fails_only_its_run(crasher_fmu, tmp_path):
     pipe = write_pipeline(tmp_path, "crash", CRASH.format(fmu=crasher_fmu))
     # batches of 3 runs: a crash in the middle of a batch must not take its neighbours
     proc = cosim_cli("run", str(pipe), "--out", str(tmp_path / "out"), "--workers", "2", "--json",
-                     "--no-report", check_rc=3)
+                     "--no-report", check_rc=3, timeout=240)
     info = json.loads(proc.stdout)
     assert (info["runs"], info["ran"], info["failed"]) == (9, 9, 6)
     reasons = {f["variant"]: set() for f in info["failures"]}
@@ -57,5 +57,27 @@ def test_crashing_fmu_fails_only_its_run(crasher_fmu, tmp_path):
     assert signals.groupby("run_id").size().eq(101).all()
     # a rerun retries the failed runs only (they fail again), the good ones stay stored
     again = json.loads(cosim_cli("run", str(pipe), "--out", str(tmp_path / "out"), "--json", "--no-report",
-                                 check_rc=3).stdout)
+                                 check_rc=3, timeout=240).stdout)
     assert (again["ran"], again["skipped"], again["failed"]) == (6, 3, 6)
+
+
+SERIAL = CRASH.replace("""  segv: {{set: {{system.components.plant.parameters.crash_at: 0.05}}}}
+  abort: {{set: {{system.components.plant.parameters.crash_at: 0.05, system.components.plant.parameters.mode: 1}}}}
+""", """  abort: {{set: {{system.components.plant.parameters.crash_at: 0.05, system.components.plant.parameters.mode: 1}}}}
+""")
+
+
+def test_serial_crash_keeps_what_finished(crasher_fmu, tmp_path):
+    # serial has no isolation: the abort ends cosim, but the runs before it are consolidated
+    pipe = write_pipeline(tmp_path, "crash", SERIAL.format(fmu=crasher_fmu))
+    proc = cosim_cli("run", str(pipe), "--out", str(tmp_path / "out"), "--executor", "serial", "--json",
+                     "--no-report", timeout=240)
+    assert proc.returncode == -6, proc.stderr
+    runs = pd.read_parquet(tmp_path / "out" / "crash" / "runs.parquet")
+    # variants in order: the three 'fine' runs of the sweep finished before the first abort
+    assert len(runs) == 3 and set(runs["variant"]) == {"fine"} and set(runs["status"]) == {"ok"}
+    signals = pd.read_parquet(tmp_path / "out" / "crash" / "signals")
+    assert set(signals["run_id"]) == set(runs["run_id"])
+    again = json.loads(cosim_cli("run", str(pipe), "--out", str(tmp_path / "out"), "--json", "--no-report",
+                                 check_rc=3, timeout=240).stdout)
+    assert (again["skipped"], again["ran"], again["failed"]) == (3, 3, 3)

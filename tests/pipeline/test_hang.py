@@ -163,3 +163,24 @@ def test_sigint_ends_a_serial_run_stuck_in_an_fmu(hanger_fmu, tmp_path):
             proc.kill()
     assert proc.returncode == 130, err
     assert err.strip().startswith("interrupted: 0 run(s) finished and stored")
+
+
+def test_non_finite_output_reported_at_its_first_step(hanger_fmu, tmp_path):
+    text = HANG.format(fmu=hanger_fmu, stop=0.5, ks="[1.0]").replace(
+        "hung: {set: {system.components.plant.parameters.t_hang: 0.3}}",
+        "nan: {set: {system.components.plant.parameters.nan_at: 0.1234}}")
+    pipe = write_pipeline(tmp_path, "hang", text)
+    info = json.loads(cosim_cli("run", str(pipe), "--out", str(tmp_path / "out"), "--json", "--no-report",
+                                check_rc=3, timeout=120).stdout)
+    [f] = info["failures"]
+    # x is NaN from the first grid point at or after 0.1234 s: 0.124 s (not at the next check)
+    assert f["variant"] == "nan" and f["error"].startswith("non-finite value in plant.x[0]") \
+        and f["error"].endswith("at t=0.124 s"), f["error"]
+    runs = _runs(tmp_path).set_index("variant")
+    signals = pd.read_parquet(tmp_path / "out" / "hang" / "signals")
+    kept = signals[signals.run_id == runs.loc["nan", "run_id"]]
+    fine = signals[signals.run_id == runs.loc["fine", "run_id"]]
+    assert len(kept) == 124 and kept["time"].max() == pytest.approx(0.123, abs=1e-12)
+    assert kept["plant.x[0]"].notna().all()
+    # the signals before it equal those of the same loop without the NaN, bitwise
+    assert (kept["plant.x[0]"].to_numpy() == fine["plant.x[0]"].to_numpy()[:124]).all()
