@@ -2,12 +2,40 @@
 
 from __future__ import annotations
 
+import ctypes
+import tempfile
 import zipfile
 from pathlib import Path
+from typing import Any
 
 from .archive import unsafe_members
 
 _PLATFORM = {"2": "linux64", "3": "x86_64-linux"}
+
+# the functions each interface requires of the binary (FMI 2.0 sec. 2.1/3.2/4.2, FMI 3.0 sec. 2.3)
+_FMI2_COMMON = ("GetTypesPlatform", "GetVersion", "SetDebugLogging", "Instantiate", "FreeInstance",
+                "SetupExperiment", "EnterInitializationMode", "ExitInitializationMode", "Terminate",
+                "Reset", "GetReal", "GetInteger", "GetBoolean", "GetString", "SetReal", "SetInteger",
+                "SetBoolean", "SetString", "GetFMUstate", "SetFMUstate", "FreeFMUstate",
+                "SerializedFMUstateSize", "SerializeFMUstate", "DeSerializeFMUstate",
+                "GetDirectionalDerivative")
+_REQUIRED = {
+    ("2", "Co-Simulation"): _FMI2_COMMON + ("SetRealInputDerivatives", "GetRealOutputDerivatives", "DoStep",
+                                            "CancelStep", "GetStatus", "GetRealStatus", "GetIntegerStatus",
+                                            "GetBooleanStatus", "GetStringStatus"),
+    ("2", "Model Exchange"): _FMI2_COMMON + ("EnterEventMode", "NewDiscreteStates", "EnterContinuousTimeMode",
+                                             "CompletedIntegratorStep", "SetTime", "SetContinuousStates",
+                                             "GetDerivatives", "GetEventIndicators", "GetContinuousStates",
+                                             "GetNominalsOfContinuousStates"),
+    ("3", "Co-Simulation"): ("GetVersion", "SetDebugLogging", "InstantiateCoSimulation", "FreeInstance",
+                             "EnterInitializationMode", "ExitInitializationMode", "Terminate", "Reset",
+                             "GetFloat64", "SetFloat64", "DoStep", "EnterStepMode"),
+    ("3", "Model Exchange"): ("GetVersion", "SetDebugLogging", "InstantiateModelExchange", "FreeInstance",
+                              "EnterInitializationMode", "ExitInitializationMode", "Terminate", "Reset",
+                              "GetFloat64", "SetFloat64", "SetTime", "SetContinuousStates",
+                              "GetContinuousStateDerivatives", "GetEventIndicators",
+                              "EnterContinuousTimeMode", "CompletedIntegratorStep"),
+}
 
 
 def validate(path: Path | str) -> list[str]:
@@ -60,6 +88,9 @@ def validate(path: Path | str) -> list[str]:
         binary = f"binaries/{_PLATFORM[major]}/{identifier}.so"
         if binary not in members:
             problems.append(f"{name}: no binary {binary} for this platform")
+    if problems:
+        return problems
+    problems += _binary_problems(p, md, major, interfaces)
     if md.generationTool == "cosim":
         for kind, interface in interfaces.items():
             if not interface.canGetAndSetFMUstate:
@@ -69,3 +100,50 @@ def validate(path: Path | str) -> list[str]:
         if not any(f.startswith("sources/") for f in members):
             problems.append(f"{name}: cosim plants must ship their sources/")
     return problems
+
+
+def _binary_problems(path: Path, md: Any, major: str, interfaces: dict[str, Any]) -> list[str]:
+    """Every required function resolves in the binary, and it instantiates with the declared
+    GUID / instantiation token (a mismatch fails here rather than at the first run)."""
+    from fmpy import extract
+
+    name = path.name
+    problems: list[str] = []
+    prefix = f"fmi{major}"
+    with tempfile.TemporaryDirectory(prefix="cosim-validate-") as tmp:
+        unzip = extract(str(path), unzipdir=tmp)
+        for kind, interface in interfaces.items():
+            so = Path(unzip) / "binaries" / _PLATFORM[major] / f"{interface.modelIdentifier}.so"
+            try:
+                lib = ctypes.CDLL(str(so))
+            except OSError as exc:
+                problems.append(f"{name}: binary {so.name} does not load ({exc})")
+                continue
+            missing = [prefix + f for f in _REQUIRED[(major, kind)] if not hasattr(lib, prefix + f)]
+            if missing:
+                problems.append(f"{name}: binary {so.name} lacks {', '.join(missing)} ({kind})")
+                continue
+            problems += _instantiate(name, md, major, kind, interface, unzip)
+    return problems
+
+
+def _instantiate(name: str, md: Any, major: str, kind: str, interface: Any, unzip: str) -> list[str]:
+    from fmpy.fmi2 import FMU2Model, FMU2Slave
+    from fmpy.fmi3 import FMU3Model, FMU3Slave
+
+    token = md.guid if major == "2" else md.instantiationToken
+    cls = {("2", "Co-Simulation"): FMU2Slave, ("2", "Model Exchange"): FMU2Model,
+           ("3", "Co-Simulation"): FMU3Slave, ("3", "Model Exchange"): FMU3Model}[(major, kind)]
+    args = {"guid": token}  # FMPy names the FMI 3.0 instantiationToken guid too
+    try:
+        fmu = cls(unzipDirectory=unzip, modelIdentifier=interface.modelIdentifier,
+                  instanceName="validate", **args)
+        fmu.instantiate()
+    except Exception as exc:  # noqa: BLE001 - FMPy raises a bare Exception on a NULL instance
+        what = "GUID" if major == "2" else "instantiationToken"
+        return [f"{name}: instantiation with the declared {what} {token} fails ({kind}): {exc}"]
+    try:
+        fmu.freeInstance()
+    except Exception:  # noqa: BLE001 - instantiation was the question
+        pass
+    return []
