@@ -107,6 +107,8 @@ class ResultStore:
         self.parts = self.root / ".runs"
         # runs written through this store, so finalize need not read them back
         self._written: dict[str, StoredRun] = {}
+        #: ids of stored runs whose files did not read back (run_done treats them as not done)
+        self.damaged: list[str] = []
 
     # ------------------------------------------------------------ per run
     def run_done(self, run_id: str) -> StoredRun | None:
@@ -125,7 +127,22 @@ class ResultStore:
                 part = self.parts / run_id / f"{name}.parquet"
                 tables[name] = table_columns(pd.read_parquet(part)) if part.is_file() else None
             stored = StoredRun(stored.record, tables["events"], tables["metrics"])
+        if stored.record.ok and not self._signals_readable(run_id):
+            self.damaged.append(run_id)
+            return None  # recomputed, as if it had never finished
         return stored
+
+    def _signals_readable(self, run_id: str) -> bool:
+        """The run's signals file is a whole Parquet file (its footer reads back); a file
+        truncated by a full disk or a copy cut short fails here, at a few µs per run."""
+        path = self.root / "signals" / f"{run_id}.parquet"
+        try:
+            pq.read_metadata(path)
+        except FileNotFoundError:
+            return False
+        except (OSError, pa.ArrowException):
+            return False
+        return True
 
     def write_run(self, run: StoredRun, signals: bytes | None = None) -> None:
         """Store one finished run: its signals, then run.json (last: it marks the run done).

@@ -184,3 +184,18 @@ def test_non_finite_output_reported_at_its_first_step(hanger_fmu, tmp_path):
     assert kept["plant.x[0]"].notna().all()
     # the signals before it equal those of the same loop without the NaN, bitwise
     assert (kept["plant.x[0]"].to_numpy() == fine["plant.x[0]"].to_numpy()[:124]).all()
+
+
+def test_truncated_signals_file_is_recomputed(hanger_fmu, tmp_path):
+    pipe = _pipeline(tmp_path, hanger_fmu, ks="[1.0]")
+    text = pipe.read_text().replace("  hung: {set: {system.components.plant.parameters.t_hang: 0.3}}\n", "")
+    pipe.write_text(text)
+    args = ("run", str(pipe), "--out", str(tmp_path / "out"), "--json", "--no-report")
+    first = json.loads(cosim_cli(*args, check_rc=0, timeout=120).stdout)
+    assert first["ran"] == 1
+    [sig] = (tmp_path / "out" / "hang" / "signals").glob("*.parquet")
+    whole = sig.read_bytes()
+    sig.write_bytes(whole[: len(whole) // 2])
+    again = json.loads(cosim_cli(*args, check_rc=0, timeout=120).stdout)
+    assert (again["ran"], again["skipped"]) == (1, 0)
+    assert pd.read_parquet(sig).shape[0] == 501
