@@ -90,7 +90,7 @@ def validate(path: Path | str) -> list[str]:
             problems.append(f"{name}: no binary {binary} for this platform")
     if problems:
         return problems
-    problems += _binary_problems(p, md, major, interfaces)
+    problems += _binary_problems_isolated(p)
     if md.generationTool == "cosim":
         for kind, interface in interfaces.items():
             if not interface.canGetAndSetFMUstate:
@@ -100,6 +100,36 @@ def validate(path: Path | str) -> list[str]:
         if not any(f.startswith("sources/") for f in members):
             problems.append(f"{name}: cosim plants must ship their sources/")
     return problems
+
+
+def _binary_problems_isolated(path: Path) -> list[str]:
+    """:func:`_binary_problems` in a child process: loading and instantiating a broken binary
+    may crash or hang, and must not take the validating process with it."""
+    import json
+    import subprocess
+    import sys
+
+    code = ("import json, sys; from pathlib import Path; from cosim.fmi.validation import binary_report; "
+            "print(json.dumps(binary_report(Path(sys.argv[1]))))")
+    try:
+        proc = subprocess.run([sys.executable, "-c", code, str(path)], capture_output=True, text=True,
+                              timeout=120)
+    except subprocess.TimeoutExpired:
+        return [f"{path.name}: loading or instantiating the binary did not return within 120 s"]
+    if proc.returncode != 0:
+        return [f"{path.name}: loading or instantiating the binary ended its process "
+                f"(exit {proc.returncode}): {proc.stderr.strip().splitlines()[-1:] or ''}"]
+    return json.loads(proc.stdout.strip().splitlines()[-1])
+
+
+def binary_report(path: Path) -> list[str]:
+    """The binary's problems (:func:`_binary_problems`); what the child process runs."""
+    from fmpy import read_model_description
+
+    md = read_model_description(str(path))
+    interfaces = {kind: i for kind, i in (("Co-Simulation", md.coSimulation), ("Model Exchange", md.modelExchange))
+                  if i is not None}
+    return _binary_problems(path, md, str(md.fmiVersion).split(".")[0], interfaces)
 
 
 def _binary_problems(path: Path, md: Any, major: str, interfaces: dict[str, Any]) -> list[str]:

@@ -1,0 +1,78 @@
+"""Whole-process start-up times: cosim commands against ``fmpy simulate`` of the same FMU.
+
+Each command is a fresh process, timed from launch to exit (best of ``--repeat``),
+all in the same run so the ratios compare like with like:
+
+- ``cosim --help``
+- ``cosim check pipelines/msd-lqr.yaml``
+- ``cosim run pipelines/msd-lqr.yaml --force`` (one run: one forked worker, no pool)
+- ``fmpy simulate`` of the MassSpringDamper FMU with the same stop time and step
+
+Target (issue 12): the one-run ``cosim run`` within 1.5x ``fmpy simulate``.
+
+usage: python benchmarks/startup.py [--json] [--repeat N]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+PIPELINE = REPO / "pipelines" / "msd-lqr.yaml"
+STOP, STEP = 10.0, 1e-3  # as in pipelines/msd-lqr.yaml
+
+
+def _bin(name: str) -> str:
+    here = Path(sys.executable).with_name(name)
+    return str(here) if here.exists() else name
+
+
+def _time(cmd: list[str], repeat: int) -> float:
+    best = float("inf")
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        proc = subprocess.run(cmd, cwd=REPO, capture_output=True, text=True)
+        dt = time.perf_counter() - t0
+        if proc.returncode != 0:
+            raise SystemExit(f"{' '.join(cmd)} failed ({proc.returncode}):\n{proc.stderr[-2000:]}")
+        best = min(best, dt)
+    return best
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--json", action="store_true")
+    ap.add_argument("--repeat", type=int, default=3)
+    args = ap.parse_args()
+    from cosim.fmi import build_fmu
+
+    fmu = str(build_fmu("MassSpringDamper"))
+    cosim = [sys.executable, "-m", "cosim.cli.main"]
+    with tempfile.TemporaryDirectory(prefix="cosim-startup-") as out:
+        cmds = {
+            "cosim --help": cosim + ["--help"],
+            "cosim check": cosim + ["check", str(PIPELINE)],
+            "cosim run (1 run)": cosim + ["run", str(PIPELINE), "--force", "--no-report", "--out", out],
+            "fmpy simulate": [_bin("fmpy"), "simulate", fmu, "--stop-time", str(STOP),
+                              "--output-interval", str(STEP), "--output-file", os.path.join(out, "fmpy.csv")],
+        }
+        times = {name: _time(cmd, args.repeat) for name, cmd in cmds.items()}
+    base = times["fmpy simulate"]
+    result = {"seconds": times, "ratio_to_fmpy_simulate": {k: v / base for k, v in times.items()},
+              "target_run_ratio": 1.5}
+    if args.json:
+        print(json.dumps(result, indent=2))
+        return
+    for name, t in times.items():
+        print(f"{name:22s} {t:7.3f} s   {t / base:5.2f}x fmpy simulate")
+
+
+if __name__ == "__main__":
+    main()
