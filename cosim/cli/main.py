@@ -73,11 +73,16 @@ def check(pipeline: Path, sets: tuple[str, ...], as_json: bool, max_runs: int) -
 @click.option("--json", "as_json", is_flag=True, help="Print a machine-readable summary on stdout.")
 @click.option("--no-report", is_flag=True, help="Do not write report.md.")
 @max_runs_option
+@click.option("--run-timeout", type=float, default=None, metavar="S",
+              help="Wall-clock limit of one run in s (0: none); a run over it is killed and failed. "
+                   "experiment.timeout overrides it per run. [default: 600 with more than one run, "
+                   "none for a single run]")
 @click.option("--verbose", "verbose_here", is_flag=True, help="Show tracebacks (also `cosim --verbose run`).")
 @click.pass_context
 def run(ctx: click.Context, pipeline: Path, out: Path, sets: tuple[str, ...], executor: str,
         workers: int | None, scheduler: str | None, no_ensemble: bool, ensemble_size: int | None,
-        force: bool, as_json: bool, no_report: bool, verbose_here: bool, max_runs: int) -> None:
+        force: bool, as_json: bool, no_report: bool, max_runs: int, run_timeout: float | None,
+        verbose_here: bool) -> None:
     """Run every run of PIPELINE that is not stored yet, then write the report."""
     from cosim.cli.running import run_command
 
@@ -85,7 +90,7 @@ def run(ctx: click.Context, pipeline: Path, out: Path, sets: tuple[str, ...], ex
         ctx.obj["verbose"] = True
     code = run_command(pipeline, out, list(sets), executor, workers, scheduler, force, as_json,
                        not no_report, ctx.obj.get("verbose", False), max_runs=max_runs,
-                       ensemble=(not no_ensemble, ensemble_size))
+                       ensemble=(not no_ensemble, ensemble_size), run_timeout=run_timeout)
     sys.exit(code)
 
 

@@ -54,6 +54,9 @@ class Experiment:
     tolerance: float | None = option(None, "relative tolerance passed to every FMU's set-up (fmi2SetupExperiment, "
                                      "fmi3EnterInitializationMode); default: each FMU's DefaultExperiment "
                                      "tolerance, else none; a component's own tolerance wins", gt=0, guard=True)
+    timeout: float | None = option(None, "wall-clock limit of one run, s, after which its worker is killed "
+                                         "and the run failed; none = the executor's --run-timeout",
+                                   gt=0, guard=True)
 
     def __post_init__(self) -> None:
         # a list given from Python (or JSON) would make the frozen object unhashable

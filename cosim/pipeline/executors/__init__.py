@@ -34,7 +34,7 @@ EXECUTORS = ("local", "dask", "serial")
 
 
 def make_executor(name: str, workers: int | None = None, scheduler: str | None = None,
-                  ensemble: EnsembleOptions | None = None) -> Executor:
+                  ensemble: EnsembleOptions | None = None, run_timeout: float | None = None) -> Executor:
     """The executor called ``name`` (one of :data:`EXECUTORS`).
 
     Parameters
@@ -42,20 +42,25 @@ def make_executor(name: str, workers: int | None = None, scheduler: str | None =
     workers : worker processes (local; dask local cluster), default one per core
     scheduler : Dask scheduler address ``tcp://HOST:PORT`` (dask); a local cluster when None
     ensemble : how runs of one structure are grouped into ensembles (default: automatic)
+    run_timeout : wall-clock limit of a run without ``experiment.timeout``, s; 0 = none;
+        None = 600 s for a pipeline of more than one run, none for a single run
+        (:mod:`cosim.pipeline.executors.watchdog`)
     """
     ensemble = ensemble or EnsembleOptions()
     if workers is not None and workers < 1:
         raise ConfigError(f"--workers must be at least 1, got {workers}")
+    if run_timeout is not None and not run_timeout >= 0:
+        raise ConfigError(f"--run-timeout must be a number of seconds >= 0 (0 = no limit), got {run_timeout}")
     if scheduler is not None and name != "dask":
         raise ConfigError(f"--scheduler only applies to --executor dask, not '{name}'")
     if name == "local":
-        return LocalExecutor(workers=workers, ensemble=ensemble)
+        return LocalExecutor(workers=workers, ensemble=ensemble, run_timeout=run_timeout)
     if name == "serial":
-        return SerialExecutor(ensemble=ensemble)
+        return SerialExecutor(ensemble=ensemble, run_timeout=run_timeout)
     if name == "dask":
         from cosim.pipeline.executors.dask import DaskExecutor
 
-        return DaskExecutor(scheduler=scheduler, workers=workers, ensemble=ensemble)
+        return DaskExecutor(scheduler=scheduler, workers=workers, ensemble=ensemble, run_timeout=run_timeout)
     raise ConfigError(f"unknown executor '{name}'; choose from {', '.join(EXECUTORS)}")
 
 

@@ -9,6 +9,14 @@ as ``failed`` with the signal, the rest of the batch goes back to the queue, and
 fresh worker takes the dead one's place. ``concurrent.futures.ProcessPoolExecutor``
 cannot do this: one dead worker breaks the whole pool.
 
+A run that overruns its wall-clock limit (:mod:`cosim.pipeline.executors.watchdog`:
+``experiment.timeout``, else ``run_timeout``) has its worker killed and is recorded as
+``failed`` with where it was (the worker's master publishes its phase and time in a
+shared cell). A pipeline of one run does not start the pool: its single worker is
+forked from this process (about a millisecond, against a second or more for a warm
+fork server), which keeps the isolation and the limit. Workers ask the kernel to kill
+them when their parent dies, so none outlives a killed pipeline.
+
 The parent is the only writer of results (``on_outcome`` runs in the parent).
 """
 
@@ -19,26 +27,34 @@ import os
 import pickle
 import signal
 import sys
+import time
 from collections import deque
 from contextlib import contextmanager
 from multiprocessing.connection import Connection, wait
 from typing import Any, Callable, Iterator, Sequence
 
 from cosim.errors import CosimError
+from cosim.master import progress
 from cosim.metrics import MetricSpec
 from cosim.pipeline.ensemble import EnsembleOptions, execute_runs, split_after_crash
 from cosim.pipeline.execute import RunOutcome, failed_outcome
 from cosim.pipeline.executors.batching import DispatchError, batch_size, batches, picklable
+from cosim.pipeline.executors.watchdog import default_limit, die_with_parent, run_limit, timeout_error
 from cosim.pipeline.runs import RunSpec
 
 _STOP = b""
 _PRELOAD = ["cosim.pipeline.executors.preload"]
 
 
-def _worker_main(conn: Connection, init: bytes) -> None:
+def _worker_main(conn: Connection, init: bytes, cell: Any) -> None:
     """Worker loop: receive a pickled batch, send ``(index, outcome)`` per run; b"" stops."""
-    # Ctrl-C reaches the whole process group: the parent decides, the workers ignore it
+    # Ctrl-C reaches the whole process group: the parent decides, the workers ignore it;
+    # SIGTERM (from the parent) ends a worker at once, also inside an FMU call
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    die_with_parent()
+    progress.attach(cell)
+    here = progress.cell()
     metrics, verbose, ensemble = pickle.loads(init)
     while True:
         try:
@@ -53,8 +69,10 @@ def _worker_main(conn: Connection, init: bytes) -> None:
                 pass
             return
         batch = pickle.loads(data)
+        here[2] = progress.IDLE  # building the systems until a master starts
         for i, outcome in execute_runs(batch, metrics, verbose, ensemble):  # encoded: the writer only writes
             run = batch[i]
+            here[2] = progress.IDLE
             try:
                 msg = pickle.dumps((i, outcome), protocol=pickle.HIGHEST_PROTOCOL)
             except Exception as exc:  # e.g. a metric value pickle cannot take
@@ -82,7 +100,9 @@ def death_reason(exitcode: int | None) -> str:
 _SINGLE_THREADED = {v: "1" for v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")}
 
 
-def _context() -> mp.context.BaseContext:
+def _context(fork: bool = False) -> mp.context.BaseContext:
+    if sys.platform.startswith("linux") and fork:  # one worker: a copy of this process
+        return mp.get_context("fork")
     if sys.platform.startswith("linux"):
         ctx = mp.get_context("forkserver")
         # workers fork from a server that has already imported numpy, pandas, fmpy...
@@ -108,7 +128,8 @@ class _Worker:
 
     def __init__(self, ctx: mp.context.BaseContext, init: bytes) -> None:
         parent, child = ctx.Pipe(duplex=True)
-        self.process = ctx.Process(target=_worker_main, args=(child, init), daemon=True,
+        self.cell = ctx.RawArray("d", progress.SIZE)
+        self.process = ctx.Process(target=_worker_main, args=(child, init, self.cell), daemon=True,
                                    name="cosim-worker")
         with _worker_environment():  # the forkserver starts with the first worker
             self.process.start()
@@ -116,6 +137,12 @@ class _Worker:
         self.conn = parent
         self.batch: list[RunSpec] = []
         self.done: set[int] = set()
+        self.since = 0.0  # time.monotonic() at which the current run started
+
+    @property
+    def current(self) -> RunSpec:
+        """The run the worker is executing (runs of a batch execute in order)."""
+        return self.batch[len(self.done)]
 
     @property
     def busy(self) -> bool:
@@ -124,6 +151,7 @@ class _Worker:
     def send(self, batch: list[RunSpec], data: bytes) -> None:
         self.conn.send_bytes(data)
         self.batch, self.done = batch, set()
+        self.since = time.monotonic()
 
     def receive(self) -> list[tuple[int, RunOutcome]]:
         """Every outcome the worker has sent so far (without blocking on a dead worker)."""
@@ -135,6 +163,8 @@ class _Worker:
             pass
         for i, _ in got:
             self.done.add(i)
+        if got:
+            self.since = time.monotonic()
         if len(self.done) == len(self.batch):
             self.batch, self.done = [], set()
         return got
@@ -152,7 +182,10 @@ class _Worker:
             self.process.join(timeout)
         return cpu
 
-    def kill(self) -> None:
+    def kill(self, now: bool = False) -> None:
+        if now and self.process.is_alive():
+            self.process.kill()
+            self.process.join(2.0)
         if self.process.is_alive():
             self.process.terminate()
             self.process.join(2.0)
@@ -171,13 +204,18 @@ class LocalExecutor:
         Worker processes; default one per core (never more than there are batches).
     batch : int, optional
         Runs per message; default :func:`~cosim.pipeline.executors.batching.batch_size`.
+    run_timeout : float, optional
+        Wall-clock limit of a run without ``experiment.timeout``, s; 0 = none; default
+        :func:`~cosim.pipeline.executors.watchdog.default_limit` (600 s when there is
+        more than one run, none for a single run).
     """
 
     def __init__(self, workers: int | None = None, batch: int | None = None,
-                 ensemble: EnsembleOptions | None = None) -> None:
+                 ensemble: EnsembleOptions | None = None, run_timeout: float | None = None) -> None:
         self.workers = workers
         self.ensemble = ensemble or EnsembleOptions()
         self.batch = batch
+        self.run_timeout = run_timeout
         #: CPU seconds used by the workers that exited normally (not the ones that died)
         self.worker_cpu_s = 0.0
 
@@ -191,6 +229,14 @@ class LocalExecutor:
             with _worker_environment():
                 forkserver.ensure_running()
 
+    def _limit(self, w: "_Worker", default: float | None) -> float | None:
+        """Seconds the worker may spend since its last outcome: the current run's limit, or
+        with ensembles (members finish together) the sum of its undone runs' limits."""
+        if not self.ensemble.enabled:
+            return run_limit(w.current, default)
+        limits = [run_limit(r, default) for i, r in enumerate(w.batch) if i not in w.done]
+        return None if any(x is None for x in limits) else float(sum(limits))  # type: ignore[arg-type]
+
     def __call__(self, runs: Sequence[RunSpec], metrics: list[MetricSpec],
                  on_outcome: Callable[[RunOutcome], None], verbose: bool = False) -> None:
         if not runs:
@@ -200,7 +246,8 @@ class LocalExecutor:
         queue: deque[list[RunSpec]] = deque(batches(runs, size))
         n = min(n, len(queue))
         init = picklable((metrics, verbose, self.ensemble), "the pipeline's metric list")
-        ctx = _context()
+        ctx = _context(fork=len(runs) == 1)
+        default = default_limit(self.run_timeout, len(runs))
         pool: list[_Worker] = []
         lost = 0  # workers in a row that died before taking a batch
         try:
@@ -227,7 +274,35 @@ class LocalExecutor:
                 busy = [w for w in pool if w.busy]
                 if not busy:
                     break
-                ready = set(wait([w.conn for w in busy] + [w.process.sentinel for w in busy]))
+                deadlines = [(w.since + lim, w, lim) for w in busy
+                             if (lim := self._limit(w, default)) is not None]
+                wake = min((d for d, _, _ in deadlines), default=None)
+                ready = set(wait([w.conn for w in busy] + [w.process.sentinel for w in busy],
+                                 None if wake is None else max(0.0, wake - time.monotonic())))
+                now = time.monotonic()
+                for d, w, lim in deadlines:
+                    if now < d or w.conn in ready:
+                        continue
+                    k = pool.index(w)
+                    batch = w.batch
+                    for i, outcome in w.receive():  # what it finished just before
+                        on_outcome(outcome)
+                    if not w.busy:
+                        continue
+                    left = [r for i, r in enumerate(batch) if i not in w.done]
+                    if self.ensemble.enabled and len(left) > 1:
+                        # an ensemble overran: which member hangs is unknown, so each undone
+                        # run is tried again alone, under its own limit
+                        w.kill(now=True)
+                        queue.extendleft([r] for r in reversed(left))
+                    else:
+                        run = w.current
+                        message = timeout_error(run, lim, w.cell)  # read before the kill
+                        w.kill(now=True)
+                        on_outcome(failed_outcome(run, message, wall_s=now - w.since))
+                        if left[1:]:
+                            queue.appendleft(left[1:])
+                    pool[k] = _Worker(ctx, init) if queue else _Idle()
                 for k, w in enumerate(pool):
                     if not w.busy or (w.conn not in ready and w.process.sentinel not in ready):
                         continue
@@ -246,13 +321,35 @@ class LocalExecutor:
                         queue.extendleft(reversed(again))
                     w.conn.close()
                     pool[k] = _Worker(ctx, init) if queue else _Idle()
-        except BaseException:
+        except BaseException as exc:
             for w in pool:
-                w.kill()
+                w.kill(now=True)
+            if isinstance(exc, KeyboardInterrupt):  # Ctrl-C / SIGTERM: end the whole tree now
+                _stop_forkserver()
             raise
         self.worker_cpu_s += sum(w.stop(timeout=5.0) for w in pool)
         for w in pool:
             w.kill()
+
+
+def _stop_forkserver() -> None:
+    """Kill the fork server (started again on demand), rather than wait for it to notice
+    that its parent has gone: a loaded machine takes seconds to unwind its imports."""
+    if not sys.platform.startswith("linux"):
+        return
+    from multiprocessing import forkserver
+
+    server = forkserver._forkserver
+    pid = getattr(server, "_forkserver_pid", None)
+    if pid:
+        try:
+            os.kill(pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+        try:
+            server._stop()  # closes its pipe, reaps it, forgets it (a private API, since 3.8)
+        except (OSError, AttributeError):
+            pass
 
 
 class _Idle:
