@@ -80,7 +80,7 @@ def check(pipeline: Path, sets: tuple[str, ...], as_json: bool, max_runs: int) -
 @click.option("--verbose", "verbose_here", is_flag=True, help="Show tracebacks (also `cosim --verbose run`).")
 @click.pass_context
 def run(ctx: click.Context, pipeline: Path, out: Path, sets: tuple[str, ...], executor: str,
-        workers: int | None, scheduler: str | None, no_ensemble: bool, ensemble_size: int | None,
+        workers: int | None, scheduler: str | None, scheduler_timeout: float, no_ensemble: bool, ensemble_size: int | None,
         force: bool, as_json: bool, no_report: bool, max_runs: int, run_timeout: float | None,
         verbose_here: bool) -> None:
     """Run every run of PIPELINE that is not stored yet, then write the report."""
@@ -90,7 +90,8 @@ def run(ctx: click.Context, pipeline: Path, out: Path, sets: tuple[str, ...], ex
         ctx.obj["verbose"] = True
     code = run_command(pipeline, out, list(sets), executor, workers, scheduler, force, as_json,
                        not no_report, ctx.obj.get("verbose", False), max_runs=max_runs,
-                       ensemble=(not no_ensemble, ensemble_size), run_timeout=run_timeout)
+                       ensemble=(not no_ensemble, ensemble_size), run_timeout=run_timeout,
+                       scheduler_timeout=scheduler_timeout)
     sys.exit(code)
 
 

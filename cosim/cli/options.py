@@ -17,13 +17,15 @@ def _stack(*decorators: Callable[[F], F]) -> Callable[[F], F]:
     return apply
 
 
-#: --executor, --workers, --scheduler: where the runs execute (the names of
+#: --executor, --workers, --scheduler, --scheduler-timeout: where the runs execute (the names of
 #: cosim.pipeline.executors.EXECUTORS, written out so that --help imports no pipeline code)
 execution_options = _stack(
     click.option("--executor", type=click.Choice(["local", "dask", "serial"]), default="local",
                  show_default=True, help="Where runs execute: worker processes, a Dask cluster, this process (serial: no isolation, an FMU crash ends cosim; finished runs stay stored)."),
     click.option("--workers", type=int, default=None, help="Worker processes (local) [default: one per core]."),
     click.option("--scheduler", default=None, help="Dask scheduler address tcp://HOST:PORT (dask)."),
+    click.option("--scheduler-timeout", type=click.FloatRange(min=0, min_open=True), default=10.0,
+                 show_default=True, metavar="S", help="Seconds to wait for the Dask scheduler (dask)."),
 )
 
 #: --no-ensemble, --ensemble-size: whether runs of one structure are stepped together

@@ -47,7 +47,7 @@ def report(directory: Path, as_json: bool) -> None:
 @click.option("--json", "as_json", is_flag=True, help="Print the index as JSON.")
 @click.pass_context
 def reproduce(ctx: click.Context, out: Path, folder: Path, executor: str, workers: int | None,
-              scheduler: str | None, only: tuple[str, ...], force: bool, as_json: bool) -> None:
+              scheduler: str | None, scheduler_timeout: float, only: tuple[str, ...], force: bool, as_json: bool) -> None:
     """Run every shipped pipeline, write each report and OUT/README.md indexing them.
 
     Exit code 3 if any run failed (or a pipeline could not run), 0 otherwise.
@@ -59,7 +59,7 @@ def reproduce(ctx: click.Context, out: Path, folder: Path, executor: str, worker
     files = shipped_pipelines(folder, list(only) or None)
     if not files:
         raise ConfigError(f"no pipeline files in {folder}" + (f" matching {', '.join(only)}" if only else ""))
-    runner = make_executor(executor, workers, scheduler)
+    runner = make_executor(executor, workers, scheduler, scheduler_timeout=scheduler_timeout)
     options: dict[str, Any] = {"verbose": bool(ctx.obj and ctx.obj.get("verbose"))}
 
     def done(path: Path, entry: dict[str, Any]) -> None:

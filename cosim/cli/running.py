@@ -29,7 +29,7 @@ def _on_sigterm(signum: int, frame: Any) -> None:
 def run_command(pipeline: Path, out: Path, sets: list[str], executor: str, workers: int | None,
                 scheduler: str | None, force: bool, as_json: bool, report: bool, verbose: bool,
                 max_runs: int = 100_000, ensemble: tuple[bool, int | None] = (True, None),
-                run_timeout: float | None = None) -> int:
+                run_timeout: float | None = None, scheduler_timeout: float = 10.0) -> int:
     """Run the pipeline; return the exit code (``max_runs``: see ``--max-runs``; ``ensemble``:
     whether runs of one structure are simulated together, and the cap on members per batch;
     ``run_timeout``: see ``--run-timeout``)."""
@@ -44,7 +44,8 @@ def run_command(pipeline: Path, out: Path, sets: list[str], executor: str, worke
         from cosim.pipeline.ensemble import EnsembleOptions
 
         runner = make_executor(executor, workers, scheduler,
-                               EnsembleOptions(enabled=ensemble[0], size=ensemble[1]), run_timeout)
+                               EnsembleOptions(enabled=ensemble[0], size=ensemble[1]), run_timeout,
+                               scheduler_timeout=scheduler_timeout)
         with RunProgress() as progress:
             def on_start(summary: Any, todo: int) -> None:
                 state["summary"] = summary

@@ -296,3 +296,19 @@ def test_non_finite_limits_are_legitimate(tmp_path: Path) -> None:
     path.write_text(text)
     result = CliRunner().invoke(main, ["check", str(path)])
     assert result.exit_code == 0, result.output
+
+
+def test_unreachable_dask_scheduler_is_one_line_exit_1(tmp_path: Path) -> None:
+    """Exit 1 (a runtime failure) within the given timeout, saying what to check."""
+    import time
+
+    path = tmp_path / "p.yaml"
+    path.write_text(BASE)
+    t0 = time.monotonic()
+    result = CliRunner().invoke(main, ["run", str(path), "--out", str(tmp_path / "out"), "--executor", "dask",
+                                       "--scheduler", "tcp://127.0.0.1:9", "--scheduler-timeout", "1"])
+    lines = [ln for ln in result.stderr.splitlines() if ln.strip()]
+    assert result.exit_code == 1, result.output
+    assert len(lines) == 1 and "cannot reach the Dask scheduler at tcp://127.0.0.1:9 within 1 s" in lines[0], lines
+    assert "--scheduler-timeout" in lines[0]
+    assert time.monotonic() - t0 < 60  # the load-time checks and the connection attempt, not 30 s of waiting

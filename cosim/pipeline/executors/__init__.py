@@ -34,7 +34,8 @@ EXECUTORS = ("local", "dask", "serial")
 
 
 def make_executor(name: str, workers: int | None = None, scheduler: str | None = None,
-                  ensemble: EnsembleOptions | None = None, run_timeout: float | None = None) -> Executor:
+                  ensemble: EnsembleOptions | None = None, run_timeout: float | None = None,
+                  scheduler_timeout: float = 10.0) -> Executor:
     """The executor called ``name`` (one of :data:`EXECUTORS`).
 
     Parameters
@@ -45,6 +46,7 @@ def make_executor(name: str, workers: int | None = None, scheduler: str | None =
     run_timeout : wall-clock limit of a run without ``experiment.timeout``, s; 0 = none;
         None = 600 s for a pipeline of more than one run, none for a single run
         (:mod:`cosim.pipeline.executors.watchdog`)
+    scheduler_timeout : seconds to wait for the Dask scheduler (dask)
     """
     ensemble = ensemble or EnsembleOptions()
     if workers is not None and workers < 1:
@@ -60,7 +62,8 @@ def make_executor(name: str, workers: int | None = None, scheduler: str | None =
     if name == "dask":
         from cosim.pipeline.executors.dask import DaskExecutor
 
-        return DaskExecutor(scheduler=scheduler, workers=workers, ensemble=ensemble, run_timeout=run_timeout)
+        return DaskExecutor(scheduler=scheduler, workers=workers, ensemble=ensemble, run_timeout=run_timeout,
+                            timeout=scheduler_timeout)
     raise ConfigError(f"unknown executor '{name}'; choose from {', '.join(EXECUTORS)}")
 
 

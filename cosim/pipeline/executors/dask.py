@@ -47,7 +47,7 @@ class DaskExecutor:
     """
 
     def __init__(self, scheduler: str | None = None, workers: int | None = None,
-                 batch: int | None = None, timeout: float = 30.0, ensemble: Any = None,
+                 batch: int | None = None, timeout: float = 10.0, ensemble: Any = None,
                  run_timeout: float | None = None) -> None:
         self.ensemble = ensemble
         self.run_timeout = run_timeout  # accepted for a uniform interface; not enforced (see above)
@@ -65,7 +65,9 @@ class DaskExecutor:
             try:
                 return Client(self.scheduler, timeout=self.timeout), None
             except OSError as exc:
-                raise CosimError(f"cannot reach the Dask scheduler at {self.scheduler}: {exc}") from exc
+                raise CosimError(f"cannot reach the Dask scheduler at {self.scheduler} within {self.timeout:g} s "
+                                 f"(check that `dask scheduler` runs there and that the host and port are "
+                                 f"reachable from here; --scheduler-timeout S waits longer)") from exc
         cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=True,
                                dashboard_address=None)
         return Client(cluster), cluster
