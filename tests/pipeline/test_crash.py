@@ -70,8 +70,9 @@ SERIAL = CRASH.replace("""  segv: {{set: {{system.components.plant.parameters.cr
 def test_serial_crash_keeps_what_finished(crasher_fmu, tmp_path):
     # serial has no isolation: the abort ends cosim, but the runs before it are consolidated
     pipe = write_pipeline(tmp_path, "crash", SERIAL.format(fmu=crasher_fmu))
+    # one run at a time: in an ensemble the runs simulated with the crashing one end with it
     proc = cosim_cli("run", str(pipe), "--out", str(tmp_path / "out"), "--executor", "serial", "--json",
-                     "--no-report", timeout=240)
+                     "--no-report", "--no-ensemble", timeout=240)
     assert proc.returncode == -6, proc.stderr
     runs = pd.read_parquet(tmp_path / "out" / "crash" / "runs.parquet")
     # variants in order: the three 'fine' runs of the sweep finished before the first abort
