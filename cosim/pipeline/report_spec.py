@@ -37,6 +37,8 @@ MEASURE_FUNCTIONS: dict[str, str] = {
     "peak": "largest |signal| over t_from..t_to and over every run of the variant",
     "count": "count(events, kind=, component=): events per run (mean); count(runs, status=): runs",
     "min_gap": "smallest time between successive events of one run, over every run (Zeno check)",
+    "least_passing": ("least_passing(metric, key=\"ctrl.k.0\", at_most=X): smallest swept value of key "
+                      "from which on (that value and every larger one) the worst run's metric is <= X"),
     "abs": "absolute value",
     "norm": "2-norm of a vector",
 }
@@ -48,6 +50,7 @@ _KWARGS: dict[str, set[str]] = {
     "peak": {"variant", "t_from", "t_to"},
     "count": {"variant", "kind", "component", "status", "t_from", "t_to"},
     "min_gap": {"variant", "kind", "component"},
+    "least_passing": {"variant", "key", "at_most"},
     "abs": set(), "norm": set(),
 }
 _COMPARE = (ast.Lt, ast.LtE, ast.Gt, ast.GtE, ast.Eq, ast.NotEq)

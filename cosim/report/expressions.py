@@ -133,6 +133,8 @@ class Evaluator:
             return self._metric(fn, what, variant)
         if fn == "count":
             return self._count(what, variant, kw)
+        if fn == "least_passing":
+            return self._least_passing(what, variant, kw)
         if fn == "min_gap":
             return self._min_gap(variant, kw.get("component"), kw.get("kind"))
         return self._signal(fn, what, variant, kw)
@@ -204,6 +206,39 @@ class Evaluator:
                 t = t[t <= kw["t_to"]]
             counts.append(t.size)
         return float(np.mean(counts))
+
+    def _least_passing(self, metric: str, variant: str | None, kw: dict[str, Any]) -> float:
+        """Smallest swept ``key`` value from which on the worst run's ``metric`` is <= ``at_most``.
+
+        "From which on": that point and every larger swept value pass, so a claim reads
+        "holds for key >= value". NaN when the largest swept value fails too; Unknown when a
+        run of the variant failed or has no value (a sweep point is never judged on survivors).
+        """
+        key, limit = kw.get("key"), kw.get("at_most")
+        if key is None or limit is None:
+            raise Unavailable("least_passing() needs key= and at_most=")
+        points = self.r.points
+        if key not in points.columns:
+            raise Unavailable(f"'{key}' is not a sweep key; keys: {', '.join(self.r.sweep_keys) or 'none'}")
+        m = self.r.metrics
+        if metric not in set(m["metric"]):
+            raise Unavailable(f"metric '{metric}' not in the results")
+        label, runs = self._runs(variant)
+        per_run = m[m["metric"] == metric].drop_duplicates("run_id", keep="last").set_index("run_id")["value"]
+        values = per_run.reindex(runs["run_id"]).to_numpy(np.float64)
+        finite = np.isfinite(values) & (runs["status"].to_numpy() == "ok")
+        self.entered[label] = (int(finite.sum()), len(values))
+        if not finite.all():
+            raise Unknown(f"{int((~finite).sum())} of {len(values)} runs of {label} failed or have no "
+                          f"{metric}; the sweep is not judged on the survivors")
+        at = points.set_index("run_id")[key].reindex(runs["run_id"]).astype(np.float64).to_numpy()
+        swept = np.unique(at)
+        worst = np.array([values[at == x].max() for x in swept])
+        passing = worst <= float(limit)
+        if not passing[-1]:
+            return float("nan")
+        first_fail = np.flatnonzero(~passing)
+        return float(swept[0] if first_fail.size == 0 else swept[first_fail[-1] + 1])
 
     def _min_gap(self, variant: str | None, component: str | None, kind: str | None) -> float:
         gaps = [np.diff(t) for rid in self._ok_ids(variant)

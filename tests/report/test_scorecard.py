@@ -314,3 +314,43 @@ def test_a_band_claim_reads_its_band_runs_back(tmp_path: Path) -> None:
     text = report.path.read_text()
     assert "fine~x0+" in text  # listed as band runs, not as a table column
     assert "fine~x0+ (n=" not in text
+
+
+def test_least_passing_reads_the_smallest_swept_value_from_which_on_the_worst_run_passes(
+        ensemble_dir: Path, tmp_path: Path) -> None:
+    from cosim.report.resultset import ResultSet
+    from cosim.report.scorecard import evaluate_claim
+
+    out = tmp_path / "sweep"
+    import shutil
+
+    shutil.copytree(ensemble_dir, out)
+    runs = pd.read_parquet(out / "runs.parquet")
+    metrics = pd.read_parquet(out / "metrics.parquet")
+    ids = list(runs["run_id"])
+    # a sweep of k over the runs: worst value per k = 0.3, 0.05, 0.2, 0.08, 0.02 ... (not monotone)
+    ks = [1.0, 2.0, 3.0, 4.0, 5.0, 6.0][: len(ids)]
+    assert len(ids) == 6
+    vals = [0.3, 0.05, 0.2, 0.08, 0.09, 0.02]
+    runs["params"] = [json.dumps({"point": {"ctrl.k.0": k}, "seed": 0}) for k in ks]
+    extra = pd.DataFrame({"run_id": ids, "variant": list(runs["variant"]), "metric": "peak_z", "value": vals})
+    runs.to_parquet(out / "runs.parquet")
+    pd.concat([metrics, extra], ignore_index=True).to_parquet(out / "metrics.parquet")
+    r = ResultSet.load(out)
+
+    def value(limit: float) -> float:
+        row = evaluate_claim(r, ClaimConfig(name="k", measured=f"least_passing(peak_z, key=\"ctrl.k.0\", at_most={limit})",
+                                            test="<= 6"))
+        return row.value
+
+    # 0.1: k = 3 fails (0.2), every k >= 4 passes; k = 2 passes too but is below a failing k
+    assert value(0.1) == 4.0
+    assert value(0.25) == 2.0
+    assert value(0.5) == 1.0
+    assert np.isnan(value(0.01))
+    # a failed run in the sweep: unknown, never judged on the survivors
+    runs.loc[0, "status"] = "failed"
+    runs.to_parquet(out / "runs.parquet")
+    row = evaluate_claim(ResultSet.load(out), ClaimConfig(
+        name="k", measured="least_passing(peak_z, key=\"ctrl.k.0\", at_most=0.1)", test="<= 6"))
+    assert row.holds == "unknown"
