@@ -65,6 +65,20 @@ def _columns(frame: pd.DataFrame, part: str | tuple[str, ...]) -> np.ndarray:
     return frame[list(part)].to_numpy(dtype=np.float64)
 
 
+_FOR_GOOD = frozenset({"settling_time"})
+"""Kinds that ask whether a property holds until the end: a window that an ``until_event`` cut
+short cannot show it (the run left its valid range before it was seen to settle), so they are NaN."""
+
+
+def _cut_by_event(spec: MetricSpec, t: np.ndarray, run_events: pd.DataFrame | None) -> bool:
+    """True when the spec's ``until_event`` occurs within the data (the window ends there)."""
+    kind = spec.resolved_options().get("until_event")
+    if kind is None or run_events is None:
+        return False
+    cut = run_events.loc[run_events["kind"] == kind, "time"].to_numpy(dtype=np.float64)
+    return bool(cut.size) and float(cut.min()) <= float(t[-1])
+
+
 def _window(
     spec: MetricSpec, run_id: object, run: pd.DataFrame, t: np.ndarray,
     run_events: pd.DataFrame | None,
@@ -155,6 +169,11 @@ def compute_metrics(
         t = run["time"].to_numpy(dtype=np.float64)
         for spec in specs:
             window = _window(spec, run_id, run, t, events_by_run.get(run_id))
+            if spec.kind in _FOR_GOOD and _cut_by_event(spec, t, events_by_run.get(run_id)):
+                run_ids.append(run_id)
+                names.append(spec.name)
+                values.append(float("nan"))
+                continue
             try:
                 value = METRIC_KINDS[spec.kind](window, spec.resolved_options())
             except MetricInputError as err:

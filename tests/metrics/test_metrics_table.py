@@ -247,3 +247,25 @@ def test_until_event_ends_the_window_at_the_first_event_of_that_kind() -> None:
     out = compute_metrics(signals, events, [spec]).set_index("run_id")["value"]
     assert out["a"] == pytest.approx(np.abs(e[t <= 0.995]).max()) and out["a"] < 0.1  # up to the event only
     assert out["b"] == pytest.approx(0.2)  # no event: the whole run
+
+
+def test_a_settling_time_whose_window_an_event_cuts_is_nan_not_a_pass() -> None:
+    t = np.linspace(0.0, 2.0, 201)
+    # run a: the error decays into the 2 % band before the violation at t = 1.2 and explodes after
+    # it; cut at the event it *looks* settled (last sample inside), but "for good" is not known
+    e_a = np.where(t <= 1.2 + 1e-9, np.exp(-10.0 * t), 1e15)
+    e_b = np.exp(-10.0 * t)  # the same decay, no event: settles for good
+    signals = pd.DataFrame({"run_id": ["a"] * t.size + ["b"] * t.size, "time": np.r_[t, t],
+                            "e": np.r_[e_a, e_b]})
+    events = pd.DataFrame({"run_id": ["a"], "time": [1.2], "component": ["c"], "kind": ["constraint_violated"]})
+    opts = {"band": 0.02, "reference_scale": 1.0}
+    cut = MetricSpec(name="ts", kind="settling_time", signal="e", options={**opts, "until_event": "constraint_violated"})
+    peak = MetricSpec(name="pk", kind="max_abs", signal="e", options={"until_event": "constraint_violated"})
+    plain = MetricSpec(name="ts_plain", kind="settling_time", signal="e", options=opts)
+    out = compute_metrics(signals, events, [cut, peak, plain]).set_index(["run_id", "metric"])["value"]
+    assert np.isnan(out["a", "ts"])
+    # independent: |e| < 0.02 from t = ln(50)/10 = 0.391 s on, on the 0.01 s grid
+    assert out["b", "ts"] == pytest.approx(np.ceil(np.log(50.0) / 10.0 / 0.01) * 0.01, abs=1e-9)
+    assert out["b", "ts_plain"] == out["b", "ts"]
+    assert out["a", "pk"] == pytest.approx(1.0)  # other kinds still read the window up to the event
+    assert np.isnan(out["a", "ts_plain"])  # without the window the explosion never settles either
