@@ -77,16 +77,16 @@ sweep:
       plant.xdot0: {uniform: [-1.25, 1.25]}
       plant.thetadot0: {uniform: [-1.5, 1.5]}
 metrics:
-  - {name: conv_time_x, kind: settling_time, signal: "plant.q[0]", reference: "ref.y[0]", options: {band: 0.02, reference_scale: 1.0}}
-  - {name: conv_time_theta, kind: settling_time, signal: "plant.q[1]", reference: "ref.y[1]", options: {band: 0.02, reference_scale: 1.0}}
-  - {name: max_err_x_after_Td, kind: max_abs, signal: "plant.q[0]", reference: "ref.y[0]", options: {t_from: 1.185}}
-  - {name: max_err_theta_after_Td, kind: max_abs, signal: "plant.q[1]", reference: "ref.y[1]", options: {t_from: 1.185}}
+  - {name: conv_time_x, kind: settling_time, signal: "plant.q[0]", reference: "ref.y[0]", options: {until_event: constraint_violated, band: 0.02, reference_scale: 1.0}}
+  - {name: conv_time_theta, kind: settling_time, signal: "plant.q[1]", reference: "ref.y[1]", options: {until_event: constraint_violated, band: 0.02, reference_scale: 1.0}}
+  - {name: max_err_x_after_Td, kind: max_abs, signal: "plant.q[0]", reference: "ref.y[0]", options: {until_event: constraint_violated, t_from: 1.185}}
+  - {name: max_err_theta_after_Td, kind: max_abs, signal: "plant.q[1]", reference: "ref.y[1]", options: {until_event: constraint_violated, t_from: 1.185}}
   - {name: qmax_x, kind: max_abs, signal: "plant.q[0]"}
   - {name: qmax_theta, kind: max_abs, signal: "plant.q[1]"}
   - {name: qdmax_x, kind: max_abs, signal: "plant.qd[0]"}
   - {name: qdmax_theta, kind: max_abs, signal: "plant.qd[1]"}
-  - {name: umax_x, kind: effort_max, signal: "ctrl.u[0]"}
-  - {name: umax_theta, kind: effort_max, signal: "ctrl.u[1]"}
+  - {name: umax_x, kind: effort_max, signal: "ctrl.u[0]", options: {until_event: constraint_violated}}
+  - {name: umax_theta, kind: effort_max, signal: "ctrl.u[1]", options: {until_event: constraint_violated}}
 report:
   title: "Paper 001: convergence within T_d from 30 initial conditions"
   intro: >

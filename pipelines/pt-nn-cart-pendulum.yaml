@@ -62,6 +62,9 @@ variants:
   pt_nn_wide:
     description: "diagnostic: bounds b = [10, 10], c = [300, 100] (ours) to see whether the placeholders cause the failure"
     set: {ctrl.b: [10.0, 10.0], ctrl.c: [300.0, 100.0]}
+  pt_nn_on_reference:
+    description: "started exactly on the reference: q(0) = q_d(0) = [0, π/2], q̇(0) = q̇_d(0) = [1, 0]"
+    set: {plant.x0: 0.0, plant.theta0: 1.5707963267948966, plant.xdot0: 1.0, plant.thetadot0: 0.0}
   ft_nn:
     description: finite-time adaptive NN comparator (no mapping, sig^r only, u = x3)
     components:
@@ -84,22 +87,23 @@ variants:
           model_parameters: {M: 10.0, m: 1.0, l: 1.0, g: 10.0, form: lagrangian}
     add_connections: [ref_dd.y -> ctrl.rdd]
 metrics:
-  - {name: conv_time_x, kind: settling_time, signal: "plant.q[0]", reference: "ref.y[0]", options: {band: 0.02, reference_scale: 1.0}}
-  - {name: conv_time_theta, kind: settling_time, signal: "plant.q[1]", reference: "ref.y[1]", options: {band: 0.02, reference_scale: 1.0}}
-  - {name: rms_x, kind: rms, signal: "plant.q[0]", reference: "ref.y[0]"}
-  - {name: rms_theta, kind: rms, signal: "plant.q[1]", reference: "ref.y[1]"}
-  - {name: max_err_x, kind: max_abs, signal: "plant.q[0]", reference: "ref.y[0]"}
-  - {name: max_err_theta, kind: max_abs, signal: "plant.q[1]", reference: "ref.y[1]"}
-  - {name: sse_x, kind: steady_state_error, signal: "plant.q[0]", reference: "ref.y[0]", options: {window: 0.1}}
-  - {name: sse_theta, kind: steady_state_error, signal: "plant.q[1]", reference: "ref.y[1]", options: {window: 0.1}}
-  - {name: effort_x, kind: effort_energy, signal: "ctrl.u[0]"}
-  - {name: effort_theta, kind: effort_energy, signal: "ctrl.u[1]"}
-  - {name: umax_x, kind: effort_max, signal: "ctrl.u[0]"}
-  - {name: umax_theta, kind: effort_max, signal: "ctrl.u[1]"}
+  - {name: conv_time_x, kind: settling_time, signal: "plant.q[0]", reference: "ref.y[0]", options: {until_event: constraint_violated, band: 0.02, reference_scale: 1.0}}
+  - {name: conv_time_theta, kind: settling_time, signal: "plant.q[1]", reference: "ref.y[1]", options: {until_event: constraint_violated, band: 0.02, reference_scale: 1.0}}
+  - {name: rms_x, kind: rms, signal: "plant.q[0]", reference: "ref.y[0]", options: {until_event: constraint_violated}}
+  - {name: rms_theta, kind: rms, signal: "plant.q[1]", reference: "ref.y[1]", options: {until_event: constraint_violated}}
+  - {name: max_err_x, kind: max_abs, signal: "plant.q[0]", reference: "ref.y[0]", options: {until_event: constraint_violated}}
+  - {name: max_err_theta, kind: max_abs, signal: "plant.q[1]", reference: "ref.y[1]", options: {until_event: constraint_violated}}
+  - {name: sse_x, kind: steady_state_error, signal: "plant.q[0]", reference: "ref.y[0]", options: {until_event: constraint_violated, window: 0.1}}
+  - {name: sse_theta, kind: steady_state_error, signal: "plant.q[1]", reference: "ref.y[1]", options: {until_event: constraint_violated, window: 0.1}}
+  - {name: effort_x, kind: effort_energy, signal: "ctrl.u[0]", options: {until_event: constraint_violated}}
+  - {name: effort_theta, kind: effort_energy, signal: "ctrl.u[1]", options: {until_event: constraint_violated}}
+  - {name: umax_x, kind: effort_max, signal: "ctrl.u[0]", options: {until_event: constraint_violated}}
+  - {name: umax_theta, kind: effort_max, signal: "ctrl.u[1]", options: {until_event: constraint_violated}}
   - {name: qmax_x, kind: max_abs, signal: "plant.q[0]"}
   - {name: qmax_theta, kind: max_abs, signal: "plant.q[1]"}
   - {name: qdmax_x, kind: max_abs, signal: "plant.qd[0]"}
   - {name: qdmax_theta, kind: max_abs, signal: "plant.qd[1]"}
+  - {name: t_violation, kind: first_event, options: {kind: constraint_violated}}
   - {name: violations_q_x, kind: constraint_count, signal: "plant.q[0]", options: {bound: 1.5}}
   - {name: violations_q_theta, kind: constraint_count, signal: "plant.q[1]", options: {bound: 2.0}}
   - {name: violations_qd_x, kind: constraint_count, signal: "plant.qd[0]", options: {bound: 2.5}}
@@ -157,8 +161,15 @@ report:
     - {name: "wide bounds b, c (RMS x)", measured: "mean(rms_x, variant=pt_nn_wide)", test: info}
     - {name: "computed-torque PD reference: x error within 0.02 after", measured: "mean(conv_time_x, variant=ct_pd)", test: info, unit: s}
     - {name: "first constraint violation (constraint_violated events per run, PT-NN)", measured: "count(events, kind=constraint_violated, variant=pt_nn)", test: info, note: "the block emits the event once, at the first sample with |q_i| >= a_i or |q̇_i| >= b_i (value: which state); after it the mapped states are clipped and every value is meaningless"}
+    - {name: "started on the reference: no constraint violation (time of the first one, PT-NN)", paper: "q stays in the constraint set", measured: "count(events, kind=constraint_violated, variant=pt_nn_on_reference)", test: "< 1"}
+    - {name: "started on the reference: time of the first constraint violation", measured: "mean(t_violation, variant=pt_nn_on_reference)", test: info, unit: s,
+        note: "nan = no violation; the event's value says which state left its bound"}
+    - {name: "first constraint violation time (PT-NN, from q(0) = [0.5, 1.0])", measured: "mean(t_violation, variant=pt_nn)", test: info, unit: s}
     - {name: "independence of the initial condition: see pt-nn-cart-pendulum-ic-sweep", measured: "count(runs)", test: info}
   notes:
+    - "Scoring: every tracking, peak and effort metric is read up to the first constraint_violated event (metric option until_event); a convergence time whose window the violation cuts is nan (it cannot be seen to stay converged), so it fails its claim."
+    - "Why the printed design cannot work, three mechanisms. (1) α2 contains +x3, so z3 = x3 − α2 and ż3 = ẋ3 − α̇2 see the input through u = c·tanh(x3): the input gain of ż3 is g·c·sech²(x3), which vanishes once u saturates (|x3| large), and nothing unwinds x3 (no anti-wind-up). (2) α̇2 contains (k5 + k3·r·|z2|^(r−1))·D·z3 with r < 1: a positive feedback on z3 whose gain grows without bound as z2 → 0, i.e. precisely as the loop converges. (3) α̇2 contains v itself (the control the NN output enters), so 'the NN approximates α̇2' is circular: the term the network must learn depends on the network's own output."
+    - "Started exactly on the reference (pt_nn_on_reference) the loop still leaves the constraint set: see the scorecard row for the time cosim measures (the event's value names the state)."
     - "Does not reproduce with the spec's placeholders: the first virtual law asks for |θ̇| ≈ 8 rad/s (> b2 = 3) and |ẋ| ≈ 4.4 m/s (> b1 = 2.5) from q(0) = [0.5, 1.0]; the second asks for |F| ≈ 1500 N (c1 = 30); the input saturates, x3 = v integrates on (wind-up), and q̇, then q leave their bounds. The mapping is in the controller only, so nothing stops the plant."
     - "Structural reason (also with wide bounds, pt_nn_wide, and in a monolithic solve of the same loop): α̇2, which the paper lets an RBF network with bounded regressor (||Ψ3|| ≤ √5) absorb, contains (k3 + k5 + …) ż2 ∋ (k3 + k5) z3, a term that grows with z3; with all k_i = 5 it outweighs −k8 z3, and ||Ψ3|| → 0 when x3 leaves the centres' range."
     - "ft_nn (no mapping, u = x3) diverges too; ct_pd (exact nominal model) tracks, but it ignores the constraints."

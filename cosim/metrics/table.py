@@ -168,8 +168,15 @@ def compute_metrics(
             run = run.sort_values("time", kind="stable")
         t = run["time"].to_numpy(dtype=np.float64)
         for spec in specs:
-            window = _window(spec, run_id, run, t, events_by_run.get(run_id))
-            if spec.kind in _FOR_GOOD and _cut_by_event(spec, t, events_by_run.get(run_id)):
+            cut = _cut_by_event(spec, t, events_by_run.get(run_id))
+            try:
+                window = _window(spec, run_id, run, t, events_by_run.get(run_id))
+            except ConfigError:
+                if not cut:
+                    raise
+                # the event came before the window opened: nothing valid to measure
+                window = None
+            if window is None or (spec.kind in _FOR_GOOD and cut):
                 run_ids.append(run_id)
                 names.append(spec.name)
                 values.append(float("nan"))

@@ -269,3 +269,14 @@ def test_a_settling_time_whose_window_an_event_cuts_is_nan_not_a_pass() -> None:
     assert out["b", "ts_plain"] == out["b", "ts"]
     assert out["a", "pk"] == pytest.approx(1.0)  # other kinds still read the window up to the event
     assert np.isnan(out["a", "ts_plain"])  # without the window the explosion never settles either
+
+
+def test_a_window_that_opens_after_the_event_is_nan_and_without_the_event_still_an_error() -> None:
+    t = np.linspace(0.0, 2.0, 201)
+    signals = pd.DataFrame({"run_id": ["a"] * t.size, "time": t, "e": 0.1 * t})
+    events = pd.DataFrame({"run_id": ["a"], "time": [0.5], "component": ["c"], "kind": ["constraint_violated"]})
+    late = MetricSpec(name="late", kind="max_abs", signal="e", options={"t_from": 1.0, "until_event": "constraint_violated"})
+    assert np.isnan(compute_metrics(signals, events, [late])["value"].iloc[0])
+    beyond = MetricSpec(name="beyond", kind="max_abs", signal="e", options={"t_from": 5.0})
+    with pytest.raises(ConfigError, match="0 sample"):
+        compute_metrics(signals, events, [beyond])

@@ -208,7 +208,7 @@ class PredefinedTimeNN(Block):
         The event's value names the state: i + 1 for q_i, n + i + 1 for q̇_i (first one out).
         After it the mapped states are clipped at ``_EDGE`` and every value is meaningless;
         metrics with ``until_event: constraint_violated`` stop there.
-        TODO(master): end the run here (end_reason constraint_violated) once the master can.
+        The run is not yet ended here: see the marked line below (Block.end_run, branch h-fmupy).
         """
         if self._violated:
             return
@@ -216,6 +216,8 @@ class PredefinedTimeNN(Block):
         if out.any():
             self._violated = True
             self.emit(t, "constraint_violated", float(np.argmax(out) + 1))
+            # SWITCH ON when Block.end_run exists on main (branch h-fmupy: end_run(t, reason)):
+            # self.end_run(t, "constraint_violated")
 
     # ------------------------------------------------------------ the law
     def _switch(self, z: np.ndarray) -> np.ndarray:
