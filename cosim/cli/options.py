@@ -26,5 +26,19 @@ execution_options = _stack(
     click.option("--scheduler", default=None, help="Dask scheduler address tcp://HOST:PORT (dask)."),
 )
 
+#: --no-ensemble, --ensemble-size: whether runs of one structure are stepped together
+ensemble_options = _stack(
+    click.option("--no-ensemble", is_flag=True,
+                 help="Simulate every run alone (the reference path) instead of in ensembles."),
+    click.option("--ensemble-size", type=click.IntRange(min=1), default=None,
+                 help="Members per ensemble at most [default: automatic, within a 256 MiB "
+                      "budget of recorded signals]."),
+)
+
 #: --force: recompute stored runs
 force_option = click.option("--force", is_flag=True, help="Recompute runs that are already stored.")
+
+#: --max-runs: the run-count limit, checked before a pipeline is expanded (the number is
+#: cosim.pipeline.checks.MAX_RUNS, written out so that --help imports no pipeline code)
+max_runs_option = click.option("--max-runs", type=click.IntRange(min=1), default=100_000, show_default=True,
+                               help="Refuse a pipeline of more runs (variants x sweep points x seeds).")

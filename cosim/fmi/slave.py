@@ -21,15 +21,16 @@ from types import TracebackType
 from typing import Any
 
 import numpy as np
-from fmpy import read_model_description
+from fmpy import platform, supported_platforms
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave
 from fmpy.fmi3 import FMU3Slave
 
-from cosim.errors import ConfigError, FmiCallError, FmuError
+from cosim.errors import ConfigError, FmiCallError, FmuError, FmuTerminated
 
 from .archive import extract_fmu
 from .description import FmuInterface, read_interface
+from .model_description import read_validated
 from .parameters import apply_parameters, check_parameters
 from .callbacks import fmi2_callbacks, fmi3_log_callback
 from .status import check_status
@@ -81,18 +82,25 @@ class FastPath:
     h_cell: c_double
 
 
-_DESCRIPTIONS: dict[str, Any] = {}
+_DESCRIPTIONS: dict[tuple[str, bool], tuple[Any, tuple[str, ...]]] = {}
+_WARNED: set[str] = set()  # FMUs whose unported variables were named once already
 
 
-def _model_description(unzip: Path, instance_name: str, fmu_name: str) -> Any:
+def _model_description(unzip: Path, instance_name: str, validate: bool) -> Any:
     """FMPy's parsed model description, once per extracted FMU (the folder is named by its hash)."""
-    key = str(unzip)
+    key = (str(unzip), validate)
     if key not in _DESCRIPTIONS:
-        try:
-            _DESCRIPTIONS[key] = read_model_description(str(unzip / "modelDescription.xml"))
-        except Exception as exc:  # FMPy raises ValidationError or bare Exception
-            raise FmuError(f"FMU '{instance_name}' ({fmu_name}): {exc}") from exc
-    return _DESCRIPTIONS[key]
+        _DESCRIPTIONS[key] = read_validated(unzip / "modelDescription.xml", validate, instance_name)
+    return _DESCRIPTIONS[key][0]
+
+
+def _check_platform(path: Path, unzip: Path, instance_name: str, model_name: str) -> None:
+    # a missing binary is a configuration problem: say so at load time, naming what it has
+    found = supported_platforms(str(unzip))
+    if platform not in found:
+        has = ", ".join(p for p in found if p != "c-code") or "none"
+        raise ConfigError(f"FMU '{instance_name}' ({path.name}, {model_name}) has no binary for {platform}; "
+                          f"its platforms: {has}" + (" (it ships sources)" if "c-code" in found else ""))
 
 
 class FmuSlave:
@@ -106,6 +114,12 @@ class FmuSlave:
         Name of this instance (used in errors and log messages).
     parameters : mapping, optional
         Parameter (or input start) values by variable name, applied in :meth:`setup`.
+    tolerance : float, optional
+        Relative tolerance passed to ``fmi2SetupExperiment`` / ``fmi3EnterInitializationMode``
+        (for FMUs with a variable-step solver inside); None: the FMU's default experiment
+        tolerance, else none is passed.
+    validate : bool
+        False runs an FMU whose modelDescription breaks the standard (one warning line).
 
     Notes
     -----
@@ -113,19 +127,29 @@ class FmuSlave:
     :meth:`do_step` (or a shared :class:`~cosim.fmi.stepper.FmuStepper`) ->
     :meth:`terminate`.  Status Warning is logged and ignored; Discard, Error and
     Fatal raise :class:`~cosim.errors.FmiCallError`; an FMI 3.0 request to terminate
-    raises :class:`~cosim.errors.FmuTerminated`.
+    raises :class:`~cosim.errors.FmuTerminated`, and :meth:`after_failure` tells an
+    FMI 2.0 request to terminate (Discard with ``fmi2Terminated``) from a failure.
+    After Error, :meth:`terminate` only frees the instance; after Fatal it makes no
+    FMI call at all (the standard allows none in that state).
     """
 
     def __init__(self, path: Path | str, instance_name: str,
-                 parameters: Mapping[str, Value] | None = None) -> None:
+                 parameters: Mapping[str, Value] | None = None, tolerance: float | None = None,
+                 validate: bool = True) -> None:
         self.path = Path(path)
         self.instance_name = instance_name
         if not self.path.is_file():
             raise FmuError(f"FMU '{instance_name}': file {self.path} not found")
         self._unzip = extract_fmu(self.path)
-        md = _model_description(self._unzip, instance_name, self.path.name)
+        md = _model_description(self._unzip, instance_name, validate)
         self.interface: FmuInterface = read_interface(md, instance_name)
         itf = self.interface
+        _check_platform(self.path, self._unzip, instance_name, itf.model_name)
+        if itf.unported and str(self._unzip) not in _WARNED:
+            _WARNED.add(str(self._unzip))
+            log.warning("FMU '%s' (%s): not ports yet (only Float64 scalars are), neither connected nor "
+                        "recorded: %s", instance_name, itf.model_name, ", ".join(itf.unported))
+        self._own_tolerance = tolerance
         self.model_name = itf.model_name
         self.fmi_version = itf.fmi_version
         self.input_names = list(itf.input_names)
@@ -166,6 +190,7 @@ class FmuSlave:
         self._states: dict[int, tuple[c_void_p, float]] = {}
         self._keep: list[Any] = []
         self._instantiated = False
+        self._failed_status = 0  # worst status above Discard returned so far (Error 3, Fatal 4)
         self._loaded = True
         self._own_stepper: FmuStepper | None = None  # for do_step(); built on first use
 
@@ -205,7 +230,8 @@ class FmuSlave:
             self._get_args = (self._c, out_vr, c_size_t(n_out), out_ptr)
 
     # ---- life cycle -----------------------------------------------------------------
-    def setup(self, start_time: float, stop_time: float | None = None) -> None:
+    def setup(self, start_time: float, stop_time: float | None = None,
+              tolerance: float | None = None) -> None:
         """Instantiate, initialize and read the initial outputs.
 
         Parameters
@@ -214,7 +240,12 @@ class FmuSlave:
             Start of the simulation in s.
         stop_time : float, optional
             End of the simulation in s, passed to the FMU when given.
+        tolerance : float, optional
+            The experiment's relative tolerance; used when this instance has none of its
+            own (the one given at construction wins, then this, then the FMU's default).
         """
+        tol = self._own_tolerance if self._own_tolerance is not None else (
+            tolerance if tolerance is not None else self.interface.default_tolerance)
         if self._inputs is None:
             raise FmuError(f"FMU '{self.instance_name}': bind() must be called before setup()")
         fmu = self._fmu
@@ -226,13 +257,14 @@ class FmuSlave:
                 self._instantiated = True
                 self._c.value = fmu.component
                 apply_parameters(fmu, self.interface, self.parameters)
-                fmu.enterInitializationMode(startTime=start_time, stopTime=stop_time)
+                fmu.enterInitializationMode(tolerance=tol, startTime=start_time,
+                                            stopTime=stop_time)
             else:
                 self._callbacks = fmi2_callbacks(self.instance_name)
                 fmu.instantiate(callbacks=self._callbacks)
                 self._instantiated = True
                 self._c.value = fmu.component
-                fmu.setupExperiment(startTime=start_time, stopTime=stop_time)
+                fmu.setupExperiment(tolerance=tol, startTime=start_time, stopTime=stop_time)
                 apply_parameters(fmu, self.interface, self.parameters)
                 fmu.enterInitializationMode()
             self._set_time(float(start_time))
@@ -240,8 +272,9 @@ class FmuSlave:
                 self.set_inputs()
             fmu.exitInitializationMode()
         except FMICallException as exc:
-            raise FmiCallError(self.instance_name, exc.function, float(start_time),
-                               int(getattr(exc, "status", 3))) from exc
+            status = int(getattr(exc, "status", 3))
+            self._note(status)
+            raise FmiCallError(self.instance_name, exc.function, float(start_time), status) from exc
         except (ConfigError, FmiCallError):
             raise
         except Exception as exc:  # FMPy's instantiate raises bare Exception
@@ -249,7 +282,46 @@ class FmuSlave:
         self.get_outputs()
 
     def _status(self, status: int, function: str, time: float) -> None:
+        self._note(status)
         check_status(self.instance_name, function, time, status)
+
+    def _note(self, status: int) -> None:
+        if status >= 3 and status != 5:  # Error, Fatal (Pending leaves the state machine as is)
+            self._failed_status = max(self._failed_status, status)
+
+    def after_failure(self, exc: FmuError) -> FmuTerminated | None:
+        """Classify an error raised while this FMU was called; the request to stop, if it is one.
+
+        Records an Error or Fatal status so that :meth:`terminate` respects the FMI state
+        machine. An FMI 2.0 ``fmi2DoStep`` that returned Discard with
+        ``fmi2GetBooleanStatus(fmi2Terminated)`` true is the FMU asking to end the
+        simulation, as is an FMI 3.0 :class:`~cosim.errors.FmuTerminated`.
+
+        Returns
+        -------
+        FmuTerminated or None
+            The request to end the simulation (``time``: the communication point the
+            failed step started from, s), or None when ``exc`` is a failure.
+        """
+        if isinstance(exc, FmuTerminated):
+            return exc
+        if not isinstance(exc, FmiCallError):
+            return None
+        self._note(exc.status)
+        if exc.status != 2 or exc.function != "fmi2DoStep" or self._is3 or not self._instantiated:
+            return None
+        try:
+            from fmpy.fmi2 import fmi2LastSuccessfulTime, fmi2Terminated
+
+            if not self._fmu.getBooleanStatus(fmi2Terminated):
+                return None
+            try:
+                last = float(self._fmu.getRealStatus(fmi2LastSuccessfulTime))
+            except FMICallException:  # optional for the FMU; the request stands without it
+                last = float("nan")
+        except FMICallException:  # fmi2GetBooleanStatus not supported: a plain Discard
+            return None
+        return FmuTerminated(self.instance_name, "fmi2DoStep Discard with fmi2Terminated", exc.time, last)
 
     # ---- hot path -------------------------------------------------------------------
     def set_inputs(self) -> None:
@@ -281,7 +353,11 @@ class FmuSlave:
         """
         if self._own_stepper is None:
             self._own_stepper = FmuStepper([self])
-        self._own_stepper.advance(t, h)
+        try:
+            self._own_stepper.advance(t, h)
+        except FmiCallError as exc:
+            self._note(exc.status)
+            raise
 
     def fast_path(self) -> FastPath:
         """What :class:`cosim.fmi.stepper.FmuStepper` needs to call this FMU from C.
@@ -350,7 +426,7 @@ class FmuSlave:
             return
         fmu = self._fmu
         try:
-            if self._instantiated:
+            if self._instantiated and self._failed_status < 3:
                 for handle, _ in list(self._states.values()):
                     try:
                         self.free_state(handle)
@@ -361,7 +437,10 @@ class FmuSlave:
                 except Exception as exc:  # a failed FMU may refuse; still free it
                     log.debug("FMU '%s': terminate failed: %s", self.instance_name, exc)
                 fmu.freeInstance()
-            else:
+            elif self._instantiated and self._failed_status == 3:
+                # after Error the standard allows freeing the instance (it frees the states too)
+                fmu.freeInstance()
+            else:  # not instantiated, or Fatal: no FMI call is allowed, only unload
                 fmu.freeLibrary()
         finally:
             self._own_stepper = None
