@@ -63,6 +63,8 @@ ALL_SPECS = [
     MetricSpec("ntx", "trigger_count", options={"component": "trig"}),
     MetricSpec("nfault", "trigger_count", options={"kind": "fault_onset"}),
     MetricSpec("iet_lo", "iet_min", options={"t_from": 0.2}),
+    MetricSpec("first_fault", "first_event", options={"kind": "fault_onset"}),
+    MetricSpec("first_tx_late", "first_event", options={"t_from": 1.0}),
     MetricSpec("iet_avg", "iet_mean"),
     MetricSpec("iet_hi", "iet_max"),
     MetricSpec("saving", "communication_saving", options={"period": 0.1, "t_to": 5.0}),
@@ -280,3 +282,11 @@ def test_a_window_that_opens_after_the_event_is_nan_and_without_the_event_still_
     beyond = MetricSpec(name="beyond", kind="max_abs", signal="e", options={"t_from": 5.0})
     with pytest.raises(ConfigError, match="0 sample"):
         compute_metrics(signals, events, [beyond])
+
+
+def test_first_event_is_the_earliest_event_of_the_kind_in_the_window(signals, events):
+    got = compute_metrics(signals, events, ALL_SPECS).set_index(["run_id", "metric"])["value"]
+    assert got["a", "first_fault"] == 3.0
+    assert np.isnan(got["b", "first_fault"])  # b has no fault event
+    # events of a are not sorted in the table (4.5 before 3.0); the earliest transmit from t = 1 is 2.0
+    assert got["a", "first_tx_late"] == 2.0 and got["b", "first_tx_late"] == 1.0
