@@ -63,6 +63,8 @@ ALL_SPECS = [
     MetricSpec("ntx", "trigger_count", options={"component": "trig"}),
     MetricSpec("nfault", "trigger_count", options={"kind": "fault_onset"}),
     MetricSpec("iet_lo", "iet_min", options={"t_from": 0.2}),
+    MetricSpec("first_fault", "first_event", options={"kind": "fault_onset"}),
+    MetricSpec("first_tx_late", "first_event", options={"t_from": 1.0}),
     MetricSpec("iet_avg", "iet_mean"),
     MetricSpec("iet_hi", "iet_max"),
     MetricSpec("saving", "communication_saving", options={"period": 0.1, "t_to": 5.0}),
@@ -247,3 +249,44 @@ def test_until_event_ends_the_window_at_the_first_event_of_that_kind() -> None:
     out = compute_metrics(signals, events, [spec]).set_index("run_id")["value"]
     assert out["a"] == pytest.approx(np.abs(e[t <= 0.995]).max()) and out["a"] < 0.1  # up to the event only
     assert out["b"] == pytest.approx(0.2)  # no event: the whole run
+
+
+def test_a_settling_time_whose_window_an_event_cuts_is_nan_not_a_pass() -> None:
+    t = np.linspace(0.0, 2.0, 201)
+    # run a: the error decays into the 2 % band before the violation at t = 1.2 and explodes after
+    # it; cut at the event it *looks* settled (last sample inside), but "for good" is not known
+    e_a = np.where(t <= 1.2 + 1e-9, np.exp(-10.0 * t), 1e15)
+    e_b = np.exp(-10.0 * t)  # the same decay, no event: settles for good
+    signals = pd.DataFrame({"run_id": ["a"] * t.size + ["b"] * t.size, "time": np.r_[t, t],
+                            "e": np.r_[e_a, e_b]})
+    events = pd.DataFrame({"run_id": ["a"], "time": [1.2], "component": ["c"], "kind": ["constraint_violated"]})
+    opts = {"band": 0.02, "reference_scale": 1.0}
+    cut = MetricSpec(name="ts", kind="settling_time", signal="e", options={**opts, "until_event": "constraint_violated"})
+    peak = MetricSpec(name="pk", kind="max_abs", signal="e", options={"until_event": "constraint_violated"})
+    plain = MetricSpec(name="ts_plain", kind="settling_time", signal="e", options=opts)
+    out = compute_metrics(signals, events, [cut, peak, plain]).set_index(["run_id", "metric"])["value"]
+    assert np.isnan(out["a", "ts"])
+    # independent: |e| < 0.02 from t = ln(50)/10 = 0.391 s on, on the 0.01 s grid
+    assert out["b", "ts"] == pytest.approx(np.ceil(np.log(50.0) / 10.0 / 0.01) * 0.01, abs=1e-9)
+    assert out["b", "ts_plain"] == out["b", "ts"]
+    assert out["a", "pk"] == pytest.approx(1.0)  # other kinds still read the window up to the event
+    assert np.isnan(out["a", "ts_plain"])  # without the window the explosion never settles either
+
+
+def test_a_window_that_opens_after_the_event_is_nan_and_without_the_event_still_an_error() -> None:
+    t = np.linspace(0.0, 2.0, 201)
+    signals = pd.DataFrame({"run_id": ["a"] * t.size, "time": t, "e": 0.1 * t})
+    events = pd.DataFrame({"run_id": ["a"], "time": [0.5], "component": ["c"], "kind": ["constraint_violated"]})
+    late = MetricSpec(name="late", kind="max_abs", signal="e", options={"t_from": 1.0, "until_event": "constraint_violated"})
+    assert np.isnan(compute_metrics(signals, events, [late])["value"].iloc[0])
+    beyond = MetricSpec(name="beyond", kind="max_abs", signal="e", options={"t_from": 5.0})
+    with pytest.raises(ConfigError, match="0 sample"):
+        compute_metrics(signals, events, [beyond])
+
+
+def test_first_event_is_the_earliest_event_of_the_kind_in_the_window(signals, events):
+    got = compute_metrics(signals, events, ALL_SPECS).set_index(["run_id", "metric"])["value"]
+    assert got["a", "first_fault"] == 3.0
+    assert np.isnan(got["b", "first_fault"])  # b has no fault event
+    # events of a are not sorted in the table (4.5 before 3.0); the earliest transmit from t = 1 is 2.0
+    assert got["a", "first_tx_late"] == 2.0 and got["b", "first_tx_late"] == 1.0
