@@ -84,12 +84,12 @@ def test_unit_mismatch_and_matching_units_pass():
     assert ok.sources[("b", "u")] == [(0, "a", "y", 0)]
 
 
-def test_unconnected_and_doubly_driven_inputs_point_at_the_component():
+def test_unconnected_input_points_at_the_component_doubly_driven_at_the_second_connection():
     comps = {"c": const("c"), "d": const("d"), "g": gain("g", 2), "h": gain("h")}
     found = problems(comps, ["c.y -> g.u[0]", "c.y -> h.u", "d.y -> h.u"])
     assert found == [
         SystemProblem("input g.u[1] is not connected", ("system", "components", "g")),
-        SystemProblem("input h.u[0] is driven by more than one connection", ("system", "components", "h")),
+        SystemProblem("input h.u[0] is driven by more than one connection", ("system", "connections", 2)),
     ]
 
 

@@ -90,15 +90,17 @@ def test_block_flags_the_first_constraint_violation_once() -> None:
     outs = {p.name: np.zeros(p.size) for p in blk.outputs}
     events = []
     blk.bind(inputs, outs, emit=lambda name, kind, t, v: events.append((name, kind, t, v)))
+    blk._end_requests = ends = []  # what a master hands the block while it runs
     blk.x = blk.initial_state()
     blk.output(0.0)
-    assert outs["violated"][0] == 0.0 and events == []
+    assert outs["violated"][0] == 0.0 and events == [] and ends == []
     inputs["qd"][1] = 3.0  # |q̇_2| reaches b_2: the 4th state (n + 2) is the first one out
     blk.output(0.1)
     inputs["q"][0] = 1.5   # later a second state leaves: no second event
     blk.output(0.2)
     assert outs["violated"][0] == 1.0
     assert events == [("c", "constraint_violated", 0.1, 4.0)]
+    assert ends == [("c", 0.1, "constraint_violated")]  # the run ends at the first violation
 
 
 def test_z3_is_computed_without_the_cancellation() -> None:

@@ -216,8 +216,9 @@ class PredefinedTimeNN(Block):
         if out.any():
             self._violated = True
             self.emit(t, "constraint_violated", float(np.argmax(out) + 1))
-            # SWITCH ON when Block.end_run exists on main (branch h-fmupy: end_run(t, reason)):
-            # self.end_run(t, "constraint_violated")
+            # the paper's claims hold inside the constraint set only: the run ends here
+            # (runs.parquet: end_reason constraint_violated, end_time t)
+            self.end_run(t, "constraint_violated")
 
     # ------------------------------------------------------------ the law
     def _switch(self, z: np.ndarray) -> np.ndarray:
