@@ -15,12 +15,13 @@ and the pipeline goes on with the next run. Use the local executor to have it ki
 With ensembles on, the helper thread simulates a chunk of runs (grouped into ensembles
 by :func:`~cosim.pipeline.ensemble.execute_runs`) and the limit applies to the chunk as
 the sum of its runs' limits: an ensemble of N members may take as long as N runs. Runs of
-a chunk not delivered by then are recorded as timed out.
+a chunk not delivered by then are tried again one at a time, each under its own limit.
 """
 
 from __future__ import annotations
 
 import threading
+from collections import deque
 import time
 from typing import Callable, Sequence
 
@@ -60,7 +61,9 @@ class SerialExecutor:
         size = 1000 if self.ensemble.enabled else 1  # a chunk bounds the systems built at once
         cell = bytearray(8 * progress.SIZE)
         progress.attach(cell)
-        for chunk in batches(runs, size):
+        queue = deque(batches(runs, size))
+        while queue:
+            chunk = queue.popleft()
             progress.cell()[2] = progress.IDLE
             done: list[tuple[int, RunOutcome]] = []
 
@@ -82,12 +85,16 @@ class SerialExecutor:
                 if not worker.is_alive():
                     break
                 if limit is not None and time.monotonic() - t0 > limit:
-                    finished = {i for i, _ in done}
-                    for i, run in enumerate(chunk):
-                        if i not in finished:
-                            message = timeout_error(run, run_limit(run, default) or limit, cell) + \
-                                " (serial executor: abandoned, not killed)"
-                            on_outcome(failed_outcome(run, message, wall_s=time.monotonic() - t0))
+                    finished = {i for i, _ in done[:delivered]}
+                    left = [run for i, run in enumerate(chunk) if i not in finished]
+                    if len(left) > 1:
+                        # an ensemble overran: which member hangs is unknown, so each undone
+                        # run is tried again alone, under its own limit
+                        queue.extendleft([r] for r in reversed(left))
+                    else:
+                        message = timeout_error(left[0], limits[chunk.index(left[0])] or limit, cell) + \
+                            " (serial executor: abandoned, not killed)"
+                        on_outcome(failed_outcome(left[0], message, wall_s=time.monotonic() - t0))
                     # a fresh cell: the abandoned run may still write into the old one
                     cell = bytearray(8 * progress.SIZE)
                     progress.attach(cell)
