@@ -15,7 +15,7 @@ import numpy as np
 from cosim.blocks.base import Block
 from cosim.errors import ConfigError
 from cosim.master.bus import Bus
-from cosim.master.integrate import SCHEMES
+from cosim.master.integrate import SCHEMES, integrate
 
 OnError = Callable[[int, BaseException], None]
 
@@ -97,27 +97,11 @@ class EnsembleStates:
 
     def advance(self, t: float, h: float) -> None:
         """Integrate every member from t over h seconds, in place."""
-        _integrate(self.x, self.rhs, t, h, self.substeps, self.scheme)
+        integrate(self.x, self.rhs, t, h, self.substeps, self.scheme)
 
     def advance_member(self, m: int, t: float, h: float) -> None:
         """Integrate member m alone (event location), same arithmetic as :meth:`advance`."""
-        _integrate(self.x[m], self.row_rhs(m), t, h, self.substeps, self.scheme)
-
-
-def _integrate(x: np.ndarray, f: Callable[[float, np.ndarray], np.ndarray], t: float, h: float,
-               substeps: int, scheme: str) -> None:
-    # the arithmetic of ContinuousStates.advance, written once for a row or for all rows
-    dt = h / substeps
-    for i in range(substeps):
-        ti = t + i * dt
-        if scheme == "euler":
-            x += dt * f(ti, x)
-        else:
-            k1 = f(ti, x)
-            k2 = f(ti + 0.5 * dt, x + 0.5 * dt * k1)
-            k3 = f(ti + 0.5 * dt, x + 0.5 * dt * k2)
-            k4 = f(ti + dt, x + dt * k3)
-            x += (dt / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+        integrate(self.x[m], self.row_rhs(m), t, h, self.substeps, self.scheme)
 
 
 class StateRow:

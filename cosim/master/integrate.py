@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Callable
+
 import numpy as np
 
 from cosim.blocks.base import Block
@@ -59,16 +61,24 @@ class ContinuousStates:
 
     def advance(self, t: float, h: float) -> None:
         """Integrate from t over h seconds, in place."""
-        x = self.x
-        dt = h / self.substeps
-        f = self.rhs
-        for i in range(self.substeps):
-            ti = t + i * dt
-            if self.scheme == "euler":
-                x += dt * f(ti, x)
-            else:
-                k1 = f(ti, x)
-                k2 = f(ti + 0.5 * dt, x + 0.5 * dt * k1)
-                k3 = f(ti + 0.5 * dt, x + 0.5 * dt * k2)
-                k4 = f(ti + dt, x + dt * k3)
-                x += (dt / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+        integrate(self.x, self.rhs, t, h, self.substeps, self.scheme)
+
+
+def integrate(x: np.ndarray, f: Callable[[float, np.ndarray], np.ndarray], t: float, h: float,
+              substeps: int, scheme: str) -> None:
+    """Advance x (in place, any shape) from t over h s with ``substeps`` steps of ``scheme``.
+
+    The one implementation of the schemes: the one-run path integrates its stacked state,
+    the ensemble all members' rows (or one member's row) with the same arithmetic.
+    """
+    dt = h / substeps
+    for i in range(substeps):
+        ti = t + i * dt
+        if scheme == "euler":
+            x += dt * f(ti, x)
+        else:
+            k1 = f(ti, x)
+            k2 = f(ti + 0.5 * dt, x + 0.5 * dt * k1)
+            k3 = f(ti + 0.5 * dt, x + 0.5 * dt * k2)
+            k4 = f(ti + dt, x + dt * k3)
+            x += (dt / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
