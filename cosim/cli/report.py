@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import signal
 import sys
 from pathlib import Path
 from typing import Any
@@ -71,7 +72,15 @@ def reproduce(ctx: click.Context, out: Path, folder: Path, executor: str, worker
         score = f", {t['held']}/{t['total']} claims hold" if t["total"] else ""
         click.echo(f"{path.name}: {state}{score}", err=True)
 
-    result = run_all(files, out, executor=runner, force=force, on_pipeline=done, run_options=options)
+    from cosim.cli.running import Terminated, _on_sigterm
+
+    signal.signal(signal.SIGTERM, _on_sigterm)  # SIGTERM unwinds like Ctrl-C: the worker tree ends
+    try:
+        result = run_all(files, out, executor=runner, force=force, on_pipeline=done, run_options=options)
+    except KeyboardInterrupt as exc:
+        what = "terminated (SIGTERM)" if isinstance(exc, Terminated) else "interrupted"
+        click.echo(f"{what}: finished runs are stored; rerun the same command to complete the rest", err=True)
+        sys.exit(143 if isinstance(exc, Terminated) else 130)
     if as_json:
         click.echo(json.dumps([{k: v for k, v in e.items() if k != "claims"} for e in result.entries]))
     else:

@@ -199,3 +199,26 @@ def test_truncated_signals_file_is_recomputed(hanger_fmu, tmp_path):
     again = json.loads(cosim_cli(*args, check_rc=0, timeout=120).stdout)
     assert (again["ran"], again["skipped"]) == (1, 0)
     assert pd.read_parquet(sig).shape[0] == 501
+
+
+def test_sigterm_ends_reproduce_and_its_whole_tree(hanger_fmu, tmp_path):
+    """`cosim reproduce` handles SIGTERM like `cosim run`: no worker or fork server outlives it."""
+    folder = tmp_path / "pipelines"
+    folder.mkdir()
+    _pipeline(folder, hanger_fmu, ks="[1.0, 2.0, 3.0, 4.0]")
+    proc = _start("reproduce", "--pipelines", str(folder), "--out", str(tmp_path / "reports"), "--workers", "2")
+    parts = tmp_path / "reports" / "hang" / ".runs"
+    try:
+        assert _wait_for(lambda: len(list(parts.glob("*/run.json"))) >= 1, 60), proc.communicate()
+        time.sleep(1.0)
+        tree = _tree(proc)
+        assert len(tree) >= 3  # cosim, the fork server, its workers
+        proc.send_signal(signal.SIGTERM)
+        assert _wait_for(lambda: not _alive(tree), 2.0), [p.cmdline() for p in _alive(tree)]
+        _, err = proc.communicate(timeout=5)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 143
+    lines = [ln for ln in err.splitlines() if ln.strip() and "claims hold" not in ln]
+    assert len(lines) == 1 and lines[0].startswith("terminated (SIGTERM)"), err
