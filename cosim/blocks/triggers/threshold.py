@@ -1,14 +1,7 @@
 """Generic transmission triggers: periodic, send-on-delta and relative threshold.
 
-A trigger sits between a signal and its consumer: input ``u``, output ``y``, the
-value held since the last transmission. Transmitting copies ``u`` into the held
-value, counts it and emits a ``"transmit"`` event whose value is the norm of the
-transmitted vector. The first ``output`` call after ``start`` always transmits.
-
-Continuous-time conditions are exposed through ``event_indicator`` (< 0 idle,
->= 0 fire) so that the master can locate the crossing; ``output`` checks the same
-condition, so an event lands on the grid when it cannot be located. Right after a
-transmission the indicator is negative, so a trigger never fires twice at once.
+The protocol they share (hold, transmit, condition, event indicator) is described once,
+in :mod:`cosim.blocks.triggers.base`.
 """
 
 from __future__ import annotations
