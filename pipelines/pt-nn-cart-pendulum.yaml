@@ -131,6 +131,9 @@ report:
     - {kind: signals, name: fig08-theta-errors, title: "Fig. 8: errors z1, z2, z3 (θ)", signals: ["ctrl.z1[1]", "ctrl.z2[1]", "ctrl.z3[1]"], variants: [pt_nn, ft_nn]}
     - {kind: signals, name: fig09-theta-states, title: "Fig. 9: states ξ1 = θ, ξ2 = θ̇", signals: ["plant.q[1]", "plant.qd[1]"], variants: [pt_nn, ft_nn, ct_pd]}
     - {kind: input, name: fig10-theta-input, title: "Fig. 10: control τ", signals: ["ctrl.u[1]"], variants: [pt_nn, ft_nn, ct_pd]}
+    - {kind: signals, name: mechanisms, title: "Why the printed design fails (cosim): input gain ∂u/∂x3 = c·sech²(x3) of ż3 and the z2 gain |∂α2/∂z2| of α̇2 (log scale)",
+       signals: ["ctrl.input_gain[0]", "ctrl.input_gain[1]", "ctrl.z2_gain[0]", "ctrl.z2_gain[1]"], variants: [pt_nn, pt_nn_on_reference], log: true,
+       caption: "Mechanism (1): the input gain collapses towards 0 as x3 winds up and u saturates. Mechanism (2): |∂α2/∂z2| = k3·r·|z2|^(r−1) + k4·s·|z2|^(s−1) + k5 grows without bound as z2 → 0 (r = 0.5), against the fixed damping k8 = 5 of the z3 loop. Read up to the first constraint violation (the run ends there)."}
   tables:
     - title: "Table 1 (produced by cosim): convergence time (|e| < 0.02 for good, s; nan = never), RMS / max / steady-state error, control effort ∫u² dt and max |u|, per coordinate"
       metrics: [conv_time_x, conv_time_theta, rms_x, rms_theta, max_err_x, max_err_theta, sse_x, sse_theta, effort_x, effort_theta, umax_x, umax_theta]
@@ -169,6 +172,7 @@ report:
   notes:
     - "Scoring: every tracking, peak and effort metric is read up to the first constraint_violated event (metric option until_event); a convergence time whose window the violation cuts is nan (it cannot be seen to stay converged), so it fails its claim."
     - "Why the printed design cannot work, three mechanisms. (1) α2 contains +x3, so z3 = x3 − α2 and ż3 = ẋ3 − α̇2 see the input through u = c·tanh(x3): the input gain of ż3 is g·c·sech²(x3), which vanishes once u saturates (|x3| large), and nothing unwinds x3 (no anti-wind-up). (2) α̇2 contains (k5 + k3·r·|z2|^(r−1))·D·z3 with r < 1: a positive feedback on z3 whose gain grows without bound as z2 → 0, i.e. precisely as the loop converges. (3) α̇2 contains v itself (the control the NN output enters), so 'the NN approximates α̇2' is circular: the term the network must learn depends on the network's own output."
+    - "Figure 'mechanisms' plots mechanisms (1) and (2) as signals of the controller (ports input_gain and z2_gain, one per coordinate)."
     - "Started exactly on the reference (pt_nn_on_reference) the loop still leaves the constraint set: see the scorecard row for the time cosim measures (the event's value names the state)."
     - "Does not reproduce with the spec's placeholders: the first virtual law asks for |θ̇| ≈ 8 rad/s (> b2 = 3) and |ẋ| ≈ 4.4 m/s (> b1 = 2.5) from q(0) = [0.5, 1.0]; the second asks for |F| ≈ 1500 N (c1 = 30); the input saturates, x3 = v integrates on (wind-up), and q̇, then q leave their bounds. The mapping is in the controller only, so nothing stops the plant."
     - "Structural reason (also with wide bounds, pt_nn_wide, and in a monolithic solve of the same loop): α̇2, which the paper lets an RBF network with bounded regressor (||Ψ3|| ≤ √5) absorb, contains (k3 + k5 + …) ż2 ∋ (k3 + k5) z3, a term that grows with z3; with all k_i = 5 it outweighs −k8 z3, and ||Ψ3|| → 0 when x3 leaves the centres' range."

@@ -115,3 +115,31 @@ def test_z3_is_computed_without_the_cancellation() -> None:
     assert np.all(np.abs(small) > 1e-3)
     # with u = c tanh(x3) saturated, z3 = -rest stays of the size of the other terms, not 0
     assert np.all(np.abs(wound) > 1e-3) and np.all(np.abs(wound) < 1e6)
+
+
+def test_mechanism_outputs_are_the_derivatives_they_name() -> None:
+    """input_gain = d(c tanh x3)/dx3 and z2_gain = d/dz2 (k3 sig^r + k4 sig^s + k5 z2), by finite differences."""
+    blk = PredefinedTimeNN("c", n=2)
+    inputs = {"q": np.array([0.3, 0.2]), "qd": np.array([0.1, -0.2]), "r": np.zeros(2), "rd": np.zeros(2)}
+    outs = {p.name: np.zeros(p.size) for p in blk.outputs}
+    blk.bind(inputs, outs)
+    blk.x = blk.initial_state()
+    blk.x[:2] = [0.4, -1.3]
+    blk.output(0.0)
+    h = 1e-6
+    fd_u = (blk.c * np.tanh(blk.x[:2] + h) - blk.c * np.tanh(blk.x[:2] - h)) / (2 * h)
+    np.testing.assert_allclose(outs["input_gain"], fd_u, rtol=1e-8)
+    z2 = outs["z2"]
+    k, r, s = blk.k, blk.r_pow, blk.s_pow
+
+    def alpha2_z2_terms(z: np.ndarray) -> np.ndarray:
+        return k[2] * sig(z, r) + k[3] * sig(z, s) + k[4] * z
+
+    fd_z2 = (alpha2_z2_terms(z2 + h) - alpha2_z2_terms(z2 - h)) / (2 * h)
+    assert np.all(np.abs(z2) > 1e-3)  # away from the singularity at 0
+    np.testing.assert_allclose(outs["z2_gain"], fd_z2, rtol=1e-6)
+    # wound up: the gain is tiny but not rounded to 0 (1 - tanh² would be), and never negative
+    blk.x[:2] = [30.0, -400.0]
+    blk.output(0.1)
+    assert 0.0 < outs["input_gain"][0] < 1e-20 and 0.0 <= outs["input_gain"][1] < 1e-300
+    np.testing.assert_allclose(outs["input_gain"][0], 4 * blk.c[0] * np.exp(-60.0), rtol=1e-12)

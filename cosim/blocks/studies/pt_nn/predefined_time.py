@@ -177,7 +177,11 @@ class PredefinedTimeNN(Block):
                         Port("z2", n, doc="error z2 = x2 − α1"), Port("z3", n, doc="error z3 = x3 − α2"),
                         Port("theta", 2 * self.n_theta, doc="[θ̂2, θ̂3]"),
                         Port("Td", 2, "s", doc="[T_d formula, T_d as reported]"),
-                        Port("violated", 1, doc="1 from the first sample with |q_i| >= a_i or |q̇_i| >= b_i on, else 0"))
+                        Port("violated", 1, doc="1 from the first sample with |q_i| >= a_i or |q̇_i| >= b_i on, else 0"),
+                        Port("input_gain", n, doc="∂u/∂x3 = c sech²(x3) (1 for u = x3): the factor of g in ż3's "
+                                                  "input gain; 0 once u saturates"),
+                        Port("z2_gain", n, "1/s", doc="|∂α2/∂z2| = k3 r |z2|^(r−1) + k4 s |z2|^(s−1) + k5: the "
+                                                      "gain with which ż2 (and through it z3) enters α̇2"))
         self.n_continuous = n + 2 * self.n_theta
         self.feedthrough = True  # z1..z3 read q; u itself depends on the state x3 only
         self._violated = False
@@ -267,7 +271,23 @@ class PredefinedTimeNN(Block):
         e3 = np.abs(z3).sum(keepdims=True) if nt == 1 else z3
         dth2 = norm_rate(th2, e2, psi2, p["sigma1"], p["sigma2"], rp, sp)
         dth3 = norm_rate(th3, e3, psi3, p["sigma3"], p["sigma4"], rp, sp)
-        return {"u": u, "z1": z1, "z2": z2, "z3": z3, "v": v, "dth2": dth2, "dth3": dth3}
+        return {"u": u, "z1": z1, "z2": z2, "z3": z3, "v": v, "dth2": dth2, "dth3": dth3, "x3": x3}
+
+    def _mechanisms(self, x3: np.ndarray, z2: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """∂u/∂x3 and |∂α2/∂z2| (see the ports ``input_gain`` and ``z2_gain``).
+
+        sech²(x) is written as 4 e^(−2|x|) / (1 + e^(−2|x|))², which stays exact where
+        1 − tanh²(x) rounds to 0 (|x| > 19) and cannot overflow.
+        """
+        if self.p["input_mapping"] == "tanh":
+            e = np.exp(-2.0 * np.abs(x3))
+            gain_u = self.c * 4.0 * e / (1.0 + e) ** 2
+        else:
+            gain_u = np.ones(self.n)
+        k, az = self.k, np.abs(z2)
+        with np.errstate(divide="ignore"):  # |z2|^(r−1) is +inf at z2 = 0 exactly
+            gain_z2 = k[2] * self.r_pow * az ** (self.r_pow - 1.0) + k[3] * self.s_pow * az ** (self.s_pow - 1.0) + k[4]
+        return gain_u, np.where(np.isfinite(gain_z2), gain_z2, np.finfo(float).max)
 
     def derivatives(self, t: float, x: np.ndarray) -> np.ndarray:
         s = self.law(x)
@@ -284,6 +304,7 @@ class PredefinedTimeNN(Block):
         self.y.Td[:] = np.where(np.isfinite(td), td, 0.0)  # the bus must stay finite
         self._check_constraints(t)
         self.y.violated[0] = 1.0 if self._violated else 0.0
+        self.y.input_gain[:], self.y.z2_gain[:] = self._mechanisms(s["x3"], s["z2"])
 
 
 @register
