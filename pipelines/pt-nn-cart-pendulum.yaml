@@ -131,9 +131,9 @@ report:
     - {kind: signals, name: fig08-theta-errors, title: "Fig. 8: errors z1, z2, z3 (θ)", signals: ["ctrl.z1[1]", "ctrl.z2[1]", "ctrl.z3[1]"], variants: [pt_nn, ft_nn]}
     - {kind: signals, name: fig09-theta-states, title: "Fig. 9: states ξ1 = θ, ξ2 = θ̇", signals: ["plant.q[1]", "plant.qd[1]"], variants: [pt_nn, ft_nn, ct_pd]}
     - {kind: input, name: fig10-theta-input, title: "Fig. 10: control τ", signals: ["ctrl.u[1]"], variants: [pt_nn, ft_nn, ct_pd]}
-    - {kind: signals, name: mechanisms, title: "Why the printed design fails (cosim): input gain ∂u/∂x3 = c·sech²(x3) of ż3 and the z2 gain |∂α2/∂z2| of α̇2 (log scale)",
+    - {kind: signals, name: mechanisms, title: "Why the design fails (cosim): ∂u/∂x3 = c·sech²(x3) and |∂α2/∂z2|",
        signals: ["ctrl.input_gain[0]", "ctrl.input_gain[1]", "ctrl.z2_gain[0]", "ctrl.z2_gain[1]"], variants: [pt_nn, pt_nn_on_reference], log: true,
-       caption: "Mechanism (1): the input gain collapses towards 0 as x3 winds up and u saturates. Mechanism (2): |∂α2/∂z2| = k3·r·|z2|^(r−1) + k4·s·|z2|^(s−1) + k5 grows without bound as z2 → 0 (r = 0.5), against the fixed damping k8 = 5 of the z3 loop. Read up to the first constraint violation (the run ends there)."}
+       caption: "Mechanism (1): the input gain c·sech²(x3) collapses (to 1e-280 and below) as x3 winds up and u saturates; nothing unwinds it. Mechanism (2): |∂α2/∂z2| = k3·r·|z2|^(r−1) + k4·s·|z2|^(s−1) + k5 stays above the z3 loop's damping k8 = 5 throughout and spikes wherever z2 crosses 0 (r = 0.5; shown capped at 1e12, infinite where z2 = 0 exactly, as at t = 0 on the reference). Recorded every 10 ms, up to the first constraint violation (the run ends there)."}
   tables:
     - title: "Table 1 (produced by cosim): convergence time (|e| < 0.02 for good, s; nan = never), RMS / max / steady-state error, control effort ∫u² dt and max |u|, per coordinate"
       metrics: [conv_time_x, conv_time_theta, rms_x, rms_theta, max_err_x, max_err_theta, sse_x, sse_theta, effort_x, effort_theta, umax_x, umax_theta]

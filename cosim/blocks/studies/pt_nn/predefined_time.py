@@ -34,6 +34,7 @@ from cosim.blocks.registry import register
 from cosim.errors import ConfigError
 
 _EDGE = 1.0 - 1e-15  # |q/a| is clipped here so a violated bound gives a huge, finite x1
+_GAIN_CAP = 1e12  # z2_gain is shown capped here: at z2 = 0 exactly it is infinite, and the bus stays finite
 
 
 @dataclass(frozen=True)
@@ -181,7 +182,7 @@ class PredefinedTimeNN(Block):
                         Port("input_gain", n, doc="∂u/∂x3 = c sech²(x3) (1 for u = x3): the factor of g in ż3's "
                                                   "input gain; 0 once u saturates"),
                         Port("z2_gain", n, "1/s", doc="|∂α2/∂z2| = k3 r |z2|^(r−1) + k4 s |z2|^(s−1) + k5: the "
-                                                      "gain with which ż2 (and through it z3) enters α̇2"))
+                                                      "gain with which ż2 (and through it z3) enters α̇2, capped at 1e12"))
         self.n_continuous = n + 2 * self.n_theta
         self.feedthrough = True  # z1..z3 read q; u itself depends on the state x3 only
         self._violated = False
@@ -287,7 +288,7 @@ class PredefinedTimeNN(Block):
         k, az = self.k, np.abs(z2)
         with np.errstate(divide="ignore"):  # |z2|^(r−1) is +inf at z2 = 0 exactly
             gain_z2 = k[2] * self.r_pow * az ** (self.r_pow - 1.0) + k[3] * self.s_pow * az ** (self.s_pow - 1.0) + k[4]
-        return gain_u, np.where(np.isfinite(gain_z2), gain_z2, np.finfo(float).max)
+        return gain_u, np.minimum(gain_z2, _GAIN_CAP)
 
     def derivatives(self, t: float, x: np.ndarray) -> np.ndarray:
         s = self.law(x)
