@@ -217,6 +217,11 @@ def validate(data: dict[str, Any], pos: dict[tuple, Pos], file: str) -> Pipeline
     if spec.experiment is None:
         problems.append(ConfigError("required key missing (here or in the extended file)", file=file,
                                     line=1, column=1, key="experiment"))
+    if spec.system is not None and spec.system.ssp is not None:
+        # only a pipeline read from its file has the folder an SSP path is relative to
+        problems.append(ConfigError("an SSP system is expanded when the pipeline file is read "
+                                    "(cosim run FILE, cosim.run(path)); a pipeline held in memory names "
+                                    "its components", file=file, key="system.ssp"))
     problems += _metric_problems(spec, pos, file)
     if problems:
         raise ConfigErrors(problems)
@@ -254,8 +259,11 @@ def load_pipeline(path: str | Path, overrides: Overrides | list[str] | None = No
         Parsed overrides, or ``path=value`` strings (parsed here; the value is YAML 1.2,
         ``1e-3`` is a number).
     """
+    from cosim.pipeline.ssp import expand_ssp  # it builds on this module's merge
+
     path = Path(path)
     data, pos = load_document(path)
+    expand_ssp(data, pos)
     Overrides.parse(overrides).apply(data)
     return validate(data, pos, str(path)), pos
 

@@ -63,8 +63,19 @@ ComponentSpec = Annotated[
 class SystemSpec(Strict):
     """Components and connections ``a.y -> b.u`` (indices: ``a.y[0]``, ``a.y[0:2]``)."""
 
+    ssp: str | None = Field(None, description="SSP 1.0 archive (.ssp) or SystemStructure.ssd whose components, "
+                            "connections and parameter bindings the system starts from (relative to the pipeline "
+                            "file; expanded when the file is read, components: and connections: come on top)")
     components: dict[str, ComponentSpec] = Field(description="name -> FMU or block")
     connections: list[str] = Field(default_factory=list, description="'src.port -> dst.port' strings")
+
+    @model_serializer(mode="wrap")
+    def _dump(self, handler: Any) -> dict[str, Any]:
+        # the loader expands `ssp:` away; leaving out its None keeps the run ids of YAML systems
+        doc = handler(self)
+        if doc.get("ssp") is None:
+            doc.pop("ssp", None)
+        return doc
 
 
 class _ExperimentModel(Strict):
