@@ -154,6 +154,13 @@ def _schema(name: str) -> etree.XMLSchema:
     return etree.XMLSchema(file=str(Path(fmpy_ssd.__file__).parent / "schema" / name))
 
 
+def _short(message: str) -> str:
+    """A schema message with ``{namespace}Name`` written ``ssd:Name``, on one line."""
+    for prefix, uri in NS.items():
+        message = message.replace(f"{{{uri}}}", f"{prefix}:")
+    return " ".join(message.split())
+
+
 def _parse(path: Path, shown: str, schema: str) -> etree._Element:
     """The root of an XML file, checked against an SSP schema (first problem reported)."""
     if not path.is_file():
@@ -167,7 +174,7 @@ def _parse(path: Path, shown: str, schema: str) -> etree._Element:
         errors = list(xsd.error_log)
         first = errors[0]
         more = f" (and {len(errors) - 1} more problems)" if len(errors) > 1 else ""
-        raise SspError(f"breaks the SSP 1.0 schema: {first.message}{more}", shown, first.line)
+        raise SspError(f"breaks the SSP 1.0 schema: {_short(first.message)}{more}", shown, first.line)
     return root
 
 

@@ -70,8 +70,8 @@ def system_structure(components: dict = COMPONENTS, connections: tuple = CONNECT
             f'<ssd:SystemStructureDescription {SSD_NS} version="1.0" name="plant_loop">\n'
             '  <ssd:System name="loop">\n'
             f'    <ssd:Elements>{"".join(elements)}\n    </ssd:Elements>\n'
-            f'    <ssd:Connections>{links}\n    </ssd:Connections>\n'
-            '  </ssd:System>\n</ssd:SystemStructureDescription>\n')
+            + (f'    <ssd:Connections>{links}\n    </ssd:Connections>\n' if links else '')
+            + '  </ssd:System>\n</ssd:SystemStructureDescription>\n')
 
 
 def write_ssp(target: Path, ssd: str | None = None, plant_ssv: str | None = None,
