@@ -190,3 +190,17 @@ def test_dangling_connection_names_its_line(archive: Path, tmp_path: Path) -> No
     with pytest.raises(SspError, match="unknown component 'ghost'") as err:
         read_ssp(folder / "SystemStructure.ssd")
     assert (err.value.file, err.value.line) == (str(folder / "SystemStructure.ssd"), line)
+
+
+def test_ssp_path_is_relative_to_the_file_that_names_it(archive: Path, yaml_signals: pd.DataFrame,
+                                                         tmp_path: Path) -> None:
+    base = tmp_path / "base"
+    base.mkdir()
+    shutil.copy(archive, base / "loop.ssp")
+    write_pipeline(base, "base", "name: base\nsystem:\n  ssp: loop.ssp\n" + EXPERIMENT)
+    top = write_pipeline(tmp_path, "top", "name: top\nextends: base/base.yaml\n"
+                         "variants:\n  early: {set: {\"plant.x0[1]\": 0.25}}\n  as_bound: {}\n")
+    res = cosim.run(top, out=tmp_path / "out", executor="serial")
+    assert sorted(res.runs["status"]) == ["ok", "ok"]
+    pd.testing.assert_frame_equal(res.signals(variant="as_bound"), yaml_signals, check_exact=True)
+    assert res.signals(variant="early")["plant.x[0]"].iloc[0] == 0.25
