@@ -42,10 +42,21 @@ def parameter_set(values: dict[str, float], name: str = "parameters", root: bool
             f'    <ssv:Parameters>{params}\n    </ssv:Parameters>\n</ssv:ParameterSet>\n')
 
 
+def _inline_binding(values: dict[str, float], name: str, indent: str) -> str:
+    inner = parameter_set(values, name, root=False)
+    return (f"{indent}<ssd:ParameterBindings>\n{indent}  <ssd:ParameterBinding>\n"
+            f"{indent}    <ssd:ParameterValues>\n{inner}{indent}    </ssd:ParameterValues>\n"
+            f"{indent}  </ssd:ParameterBinding>\n{indent}</ssd:ParameterBindings>\n")
+
+
 def system_structure(components: dict = COMPONENTS, connections: tuple = CONNECTIONS,
                      plant_ssv: str | None = "resources/plant.ssv",
-                     lag_inline: dict[str, float] | None = None) -> str:
-    """The ``SystemStructure.ssd`` text (FMUs at ``resources/<component>.fmu``)."""
+                     lag_inline: dict[str, float] | None = None,
+                     system_values: dict[str, float] | None = None) -> str:
+    """The ``SystemStructure.ssd`` text (FMUs at ``resources/<component>.fmu``).
+
+    ``system_values`` (``component.parameter`` -> value) are bound on the system itself.
+    """
     lag_inline = {"t_stop": LAG_T_STOP} if lag_inline is None else lag_inline
     elements = []
     for name, (_, connectors) in components.items():
@@ -56,11 +67,7 @@ def system_structure(components: dict = COMPONENTS, connections: tuple = CONNECT
                        f'type="application/x-ssp-parameter-set" source="{plant_ssv}"/>\n'
                        f'        </ssd:ParameterBindings>')
         elif name == "lag" and lag_inline:
-            binding = ('\n        <ssd:ParameterBindings>\n          <ssd:ParameterBinding>\n'
-                       '            <ssd:ParameterValues>\n'
-                       + parameter_set(lag_inline, "lag", root=False)
-                       + '            </ssd:ParameterValues>\n          </ssd:ParameterBinding>\n'
-                       '        </ssd:ParameterBindings>')
+            binding = "\n" + _inline_binding(lag_inline, "lag", "        ").rstrip("\n")
         elements.append(f'\n      <ssd:Component name="{name}" type="application/x-fmu-sharedlibrary" '
                         f'source="resources/{name}.fmu">\n        <ssd:Connectors>{conns}\n'
                         f'        </ssd:Connectors>{binding}\n      </ssd:Component>')
@@ -69,7 +76,8 @@ def system_structure(components: dict = COMPONENTS, connections: tuple = CONNECT
     return ('<?xml version="1.0" encoding="UTF-8"?>\n'
             f'<ssd:SystemStructureDescription {SSD_NS} version="1.0" name="plant_loop">\n'
             '  <ssd:System name="loop">\n'
-            f'    <ssd:Elements>{"".join(elements)}\n    </ssd:Elements>\n'
+            + (_inline_binding(system_values, "system", "    ") if system_values else '')
+            +             f'    <ssd:Elements>{"".join(elements)}\n    </ssd:Elements>\n'
             + (f'    <ssd:Connections>{links}\n    </ssd:Connections>\n' if links else '')
             + '  </ssd:System>\n</ssd:SystemStructureDescription>\n')
 

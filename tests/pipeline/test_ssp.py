@@ -204,3 +204,32 @@ def test_ssp_path_is_relative_to_the_file_that_names_it(archive: Path, yaml_sign
     assert sorted(res.runs["status"]) == ["ok", "ok"]
     pd.testing.assert_frame_equal(res.signals(variant="as_bound"), yaml_signals, check_exact=True)
     assert res.signals(variant="early")["plant.x[0]"].iloc[0] == 0.25
+
+
+def test_reader_agrees_with_fmpys_reader(tmp_path: Path) -> None:
+    # an independent reading of the same archive: FMPy's own SSP reader
+    from fmpy.ssp.ssd import read_ssd
+
+    ssp = make_ssp.write_ssp(tmp_path / "sys.ssp", make_ssp.system_structure(system_values={"plant.x0[1]": 0.125}))
+    ours, theirs = read_ssp(ssp), read_ssd(str(ssp)).system
+    fmpy_comps = list(theirs.elements)
+    assert [(c.name, c.source) for c in ours.components] == [(c.name, c.source) for c in fmpy_comps]
+    assert [(c.start_element, c.start_connector, c.end_element, c.end_connector) for c in ours.connections] == \
+        [(c.startElement, c.startConnector, c.endElement, c.endConnector) for c in theirs.connections]
+    for mine, fc in zip(ours.components, fmpy_comps):
+        assert mine.connectors == {c.name: c.kind for c in fc.connectors}
+        fmpy_values = [(p.name, float(p.value)) for b in fc.parameterBindings for s in b.parameterValues
+                       for p in s.parameters]
+        # the component's own bindings first (the system's follow, below)
+        assert [(p.name, p.value) for p in mine.parameters[:len(fmpy_values)]] == fmpy_values
+    # the system's own binding comes last, so it wins over the plant's .ssv
+    system_values = {p.name: float(p.value) for b in theirs.parameterBindings for s in b.parameterValues
+                     for p in s.parameters}
+    assert system_values == {"plant.x0[1]": 0.125}
+    assert ours.components[0].parameters[-1].name == "x0[1]" and ours.components[0].parameters[-1].value == 0.125
+
+
+def test_system_binding_wins_over_the_components_own(tmp_path: Path) -> None:
+    ssp = make_ssp.write_ssp(tmp_path / "sys.ssp", make_ssp.system_structure(system_values={"plant.x0[1]": 0.125}))
+    p = write_pipeline(tmp_path, "sys", "name: sys\nsystem:\n  ssp: sys.ssp\n" + EXPERIMENT)
+    assert _signals(p, tmp_path / "out")["plant.x[0]"].iloc[0] == 0.125
