@@ -29,6 +29,7 @@ import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
+from urllib.parse import unquote
 
 from lxml import etree
 
@@ -240,41 +241,52 @@ def _parameter_set(root: etree._Element, shown: str, prefix: str) -> list[SspPar
     return out
 
 
-def _bindings(element: etree._Element, base: Path, shown_base: str, ssd: str) -> list[SspParameter]:
+@dataclass(frozen=True)
+class _Place:
+    """Where the description lies: ``base`` folder on disk, ``shown`` in messages."""
+
+    base: Path
+    shown: str
+    archive: bool
+    ssd: str
+
+    def file(self, source: str, what: str, line: int | None) -> tuple[Path, str]:
+        """The file a ``source`` URI names, and how messages show it."""
+        rel = unquote(source.removeprefix("file:"))
+        path = (self.base / rel).resolve()
+        if self.archive and not path.is_relative_to(self.base.resolve()):
+            raise SspError(f"{what} '{source}' lies outside the archive", self.ssd, line)
+        return path, f"{self.shown}/{rel}"
+
+
+def _bindings(element: etree._Element, at: _Place) -> list[SspParameter]:
     """Every value the ``<ParameterBindings>`` of an element give, in order."""
     out: list[SspParameter] = []
     for b in element.findall("ssd:ParameterBindings/ssd:ParameterBinding", NS):
         if b.find("ssd:ParameterMapping", NS) is not None:
             raise SspError("parameter mappings (.ssm) are not supported; bind the values directly",
-                           ssd, b.sourceline)
+                           at.ssd, b.sourceline)
         prefix = b.get("prefix", "")
         source = b.get("source")
         if source is not None:
-            if source.startswith("file:"):
-                source = source[len("file:"):]
-            path = (base / source).resolve()
-            if not path.is_relative_to(base.resolve()) and shown_base.endswith(".ssp"):
-                raise SspError(f"binding source '{source}' lies outside the archive", ssd, b.sourceline)
-            shown = f"{shown_base}/{source}" if shown_base.endswith(".ssp") else str(base / source)
+            path, shown = at.file(source, "binding source", b.sourceline)
             out += _parameter_set(_parse(path, shown, "SystemStructureParameterValues.xsd"), shown, prefix)
         for inline in b.findall("ssd:ParameterValues/ssv:ParameterSet", NS):
-            out += _parameter_set(inline, ssd, prefix)
+            out += _parameter_set(inline, at.ssd, prefix)
     return out
 
 
-def _component(c: etree._Element, base: Path, shown_base: str, ssd: str) -> SspComponent:
+def _component(c: etree._Element, at: _Place) -> SspComponent:
     name, source, kind = c.get("name", ""), c.get("source", ""), c.get("type")
     if kind is not None and kind not in _FMU_TYPES:
         raise SspError(f"component '{name}' is of type '{kind}'; cosim runs FMUs "
-                       f"({', '.join(_FMU_TYPES)})", ssd, c.sourceline)
-    fmu = (base / source).resolve()
-    if shown_base.endswith(".ssp") and not fmu.is_relative_to(base.resolve()):
-        raise SspError(f"component '{name}': source '{source}' lies outside the archive", ssd, c.sourceline)
+                       f"({', '.join(_FMU_TYPES)})", at.ssd, c.sourceline)
+    fmu, _ = at.file(source, f"component '{name}': source", c.sourceline)
     if not fmu.is_file():
         raise SspError(f"component '{name}': FMU '{source}' not found "
-                       f"{'in the archive' if shown_base.endswith('.ssp') else f'beside {ssd}'}", ssd, c.sourceline)
+                       f"{'in the archive' if at.archive else f'beside {at.ssd}'}", at.ssd, c.sourceline)
     connectors = {k.get("name", ""): k.get("kind", "") for k in c.findall("ssd:Connectors/ssd:Connector", NS)}
-    return SspComponent(name, fmu, source, connectors, tuple(_bindings(c, base, shown_base, ssd)), c.sourceline)
+    return SspComponent(name, fmu, source, connectors, tuple(_bindings(c, at)), c.sourceline)
 
 
 def _connection(c: etree._Element, comps: dict[str, SspComponent], ssd: str) -> SspConnection:
@@ -297,14 +309,13 @@ def _connection(c: etree._Element, comps: dict[str, SspComponent], ssd: str) -> 
     return conn
 
 
-def _system_bindings(system: etree._Element, comps: dict[str, SspComponent], base: Path,
-                     shown_base: str, ssd: str) -> None:
+def _system_bindings(system: etree._Element, comps: dict[str, SspComponent], at: _Place) -> None:
     """Bindings of the system itself (``component.parameter`` names), added to the components.
 
     They come after the component's own bindings, so they win: in SSP a binding of an
     enclosing system overrides those of the elements inside it.
     """
-    for p in _bindings(system, base, shown_base, ssd):
+    for p in _bindings(system, at):
         comp, dot, name = p.name.partition(".")
         if not dot or comp not in comps:
             raise SspError(f"system parameter '{p.name}' names no component "
@@ -338,15 +349,14 @@ def read_ssp(path: str | Path) -> SspSystem:
     if not p.is_file():
         raise SspError("file not found", str(p))
     if p.suffix.lower() == ".ssd":
-        base, shown_base, ssd = p.parent, str(p.parent), str(p)
-        file = p
+        at, file = _Place(p.parent, str(p.parent), False, str(p)), p
     else:
         if not zipfile.is_zipfile(p):
             raise SspError(f"not an SSP archive (a zip file holding {SSD_NAME}); a bare description "
                            f"must be named *.ssd", str(p))
-        base, shown_base = _extract(p), str(p)
-        ssd = f"{p}/{SSD_NAME}"
-        file = base / SSD_NAME
+        at = _Place(_extract(p), str(p), True, f"{p}/{SSD_NAME}")
+        file = at.base / SSD_NAME
+    ssd = at.ssd
     root = _parse(file, ssd, "SystemStructureDescription.xsd")
     system = root.find("ssd:System", NS)
     assert system is not None  # required by the schema
@@ -356,10 +366,10 @@ def read_ssp(path: str | Path) -> SspSystem:
             raise SspError(f"{what} are not supported (element '{nested.get('name')}')", ssd, nested.sourceline)
     comps: dict[str, SspComponent] = {}
     for c in system.findall("ssd:Elements/ssd:Component", NS):
-        comp = _component(c, base, shown_base, ssd)
+        comp = _component(c, at)
         if comp.name in comps:
             raise SspError(f"component name '{comp.name}' used twice", ssd, c.sourceline)
         comps[comp.name] = comp
-    _system_bindings(system, comps, base, shown_base, ssd)
+    _system_bindings(system, comps, at)
     conns = tuple(_connection(c, comps, ssd) for c in system.findall("ssd:Connections/ssd:Connection", NS))
     return SspSystem(ssd, system.get("name", ""), tuple(comps.values()), conns)
