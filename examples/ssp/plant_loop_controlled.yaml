@@ -1,6 +1,6 @@
 # The SSP plant with a Python block around it: the pipeline's components: and connections:
 # come on top of the SSP's. Here a gain block scales the lag's output for recording, and
-# the plant's fault input u_f is given a start value that overrides the SSP's binding.
+# the plant's fault input u_f gets a value that overrides the one the SSP binds.
 name: ssp-plant-loop-controlled
 system:
   ssp: plant_loop.ssp
