@@ -295,16 +295,50 @@ class Block:
     """Set True by blocks that override ``event_indicator`` (the master checks it once)."""
 
     vectorised: ClassVar[bool] = False
-    """Set True by blocks whose ``output``/``update`` also serve an ensemble in one call.
+    """Set True by blocks whose calls also serve an ensemble of N members in one call.
 
-    The master then binds ``self.u.*`` and ``self.y.*`` as arrays of shape (N, size),
-    one row per member (column slices of the ensemble's bus: not contiguous), and
-    calls the block once per step for all N members. Such a block must treat the
-    leading axis element-wise (each row computed as the one-run path computes it).
-    Used for blocks whose parameters are equal in every member and that have no
-    continuous state or event indicator; otherwise the master runs one instance
-    per member, as for any block that is not vectorised.
+    The ensemble master then makes one extra instance of the block, sets its
+    ``members`` to N, binds ``self.u.*`` and ``self.y.*`` as arrays of shape
+    (N, size), one row per member (column slices of the ensemble's bus: not
+    contiguous), and ``self.x`` as the (N, n_continuous) view of every member's
+    continuous state; then ``start``, ``output``, ``update``, ``derivatives(t, x)``
+    (x and the result of shape (N, n_continuous)) and ``event_indicator`` (an (N,)
+    array, or None) are called once for all members. Such a block must
+
+    * compute each row as the one-run path computes it (bitwise where the
+      arithmetic is element-wise: use :mod:`cosim.blocks.vmath` for exp, tanh, ...);
+    * keep its discrete state (``state_fields``) with a leading axis of length N
+      when ``members`` is set, so that :meth:`member_state` and
+      :meth:`set_member_state` move one member's state to and from a one-run
+      instance (the master locates that member's events on its own, there);
+    * emit a member's events with :meth:`emit_member`.
+
+    Used where the block's parameters are equal in every member of the batch;
+    otherwise, and for any block that is not vectorised, the master runs one
+    instance per member.
     """
+
+    members: int | None = None
+    """N when this instance serves an ensemble's N members (see ``vectorised``)."""
+
+    def member_shape(self, *shape: int) -> tuple[int, ...]:
+        """``shape`` with the member axis in front when this instance serves an ensemble."""
+        return shape if self.members is None else (self.members, *shape)
+
+    def member_state(self, m: int) -> Any:
+        """Member m's discrete state as :meth:`snapshot` of a one-run instance returns it."""
+        return tuple(_row(getattr(self, f), m) for f in self.state_fields)
+
+    def set_member_state(self, m: int, snap: Any) -> None:
+        """Write a one-run instance's :meth:`snapshot` into member m's rows."""
+        for f, v in zip(self.state_fields, snap):
+            getattr(self, f)[m] = v
+
+    def emit_member(self, m: int, t: float, kind: str, value: float = float("nan")) -> None:
+        """Record an event of member m (an instance serving an ensemble)."""
+        self._member_emits[m](self.name, kind, float(t), float(value))
+
+    _member_emits: list[EmitFn] = []
 
     def finish(self, t: float) -> None:
         """Called once after the last step (release resources)."""
@@ -345,6 +379,13 @@ class Block:
     def exposed(self) -> dict[str, str]:
         """Named quantities of interest a report may plot, mapped to output port names."""
         return {}
+
+
+def _row(v: Any, m: int) -> Any:
+    row = v[m]
+    if isinstance(row, np.ndarray):
+        return row.copy()
+    return row.item() if isinstance(row, np.generic) else row
 
 
 def _copy_value(v: Any) -> Any:

@@ -34,11 +34,17 @@ def _bind(b, n: int | None, rng):
     return u, y
 
 
-def test_the_benchmark_blocks_are_vectorised():
-    assert {"gain", "sum", "constant", "step", "sine", "saturation"} <= set(_vectorised_kinds())
+def test_the_benchmark_and_study_blocks_are_vectorised():
+    assert {"gain", "sum", "constant", "step", "sine", "saturation", "trigger.periodic",
+            "trigger.send_on_delta", "trigger.relative_threshold", "trigger.relative_csch",
+            "controller.nussbaum_dsc"} <= set(_vectorised_kinds())
 
 
-@pytest.mark.parametrize("kind", _vectorised_kinds())
+def _stateless_kinds() -> list[str]:
+    return [k for k in _vectorised_kinds() if not block_class(k).state_fields]
+
+
+@pytest.mark.parametrize("kind", _stateless_kinds())
 def test_one_call_equals_n_single_evaluations(kind):
     cls = block_class(kind)
     params = PARAMS.get(kind, {})
@@ -69,3 +75,129 @@ def test_one_call_equals_n_single_evaluations(kind):
             b.update(t)
         vec.restore(snap)  # stateless in time: restore of one member is restore of all
         vec.update(t)
+
+
+# ---------------------------------------------------------------- member axis (state, events)
+PARAMS.update({
+    "trigger.periodic": {"period": 0.1},
+    "trigger.send_on_delta": {"delta": 0.8},
+    "trigger.relative_threshold": {"delta": 0.2, "m": 0.5},
+    "trigger.relative_csch": {"mu0": 0.2, "mu1": 1.0, "n_errors": 2},
+    "controller.nussbaum_dsc": {"n": 2, "k": [2.0, 20.0], "c": [1.0, 2.0], "gamma": [0.02],
+                                "filter_tau": [0.01], "beta": 0.9, "lam": 0.1, "iota": 1.2},
+})
+# variants that take other branches of the same code
+VARIANTS = [
+    ("trigger.send_on_delta", {"delta": 0.8, "size": 3}),
+    ("trigger.send_on_delta", {"delta": 0.8, "size": 3, "norm": "inf"}),
+    ("trigger.send_on_delta", {"delta": 0.8, "period": 0.1}),
+    ("trigger.relative_csch", {"mu0": 0.3, "mu1": 0.5, "size": 2, "n_errors": 3}),
+    ("controller.nussbaum_dsc", {"n": 2, "nussbaum": "sq_cos", "smoothing": "none",
+                                 "control_form": "spec_literal", "nn": [0.0, 1.0]}),
+    ("controller.nussbaum_dsc", {"n": 3, "compensation": "off"}),
+]
+# built-in blocks whose member axis must equal the one-run path bitwise
+BITWISE = {"trigger.periodic", "trigger.send_on_delta", "trigger.relative_threshold",
+           "trigger.relative_csch", "controller.nussbaum_dsc"}
+
+
+def _cases() -> list[tuple[str, dict]]:
+    return [(k, PARAMS.get(k, {})) for k in _vectorised_kinds()] + VARIANTS
+
+
+def _same(a, b, kind: str, what: str) -> None:
+    if kind in BITWISE:
+        np.testing.assert_array_equal(a, b, err_msg=f"{kind} {what}")
+    else:
+        np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-15, err_msg=f"{kind} {what}")
+
+
+def _same_state(a, b, kind: str, what: str) -> None:
+    assert len(a) == len(b), what
+    for va, vb in zip(a, b):
+        assert type(va) is type(vb) or isinstance(va, np.ndarray), (what, type(va), type(vb))
+        _same(np.asarray(va, dtype=float), np.asarray(vb, dtype=float), kind, what)
+
+
+@pytest.mark.parametrize("kind,params", _cases(), ids=[f"{k}-{i}" for i, (k, _) in enumerate(_cases())])
+def test_member_axis_equals_one_run_instances(kind, params):
+    """Outputs, updates, derivatives, event indicator, events and the state of every member
+    (also after one member alone is rolled back) equal N one-run instances."""
+    cls = block_class(kind)
+    rng = np.random.default_rng(2)
+    vec = cls("b", **params)
+    vec.members = N
+    u, y = _bind(vec, N, rng)
+    ev_vec: list[list] = [[] for _ in range(N)]
+    vec._member_emits = [lambda c, k, t, v, m=m: ev_vec[m].append((c, k, t, v)) for m in range(N)]
+    nx = vec.n_continuous
+    X = 0.3 * rng.normal(size=(N, nx))
+    vec.x = X
+    singles, ev_one = [], [[] for _ in range(N)]
+    for m in range(N):
+        b = cls("b", **params)
+        b.bind({k: v[m].copy() for k, v in u.items()}, {p.name: np.full(p.size, np.nan) for p in b.outputs},
+               emit=lambda c, k, t, v, m=m: ev_one[m].append((c, k, t, v)))
+        b.x = X[m].copy()
+        singles.append(b)
+    for b in (vec, *singles):
+        b.start(0.0)
+    for step, t in enumerate((0.0, 0.1, 0.15, 0.2, 0.3, 0.4, 0.5, 0.6)):
+        for k in u:  # fresh random inputs at each time, the same for both paths
+            u[k][...] = rng.normal(size=u[k].shape) * (0.3 if step % 2 else 1.0)
+            for m, b in enumerate(singles):
+                b.u[k][...] = u[k][m]
+        if nx:
+            xs = 0.3 * rng.normal(size=(N, nx))
+            d = vec.derivatives(t, xs)
+            assert d.shape == (N, nx)
+            for m, b in enumerate(singles):
+                _same(d[m], b.derivatives(t, xs[m].copy()), kind, f"derivatives member {m} t={t}")
+        ind = vec.event_indicator(t)
+        ones = [b.event_indicator(t) for b in singles]
+        if ind is None:
+            assert all(v is None for v in ones)
+        else:
+            _same(ind, np.array(ones, dtype=float), kind, f"event_indicator t={t}")
+        vec.output(t)
+        for m, b in enumerate(singles):
+            b.output(t)
+            for p in b.outputs:
+                _same(y[p.name][m], b.y[p.name], kind, f"{p.name} member {m} t={t}")
+            if nx:
+                _same(X[m], b.x, kind, f"x member {m} t={t}")
+        assert ev_vec == ev_one, (kind, t)
+        before = [b.snapshot() for b in singles]
+        for m, b in enumerate(singles):
+            _same_state(vec.member_state(m), before[m], kind, f"state member {m} t={t}")
+        vec.update(t)
+        for b in singles:
+            b.update(t)
+        j = step % N  # roll member j alone back to before the update, then redo it
+        vec.set_member_state(j, before[j])
+        singles[j].restore(before[j])
+        for m, b in enumerate(singles):
+            _same_state(vec.member_state(m), b.snapshot(), kind, f"state after rollback of {j}, member {m}")
+        snap = vec.snapshot()
+        vec.update(t)
+        singles[j].update(t)
+        vec.restore(snap)
+        vec.update(t)
+    for m, b in enumerate(singles):
+        _same_state(vec.member_state(m), b.snapshot(), kind, f"final state member {m}")
+    if kind.startswith("trigger."):
+        assert any(ev_one) and not all(len(e) == len(ev_one[0]) for e in ev_one) or kind == "trigger.periodic"
+
+
+def test_vmath_equals_math_and_dot():
+    from cosim.blocks import vmath
+    import math
+
+    rng = np.random.default_rng(3)
+    a = rng.normal(size=(500, 3)) * 3
+    for f, g in ((vmath.exp, math.exp), (vmath.tanh, math.tanh), (vmath.sinh, math.sinh),
+                 (vmath.cos, math.cos), (vmath.sin, math.sin)):
+        np.testing.assert_array_equal(f(a), np.vectorize(g)(a))
+    np.testing.assert_array_equal(vmath.power(np.abs(a), 0.6), np.vectorize(lambda v: abs(v) ** 0.6)(a))
+    np.testing.assert_array_equal(vmath.rowdot(a, a[::-1]), [np.dot(r, s) for r, s in zip(a, a[::-1])])
+    assert vmath.exp(np.array([1000.0, 1.0]))[0] == np.inf  # math.exp raises; the master catches inf

@@ -9,6 +9,11 @@ Continuous-time conditions are exposed through ``event_indicator`` (< 0 idle,
 >= 0 fire) so that the master can locate the crossing; ``output`` checks the same
 condition, so an event lands on the grid when it cannot be located. Right after a
 transmission the indicator is negative, so a trigger never fires twice at once.
+
+Every trigger is vectorised (see :attr:`cosim.blocks.base.Block.vectorised`): with
+``members`` set, the held value, the count and the started flag have a member axis,
+a rule's ``condition_members`` gives every member's indicator at once, and the
+members whose condition holds transmit (a masked hold), each emitting its own event.
 """
 
 from __future__ import annotations
@@ -18,6 +23,7 @@ from typing import ClassVar
 import numpy as np
 
 from cosim.blocks.base import Block, Param, Port
+from cosim.blocks import vmath
 from cosim.blocks.params import is_sample_hit, param_error
 
 SIZE_PARAM = Param("size", "int", 1, "size of the transmitted signal", "")
@@ -32,6 +38,7 @@ class Trigger(Block):
 
     state_fields: ClassVar[tuple[str, ...]] = ("_held", "count", "_started")
     norm_kind: str = "2"
+    vectorised: ClassVar[bool] = True
 
     def setup(self) -> None:
         n = self.p["size"]
@@ -53,9 +60,13 @@ class Trigger(Block):
 
     def start(self, t0: float) -> None:
         self._t0 = t0
-        self._held = np.zeros(self.p["size"])
-        self.count = 0
-        self._started = False
+        self._held = np.zeros(self.member_shape(self.p["size"]))
+        if self.members is None:
+            self.count = 0
+            self._started = False
+        else:
+            self.count = np.zeros(self.members, dtype=np.int64)  # type: ignore[assignment]
+            self._started = np.zeros(self.members, dtype=bool)  # type: ignore[assignment]
 
     def norm(self, v: np.ndarray) -> float:
         """The configured norm of a vector (2 or infinity)."""
@@ -85,9 +96,41 @@ class Trigger(Block):
         if self.period is not None and not is_sample_hit(t, self._t0, self.period):
             self.y.y[:] = self._held  # between hits a sampled trigger only holds
             return
-        if not self._started or self.condition(t) >= 0.0:
+        if self.members is not None:
+            self._output_members(t)
+        elif not self._started or self.condition(t) >= 0.0:
             self.transmit(t)
         self.y.y[:] = self._held
+
+    # ----------------------------------------------------------- member axis
+    def norm_members(self, v: np.ndarray) -> np.ndarray:
+        """:meth:`norm` of every row of an (N, size) array, shape (N,)."""
+        if v.shape[1] == 1:
+            return np.abs(v[:, 0])
+        if self.norm_kind == "inf":
+            return np.max(np.abs(v), axis=1)
+        return np.sqrt(vmath.rowdot(v, v))
+
+    def error_norm_members(self) -> np.ndarray:
+        """:meth:`error_norm` of every member, shape (N,)."""
+        return self.norm_members(self.u.u - self._held)
+
+    def condition_members(self, t: float) -> np.ndarray:
+        """:meth:`condition` of every member, shape (N,)."""
+        raise NotImplementedError
+
+    def _output_members(self, t: float) -> None:
+        fire = ~self._started  # type: ignore[operator]
+        if not fire.all():
+            fire |= self.condition_members(t) >= 0.0
+        if not fire.any():
+            return
+        idx = np.flatnonzero(fire)
+        self._held[idx] = self.u.u[idx]
+        self.count[idx] += 1  # type: ignore[index]
+        self._started[idx] = True  # type: ignore[index]
+        for m, value in zip(idx.tolist(), self.norm_members(self._held[idx]).tolist()):
+            self.emit_member(m, t, "transmit", value)
 
 
 class ThresholdTrigger(Trigger):
@@ -111,6 +154,10 @@ class ThresholdTrigger(Trigger):
     def event_indicator(self, t: float) -> float | None:
         if not self.has_event_indicator:
             return None
+        if self.members is not None:
+            out = self.condition_members(t)
+            out[~self._started] = 0.0  # type: ignore[operator]
+            return out  # type: ignore[return-value]
         if not self._started:
             return 0.0
         return self.condition(t)

@@ -37,6 +37,7 @@ class Beets(Trigger):
               "[0, .., n-1] = tracking error only", ""),
     )
     state_fields: ClassVar[tuple[str, ...]] = ("_held", "count", "_started", "_sides")
+    vectorised: ClassVar[bool] = False  # its quadratic forms are not yet written on a member axis
 
     def configure(self) -> None:
         period = self.p["period"]

@@ -18,6 +18,7 @@ import math
 
 import numpy as np
 
+from cosim.blocks import vmath
 from cosim.blocks.base import Port, Param
 from cosim.blocks.registry import register
 from cosim.blocks.params import param_error
@@ -29,6 +30,12 @@ def csch(x: float) -> float:
     if x > 700.0:
         return 0.0
     return 1.0 / math.sinh(x)
+
+
+def csch_members(x: np.ndarray) -> np.ndarray:
+    """:func:`csch` of every element (math.sinh, as the one-run path)."""
+    big = x > 700.0
+    return np.where(big, 0.0, 1.0 / vmath.sinh(np.where(big, 1.0, x)))
 
 
 @register
@@ -67,3 +74,8 @@ class RelativeCschTrigger(ThresholdTrigger):
 
     def condition(self, t: float) -> float:
         return self.error_norm() - self.threshold()
+
+    def condition_members(self, t: float) -> np.ndarray:
+        z0 = vmath.rowdot(self.u.z, self.u.z) / self._z0
+        threshold = self._mu0 * self.norm_members(self._held) + self._mu1 * csch_members(self._shift + z0)
+        return self.error_norm_members() - threshold

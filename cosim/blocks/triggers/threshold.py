@@ -29,6 +29,9 @@ class PeriodicTrigger(Trigger):
     def condition(self, t: float) -> float:
         return 0.0
 
+    def condition_members(self, t: float) -> np.ndarray:
+        return np.zeros(self._held.shape[0])
+
 
 @register
 class SendOnDelta(ThresholdTrigger):
@@ -50,6 +53,9 @@ class SendOnDelta(ThresholdTrigger):
 
     def condition(self, t: float) -> float:
         return self.error_norm() - self._delta
+
+    def condition_members(self, t: float) -> np.ndarray:
+        return self.error_norm_members() - self._delta
 
 
 @register
@@ -75,3 +81,6 @@ class RelativeThreshold(ThresholdTrigger):
 
     def condition(self, t: float) -> float:
         return self.error_norm() - (self._delta * self.norm(self._held) + self._m)
+
+    def condition_members(self, t: float) -> np.ndarray:
+        return self.error_norm_members() - (self._delta * self.norm_members(self._held) + self._m)

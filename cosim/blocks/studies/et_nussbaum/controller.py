@@ -33,6 +33,7 @@ from typing import Any, ClassVar
 import numpy as np
 
 from cosim.blocks.base import Block, Param, Port
+from cosim.blocks.studies.et_nussbaum import members
 from cosim.blocks.studies.et_nussbaum.nussbaum_functions import NUSSBAUM_FUNCTIONS
 from cosim.blocks.approximators.rbf import GaussianRBF
 from cosim.blocks.registry import register
@@ -85,6 +86,7 @@ class NussbaumDSC(Block):
         Param("rbf_width", "float", 2.0, "RBF width κ_j"),
     )
     state_fields: ClassVar[tuple[str, ...]] = ("_filters_set",)
+    vectorised: ClassVar[bool] = True  # the member-axis law is in .members
 
     def setup(self) -> None:
         n = self.p["n"]
@@ -141,7 +143,7 @@ class NussbaumDSC(Block):
         self._filters_set = False
 
     def start(self, t0: float) -> None:
-        self._filters_set = False
+        self._filters_set = False if self.members is None else np.zeros(self.members, dtype=bool)
 
     # ----------------------------------------------------------------- design
     def _ft_term(self, v: float) -> float:
@@ -200,6 +202,9 @@ class NussbaumDSC(Block):
 
     # ----------------------------------------------------------------- master calls
     def output(self, t: float) -> None:
+        if self.members is not None:
+            members.output(self)
+            return
         if not self._filters_set:
             # x_{i,c}(0) = α_{i-1}(0): the filters start on their input (TEXT).
             for i in range(1, self.n):
@@ -217,6 +222,8 @@ class NussbaumDSC(Block):
         y.q[:] = law["q"]
 
     def derivatives(self, t: float, x: np.ndarray) -> np.ndarray:
+        if self.members is not None:
+            return members.derivatives(self, x)
         n = self.n
         law = self._law(self.u.x, x)
         alpha, v3, s2, xc = law["alpha"], law["v3"], law["s2"], law["xc"]

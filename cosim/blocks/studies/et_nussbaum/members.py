@@ -1,0 +1,137 @@
+"""``controller.nussbaum_dsc`` on a member axis: the design law for N members at once.
+
+Each function mirrors its one-run counterpart in :mod:`.controller` expression by
+expression, with (N,) arrays where that one has floats, so that every member's
+numbers are the one-run path's bitwise: the arithmetic is element-wise in the same
+order and the transcendental functions are :mod:`math`'s (:mod:`cosim.blocks.vmath`).
+Keep the two in step when the law changes (tests/blocks/test_vectorised.py compares them).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING, Any, Callable
+
+import numpy as np
+
+from cosim.blocks import vmath
+
+if TYPE_CHECKING:  # pragma: no cover
+    from cosim.blocks.studies.et_nussbaum.controller import NussbaumDSC
+
+Array = np.ndarray
+
+
+def exp_cos(xi: Array) -> Array:
+    """:func:`.nussbaum_functions.exp_cos` of every element."""
+    return vmath.exp(xi * xi) * vmath.cos(0.5 * math.pi * xi)
+
+
+def sq_cos(xi: Array) -> Array:
+    """:func:`.nussbaum_functions.sq_cos` of every element."""
+    return xi * xi * vmath.cos(xi)
+
+
+NUSSBAUM_MEMBERS: dict[str, Callable[[Array], Array]] = {"exp_cos": exp_cos, "sq_cos": sq_cos}
+
+
+def ft_term(b: "NussbaumDSC", v: Array) -> Array:
+    """``_ft_term`` of every member."""
+    mag = vmath.power(np.abs(v), b._p_ft)
+    if b._smooth:
+        return mag * vmath.tanh(v / b._eps_s)
+    return np.where(v != 0.0, np.copysign(mag, v), 0.0)
+
+
+def s2(b: "NussbaumDSC", x: list[Array], v: Array) -> Array:
+    """``_s2`` of every member: the nodes' exponentials in one pass, summed in node order."""
+    zz = v * v
+    zs = v
+    for xk in x:
+        zz = zz + xk * xk
+        zs = zs + xk
+    arg = np.empty((v.shape[0], len(b._nodes)))
+    for j, (c, dc2, k2) in enumerate(b._nodes):
+        arg[:, j] = -k2 * (zz - 2.0 * c * zs + dc2)
+    e = vmath.exp(arg)
+    total = 0.0 + e[:, 0]
+    for j in range(1, e.shape[1]):
+        total = total + e[:, j]
+    return total
+
+
+def law(b: "NussbaumDSC", xp: Array, s: Array, yd: Array) -> dict[str, Any]:
+    """``_law`` of every member: plant states ``xp`` (N, n), controller states ``s`` (N, 3n),
+    reference ``yd`` (N,); lists of (N,) arrays, one per stage."""
+    n = b.n
+    x = [xp[:, i] for i in range(n)]
+    xc = [s[:, i] for i in range(b._sl_xc.start, b._sl_xc.stop)]
+    q = [s[:, i] for i in range(b._sl_q.start, b._sl_q.stop)] if b._comp else [0.0] * n
+    theta = s[:, b._i_th]
+    xi = [s[:, i] for i in range(b._sl_xi.start, b._sl_xi.stop)]
+    z = [x[0] - yd] + [x[i] - xc[i - 1] for i in range(1, n)]
+    v = [z[i] - q[i] for i in range(n)]
+    v3 = [vi * vi * vi for vi in v]
+    s2s = [s2(b, x, v[i]) if b._nn[i] else 0.0 for i in range(n)]
+    abar = [(b._k[i] + 0.75) * v[i] + theta * b._inv2a2[i] * v3[i] * s2s[i]
+            + b._c[i] * ft_term(b, v[i]) for i in range(n)]
+    nfun = NUSSBAUM_MEMBERS[b.p["nussbaum"]]
+    nx = [nfun(xi_i) for xi_i in xi]
+    alpha = [nx[i] * abar[i] for i in range(n)]
+    mu0, iota, o = b._mu0, b._iota, b._o
+    robust = iota * vmath.tanh(v3[-1] * iota / o)
+    xi_drive = list(abar)
+    if b._literal:
+        a_n = alpha[-1]
+        varpi = -(1.0 + mu0) * (a_n * vmath.tanh(v3[-1] * a_n / o) + robust)
+    else:
+        ab = abar[-1]
+        wbar = (1.0 + mu0) * (ab * vmath.tanh(v3[-1] * ab / o) + robust)
+        varpi = nx[-1] * wbar
+        xi_drive[-1] = wbar
+    return {"z": z, "v": v, "v3": v3, "s2": s2s, "alpha": alpha, "N": nx, "varpi": varpi,
+            "xi_drive": xi_drive, "q": q, "xc": xc, "theta": theta, "xi": xi}
+
+
+def output(b: "NussbaumDSC") -> None:
+    """``output`` of every member."""
+    yd = b.u.yd[:, 0]
+    pending = ~b._filters_set  # type: ignore[operator]
+    if pending.any():
+        for i in range(1, b.n):
+            alpha = law(b, b.u.x, b.x, yd)["alpha"][i - 1]
+            b.x[pending, i - 1] = alpha[pending]
+        b._filters_set[pending] = True  # type: ignore[index]
+    lw = law(b, b.u.x, b.x, yd)
+    y = b.y
+    y.varpi[:, 0] = lw["varpi"]
+    for name in ("z", "vc", "xi", "N", "alpha", "q"):
+        cols = lw["v" if name == "vc" else name]
+        out = getattr(y, name)
+        for i, col in enumerate(cols):
+            out[:, i] = col
+    y.theta[:, 0] = lw["theta"]
+
+
+def derivatives(b: "NussbaumDSC", x: Array) -> Array:
+    """``derivatives`` of every member, shape (N, 3n)."""
+    n = b.n
+    lw = law(b, b.u.x, x, b.u.yd[:, 0])
+    alpha, v3, s2s, xc = lw["alpha"], lw["v3"], lw["s2"], lw["xc"]
+    d = np.zeros((x.shape[0], 3 * n))
+    for i in range(n - 1):
+        d[:, i] = (alpha[i] - xc[i]) / b._tau[i]
+    if b._comp:
+        q = lw["q"]
+        off = n - 1
+        for i in range(n):
+            dq = -b._kappa[i] * q[i] - b._l[i] * np.copysign(vmath.power(np.abs(q[i]), b._beta), q[i])
+            if i < n - 1:
+                dq = dq + ((xc[i] - alpha[i]) + q[i + 1])
+            d[:, off + i] = dq
+    d[:, b._i_th] = sum(b._lam * b._inv2a2[i] * v3[i] * v3[i] * s2s[i] for i in range(n)) \
+        - b._sigma * lw["theta"]
+    drive = lw["xi_drive"]
+    for i in range(n):
+        d[:, b._i_th + 1 + i] = b._gamma[i] * v3[i] * drive[i]
+    return d
