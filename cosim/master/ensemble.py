@@ -9,13 +9,16 @@ seeds and parameters. Each communication step follows the one-run algorithm
 * every FMU instance of every member is advanced by one call into the C stepper
   (:class:`~cosim.fmi.EnsembleStepper`);
 * a block that is not vectorised runs once per member (its own instance); a
-  vectorised block (``vectorised = True``, equal parameters in every member, no
-  continuous state or event indicator) is one instance called once, with port
-  arrays of shape (N, size);
+  vectorised block (``vectorised = True``, equal parameters in every member) is
+  served by one extra instance with a member axis, called once, with port arrays
+  of shape (N, size), its discrete state and continuous state ``x`` per row;
 * continuous block states of all members are integrated at once
-  (:class:`~cosim.master.ensemble_parts.EnsembleStates`);
-* continuous-time events: all members advance together, then only the members
-  whose indicator fired are rolled back and bisected, each on its own;
+  (:class:`~cosim.master.ensemble_parts.EnsembleStates`; a vectorised block's
+  ``derivatives`` in one call);
+* continuous-time events: all members advance together and are probed together
+  (vectorised indicators); only the members whose indicator fired are rolled back
+  and bisected, each on its own, with its own one-run instances, into which the
+  vectorised blocks' state of that member is moved for the bisection and back after;
 * a member that fails (FMU status, a block that raised, a non-finite value) is
   terminated and masked; the others finish.
 
@@ -25,6 +28,7 @@ equal :class:`~cosim.master.algorithm.Master`'s bitwise.
 
 from __future__ import annotations
 
+import copy
 from dataclasses import dataclass
 from typing import Callable
 
@@ -34,7 +38,8 @@ from cosim.blocks.base import Block
 from cosim.errors import CosimError, SimulationError
 from cosim.fmi import EnsembleStepper, FmuStepper
 from cosim.master.bus import Bus, layout
-from cosim.master.ensemble_parts import EnsembleStates, StateRow, bind_member_axis, same_parameters
+from cosim.master.ensemble_parts import (EnsembleProbe, EnsembleStates, StateRow, bind_member_axis,
+                                         same_parameters)
 from cosim.master.events import EventLocator
 from cosim.master.experiment import Event, Experiment, SimulationResult
 from cosim.master.schedule import Schedule
@@ -85,7 +90,13 @@ class EnsembleMaster:
         self.live: tuple[int, ...] = tuple(range(n))
         self.cont = EnsembleStates(self.blocks, experiment.integrator, experiment.substeps, self._fail)
         self.locate = bool(ct_names) and can_locate
+        self._ct_names = set(ct_names)
         self.vectorised = self._vectorised_blocks()
+        self.cont.vectorise({name: b for name, (b, _) in self.vectorised.items()})
+        # per member: (member-axis instance, that member's one-run instance) of each vectorised block
+        self._singles = [[(vec, b) for b in blocks if (vec := self.vectorised.get(b.name, (None,))[0])]
+                         for blocks in self.blocks]
+        self._plain = [[b for b in blocks if b.name not in self.vectorised] for blocks in self.blocks]
         self._label, self._t = "setup", experiment.start
         self.stepper: EnsembleStepper | None = None
         self.locators: list[EventLocator | None] = [None] * n
@@ -99,16 +110,24 @@ class EnsembleMaster:
         return emit
 
     def _vectorised_blocks(self) -> dict[str, tuple[Block, Callable[[], None] | None]]:
-        """The blocks served by one call: vectorised, stateless in time, equal parameters."""
-        if self.locate or self.n == 1:  # event location rolls members back one by one
+        """The blocks served by one member-axis instance: vectorised, equal parameters.
+
+        The instance is a copy of member 0's (the one-run instances stay, for event
+        location of one member); its ``x`` is bound by :meth:`EnsembleStates.vectorise`.
+        """
+        if self.n == 1:
             return {}
         out = {}
         for j, b in enumerate(self.blocks[0]):
-            if not getattr(b, "vectorised", False) or b.n_continuous or b.has_event_indicator:
+            if not getattr(b, "vectorised", False):
                 continue
             if not same_parameters([blocks[j] for blocks in self.blocks]):
                 continue
-            out[b.name] = (b, bind_member_axis(b, self.buses[0], self.values))
+            vec = copy.deepcopy(b)
+            vec.members = self.n
+            gather = bind_member_axis(vec, self.buses[0], self.values)
+            vec._member_emits = [self._emitter(m) for m in range(self.n)]
+            out[b.name] = (vec, gather)
         return out
 
     def _ops(self, which: str) -> list[_Op]:
@@ -130,6 +149,8 @@ class EnsembleMaster:
         if which == "late_gathers":
             out += [g for b, g in self.vectorised.values()
                     if g is not None and not b.feedthrough and type(b).update is not Block.update]
+        elif which == "advance_gathers":  # derivatives see this step's inputs, as on the one-run path
+            out += [g for b, g in self.vectorised.values() if g is not None and b.n_continuous]
         return out
 
     def _fail(self, m: int, exc: BaseException | str) -> None:
@@ -170,20 +191,23 @@ class EnsembleMaster:
         if self.fmus[0]:
             self.stepper = EnsembleStepper([[f.slave for f in fmus] if m not in self.errors else None
                                             for m, fmus in enumerate(self.fmus)])
-        started: set[int] = set()
         for m in self.live:
             try:
                 for b in self.blocks[m]:
-                    if b.name in self.vectorised and m:
-                        continue
                     b.start(t0)
                 self.cont.initialize(m)
             except Exception as exc:
                 self._fail(m, exc)
+        try:
+            for vec, _ in self.vectorised.values():
+                vec.start(t0)
+        except Exception as exc:
+            for m in self.live:
+                self._fail(m, exc)
         if self.locate:
             for m in self.live:
                 self.locators[m] = self._locator(m)
-        del started
+            self._probe_ops = self._vec_probe_ops()
 
     def _locator(self, m: int) -> EventLocator:
         exp = self.exp
@@ -229,6 +253,40 @@ class EnsembleMaster:
             try:
                 if loc.probe(tb, k + 1):  # type: ignore[union-attr]
                     loc.resolve(k, snaps[m])  # type: ignore[union-attr]
+            except Exception as exc:
+                self._fail(m, exc)
+
+    def _vec_probe_ops(self) -> EnsembleProbe:
+        return EnsembleProbe(self.schedules, self.vectorised, self._ct_names, self._plain, self.events, self._fail)
+
+    def _step_vectorised_events(self, k: int) -> None:
+        """:meth:`_step_with_events` where some blocks are vectorised: every member is
+        advanced and probed at once; the ones that fired are resolved one by one."""
+        exp = self.exp
+        ta = exp.start + k * exp.step
+        tb = exp.start + (k + 1) * exp.step
+        for m in self.live:
+            try:
+                loc = self.locators[m]
+                states = loc._fmu_states  # type: ignore[union-attr]
+                for i, f in enumerate(loc.fmus):  # type: ignore[union-attr]
+                    states[i] = f.slave.get_state(states[i])
+            except Exception as exc:
+                self._fail(m, exc)
+        bus, x, n_ev = self.values.copy(), self.cont.x.copy(), [len(e) for e in self.events]
+        self._advance(ta, tb - ta)
+        fired = self._probe_ops(tb, k + 1, self.live)
+        for m in np.flatnonzero(fired).tolist():
+            if m in self.errors:
+                continue
+            try:
+                singles = self._singles[m]
+                for vec, b in singles:  # member m's state of the vectorised blocks, for its bisection
+                    b.restore(vec.member_state(m))
+                snap = (bus[m].copy(), [b.snapshot() for b in self.blocks[m]], x[m].copy(), n_ev[m])
+                self.locators[m].resolve(k, snap)  # type: ignore[union-attr]
+                for vec, b in singles:
+                    vec.set_member_state(m, b.snapshot())
             except Exception as exc:
                 self._fail(m, exc)
 
@@ -284,7 +342,10 @@ class EnsembleMaster:
                 if k:
                     if self.locate:
                         self._label = "event location"
-                        self._step_with_events(k - 1)
+                        if self.vectorised:
+                            self._step_vectorised_events(k - 1)
+                        else:
+                            self._step_with_events(k - 1)
                     else:
                         self._label = "doStep"
                         self._advance(t0 + (k - 1) * H, H)
@@ -307,10 +368,15 @@ class EnsembleMaster:
             self._check_finite(t)
             for m in self.live:
                 try:
-                    for b in self.blocks[m]:
-                        if not (b.name in self.vectorised and m):
-                            b.finish(t)
+                    for b in self._plain[m]:
+                        b.finish(t)
                 except Exception as exc:
+                    self._fail(m, exc)
+            try:
+                for vec, _ in self.vectorised.values():
+                    vec.finish(t)
+            except Exception as exc:
+                for m in self.live:
                     self._fail(m, exc)
         finally:
             quiet.__exit__(None, None, None)

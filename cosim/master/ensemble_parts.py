@@ -62,6 +62,20 @@ class EnsembleStates:
             for b, sl in layout:
                 b.x = self.x[m, sl]
         self.live: tuple[int, ...] = tuple(range(len(blocks)))
+        self.vec: list[tuple[Block, slice]] = []  # vectorised blocks: one call for every row
+        self._rest: list[list[tuple[Block, slice]]] = self.members
+
+    def vectorise(self, vec: dict[str, Block]) -> None:
+        """Serve the blocks named in ``vec`` by their member-axis instance (one call per rhs).
+
+        The instance's ``x`` becomes the (N, n_block) view of every member's state.
+        """
+        if not self.members:
+            return
+        self.vec = [(vec[b.name], sl) for b, sl in self.members[0] if b.name in vec]
+        for b, sl in self.vec:
+            b.x = self.x[:, sl]
+        self._rest = [[(b, sl) for b, sl in layout if b.name not in vec] for layout in self.members]
 
     def initialize(self, m: int) -> None:
         """Take member m's ``initial_state()`` of every block."""
@@ -75,9 +89,18 @@ class EnsembleStates:
     def rhs(self, t: float, x: np.ndarray) -> np.ndarray:
         """dx/dt of every live member's stacked state, shape (N, n); 0 for the others."""
         out = np.zeros_like(x)
-        for m in self.live:
+        for b, sl in self.vec:
             try:
-                for b, sl in self.members[m]:
+                out[:, sl] = b.derivatives(t, x[:, sl])
+            except Exception as exc:  # one call serves every member: all fail (and are re-run alone)
+                for m in self.live:
+                    self.on_error(m, exc)
+        rest = self._rest
+        for m in self.live:
+            if not rest[m]:
+                continue
+            try:
+                for b, sl in rest[m]:
                     out[m, sl] = b.derivatives(t, x[m, sl])
             except Exception as exc:  # fails member m only
                 self.on_error(m, exc)
@@ -165,3 +188,114 @@ def _equal(a: Any, b: Any) -> bool:
         return bool(a == b) and type(a) is type(b)
     except Exception:  # an object without a usable ==
         return a is b
+
+
+class EnsembleProbe:
+    """The probe pass of event location (:meth:`EventLocator.probe`) for every member at once.
+
+    Runs the output ops up to the last continuous-time trigger at t for all live
+    members (a vectorised block once, the others once per member), collects which
+    members' indicators fired and puts every block's state and event list back.
+    A member whose indicator fired skips its later per-member ops, as on the
+    one-run path; a vectorised op computes its row anyway (then restored).
+
+    Parameters
+    ----------
+    schedules : list of Schedule
+        Each member's schedule (the same ops in the same order).
+    vectorised : dict
+        Block name -> (member-axis instance, its gather or None).
+    ct_names : set of str
+        Blocks with a continuous-time event indicator.
+    plain : list of list of Block
+        Each member's blocks that are not vectorised (their state is saved per member).
+    events : list of list of Event
+        Each member's event list.
+    on_error : callable
+        ``on_error(m, exc)``: fail member m.
+    """
+
+    def __init__(self, schedules: list[Any], vectorised: dict[str, tuple[Block, Any]], ct_names: set[str],
+                 plain: list[list[Block]], events: list[list[Any]], on_error: OnError) -> None:
+        ops: list[tuple[int, bool, Any, Any]] = []
+        for j, op in enumerate(schedules[0].outputs):
+            if op.component in vectorised:
+                block, gather = vectorised[op.component]
+                call = block.output if gather is None else _then(gather, block.output)
+                ops.append((op.multiple, op.sampled, None, (block, gather, call, op.component in ct_names)))
+            else:
+                mops = [s.outputs[j] for s in schedules]
+                cts = [(_block_of(plain[m], op.component), mops[m].gather) if op.component in ct_names
+                       else None for m in range(len(mops))]
+                ops.append((op.multiple, op.sampled, ([mop.call for mop in mops], cts), None))
+        last = max((i for i, o in enumerate(ops) if (o[3] is not None and o[3][3]) or
+                    (o[2] is not None and o[2][1][0] is not None)), default=-1)
+        self.ops = ops[:last + 1]
+        self.vec = [b for b, _ in vectorised.values()]
+        self.plain, self.events, self.on_error = plain, events, on_error
+
+    def __call__(self, t: float, grid_k: int | None, live: tuple[int, ...]) -> np.ndarray:
+        """Which members' indicators fire at t (s); ``grid_k`` as for :meth:`EventLocator.probe`."""
+        n = len(self.events)
+        fired = np.zeros(n, dtype=bool)
+        saved_vec = [b.snapshot() for b in self.vec]
+        saved = {m: [b.snapshot() for b in self.plain[m]] for m in live}
+        n_ev = [len(e) for e in self.events]
+        for mult, sampled, per_member, vec in self.ops:
+            if grid_k is None:
+                if sampled:
+                    continue
+            elif grid_k % mult:
+                continue
+            if vec is not None:
+                block, gather, call, is_ct = vec
+                try:
+                    if is_ct:
+                        if gather is not None:
+                            gather()
+                        ind = block.event_indicator(t)
+                        if ind is not None:
+                            fired |= np.asarray(ind) >= 0
+                    call(t)
+                except Exception as exc:  # one call serves every member: all fail (re-run alone)
+                    for m in live:
+                        self.on_error(m, exc)
+                continue
+            calls, cts = per_member
+            for m in live:
+                if fired[m]:
+                    continue
+                try:
+                    ct = cts[m]
+                    if ct is not None:
+                        block, gather = ct
+                        if gather is not None:
+                            gather()
+                        val = block.event_indicator(t)
+                        if val is not None and val >= 0:
+                            fired[m] = True
+                            continue
+                    calls[m](t)
+                except Exception as exc:
+                    self.on_error(m, exc)
+        for b, snap in zip(self.vec, saved_vec):
+            b.restore(snap)
+        for m, snaps in saved.items():
+            for b, snap in zip(self.plain[m], snaps):
+                b.restore(snap)
+        for ev, k in zip(self.events, n_ev):
+            del ev[k:]
+        alive = np.zeros(n, dtype=bool)
+        alive[list(live)] = True
+        return fired & alive
+
+
+def _block_of(blocks: list[Block], name: str) -> Block:
+    return next(b for b in blocks if b.name == name)
+
+
+def _then(first: Callable[[], None], second: Callable[[float], None]) -> Callable[[float], None]:
+    def op(t: float) -> None:
+        first()
+        second(t)
+    return op

@@ -44,20 +44,26 @@ def ft_term(b: "NussbaumDSC", v: Array) -> Array:
 
 
 def s2(b: "NussbaumDSC", x: list[Array], v: Array) -> Array:
-    """``_s2`` of every member: the nodes' exponentials in one pass, summed in node order."""
+    """``_s2`` of every member: the nodes' exponentials in one (N, nodes) pass, summed in
+    node order (``cumsum`` adds sequentially, as the one-run loop does; ``sum`` would not)."""
     zz = v * v
     zs = v
     for xk in x:
         zz = zz + xk * xk
         zs = zs + xk
-    arg = np.empty((v.shape[0], len(b._nodes)))
-    for j, (c, dc2, k2) in enumerate(b._nodes):
-        arg[:, j] = -k2 * (zz - 2.0 * c * zs + dc2)
-    e = vmath.exp(arg)
-    total = 0.0 + e[:, 0]
-    for j in range(1, e.shape[1]):
-        total = total + e[:, j]
-    return total
+    c2, dc2, neg_k2 = _node_arrays(b)
+    e = vmath.exp(neg_k2 * (zz[:, None] - c2 * zs[:, None] + dc2))
+    return np.cumsum(e, axis=1)[:, -1]
+
+
+def _node_arrays(b: "NussbaumDSC") -> tuple[Array, Array, Array]:
+    """(2 c_j, (n+1) c_j², -k2_j) of the RBF nodes, each shape (nodes,); cached on the block."""
+    cached = b.__dict__.get("_member_nodes")
+    if cached is None:
+        cached = (np.array([2.0 * c for c, _, _ in b._nodes]), np.array([d for _, d, _ in b._nodes]),
+                  np.array([-k2 for _, _, k2 in b._nodes]))
+        b.__dict__["_member_nodes"] = cached
+    return cached
 
 
 def law(b: "NussbaumDSC", xp: Array, s: Array, yd: Array) -> dict[str, Any]:
