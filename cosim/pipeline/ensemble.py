@@ -53,6 +53,13 @@ class EnsembleOptions:
     size: int | None = None
     memory_budget: int = 256 * 2**20
 
+    def batch_cap(self, one_run: int = 25) -> int:
+        """Runs per executor batch at most: a batch is what can become one ensemble, so
+        with ensembles on it is the member cap, not the one-run path's ``one_run``."""
+        if not self.enabled:
+            return one_run
+        return max(1, min(self.size, MAX_MEMBERS)) if self.size else MAX_MEMBERS
+
     def members(self, system: System, experiment: Experiment) -> int:
         """Members per ensemble for runs of this structure."""
         rows = experiment.n_steps // max(1, experiment.record_every) + 2
