@@ -163,7 +163,7 @@ class FaultBlock(Block):
     _BEFORE, _ACTIVE, _CLEARED = 0, 1, 2
 
     def start(self, t0: float) -> None:
-        self._phase = self._BEFORE
+        self._phase = self._BEFORE if self.members is None else np.full(self.members, self._BEFORE)
 
     def track(self, t: float, active: bool) -> bool:
         """Update the window phase; True exactly at the call that sees the onset."""
@@ -181,6 +181,7 @@ class FaultProfileSource(FaultBlock):
     """Fault signal source y = f(t): constant, sine, cosine or piecewise inside (t_on, t_off]."""
 
     kind = "fault.profile"
+    vectorised = True  # f(t) is the same for every member; the window phase is per member
     params = (*PROFILE_PARAMS, Param("size", "int", 0, "output size; 0 = from amplitude/offset", ""))
 
     def setup(self) -> None:
@@ -193,9 +194,31 @@ class FaultProfileSource(FaultBlock):
         self._phase = self._BEFORE
 
     def output(self, t: float) -> None:
+        if self.members is not None:
+            self._output_members(t)
+            return
         active = self.profile.evaluate(t, self.y.y)
         if self.track(t, active):
             self.emit(t, "fault_onset", float(np.linalg.norm(self.y.y)))
+
+    def _output_members(self, t: float) -> None:
+        buf = self.__dict__.setdefault("_row", np.zeros(self.profile.size))
+        active = self.profile.evaluate(t, buf)
+        self.y.y[:] = buf
+        phase = self._phase
+        if active:
+            onset = np.flatnonzero(phase == self._BEFORE).tolist()
+            if onset:
+                phase[onset] = self._ACTIVE  # type: ignore[index]
+                value = float(np.linalg.norm(buf))
+                for m in onset:
+                    self.emit_member(m, t, "fault_onset", value)
+        elif t > self.profile.t_off:
+            cleared = np.flatnonzero(phase == self._ACTIVE).tolist()
+            if cleared:
+                phase[cleared] = self._CLEARED  # type: ignore[index]
+                for m in cleared:
+                    self.emit_member(m, t, "fault_clear", 0.0)
 
 
 @register

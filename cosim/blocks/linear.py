@@ -36,8 +36,9 @@ class Gain(Block):
     def output(self, t: float) -> None:
         if self._yv.ndim == 1:
             self._K.dot(self._uv, out=self._yv)
-        else:  # an ensemble: (N, m) @ (m, p), equal to the one-run K u up to BLAS summation order
-            np.matmul(self._uv, self._KT, out=self._yv)
+        else:  # an ensemble: K u_m per member as a stack of matrix-vector products, which
+            # equals the one-run K.dot(u) bitwise ((N, m) @ K.T is a matrix product that does not)
+            np.matmul(self._K, self._uv[:, :, None], out=self._yv[:, :, None])
 
 
 @register

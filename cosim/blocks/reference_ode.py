@@ -74,6 +74,7 @@ class ReferenceODE(Block):
     """Reference d(t) from d' = phi(d, t) (named family); outputs d and phi = d'."""
 
     kind = "reference.ode"
+    vectorised = True
     params = (
         Param("family", "str", "time_harmonic", "phi family: time_harmonic | linear", "", choices=FAMILIES),
         Param("family_params", "any", None, "coefficients of the family (see the module docstring)"),
@@ -96,8 +97,17 @@ class ReferenceODE(Block):
         return self.p["d0"].copy()
 
     def derivatives(self, t: float, x: np.ndarray) -> np.ndarray:
-        return self.dyn.phi(x, t)
+        return self._phi(x, t)
 
     def output(self, t: float) -> None:
         self.y.d[:] = self.x
-        self.y.phi[:] = self.dyn.phi(self.x, t)
+        self.y.phi[:] = self._phi(self.x, t)
+
+    def _phi(self, d: np.ndarray, t: float) -> np.ndarray:
+        if d.ndim == 1:
+            return self.dyn.phi(d, t)
+        # members (N, n): S d_m as a stack of matrix-vector products (equal to S @ d_m
+        # bitwise); time_harmonic does not depend on d: one row for every member
+        if self.dyn.family == "linear":
+            return (self.dyn.jacobian @ d[:, :, None])[:, :, 0]
+        return np.broadcast_to(self.dyn.phi(d[0], t), d.shape).copy()

@@ -19,6 +19,7 @@ class StateFeedback(Block):
     """
 
     kind = "controller.state_feedback"
+    vectorised = True
     params = (
         Param("A", "matrix", None, "continuous-time plant matrix A (n x n), for LQR design"),
         Param("B", "matrix", None, "input matrix B (n x m)"),
@@ -58,6 +59,10 @@ class StateFeedback(Block):
 
     def output(self, t: float) -> None:
         y = self.y.u
+        if y.ndim == 2:  # an ensemble: stacked matrix-vector products equal np.dot bitwise
+            np.matmul(self.N, self.u.r[:, :, None], out=y[:, :, None])
+            y -= (self.K @ self.u.x[:, :, None])[:, :, 0]
+            return
         np.dot(self.N, self.u.r, out=y)
         np.dot(self.K, self.u.x, out=self._tmp)
         y -= self._tmp

@@ -37,11 +37,14 @@ def _bind(b, n: int | None, rng):
 def test_the_benchmark_and_study_blocks_are_vectorised():
     assert {"gain", "sum", "constant", "step", "sine", "saturation", "trigger.periodic",
             "trigger.send_on_delta", "trigger.relative_threshold", "trigger.relative_csch",
-            "controller.nussbaum_dsc"} <= set(_vectorised_kinds())
+            "controller.nussbaum_dsc", "controller.state_feedback"} <= set(_vectorised_kinds())
 
 
 def _stateless_kinds() -> list[str]:
-    return [k for k in _vectorised_kinds() if not block_class(k).state_fields]
+    from cosim.blocks.base import Block
+
+    return [k for k in _vectorised_kinds() if not block_class(k).state_fields
+            and block_class(k).derivatives is Block.derivatives]
 
 
 @pytest.mark.parametrize("kind", _stateless_kinds())
@@ -83,11 +86,16 @@ PARAMS.update({
     "trigger.send_on_delta": {"delta": 0.8},
     "trigger.relative_threshold": {"delta": 0.2, "m": 0.5},
     "trigger.relative_csch": {"mu0": 0.2, "mu1": 1.0, "n_errors": 2},
+    "fault.profile": {"shape": "sine", "amplitude": [1.0, 2.0], "omega": 3.0, "t_on": 0.12, "t_off": 0.35},
+    "reference.ode": {"d0": [0.1, 0.2]},
+    "controller.state_feedback": {"K": [[1.0, 2.0, -0.5]], "A": [[0, 1, 0], [0, 0, 1], [-1, -2, -3]],
+                                  "B": [[0], [0], [1]]},
     "controller.nussbaum_dsc": {"n": 2, "k": [2.0, 20.0], "c": [1.0, 2.0], "gamma": [0.02],
                                 "filter_tau": [0.01], "beta": 0.9, "lam": 0.1, "iota": 1.2},
 })
 # variants that take other branches of the same code
 VARIANTS = [
+    ("reference.ode", {"family": "linear", "family_params": {"S": [[0.0, 1.0], [-2.0, -0.5]]}, "d0": [1.0, 0.0]}),
     ("trigger.send_on_delta", {"delta": 0.8, "size": 3}),
     ("trigger.send_on_delta", {"delta": 0.8, "size": 3, "norm": "inf"}),
     ("trigger.send_on_delta", {"delta": 0.8, "period": 0.1}),
@@ -97,7 +105,7 @@ VARIANTS = [
     ("controller.nussbaum_dsc", {"n": 3, "compensation": "off"}),
 ]
 # built-in blocks whose member axis must equal the one-run path bitwise
-BITWISE = {"trigger.periodic", "trigger.send_on_delta", "trigger.relative_threshold",
+BITWISE = {"gain", "controller.state_feedback", "fault.profile", "reference.ode", "trigger.periodic", "trigger.send_on_delta", "trigger.relative_threshold",
            "trigger.relative_csch", "controller.nussbaum_dsc"}
 
 
@@ -185,6 +193,8 @@ def test_member_axis_equals_one_run_instances(kind, params):
         vec.update(t)
     for m, b in enumerate(singles):
         _same_state(vec.member_state(m), b.snapshot(), kind, f"final state member {m}")
+    if kind == "fault.profile":
+        assert [e[1] for e in ev_one[0]] == ["fault_onset", "fault_clear"]
     if kind.startswith("trigger."):
         assert any(ev_one) and not all(len(e) == len(ev_one[0]) for e in ev_one) or kind == "trigger.periodic"
 
