@@ -125,3 +125,43 @@ def test_a_failing_member_fails_alone(msd_fmu, nan):
         else:
             np.testing.assert_array_equal(member.result.values, ref.values)
     assert got[1].error and all(not m.error for i, m in enumerate(got) if i != 1)
+
+
+@pytest.mark.parametrize("variant", ["relative_csch", "periodic", "fixed_threshold"])
+def test_study_blocks_vectorised_with_located_events_equal_one_run_bitwise(variant):
+    """Paper 000: controller (continuous states) and trigger (located events) are served by
+    one member-axis instance; every member's signals and event times equal the one-run path's."""
+    from pathlib import Path
+
+    from cosim.master import Master
+    from cosim.pipeline.engine import prepare
+    from cosim.pipeline.ensemble import _build
+
+    root = Path(__file__).resolve().parents[2]
+    _, runs = prepare(root / "pipelines" / "et-nussbaum-example1.yaml",
+                      ["seeds=4", "experiment.stop=0.4"], variants=[variant])
+    exp = runs[0].experiment
+    master = EnsembleMaster([_build(r) for r in runs], exp)
+    assert {"ref", "ctrl", "trig"} <= set(master.vectorised)
+    assert master.locate == (variant != "periodic")
+    got = master.run()
+    n_events = []
+    for run, member in zip(runs, got):
+        ref = Master(_build(run), exp).run()
+        assert member.error == ""
+        np.testing.assert_array_equal(member.result.values, ref.values)
+        assert [(e.time, e.component, e.kind, e.value) for e in member.result.events] == \
+            [(e.time, e.component, e.kind, e.value) for e in ref.events]
+        n_events.append(len(ref.events))
+    assert min(n_events) > 1  # transmissions happened (located inside steps for the threshold rules)
+    assert not np.array_equal(got[0].result.values, got[1].result.values)  # the seeds differ
+
+
+def test_ensemble_batches_are_not_capped_at_the_one_run_batch_size():
+    from cosim.pipeline.ensemble import EnsembleOptions
+    from cosim.pipeline.executors.batching import batch_size
+
+    # 400 runs on 2 workers: about 4 batches per worker, 50 runs each (was at most 25)
+    assert batch_size(400, 2, max_batch=EnsembleOptions().batch_cap()) == 50
+    assert batch_size(400, 2, max_batch=EnsembleOptions(enabled=False).batch_cap()) == 25
+    assert batch_size(400, 2, max_batch=EnsembleOptions(size=10).batch_cap()) == 10
