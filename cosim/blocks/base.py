@@ -321,6 +321,17 @@ class Block:
     members: int | None = None
     """N when this instance serves an ensemble's N members (see ``vectorised``)."""
 
+    member_params: ClassVar[tuple[str, ...]] = ()
+    """Parameters that may differ between the members one vectorised instance serves.
+
+    Members whose parameters differ only in these share the instance; the master then
+    calls :meth:`bind_member_parameters` with the members' one-run instances.
+    """
+
+    def bind_member_parameters(self, singles: list["Block"]) -> None:
+        """Take the per-member values of ``member_params`` from the one-run instances
+        ``singles`` (one per member, in member order), e.g. as (N,) arrays."""
+
     def member_shape(self, *shape: int) -> tuple[int, ...]:
         """``shape`` with the member axis in front when this instance serves an ensemble."""
         return shape if self.members is None else (self.members, *shape)

@@ -121,10 +121,13 @@ class EnsembleMaster:
         for j, b in enumerate(self.blocks[0]):
             if not getattr(b, "vectorised", False):
                 continue
-            if not same_parameters([blocks[j] for blocks in self.blocks]):
+            singles = [blocks[j] for blocks in self.blocks]
+            if not same_parameters(singles, b.member_params):
                 continue
             vec = copy.deepcopy(b)
             vec.members = self.n
+            if b.member_params and not same_parameters(singles):
+                vec.bind_member_parameters(singles)
             gather = bind_member_axis(vec, self.buses[0], self.values)
             vec._member_emits = [self._emitter(m) for m in range(self.n)]
             out[b.name] = (vec, gather)

@@ -170,10 +170,11 @@ def bind_member_axis(block: Block, bus: Bus, values: np.ndarray) -> Callable[[],
     return gather
 
 
-def same_parameters(blocks: list[Block]) -> bool:
-    """Whether every block of the list has equal parameters (arrays compared by value)."""
-    first = blocks[0].p
-    return all(_equal(first, b.p) for b in blocks[1:])
+def same_parameters(blocks: list[Block], ignore: tuple[str, ...] = ()) -> bool:
+    """Whether every block of the list has equal parameters (arrays compared by value),
+    those named in ``ignore`` apart."""
+    first = {k: v for k, v in blocks[0].p.items() if k not in ignore}
+    return all(_equal(first, {k: v for k, v in b.p.items() if k not in ignore}) for b in blocks[1:])
 
 
 def _equal(a: Any, b: Any) -> bool:

@@ -131,9 +131,22 @@ def _same_state(a, b, kind: str, what: str) -> None:
 def test_member_axis_equals_one_run_instances(kind, params):
     """Outputs, updates, derivatives, event indicator, events and the state of every member
     (also after one member alone is rolled back) equal N one-run instances."""
+    _check_member_axis(kind, [params] * N)
+
+
+def test_per_member_parameters_of_the_nussbaum_controller():
+    """Members that differ in the declared member_params (a k1 sweep, ...) share one instance."""
+    base = PARAMS["controller.nussbaum_dsc"]
+    assert set(block_class("controller.nussbaum_dsc").member_params) >= {"k", "c"}
+    per = [{**base, "k": [1.0 + m, 20.0 - m], "c": [1.0, 0.5 * m], "gamma": [0.01 * (m + 1)],
+            "a": [1.0 + 0.1 * m], "kappa": [2.0 + m], "l": [1.0 / (m + 1)]} for m in range(N)]
+    _check_member_axis("controller.nussbaum_dsc", per)
+
+
+def _check_member_axis(kind: str, per_member: list[dict]) -> None:
     cls = block_class(kind)
     rng = np.random.default_rng(2)
-    vec = cls("b", **params)
+    vec = cls("b", **per_member[0])
     vec.members = N
     u, y = _bind(vec, N, rng)
     ev_vec: list[list] = [[] for _ in range(N)]
@@ -143,11 +156,13 @@ def test_member_axis_equals_one_run_instances(kind, params):
     vec.x = X
     singles, ev_one = [], [[] for _ in range(N)]
     for m in range(N):
-        b = cls("b", **params)
+        b = cls("b", **per_member[m])
         b.bind({k: v[m].copy() for k, v in u.items()}, {p.name: np.full(p.size, np.nan) for p in b.outputs},
                emit=lambda c, k, t, v, m=m: ev_one[m].append((c, k, t, v)))
         b.x = X[m].copy()
         singles.append(b)
+    if any(p != per_member[0] for p in per_member):
+        vec.bind_member_parameters(singles)
     for b in (vec, *singles):
         b.start(0.0)
     for step, t in enumerate((0.0, 0.1, 0.15, 0.2, 0.3, 0.4, 0.5, 0.6)):

@@ -127,10 +127,14 @@ def test_a_failing_member_fails_alone(msd_fmu, nan):
     assert got[1].error and all(not m.error for i, m in enumerate(got) if i != 1)
 
 
-@pytest.mark.parametrize("variant", ["relative_csch", "periodic", "fixed_threshold"])
-def test_study_blocks_vectorised_with_located_events_equal_one_run_bitwise(variant):
-    """Paper 000: controller (continuous states) and trigger (located events) are served by
-    one member-axis instance; every member's signals and event times equal the one-run path's."""
+@pytest.mark.parametrize("pipeline,variant", [("et-nussbaum-example1", "relative_csch"),
+                                              ("et-nussbaum-example1", "periodic"),
+                                              ("et-nussbaum-example1", "fixed_threshold"),
+                                              ("et-nussbaum-example1-k1-sweep", None)])
+def test_study_blocks_vectorised_with_located_events_equal_one_run_bitwise(pipeline, variant):
+    """Paper 000: controller (continuous states, per-member gains in the k1 sweep) and trigger
+    (located events) are served by one member-axis instance; every member's signals and
+    event times equal the one-run path's."""
     from pathlib import Path
 
     from cosim.master import Master
@@ -138,12 +142,14 @@ def test_study_blocks_vectorised_with_located_events_equal_one_run_bitwise(varia
     from cosim.pipeline.ensemble import _build
 
     root = Path(__file__).resolve().parents[2]
-    _, runs = prepare(root / "pipelines" / "et-nussbaum-example1.yaml",
-                      ["seeds=4", "experiment.stop=0.4"], variants=[variant])
+    seeds = "seeds=4" if variant else "seeds=1"
+    _, runs = prepare(root / "pipelines" / f"{pipeline}.yaml", [seeds, "experiment.stop=0.4"],
+                      variants=[variant] if variant else None)
     exp = runs[0].experiment
     master = EnsembleMaster([_build(r) for r in runs], exp)
     assert {"ref", "ctrl", "trig"} <= set(master.vectorised)
     assert master.locate == (variant != "periodic")
+    assert len(runs) == 4
     got = master.run()
     n_events = []
     for run, member in zip(runs, got):

@@ -87,6 +87,8 @@ class NussbaumDSC(Block):
     )
     state_fields: ClassVar[tuple[str, ...]] = ("_filters_set",)
     vectorised: ClassVar[bool] = True  # the member-axis law is in .members
+    # stage gains a sweep varies: per member, (N,) arrays in the member-axis law
+    member_params: ClassVar[tuple[str, ...]] = ("k", "c", "a", "gamma", "kappa", "l")
 
     def setup(self) -> None:
         n = self.p["n"]
@@ -141,6 +143,10 @@ class NussbaumDSC(Block):
         self._sl_xc, self._sl_q = slice(0, nf), slice(nf, nf + n)
         self._i_th, self._sl_xi = nf + n, slice(nf + n + 1, 3 * n)
         self._filters_set = False
+
+    def bind_member_parameters(self, singles: list[Block]) -> None:
+        for attr in ("_k", "_c", "_gamma", "_kappa", "_l", "_inv2a2"):
+            setattr(self, attr, [np.array([getattr(s, attr)[i] for s in singles]) for i in range(self.n)])
 
     def start(self, t0: float) -> None:
         self._filters_set = False if self.members is None else np.zeros(self.members, dtype=bool)
