@@ -83,6 +83,7 @@ def test_one_call_equals_n_single_evaluations(kind):
 # ---------------------------------------------------------------- member axis (state, events)
 PARAMS.update({
     "trigger.periodic": {"period": 0.1},
+    "trigger.beets": {"period": 0.05, "size": 3, "weight": 1.2},
     "trigger.send_on_delta": {"delta": 0.8},
     "trigger.relative_threshold": {"delta": 0.2, "m": 0.5},
     "trigger.relative_csch": {"mu0": 0.2, "mu1": 1.0, "n_errors": 2},
@@ -95,6 +96,7 @@ PARAMS.update({
 })
 # variants that take other branches of the same code
 VARIANTS = [
+    ("trigger.beets", {"period": 0.05, "size": 3, "select": [0, 1], "weight": [[2.0, 0.5], [0.5, 1.0]]}),
     ("reference.ode", {"family": "linear", "family_params": {"S": [[0.0, 1.0], [-2.0, -0.5]]}, "d0": [1.0, 0.0]}),
     ("trigger.send_on_delta", {"delta": 0.8, "size": 3}),
     ("trigger.send_on_delta", {"delta": 0.8, "size": 3, "norm": "inf"}),
@@ -105,7 +107,7 @@ VARIANTS = [
     ("controller.nussbaum_dsc", {"n": 3, "compensation": "off"}),
 ]
 # built-in blocks whose member axis must equal the one-run path bitwise
-BITWISE = {"gain", "controller.state_feedback", "fault.profile", "reference.ode", "trigger.periodic", "trigger.send_on_delta", "trigger.relative_threshold",
+BITWISE = {"trigger.beets", "gain", "controller.state_feedback", "fault.profile", "reference.ode", "trigger.periodic", "trigger.send_on_delta", "trigger.relative_threshold",
            "trigger.relative_csch", "controller.nussbaum_dsc"}
 
 

@@ -123,6 +123,10 @@ class Trigger(Block):
         fire = ~self._started  # type: ignore[operator]
         if not fire.all():
             fire |= self.condition_members(t) >= 0.0
+        self.transmit_members(t, fire)
+
+    def transmit_members(self, t: float, fire: np.ndarray) -> None:
+        """:meth:`transmit` for the members where ``fire`` (shape (N,), bool) is True."""
         if not fire.any():
             return
         idx = np.flatnonzero(fire)

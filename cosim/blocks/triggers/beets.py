@@ -37,7 +37,6 @@ class Beets(Trigger):
               "[0, .., n-1] = tracking error only", ""),
     )
     state_fields: ClassVar[tuple[str, ...]] = ("_held", "count", "_started", "_sides")
-    vectorised: ClassVar[bool] = False  # its quadratic forms are not yet written on a member axis
 
     def configure(self) -> None:
         period = self.p["period"]
@@ -63,7 +62,7 @@ class Beets(Trigger):
 
     def start(self, t0: float) -> None:
         super().start(t0)
-        self._sides = np.zeros(2)
+        self._sides = np.zeros(self.member_shape(2))
 
     def sides(self) -> tuple[float, float]:
         """(l_s' Omega l_s, chi' Omega chi) for the current input and held value."""
@@ -75,7 +74,27 @@ class Beets(Trigger):
         lhs, rhs = self.sides()
         return lhs - rhs
 
+    def sides_members(self) -> np.ndarray:
+        """:meth:`sides` of every member, shape (N, 2). Row by row: a quadratic form of a
+        stacked (N, k) array is a matrix product, not bitwise the one-run ``ls @ W @ ls``."""
+        chi = self.u.u[:, self._select]
+        ls = chi - self._held[:, self._select]
+        W = self._omega
+        return np.array([(float(a @ W @ a), float(c @ W @ c)) for a, c in zip(ls, chi)]).reshape(-1, 2)
+
+    def condition_members(self, t: float) -> np.ndarray:
+        sides = self.sides_members()
+        return sides[:, 0] - sides[:, 1]
+
     def output(self, t: float) -> None:
+        if self.members is not None:
+            if is_sample_hit(t, self._t0, self.period):
+                self._sides[...] = self.sides_members()
+                self.transmit_members(t, ~self._started | (self._sides[:, 0] > self._sides[:, 1]))  # type: ignore[operator]
+            self.y.y[:] = self._held
+            self.y.lhs[:, 0] = self._sides[:, 0]
+            self.y.rhs[:, 0] = self._sides[:, 1]
+            return
         if is_sample_hit(t, self._t0, self.period):
             lhs, rhs = self.sides()
             self._sides[:] = (lhs, rhs)
