@@ -9,6 +9,7 @@ from cosim.errors import ConfigError, FmuError
 
 _REAL_TYPES = ("Real", "Float64")
 _SETTABLE = ("parameter", "structuralParameter", "input")
+SUPPORTED = "cosim runs FMI 2.0 and 3.0 Co-Simulation and Model Exchange"
 
 
 @dataclass(frozen=True)
@@ -70,7 +71,7 @@ def _unit(variable: Any) -> str:
     return ""
 
 
-def read_interface(md: Any, where: str) -> FmuInterface:
+def read_interface(md: Any, where: str, kind: str = "co_simulation") -> FmuInterface:
     """Build an :class:`FmuInterface` from an FMPy ``ModelDescription``.
 
     Parameters
@@ -78,10 +79,13 @@ def read_interface(md: Any, where: str) -> FmuInterface:
     md : fmpy.model_description.ModelDescription
     where : str
         Name of the FMU for error messages.
+    kind : {"co_simulation", "model_exchange"}
+        The interface whose identifier and capabilities are read.
     """
     version = str(md.fmiVersion)
-    if md.coSimulation is None or not (version.startswith("2.") or version.startswith("3.")):
-        raise ConfigError(f"FMU '{where}' offers {offered(md)}; cosim runs FMI 2.0 and 3.0 Co-Simulation")
+    impl = md.coSimulation if kind == "co_simulation" else md.modelExchange
+    if impl is None or not (version.startswith("2.") or version.startswith("3.")):
+        raise ConfigError(f"FMU '{where}' offers {offered(md)}; {SUPPORTED}")
     inputs = [v for v in md.modelVariables if v.causality == "input" and _is_port(v)]
     outputs = [v for v in md.modelVariables if v.causality == "output" and _is_port(v)]
     unported = tuple(f"{v.name} ({v.type}{'[]' if v.dimensions else ''} {v.causality})"
@@ -104,7 +108,7 @@ def read_interface(md: Any, where: str) -> FmuInterface:
     return FmuInterface(
         model_name=str(md.modelName),
         fmi_version="2.0" if version.startswith("2.") else "3.0",
-        model_identifier=md.coSimulation.modelIdentifier,
+        model_identifier=impl.modelIdentifier,
         token=str(token),
         input_names=[v.name for v in inputs],
         output_names=[v.name for v in outputs],
@@ -112,7 +116,7 @@ def read_interface(md: Any, where: str) -> FmuInterface:
         output_refs=[int(v.valueReference) for v in outputs],
         units={v.name: _unit(v) for v in md.modelVariables},
         start_values=start,
-        can_rollback=bool(md.coSimulation.canGetAndSetFMUstate),
+        can_rollback=bool(impl.canGetAndSetFMUstate),
         output_feedthrough=feedthrough,
         default_step=float(step) if step is not None else None,
         settable={v.name: v for v in md.modelVariables if v.causality in _SETTABLE},

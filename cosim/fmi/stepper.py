@@ -93,15 +93,19 @@ class FmuStepper:
 
     Parameters
     ----------
-    slaves : list of FmuSlave
-        Already bound and set up (instance pointers exist).
+    slaves : list of FmuSlave or ModelExchangeSlave
+        Already bound and set up (instance pointers exist). Model Exchange slaves
+        (``model_exchange`` true) are advanced by their own ``do_step`` after the C call
+        (a Jacobi step: the order among FMUs does not matter).
     """
 
     def __init__(self, slaves: list[FmuSlave]) -> None:
         self.slaves = list(slaves)
-        self._n = len(self.slaves)
+        self._me = [s for s in self.slaves if getattr(s, "model_exchange", False)]
+        cs = [s for s in self.slaves if not getattr(s, "model_exchange", False)]
+        self._n = len(cs)
         self._array = (_CosimFmu * max(self._n, 1))()
-        self._paths = [s.fast_path() for s in self.slaves]
+        self._paths = [s.fast_path() for s in cs]
         for rec, fp in zip(self._array, self._paths):
             _fill(rec, fp)
         self._fn = _library().cosim_advance
@@ -119,17 +123,21 @@ class FmuStepper:
 
     def advance_grid(self, k: int) -> None:
         """Advance every FMU over grid step k, [t0 + k H, t0 + (k + 1) H]."""
-        where = self._grid_fn(*self._grid_args, k, self._status_ref)
+        where = self._grid_fn(*self._grid_args, k, self._status_ref) if self._n else -1
         if where >= 0:
             self._raise(where, self._t0.value + k * self._H.value)
+        for s in self._me:
+            s.do_step(self._t0.value + k * self._H.value, self._H.value)
 
     def advance(self, t: float, h: float) -> None:
         """Set inputs of, step and read outputs of every FMU over [t, t + h] (s)."""
         self._t.value = t
         self._h.value = h
-        where = self._fn(self._array, self._n, self._t, self._h, self._status_ref)
+        where = self._fn(self._array, self._n, self._t, self._h, self._status_ref) if self._n else -1
         if where >= 0:
             self._raise(where, t)
+        for s in self._me:
+            s.do_step(t, h)
 
     def _raise(self, where: int, t: float) -> None:
         """Interpret the call the C stepper reported (raises unless it was a Warning)."""

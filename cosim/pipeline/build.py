@@ -32,7 +32,8 @@ def build_system(system: SystemSpec, base_dir: Path, file: str = "",
             if isinstance(spec, FmuComponentSpec):
                 fmu = resolve_fmu(spec.fmu, base_dir)
                 comps[name] = FmuComponent(name, fmu, {**spec.parameters, **spec.start}, fmu_ref=spec.fmu,
-                                           tolerance=spec.tolerance, validate=spec.validate_)
+                                           tolerance=spec.tolerance, validate=spec.validate_,
+                                           interface=spec.interface)
             else:
                 assert isinstance(spec, BlockComponentSpec)
                 cls = block_class(spec.block, key=".".join(path + ("block",)))

@@ -96,6 +96,10 @@ def execute_runs(runs: Sequence[RunSpec], metrics: list[MetricSpec], verbose: bo
         except Exception:  # the one-run path reports it as it always does
             yield i, execute_run(run, metrics, verbose)
             continue
+        if any(getattr(f.slave, "model_exchange", False) for f in system.fmus()):
+            # cosim integrates a Model Exchange FMU in Python, one instance at a time
+            yield i, execute_run(run, metrics, verbose, system=system)
+            continue
         groups.setdefault(structure_key(system, run.experiment), []).append((i, run, system))
     for members in groups.values():
         size = options.members(members[0][2], members[0][1].experiment)

@@ -18,12 +18,13 @@ from cosim.pipeline.strict import Strict
 
 
 class FmuComponentSpec(Strict):
-    """An FMU instance: a model under ``fmus/`` or a path to any FMI 2.0/3.0 CS ``.fmu``."""
+    """An FMU instance: a model under ``fmus/`` or a path to any FMI 2.0/3.0 CS or ME ``.fmu``."""
 
     fmu: str = Field(description="model name under fmus/ or path to a .fmu (relative to the pipeline file)")
     parameters: dict[str, Any] = Field(default_factory=dict, description="parameter values set before initialisation")
     start: dict[str, Any] = Field(default_factory=dict, description="start values of variables, of the variable's type: number, true/false, Enumeration item name or number, text (inputs listed here may stay unconnected)")
     tolerance: float | None = Field(None, gt=0, description="relative tolerance passed to this FMU's set-up (default: experiment.tolerance, else the FMU's DefaultExperiment tolerance)")
+    interface: Literal["co_simulation", "model_exchange"] | None = Field(None, description="FMI interface to run: co_simulation (default when the FMU has it) or model_exchange (integrated by cosim with CVode; default when it is all the FMU has)")
     validate_: bool = Field(True, alias="validate", description="false: run an FMU whose modelDescription breaks the standard (one warning naming the first problem)")
 
     # `validate` would shadow BaseModel.validate, hence the alias
@@ -38,6 +39,8 @@ class FmuComponentSpec(Strict):
             doc["validate"] = False
         if doc.get("tolerance") is None:
             doc.pop("tolerance", None)
+        if doc.get("interface") is None:
+            doc.pop("interface", None)
         return doc
 
 

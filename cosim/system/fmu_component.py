@@ -11,7 +11,7 @@ from dataclasses import dataclass
 from typing import Any, Mapping
 
 from cosim.blocks.base import Port
-from cosim.fmi import FmuSlave
+from cosim.fmi import open_slave
 
 _ARRAY = re.compile(r"^(?P<base>.+)\[(?P<i>\d+)\]$")
 
@@ -61,14 +61,19 @@ class FmuComponent:
         Relative tolerance for the FMU's set-up (see :class:`~cosim.fmi.FmuSlave`).
     validate : bool
         False runs an FMU whose modelDescription breaks the standard.
+    interface : {"co_simulation", "model_exchange"}, optional
+        Which FMI interface runs it; None: Co-Simulation if the FMU has it, else Model
+        Exchange (integrated by cosim with CVode, see :class:`~cosim.fmi.ModelExchangeSlave`).
     """
 
     def __init__(self, name: str, fmu_path: Any, parameters: Mapping[str, Any] | None = None,
-                 fmu_ref: str = "", tolerance: float | None = None, validate: bool = True) -> None:
+                 fmu_ref: str = "", tolerance: float | None = None, validate: bool = True,
+                 interface: str | None = None) -> None:
         self.name = name
         self.fmu_ref = fmu_ref or str(fmu_path)
         self.parameters = dict(parameters or {})
-        self.slave = FmuSlave(fmu_path, name, self.parameters, tolerance=tolerance, validate=validate)
+        self.slave = open_slave(fmu_path, name, self.parameters, tolerance=tolerance, validate=validate,
+                                interface=interface)
         self.fmu_path = fmu_path
         self.in_layout = group_ports(self.slave.input_names, self.slave.units)
         self.out_layout = group_ports(self.slave.output_names, self.slave.units)

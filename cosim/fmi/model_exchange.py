@@ -1,0 +1,528 @@
+"""ModelExchangeSlave: a Model Exchange FMU (FMI 2.0 or 3.0) as a co-simulation slave.
+
+The FMU gives derivatives and event indicators; cosim integrates it over each
+communication step [t, t + h] with CVode (:mod:`cosim.fmi.cvode`, the SUNDIALS
+build inside FMPy), the way ``fmpy.simulate_fmu`` drives Model Exchange:
+
+- inputs are set at t and held over the step (as a Co-Simulation FMU holds
+  them); a change of inputs restarts CVode at t, and an event indicator whose
+  sign the new inputs flipped is an event at t;
+- CVode runs with a stop time at the next time event (``nextEventTime``) or at
+  t + h, whichever is first, and finds roots of the event indicators (state
+  events); ``completedIntegratorStep`` may ask for a step event;
+- at every event: event mode, ``newDiscreteStates`` / ``updateDiscreteStates``
+  until no new discrete states are needed, continuous-time mode, CVode restarted;
+- the step ends exactly at t + h, where the outputs are read.
+
+The adapter has the interface of :class:`~cosim.fmi.slave.FmuSlave` (bind,
+setup, set_inputs, get_outputs, do_step, FMU state, terminate, after_failure);
+:class:`~cosim.fmi.stepper.FmuStepper` advances it through :meth:`do_step`.
+Relative tolerance: the component's ``tolerance:``, else ``experiment.tolerance``,
+else the FMU's ``DefaultExperiment`` tolerance, else :data:`DEFAULT_TOLERANCE`;
+absolute tolerance per state: the relative one times the state's nominal value.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from ctypes import POINTER, byref, c_double, c_size_t, c_uint, c_void_p
+from pathlib import Path
+from types import TracebackType
+from typing import Any
+
+import numpy as np
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import FMU2Model
+from fmpy.fmi3 import FMU3Model
+
+from cosim.errors import ConfigError, FmiCallError, FmuError, FmuTerminated
+
+from .archive import extract_fmu
+from .callbacks import fmi2_callbacks, fmi3_log_callback
+from .cvode import CV_ROOT_RETURN, Cvode, CvodeError
+from .description import FmuInterface, read_interface
+from .parameters import apply_parameters, check_parameters
+from .slave import _check_platform, _model_description
+from .status import check_status
+
+DEFAULT_TOLERANCE = 1e-6  # CVode rtol when neither the pipeline nor the FMU gives one
+_EPS = 1e-12  # relative: two times this close are one instant (a time event at t + h is at t + h)
+_MAX_EVENTS = 1000  # events at one instant before the FMU is declared stuck
+
+Value = float | int | bool | str
+
+
+class SolverError(FmuError):
+    """CVode failed while integrating a Model Exchange FMU.
+
+    Attributes
+    ----------
+    fmu, function : str
+        Instance name, and ``"CVode"``.
+    time : float
+        Where the solver stopped, s.
+    """
+
+    def __init__(self, fmu: str, time: float, step_start: float, detail: str) -> None:
+        self.fmu, self.function, self.time = fmu, "CVode", time
+        super().__init__(f"FMU '{fmu}': CVode failed at t={time:.9g} s in the step from "
+                         f"t={step_start:.9g} s: {detail}")
+
+
+class ModelExchangeSlave:
+    """One instance of a Model Exchange FMU, integrated by cosim with CVode.
+
+    Parameters
+    ----------
+    path, instance_name, parameters, tolerance, validate
+        As for :class:`~cosim.fmi.slave.FmuSlave`; ``tolerance`` is CVode's relative
+        tolerance (also passed to the FMU's set-up).
+    """
+
+    model_exchange = True  # FmuStepper calls do_step() instead of the C stepper
+
+    def __init__(self, path: Path | str, instance_name: str,
+                 parameters: Mapping[str, Value] | None = None, tolerance: float | None = None,
+                 validate: bool = True) -> None:
+        self.path = Path(path)
+        self.instance_name = instance_name
+        if not self.path.is_file():
+            raise FmuError(f"FMU '{instance_name}': file {self.path} not found")
+        self._unzip = extract_fmu(self.path)
+        md = _model_description(self._unzip, instance_name, validate)
+        self.interface: FmuInterface = read_interface(md, instance_name, "model_exchange")
+        itf = self.interface
+        _check_platform(self.path, self._unzip, instance_name, itf.model_name)
+        self._own_tolerance = tolerance
+        self.model_name = itf.model_name
+        self.fmi_version = itf.fmi_version
+        self.input_names = list(itf.input_names)
+        self.output_names = list(itf.output_names)
+        self.units = dict(itf.units)
+        self.start_values = dict(itf.start_values)
+        self.can_rollback = itf.can_rollback
+        self.output_feedthrough = itf.output_feedthrough
+        self.default_step = itf.default_step
+        self.parameters = dict(parameters or {})
+        check_parameters(itf, self.parameters, instance_name)
+        self._nx = int(md.numberOfContinuousStates)
+        self._nz = int(md.numberOfEventIndicators or 0)
+        self._completed_step = bool(md.modelExchange.needsCompletedIntegratorStep)
+        self._is3 = self.fmi_version == "3.0"
+        cls = FMU3Model if self._is3 else FMU2Model
+        try:
+            self._fmu = cls(guid=itf.token, unzipDirectory=str(self._unzip),
+                            modelIdentifier=itf.model_identifier, instanceName=instance_name)
+        except Exception as exc:  # FMPy raises bare Exception for load failures
+            raise FmuError(f"FMU '{instance_name}': cannot load library: {exc}") from exc
+        p = "fmi3" if self._is3 else "fmi2"
+        names = {"set": f"{p}SetFloat64" if self._is3 else "fmi2SetReal",
+                 "get": f"{p}GetFloat64" if self._is3 else "fmi2GetReal",
+                 "time": f"{p}SetTime", "set_x": f"{p}SetContinuousStates",
+                 "dx": "fmi3GetContinuousStateDerivatives" if self._is3 else "fmi2GetDerivatives",
+                 "z": f"{p}GetEventIndicators", "get_x": f"{p}GetContinuousStates",
+                 "getst": f"{p}GetFMUState" if self._is3 else "fmi2GetFMUstate",
+                 "setst": f"{p}SetFMUState" if self._is3 else "fmi2SetFMUstate",
+                 "freest": f"{p}FreeFMUState" if self._is3 else "fmi2FreeFMUstate"}
+        self._names = names
+        # fresh function objects (dll[name]) so that FMPy's argtypes stay untouched
+        self._fn = {k: self._fmu.dll[n] for k, n in names.items()
+                    if k not in ("getst", "setst", "freest") or self.can_rollback}
+        self._c = c_void_p()
+        self._time = 0.0
+        self._t_arg = c_double(0.0)  # the time argument of fmiXSetTime, reused
+        nx = max(self._nx, 1)  # a model without states integrates a dummy one (as FMPy does)
+        self._x = np.zeros(nx)
+        self._x_ptr = self._x.ctypes.data_as(POINTER(c_double))
+        self._z = np.zeros(max(self._nz, 1))
+        self._z_prev = np.zeros_like(self._z)
+        self._z_ptr = self._z.ctypes.data_as(POINTER(c_double))
+        self._last_in = np.zeros(len(self.input_names))
+        self._changed = np.zeros(len(self.input_names), dtype=bool)
+        self._solver: Cvode | None = None
+        self._restart = True
+        self._next_event: float | None = None
+        self._step_start = 0.0
+        self._fault: tuple[str, int] | None = None  # FMI call that failed inside a CVode callback
+        self._inputs: np.ndarray | None = None
+        self._outputs: np.ndarray | None = None
+        self._states: dict[int, tuple[c_void_p, float, float | None]] = {}
+        self._instantiated = False
+        self._failed_status = 0
+        self._loaded = True
+
+    # ---- binding --------------------------------------------------------------------
+    def bind(self, inputs: np.ndarray, outputs: np.ndarray) -> None:
+        """Bind the float64 buffers of the inputs and outputs (see ``FmuSlave.bind``)."""
+        for label, arr, names in (("inputs", inputs, self.input_names),
+                                  ("outputs", outputs, self.output_names)):
+            if not isinstance(arr, np.ndarray) or arr.dtype != np.float64 or arr.ndim != 1 \
+                    or not arr.flags.c_contiguous or arr.shape[0] != len(names):
+                raise FmuError(
+                    f"FMU '{self.instance_name}': {label} buffer must be a C-contiguous float64 "
+                    f"1-D array of length {len(names)} ({', '.join(names)})")
+        self._inputs, self._outputs = inputs, outputs
+        n_in, n_out = len(self.input_names), len(self.output_names)
+        in_vr = (c_uint * max(n_in, 1))(*self.interface.input_refs)
+        out_vr = (c_uint * max(n_out, 1))(*self.interface.output_refs)
+        in_ptr = inputs.ctypes.data_as(POINTER(c_double))
+        out_ptr = outputs.ctypes.data_as(POINTER(c_double))
+        extra = (c_size_t(n_in),) if self._is3 else ()
+        self._set_args = (self._c, in_vr, c_size_t(n_in), in_ptr, *extra)
+        extra = (c_size_t(n_out),) if self._is3 else ()
+        self._get_args = (self._c, out_vr, c_size_t(n_out), out_ptr, *extra)
+        self._nx_arg, self._nz_arg = c_size_t(self._nx), c_size_t(self._nz)
+
+    # ---- life cycle -----------------------------------------------------------------
+    def setup(self, start_time: float, stop_time: float | None = None,
+              tolerance: float | None = None) -> None:
+        """Instantiate, initialize, settle the initial event and read the initial outputs.
+
+        Parameters are those of ``FmuSlave.setup`` (times in s).
+        """
+        tol = next((v for v in (self._own_tolerance, tolerance, self.interface.default_tolerance)
+                    if v is not None), DEFAULT_TOLERANCE)
+        self.rtol = float(tol)
+        if self._inputs is None:
+            raise FmuError(f"FMU '{self.instance_name}': bind() must be called before setup()")
+        fmu = self._fmu
+        t0 = float(start_time)
+        self._time = self._step_start = t0
+        try:
+            if self._is3:
+                self._log3 = fmi3_log_callback(self.instance_name)
+                fmu.instantiate(logMessage=self._log3)
+                self._instantiated = True
+                self._c.value = fmu.component
+                apply_parameters(fmu, self.interface, self.parameters)
+                fmu.enterInitializationMode(tolerance=tol, startTime=t0, stopTime=stop_time)
+            else:
+                self._callbacks = fmi2_callbacks(self.instance_name)
+                fmu.instantiate(callbacks=self._callbacks)
+                self._instantiated = True
+                self._c.value = fmu.component
+                fmu.setupExperiment(tolerance=tol, startTime=t0, stopTime=stop_time)
+                apply_parameters(fmu, self.interface, self.parameters)
+                fmu.enterInitializationMode()
+            if self.input_names:
+                self.set_inputs()
+                self._last_in[:] = self._inputs
+            fmu.exitInitializationMode()
+            self._settle(t0)  # the initialization event (the FMU is in event mode now)
+            self._read_states()
+            nominal = np.ones_like(self._x)
+            if self._nx:
+                fmu.getNominalsOfContinuousStates(nominal.ctypes.data_as(POINTER(c_double)), self._nx)
+            self._solver = Cvode(len(self._x), self._nz, self._rhs, self._roots, t0, self._x,
+                                 self.rtol, self.rtol * np.abs(nominal))
+        except FMICallException as exc:
+            status = int(getattr(exc, "status", 3))
+            self._note(status)
+            raise FmiCallError(self.instance_name, exc.function, t0, status) from exc
+        except (ConfigError, FmuError):
+            raise
+        except Exception as exc:  # FMPy's instantiate raises bare Exception
+            raise FmuError(f"FMU '{self.instance_name}': setup failed: {exc}") from exc
+        self._restart = False
+        self.get_outputs()
+
+    # ---- hot path -------------------------------------------------------------------
+    def set_inputs(self) -> None:
+        """Write the bound input buffer into the FMU (one SetReal/SetFloat64 call)."""
+        status = self._fn["set"](*self._set_args)
+        if status:
+            self._status(status, self._names["set"], self._time)
+
+    def get_outputs(self) -> None:
+        """Read the FMU outputs at its current time into the bound output buffer."""
+        status = self._fn["get"](*self._get_args)
+        if status:
+            self._status(status, self._names["get"], self._time)
+
+    def do_step(self, t: float, h: float) -> None:
+        """Set the inputs, integrate over [t, t + h] (s) with every event inside, read the outputs.
+
+        Raises
+        ------
+        FmiCallError
+            An FMI call returned Discard, Error, Fatal or Pending.
+        SolverError
+            CVode failed (names the FMU, the time and CVode's message).
+        FmuTerminated
+            The FMU asked to terminate the simulation at an event.
+        """
+        if self._solver is None:
+            raise FmuError(f"FMU '{self.instance_name}': setup() must be called before do_step()")
+        self._step_start = t
+        if t != self._time:  # a rollback or a jump: the solver's history is not this trajectory
+            self._set_time(t)
+            self._restart = True
+        if self.input_names:
+            self.set_inputs()
+            np.not_equal(self._inputs, self._last_in, out=self._changed)
+            if self._changed.any():
+                self._last_in[:] = self._inputs
+                self._restart = True
+                if self._nz and self._indicators_flipped():
+                    self._event(t)
+        self._integrate(t, t + h)
+        self.get_outputs()
+
+    def _integrate(self, t: float, t_end: float) -> None:
+        solver = self._solver
+        assert solver is not None
+        near = _EPS * max(1.0, abs(t_end))
+        time, same = t, 0
+        while True:
+            nxt = self._next_event
+            time_event = nxt is not None and nxt <= t_end + near
+            # a time event within `near` of t + h is handled at t + h, one in the past at once
+            t_stop = t_end if not time_event or nxt >= t_end - near else max(nxt, time)  # type: ignore[operator]
+            state_event = False
+            if t_stop - time > near:
+                if self._restart:
+                    self._read_states()
+                    solver.x[:] = self._x
+                    self._reinit(solver, time)
+                try:
+                    flag, reached = solver.advance(t_stop)
+                except CvodeError as exc:
+                    self._raise_solver(exc, time)
+                state_event = flag == CV_ROOT_RETURN
+                time = reached if state_event else t_stop
+                time_event = time_event and time == t_stop
+                self._set_time(time)
+                self._x[:] = solver.x
+                self._put_states()
+                same = 0
+            else:  # nothing to integrate over: the FMU's states stay as they are
+                time = t_stop
+                self._set_time(time)
+            step_event = self._completed() if self._completed_step else False
+            if state_event or time_event or step_event:
+                same += 1
+                if same > _MAX_EVENTS:
+                    raise SolverError(self.instance_name, time, t, f"more than {_MAX_EVENTS} events at one "
+                                      "instant (the FMU's next event time does not advance)")
+                self._event(time)
+            if time == t_end:
+                return
+
+    def _reinit(self, solver: Cvode, time: float) -> None:
+        try:
+            solver.reinit(time)
+        except CvodeError as exc:
+            self._raise_solver(exc, time)
+        self._restart = False
+
+    def _raise_solver(self, exc: CvodeError, time: float) -> None:
+        if self._fault is not None:
+            function, status = self._fault
+            self._fault = None
+            self._note(status)
+            raise FmiCallError(self.instance_name, function, self._time, status) from exc
+        raise SolverError(self.instance_name, self._time, time, str(exc)) from exc
+
+    # ---- events ---------------------------------------------------------------------
+    def _indicators_flipped(self) -> bool:
+        """True when an event indicator changed sign since the end of the last step."""
+        self._z_prev[:] = self._z
+        self._get_z()
+        return bool(np.any(np.signbit(self._z[:self._nz]) != np.signbit(self._z_prev[:self._nz])))
+
+    def _event(self, time: float) -> None:
+        """Event mode at ``time`` (s), the discrete states settled, back to continuous time."""
+        try:
+            self._fmu.enterEventMode()
+            self._settle(time)
+        except FMICallException as exc:
+            status = int(getattr(exc, "status", 3))
+            self._note(status)
+            raise FmiCallError(self.instance_name, exc.function, time, status) from exc
+        self._restart = True
+
+    def _settle(self, time: float) -> None:
+        """Event iteration (the FMU is in event mode), then continuous-time mode."""
+        fmu = self._fmu
+        update = fmu.updateDiscreteStates if self._is3 else fmu.newDiscreteStates
+        needed, terminate = True, False
+        while needed and not terminate:
+            needed, terminate, _, _, defined, nxt = update()
+        if terminate:
+            fn = "fmi3UpdateDiscreteStates" if self._is3 else "fmi2NewDiscreteStates"
+            raise FmuTerminated(self.instance_name, fn, self._step_start, time)
+        self._next_event = float(nxt) if defined else None
+        fmu.enterContinuousTimeMode()
+        if self._nz:
+            self._get_z()
+
+    def _completed(self) -> bool:
+        try:
+            enter, terminate = self._fmu.completedIntegratorStep()
+        except FMICallException as exc:
+            status = int(getattr(exc, "status", 3))
+            self._note(status)
+            raise FmiCallError(self.instance_name, exc.function, self._time, status) from exc
+        if terminate:
+            raise FmuTerminated(self.instance_name, "completedIntegratorStep", self._step_start, self._time)
+        return bool(enter)
+
+    # ---- FMI calls made from CVode's callbacks (ctypes pointers to CVode's vectors) --
+    def _rhs(self, t: float, y: Any, ydot: Any) -> int:
+        if not self._nx:
+            ydot[0] = 0.0
+            return 0
+        fn, c = self._fn, self._c
+        self._t_arg.value = t
+        status = fn["time"](c, self._t_arg)
+        if status > 1:
+            return self._callback_failed("time", status)
+        status = fn["set_x"](c, y, self._nx_arg)
+        if status > 1:
+            return self._callback_failed("set_x", status)
+        status = fn["dx"](c, ydot, self._nx_arg)
+        if status > 1:
+            return self._callback_failed("dx", status)
+        return 0
+
+    def _roots(self, t: float, y: Any, g: Any) -> int:
+        fn, c = self._fn, self._c
+        self._t_arg.value = t
+        status = fn["time"](c, self._t_arg)
+        if status > 1:
+            return self._callback_failed("time", status)
+        if self._nx:
+            status = fn["set_x"](c, y, self._nx_arg)
+            if status > 1:
+                return self._callback_failed("set_x", status)
+        status = fn["z"](c, g, self._nz_arg)
+        if status > 1:
+            return self._callback_failed("z", status)
+        return 0
+
+    def _callback_failed(self, key: str, status: int) -> int:
+        self._fault = (self._names[key], status)
+        return 1 if status == 2 else -1  # Discard: CVode retries with a smaller step
+
+    # ---- small FMI helpers -----------------------------------------------------------
+    def _set_time(self, t: float) -> None:
+        self._time = t
+        self._t_arg.value = t
+        status = self._fn["time"](self._c, self._t_arg)
+        if status:
+            self._status(status, self._names["time"], t)
+
+    def _read_states(self) -> None:
+        if self._nx:
+            status = self._fn["get_x"](self._c, self._x_ptr, self._nx_arg)
+            if status:
+                self._status(status, self._names["get_x"], self._time)
+        else:
+            self._x[:] = 1.0
+
+    def _put_states(self) -> None:
+        if self._nx:
+            status = self._fn["set_x"](self._c, self._x_ptr, self._nx_arg)
+            if status:
+                self._status(status, self._names["set_x"], self._time)
+
+    def _get_z(self) -> None:
+        status = self._fn["z"](self._c, self._z_ptr, self._nz_arg)
+        if status:
+            self._status(status, self._names["z"], self._time)
+
+    def _status(self, status: int, function: str, time: float) -> None:
+        self._note(status)
+        check_status(self.instance_name, function, time, status)
+
+    def _note(self, status: int) -> None:
+        if status >= 3 and status != 5:
+            self._failed_status = max(self._failed_status, status)
+
+    def after_failure(self, exc: FmuError) -> FmuTerminated | None:
+        """The request to end the simulation that ``exc`` is, or None for a failure."""
+        if isinstance(exc, FmuTerminated):
+            return exc
+        if isinstance(exc, FmiCallError):
+            self._note(exc.status)
+        return None
+
+    @property
+    def time(self) -> float:
+        """Time in s the FMU has reached."""
+        return self._time
+
+    # ---- FMU state ------------------------------------------------------------------
+    def get_state(self, into: c_void_p | None = None) -> c_void_p:
+        """Snapshot the FMU state (reusing ``into`` when given); see ``FmuSlave.get_state``."""
+        if not self.can_rollback:
+            raise FmuError(f"FMU '{self.instance_name}' cannot get and set its state")
+        handle = into if into is not None else c_void_p()
+        status = self._fn["getst"](self._c, byref(handle))
+        if status:
+            self._status(status, self._names["getst"], self._time)
+        self._states[id(handle)] = (handle, self._time, self._next_event)
+        return handle
+
+    def set_state(self, handle: c_void_p) -> None:
+        """Restore a state from :meth:`get_state` (time and next time event too)."""
+        status = self._fn["setst"](self._c, handle)
+        if status:
+            self._status(status, self._names["setst"], self._time)
+        entry = self._states.get(id(handle))
+        if entry is not None:
+            self._time, self._next_event = entry[1], entry[2]
+        self._restart = True  # CVode's history belongs to the abandoned trajectory
+        if self._nz:
+            self._get_z()
+
+    def free_state(self, handle: c_void_p) -> None:
+        """Release a state handle."""
+        if self._states.pop(id(handle), None) is None or not handle:
+            return
+        status = self._fn["freest"](self._c, byref(handle))
+        if status:
+            self._status(status, self._names["freest"], self._time)
+
+    def terminate(self) -> None:
+        """Terminate, free the instance and unload the library; idempotent.
+
+        After Error only the instance is freed, after Fatal no FMI call is made (as
+        ``FmuSlave.terminate``).
+        """
+        if not self._loaded:
+            return
+        fmu = self._fmu
+        try:
+            if self._solver is not None:
+                self._solver.free()
+            if self._instantiated and self._failed_status < 3:
+                for handle, _, _ in list(self._states.values()):
+                    try:
+                        self.free_state(handle)
+                    except FmiCallError:
+                        pass
+                try:
+                    fmu.terminate()
+                except Exception:  # a failed FMU may refuse; still free it
+                    pass
+                fmu.freeInstance()
+            elif self._instantiated and self._failed_status == 3:
+                fmu.freeInstance()
+            else:
+                fmu.freeLibrary()
+        finally:
+            self._solver = None
+            self._instantiated = False
+            self._loaded = False
+            self._states.clear()
+
+    def __enter__(self) -> ModelExchangeSlave:
+        return self
+
+    def __exit__(self, exc_type: type[BaseException] | None, exc: BaseException | None,
+                 tb: TracebackType | None) -> None:
+        self.terminate()
+
+    def __repr__(self) -> str:
+        return f"ModelExchangeSlave({self.instance_name!r}, {self.model_name!r}, FMI {self.fmi_version})"
