@@ -254,9 +254,12 @@ class ModelExchangeSlave:
         if self._solver is None:
             raise FmuError(f"FMU '{self.instance_name}': setup() must be called before do_step()")
         self._step_start = t
-        if t != self._time:  # a rollback or a jump: the solver's history is not this trajectory
+        if t != self._time:
+            # t_k + h and t_{k+1} = t0 + (k + 1) h may differ in the last bit: the same instant.
+            # Anything further is a jump (a rollback): the solver's history is not this trajectory.
+            if abs(t - self._time) > _EPS * max(1.0, abs(t)):
+                self._restart = True
             self._set_time(t)
-            self._restart = True
         if self.input_names:
             self.set_inputs()
             np.not_equal(self._inputs, self._last_in, out=self._changed)
