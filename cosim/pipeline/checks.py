@@ -276,11 +276,15 @@ def _fmu_component(run: RunSpec, name: str, comp: dict[str, Any], fmus: dict[str
         return None
     # the library is loaded once per instance name and set of names given (values do not
     # change the ports); loading finds a missing binary or an unloadable library
-    lkey = json.dumps(["fmu-load", name, comp["fmu"], sorted(values)])
+    lkey = json.dumps(["fmu-load", name, comp["fmu"], sorted(values), comp.get("interface")])
     if lkey in cache.components:
         return cache.components[lkey]
     try:
-        inst = FmuComponent(name, path, values, fmu_ref=comp["fmu"])
+        inst = FmuComponent(name, path, values, fmu_ref=comp["fmu"], interface=comp.get("interface"))
+    except ConfigError as exc:
+        where = "interface" if exc.key == f"{name}.interface" else "fmu"
+        placer.in_run(run, (*at, where), exc.message if where == "interface" else _one_line(exc))
+        inst = None
     except CosimError as exc:
         placer.in_run(run, (*at, "fmu"), _one_line(exc))
         inst = None

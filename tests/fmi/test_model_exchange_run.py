@@ -57,8 +57,9 @@ def test_each_plant_run_as_model_exchange_equals_its_cosimulation_build(model):
     assert isinstance(me_comp.slave, ModelExchangeSlave)
     me = _run(System({"p": me_comp}, []), 3.0, 0.01, record)
     np.testing.assert_array_equal(me.time, cs.time)
-    # CVode at rtol 1e-10 was measured within 1e-8 of RK4; 1e-6 of the range leaves a
-    # margin of 100, while a wrong state order, stale input or output is off by > 1e-3
+    # CVode at rtol 1e-10 was measured within 1.2e-7 of RK4 (CartPendulum; the others within
+    # 2e-9), relative to 1 + range; 1e-6 leaves a margin of 8, while a wrong state order,
+    # stale input or output is off by > 1e-3
     scale = 1.0 + np.ptp(cs.values, axis=0)
     assert np.all(np.abs(me.values - cs.values) <= 1e-6 * scale), np.abs(me.values - cs.values).max(axis=0)
     assert np.ptp(cs.values, axis=0).max() > 1e-2  # trajectories that move
@@ -69,9 +70,7 @@ def _closed_loop(interface: str) -> System:
     gain = block_class("gain")("ctrl", K=[[-4.0, -1.5]])
     bias = block_class("sum")("bias", signs="++")
     ref = block_class("constant")("ref", value=[1.0])
-    comps = {"p": _plant("MassSpringDamper", {"x0": 0.5}, interface), "ctrl": gain, "bias": bias, "ref": ref,
-             "mux": block_class("sum")("mux", signs="+", size=1)}
-    del comps["mux"]
+    comps = {"p": _plant("MassSpringDamper", {"x0": 0.5}, interface), "ctrl": gain, "bias": bias, "ref": ref}
     return System(comps, ["p.x -> ctrl.u[0]", "p.v -> ctrl.u[1]", "ctrl.y -> bias.u1", "ref.y -> bias.u2",
                           "bias.y -> p.F"])
 
@@ -80,8 +79,9 @@ def test_closed_loop_with_a_controller_block_model_exchange_equals_cosimulation(
     record = ("p.x", "p.v", "bias.y")
     cs = _run(_closed_loop("co_simulation"), 5.0, 0.01, record)
     me = _run(_closed_loop("model_exchange"), 5.0, 0.01, record)
-    # the input changes every step: CVode restarts at each communication point
-    np.testing.assert_allclose(me.values, cs.values, rtol=0, atol=1e-7)
+    # the input changes every step: CVode restarts at each communication point, and the
+    # local errors of 500 restarts add up: measured 8e-8
+    np.testing.assert_allclose(me.values, cs.values, rtol=0, atol=5e-7)
     # the loop settles where 4 x = 1 - 2 x (spring k = 2): x = 1/6
     assert cs.values[-1, 0] == pytest.approx(1.0 / 6.0, abs=1e-2)
     assert np.ptp(cs.values[:, 2]) > 0.5
@@ -102,7 +102,7 @@ def test_bouncing_ball_bounce_times_match_analytic(step):
     expected = _bounce_times(9.81, 0.7, 1.5, 20)
     expected = expected[expected < res.time[-1]]
     assert len(times) == len(expected) >= 9
-    # CVode's root at rtol 1e-10: measured 2e-9 s at the 9th bounce (errors compound)
+    # CVode's root at rtol 1e-10: measured 2.5e-9 s at the 9th bounce (errors compound)
     np.testing.assert_allclose(times, expected, rtol=0, atol=1e-8)
     assert h.min() >= -1e-9
     # between bounces h follows free fall from the last bounce: h = v_b (t - t_b) - g/2 (t - t_b)^2
@@ -110,7 +110,8 @@ def test_bouncing_ball_bounce_times_match_analytic(step):
     after = k >= 0
     tb_k, vb = expected[k[after]], 0.7 ** (k[after] + 1) * 9.81 * expected[0]
     dt = res.time[after] - tb_k
-    np.testing.assert_allclose(h[after], vb * dt - 0.5 * 9.81 * dt**2, rtol=0, atol=1e-7)
+    # measured 6e-10 m
+    np.testing.assert_allclose(h[after], vb * dt - 0.5 * 9.81 * dt**2, rtol=0, atol=1e-8)
 
 
 @pytest.mark.parametrize("model, start, names", [
@@ -125,10 +126,9 @@ def test_model_exchange_run_by_cosim_gives_what_fmpy_gives(model, start, names):
     res = _run(System({"p": comp}, []), 2.0, 0.01, tuple(f"p.{n}" for n in names))
     np.testing.assert_allclose(res.time, ref["time"], rtol=0, atol=1e-12)
     for j, n in enumerate(names):
-        # two CVode runs at rtol 1e-8 (FMPy without a stop time at output points):
-        # measured within 2e-6 of each other (the bouncing ball's velocity jumps at the
-        # bounce, where a root time off by 1e-9 s moves v by g 1e-9)
-        np.testing.assert_allclose(res.values[:, j], ref[n], rtol=0, atol=2e-5, err_msg=n)
+        # two CVode runs at rtol 1e-8 (FMPy integrates past the output points, cosim stops
+        # at each): measured within 8e-8 of each other
+        np.testing.assert_allclose(res.values[:, j], ref[n], rtol=0, atol=1e-6, err_msg=n)
 
 
 def _rewrite(src: Path, dst: Path, edit) -> Path:
@@ -197,7 +197,7 @@ def test_rollback_through_fmu_state_replays_the_same_step():
         assert s.time == pytest.approx(0.5, abs=1e-12)
         s.do_step(0.5, 0.03)
         s.do_step(0.53, 0.07)
-        np.testing.assert_allclose(out, first, rtol=0, atol=1e-7)
+        np.testing.assert_allclose(out, first, rtol=0, atol=1e-8)  # measured 1e-9
         assert first[2] == pytest.approx(_bounce_times(9.81, 0.7, 1.5, 1)[0], abs=1e-8)
         s.free_state(snap)
     finally:
