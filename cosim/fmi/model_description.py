@@ -206,7 +206,8 @@ def _more(problems: tuple[str, ...]) -> str:
 
 def _read(path: Path, validate: bool) -> FmuDescription:
     md, problems = read_validated(path, validate, path.name)
-    interface = read_interface(md, path.name)
+    # ports are the same whichever interface runs it; read the one a component would pick
+    interface = read_interface(md, path.name, "co_simulation" if md.coSimulation is not None else "model_exchange")
     platforms: tuple[str, ...] = ()
     if path.is_file() and path.suffix == ".fmu":
         from fmpy import supported_platforms

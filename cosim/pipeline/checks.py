@@ -169,7 +169,7 @@ def resolve_fmus(spec: PipelineSpec, base_dir: Path, placer: Placer) -> dict[str
             fmu = resolve_fmu(ref, base_dir)
             describe(fmu)
             found[ref] = fmu
-        except (FmuError, OSError) as exc:
+        except (FmuError, ConfigError, OSError) as exc:  # ConfigError: an interface cosim does not run
             placer.at(path, _one_line(exc))
     placer.raise_any()
     return found
