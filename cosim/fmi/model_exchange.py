@@ -28,7 +28,6 @@ from collections.abc import Mapping
 from ctypes import POINTER, byref, c_double, c_size_t, c_uint, c_void_p
 from pathlib import Path
 from types import TracebackType
-from typing import Any
 
 import numpy as np
 from fmpy.fmi1 import FMICallException
@@ -41,9 +40,9 @@ from .archive import extract_fmu
 from .callbacks import fmi2_callbacks, fmi3_log_callback
 from .cvode import CV_ROOT_RETURN, Cvode, CvodeError
 from .description import FmuInterface, read_interface
+from .me_calls import OdeCalls
 from .parameters import apply_parameters, check_parameters
 from .slave import _check_platform, _model_description
-from .status import check_status
 
 DEFAULT_TOLERANCE = 1e-6  # CVode rtol when neither the pipeline nor the FMU gives one
 _EPS = 1e-12  # relative: two times this close are one instant (a time event at t + h is at t + h)
@@ -115,35 +114,14 @@ class ModelExchangeSlave:
                             modelIdentifier=itf.model_identifier, instanceName=instance_name)
         except Exception as exc:  # FMPy raises bare Exception for load failures
             raise FmuError(f"FMU '{instance_name}': cannot load library: {exc}") from exc
-        p = "fmi3" if self._is3 else "fmi2"
-        names = {"set": f"{p}SetFloat64" if self._is3 else "fmi2SetReal",
-                 "get": f"{p}GetFloat64" if self._is3 else "fmi2GetReal",
-                 "time": f"{p}SetTime", "set_x": f"{p}SetContinuousStates",
-                 "dx": "fmi3GetContinuousStateDerivatives" if self._is3 else "fmi2GetDerivatives",
-                 "z": f"{p}GetEventIndicators", "get_x": f"{p}GetContinuousStates",
-                 "getst": f"{p}GetFMUState" if self._is3 else "fmi2GetFMUstate",
-                 "setst": f"{p}SetFMUState" if self._is3 else "fmi2SetFMUstate",
-                 "freest": f"{p}FreeFMUState" if self._is3 else "fmi2FreeFMUstate"}
-        self._names = names
-        # fresh function objects (dll[name]) so that FMPy's argtypes stay untouched
-        self._fn = {k: self._fmu.dll[n] for k, n in names.items()
-                    if k not in ("getst", "setst", "freest") or self.can_rollback}
-        self._c = c_void_p()
-        self._time = 0.0
-        self._t_arg = c_double(0.0)  # the time argument of fmiXSetTime, reused
-        nx = max(self._nx, 1)  # a model without states integrates a dummy one (as FMPy does)
-        self._x = np.zeros(nx)
-        self._x_ptr = self._x.ctypes.data_as(POINTER(c_double))
-        self._z = np.zeros(max(self._nz, 1))
-        self._z_prev = np.zeros_like(self._z)
-        self._z_ptr = self._z.ctypes.data_as(POINTER(c_double))
+        self._o = OdeCalls(self._fmu.dll, self._is3, instance_name, self._nx, self._nz, self.can_rollback,
+                           self._note)
         self._last_in = np.zeros(len(self.input_names))
         self._changed = np.zeros(len(self.input_names), dtype=bool)
         self._solver: Cvode | None = None
         self._restart = True
         self._next_event: float | None = None
         self._step_start = 0.0
-        self._fault: tuple[str, int] | None = None  # FMI call that failed inside a CVode callback
         self._inputs: np.ndarray | None = None
         self._outputs: np.ndarray | None = None
         self._states: dict[int, tuple[c_void_p, float, float | None]] = {}
@@ -168,10 +146,10 @@ class ModelExchangeSlave:
         in_ptr = inputs.ctypes.data_as(POINTER(c_double))
         out_ptr = outputs.ctypes.data_as(POINTER(c_double))
         extra = (c_size_t(n_in),) if self._is3 else ()
-        self._set_args = (self._c, in_vr, c_size_t(n_in), in_ptr, *extra)
+        self._set_args = (self._o.c, in_vr, c_size_t(n_in), in_ptr, *extra)
         extra = (c_size_t(n_out),) if self._is3 else ()
-        self._get_args = (self._c, out_vr, c_size_t(n_out), out_ptr, *extra)
-        self._nx_arg, self._nz_arg = c_size_t(self._nx), c_size_t(self._nz)
+        self._get_args = (self._o.c, out_vr, c_size_t(n_out), out_ptr, *extra)
+        self._set_fn, self._get_fn = self._o.fn["set"], self._o.fn["get"]
 
     # ---- life cycle -----------------------------------------------------------------
     def setup(self, start_time: float, stop_time: float | None = None,
@@ -187,20 +165,21 @@ class ModelExchangeSlave:
             raise FmuError(f"FMU '{self.instance_name}': bind() must be called before setup()")
         fmu = self._fmu
         t0 = float(start_time)
-        self._time = self._step_start = t0
+        o = self._o
+        o.time = self._step_start = t0
         try:
             if self._is3:
                 self._log3 = fmi3_log_callback(self.instance_name)
                 fmu.instantiate(logMessage=self._log3)
                 self._instantiated = True
-                self._c.value = fmu.component
+                o.c.value = fmu.component
                 apply_parameters(fmu, self.interface, self.parameters)
                 fmu.enterInitializationMode(tolerance=tol, startTime=t0, stopTime=stop_time)
             else:
                 self._callbacks = fmi2_callbacks(self.instance_name)
                 fmu.instantiate(callbacks=self._callbacks)
                 self._instantiated = True
-                self._c.value = fmu.component
+                o.c.value = fmu.component
                 fmu.setupExperiment(tolerance=tol, startTime=t0, stopTime=stop_time)
                 apply_parameters(fmu, self.interface, self.parameters)
                 fmu.enterInitializationMode()
@@ -209,11 +188,11 @@ class ModelExchangeSlave:
                 self._last_in[:] = self._inputs
             fmu.exitInitializationMode()
             self._settle(t0)  # the initialization event (the FMU is in event mode now)
-            self._read_states()
-            nominal = np.ones_like(self._x)
+            o.read_states()
+            nominal = np.ones_like(o.x)
             if self._nx:
                 fmu.getNominalsOfContinuousStates(nominal.ctypes.data_as(POINTER(c_double)), self._nx)
-            self._solver = Cvode(len(self._x), self._nz, self._rhs, self._roots, t0, self._x,
+            self._solver = Cvode(len(o.x), self._nz, o.rhs, o.roots, t0, o.x,
                                  self.rtol, self.rtol * np.abs(nominal))
         except FMICallException as exc:
             status = int(getattr(exc, "status", 3))
@@ -229,15 +208,15 @@ class ModelExchangeSlave:
     # ---- hot path -------------------------------------------------------------------
     def set_inputs(self) -> None:
         """Write the bound input buffer into the FMU (one SetReal/SetFloat64 call)."""
-        status = self._fn["set"](*self._set_args)
+        status = self._set_fn(*self._set_args)
         if status:
-            self._status(status, self._names["set"], self._time)
+            self._o.status(status, "set", self._o.time)
 
     def get_outputs(self) -> None:
         """Read the FMU outputs at its current time into the bound output buffer."""
-        status = self._fn["get"](*self._get_args)
+        status = self._get_fn(*self._get_args)
         if status:
-            self._status(status, self._names["get"], self._time)
+            self._o.status(status, "get", self._o.time)
 
     def do_step(self, t: float, h: float) -> None:
         """Set the inputs, integrate over [t, t + h] (s) with every event inside, read the outputs.
@@ -253,26 +232,29 @@ class ModelExchangeSlave:
         """
         if self._solver is None:
             raise FmuError(f"FMU '{self.instance_name}': setup() must be called before do_step()")
+        o = self._o
         self._step_start = t
-        if t != self._time:
+        if t != o.time:
             # t_k + h and t_{k+1} = t0 + (k + 1) h may differ in the last bit: the same instant.
             # Anything further is a jump (a rollback): the solver's history is not this trajectory.
-            if abs(t - self._time) > _EPS * max(1.0, abs(t)):
+            if abs(t - o.time) > _EPS * max(1.0, abs(t)):
                 self._restart = True
-            self._set_time(t)
+            o.set_time(t)
         if self.input_names:
+            o.indicators(previous=True)
             self.set_inputs()
             np.not_equal(self._inputs, self._last_in, out=self._changed)
             if self._changed.any():
                 self._last_in[:] = self._inputs
                 self._restart = True
-                if self._nz and self._indicators_flipped():
+                o.indicators()
+                if o.flipped():  # the new inputs cross a switching surface: an event at t
                     self._event(t)
         self._integrate(t, t + h)
         self.get_outputs()
 
     def _integrate(self, t: float, t_end: float) -> None:
-        solver = self._solver
+        solver, o = self._solver, self._o
         assert solver is not None
         near = _EPS * max(1.0, abs(t_end))
         time, same = t, 0
@@ -284,8 +266,8 @@ class ModelExchangeSlave:
             state_event = False
             if t_stop - time > near:
                 if self._restart:
-                    self._read_states()
-                    solver.x[:] = self._x
+                    o.read_states()
+                    solver.x[:] = o.x
                     self._reinit(solver, time)
                 try:
                     flag, reached = solver.advance(t_stop)
@@ -294,13 +276,13 @@ class ModelExchangeSlave:
                 state_event = flag == CV_ROOT_RETURN
                 time = reached if state_event else t_stop
                 time_event = time_event and time == t_stop
-                self._set_time(time)
-                self._x[:] = solver.x
-                self._put_states()
+                o.set_time(time)
+                o.x[:] = solver.x
+                o.put_states()
                 same = 0
             else:  # nothing to integrate over: the FMU's states stay as they are
                 time = t_stop
-                self._set_time(time)
+                o.set_time(time)
             step_event = self._completed() if self._completed_step else False
             if state_event or time_event or step_event:
                 same += 1
@@ -319,20 +301,14 @@ class ModelExchangeSlave:
         self._restart = False
 
     def _raise_solver(self, exc: CvodeError, time: float) -> None:
-        if self._fault is not None:
-            function, status = self._fault
-            self._fault = None
+        o = self._o
+        if o.fault is not None:
+            (function, status), o.fault = o.fault, None
             self._note(status)
-            raise FmiCallError(self.instance_name, function, self._time, status) from exc
-        raise SolverError(self.instance_name, self._time, time, str(exc)) from exc
+            raise FmiCallError(self.instance_name, function, o.time, status) from exc
+        raise SolverError(self.instance_name, o.time, time, str(exc)) from exc
 
     # ---- events ---------------------------------------------------------------------
-    def _indicators_flipped(self) -> bool:
-        """True when an event indicator changed sign since the end of the last step."""
-        self._z_prev[:] = self._z
-        self._get_z()
-        return bool(np.any(np.signbit(self._z[:self._nz]) != np.signbit(self._z_prev[:self._nz])))
-
     def _event(self, time: float) -> None:
         """Event mode at ``time`` (s), the discrete states settled, back to continuous time."""
         try:
@@ -356,8 +332,6 @@ class ModelExchangeSlave:
             raise FmuTerminated(self.instance_name, fn, self._step_start, time)
         self._next_event = float(nxt) if defined else None
         fmu.enterContinuousTimeMode()
-        if self._nz:
-            self._get_z()
 
     def _completed(self) -> bool:
         try:
@@ -365,78 +339,11 @@ class ModelExchangeSlave:
         except FMICallException as exc:
             status = int(getattr(exc, "status", 3))
             self._note(status)
-            raise FmiCallError(self.instance_name, exc.function, self._time, status) from exc
+            raise FmiCallError(self.instance_name, exc.function, self._o.time, status) from exc
         if terminate:
-            raise FmuTerminated(self.instance_name, "completedIntegratorStep", self._step_start, self._time)
+            fn = "fmi3CompletedIntegratorStep" if self._is3 else "fmi2CompletedIntegratorStep"
+            raise FmuTerminated(self.instance_name, fn, self._step_start, self._o.time)
         return bool(enter)
-
-    # ---- FMI calls made from CVode's callbacks (ctypes pointers to CVode's vectors) --
-    def _rhs(self, t: float, y: Any, ydot: Any) -> int:
-        if not self._nx:
-            ydot[0] = 0.0
-            return 0
-        fn, c = self._fn, self._c
-        self._t_arg.value = t
-        status = fn["time"](c, self._t_arg)
-        if status > 1:
-            return self._callback_failed("time", status)
-        status = fn["set_x"](c, y, self._nx_arg)
-        if status > 1:
-            return self._callback_failed("set_x", status)
-        status = fn["dx"](c, ydot, self._nx_arg)
-        if status > 1:
-            return self._callback_failed("dx", status)
-        return 0
-
-    def _roots(self, t: float, y: Any, g: Any) -> int:
-        fn, c = self._fn, self._c
-        self._t_arg.value = t
-        status = fn["time"](c, self._t_arg)
-        if status > 1:
-            return self._callback_failed("time", status)
-        if self._nx:
-            status = fn["set_x"](c, y, self._nx_arg)
-            if status > 1:
-                return self._callback_failed("set_x", status)
-        status = fn["z"](c, g, self._nz_arg)
-        if status > 1:
-            return self._callback_failed("z", status)
-        return 0
-
-    def _callback_failed(self, key: str, status: int) -> int:
-        self._fault = (self._names[key], status)
-        return 1 if status == 2 else -1  # Discard: CVode retries with a smaller step
-
-    # ---- small FMI helpers -----------------------------------------------------------
-    def _set_time(self, t: float) -> None:
-        self._time = t
-        self._t_arg.value = t
-        status = self._fn["time"](self._c, self._t_arg)
-        if status:
-            self._status(status, self._names["time"], t)
-
-    def _read_states(self) -> None:
-        if self._nx:
-            status = self._fn["get_x"](self._c, self._x_ptr, self._nx_arg)
-            if status:
-                self._status(status, self._names["get_x"], self._time)
-        else:
-            self._x[:] = 1.0
-
-    def _put_states(self) -> None:
-        if self._nx:
-            status = self._fn["set_x"](self._c, self._x_ptr, self._nx_arg)
-            if status:
-                self._status(status, self._names["set_x"], self._time)
-
-    def _get_z(self) -> None:
-        status = self._fn["z"](self._c, self._z_ptr, self._nz_arg)
-        if status:
-            self._status(status, self._names["z"], self._time)
-
-    def _status(self, status: int, function: str, time: float) -> None:
-        self._note(status)
-        check_status(self.instance_name, function, time, status)
 
     def _note(self, status: int) -> None:
         if status >= 3 and status != 5:
@@ -453,7 +360,7 @@ class ModelExchangeSlave:
     @property
     def time(self) -> float:
         """Time in s the FMU has reached."""
-        return self._time
+        return self._o.time
 
     # ---- FMU state ------------------------------------------------------------------
     def get_state(self, into: c_void_p | None = None) -> c_void_p:
@@ -461,31 +368,29 @@ class ModelExchangeSlave:
         if not self.can_rollback:
             raise FmuError(f"FMU '{self.instance_name}' cannot get and set its state")
         handle = into if into is not None else c_void_p()
-        status = self._fn["getst"](self._c, byref(handle))
+        status = self._o.fn["getst"](self._o.c, byref(handle))
         if status:
-            self._status(status, self._names["getst"], self._time)
-        self._states[id(handle)] = (handle, self._time, self._next_event)
+            self._o.status(status, "getst", self._o.time)
+        self._states[id(handle)] = (handle, self._o.time, self._next_event)
         return handle
 
     def set_state(self, handle: c_void_p) -> None:
         """Restore a state from :meth:`get_state` (time and next time event too)."""
-        status = self._fn["setst"](self._c, handle)
+        status = self._o.fn["setst"](self._o.c, handle)
         if status:
-            self._status(status, self._names["setst"], self._time)
+            self._o.status(status, "setst", self._o.time)
         entry = self._states.get(id(handle))
         if entry is not None:
-            self._time, self._next_event = entry[1], entry[2]
+            self._o.time, self._next_event = entry[1], entry[2]
         self._restart = True  # CVode's history belongs to the abandoned trajectory
-        if self._nz:
-            self._get_z()
 
     def free_state(self, handle: c_void_p) -> None:
         """Release a state handle."""
         if self._states.pop(id(handle), None) is None or not handle:
             return
-        status = self._fn["freest"](self._c, byref(handle))
+        status = self._o.fn["freest"](self._o.c, byref(handle))
         if status:
-            self._status(status, self._names["freest"], self._time)
+            self._o.status(status, "freest", self._o.time)
 
     def terminate(self) -> None:
         """Terminate, free the instance and unload the library; idempotent.
