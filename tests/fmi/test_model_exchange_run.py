@@ -207,3 +207,30 @@ def test_rollback_through_fmu_state_replays_the_same_step():
 def test_cosimulation_slave_is_unchanged_by_default():
     comp = FmuComponent("p", build_fmu("MassSpringDamper"), {"x0": 1.0})
     assert type(comp.slave) is FmuSlave
+
+
+def test_event_location_rolls_a_model_exchange_plant_back_and_finds_the_crossing():
+    from scipy.optimize import brentq
+
+    m, c, k, delta = 1.0, 0.5, 2.0, 0.3
+    zw = c / (2 * m)
+    wd = np.sqrt(k / m - zw**2)
+
+    def free(t):  # m x'' + c x' + k x = 0, x(0) = 1, x'(0) = 0
+        return np.exp(-zw * t) * (np.cos(wd * t) + zw / wd * np.sin(wd * t))
+
+    comps = {"plant": FmuComponent("plant", build_fmu("MassSpringDamper"), {"m": m, "c": c, "k": k, "x0": 1.0},
+                                   tolerance=1e-12, interface="model_exchange"),
+             "zero": block_class("constant")("zero", value=[0.0]),
+             "trig": block_class("trigger.send_on_delta")("trig", delta=delta)}
+    res = Master(System(comps, ["zero.y -> plant.F", "plant.x -> trig.u"]),
+                 Experiment(stop=1.5, step=0.1, record=("plant.x", "trig.y"))).run()
+    times = res.event_times("trig", "transmit")
+    t1 = brentq(lambda t: free(t) - (1.0 - delta), 1e-6, 1.5, xtol=1e-15)
+    t2 = brentq(lambda t: free(t) - (1.0 - 2 * delta), t1 + 1e-9, 1.5, xtol=1e-15)
+    # every bisection probe restarts CVode from a rolled-back state; at rtol 1e-12 the
+    # crossings were measured within 6e-10 s (the CS build: 1.3e-9 s), x within 2e-11
+    assert abs(times[1] - t1) < 1e-8 and abs(times[2] - t2) < 1e-8, (times, t1, t2)
+    assert min(abs(times[1] - j * 0.1) for j in range(16)) > 1e-3  # not a grid point
+    assert all(e.localized for e in res.events)
+    assert np.abs(res.signal("plant.x[0]") - free(res.time)).max() < 1e-9
