@@ -59,7 +59,7 @@ class SolverError(FmuError):
     fmu, function : str
         Instance name, and ``"CVode"``.
     time : float
-        Where the solver stopped, s.
+        Start of the integration that failed (the step's start or its last event), s.
     """
 
     def __init__(self, fmu: str, time: float, step_start: float, detail: str) -> None:
@@ -306,7 +306,7 @@ class ModelExchangeSlave:
             (function, status), o.fault = o.fault, None
             self._note(status)
             raise FmiCallError(self.instance_name, function, o.time, status) from exc
-        raise SolverError(self.instance_name, o.time, time, str(exc)) from exc
+        raise SolverError(self.instance_name, time, self._step_start, str(exc)) from exc
 
     # ---- events ---------------------------------------------------------------------
     def _event(self, time: float) -> None:
