@@ -24,6 +24,7 @@ absolute tolerance per state: the relative one times the state's nominal value.
 
 from __future__ import annotations
 
+import logging
 from collections.abc import Mapping
 from ctypes import POINTER, byref, c_double, c_size_t, c_uint, c_void_p
 from pathlib import Path
@@ -42,7 +43,9 @@ from .cvode import CV_ROOT_RETURN, Cvode, CvodeError
 from .description import FmuInterface, read_interface
 from .me_calls import OdeCalls
 from .parameters import apply_parameters, check_parameters
-from .slave import _check_platform, _model_description
+from .slave import _WARNED, _check_platform, _model_description
+
+log = logging.getLogger(__name__)
 
 DEFAULT_TOLERANCE = 1e-6  # CVode rtol when neither the pipeline nor the FMU gives one
 _EPS = 1e-12  # relative: two times this close are one instant (a time event at t + h is at t + h)
@@ -92,6 +95,10 @@ class ModelExchangeSlave:
         self.interface: FmuInterface = read_interface(md, instance_name, "model_exchange")
         itf = self.interface
         _check_platform(self.path, self._unzip, instance_name, itf.model_name)
+        if itf.unported and str(self._unzip) not in _WARNED:
+            _WARNED.add(str(self._unzip))
+            log.warning("FMU '%s' (%s): not ports yet (only Float64 scalars are), neither connected nor "
+                        "recorded: %s", instance_name, itf.model_name, ", ".join(itf.unported))
         self._own_tolerance = tolerance
         self.model_name = itf.model_name
         self.fmi_version = itf.fmi_version
