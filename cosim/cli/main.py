@@ -58,6 +58,8 @@ def check(pipeline: Path, sets: tuple[str, ...], as_json: bool, max_runs: int) -
     if as_json:
         click.echo(json.dumps(info))
     else:
+        for line in info["unconnected"]:
+            click.echo(line)
         click.echo(f"{pipeline}: ok ({info['pipeline']}: {info['runs']} run(s), "
                    f"variants {', '.join(info['variants'])})")
 

@@ -8,7 +8,26 @@ from typing import Any
 from cosim.errors import ConfigError, FmuError
 
 _REAL_TYPES = ("Real", "Float64")
+# every type carried on the float64 bus: integers exactly up to 2**53, Booleans as 0/1
+PORT_TYPES = ("Real", "Float64", "Float32", "Integer", "Enumeration", "Boolean", "Int8", "UInt8",
+              "Int16", "UInt16", "Int32", "UInt32", "Int64", "UInt64")
 _SETTABLE = ("parameter", "structuralParameter", "input")
+
+
+def start_number(v: Any) -> float | None:
+    """A variable's declared start value as the float64 the bus carries, None if it has none.
+
+    Booleans are 1.0 / 0.0; String, Binary and Clock variables have no number.
+    """
+    raw = getattr(v, "start", None)
+    if raw is None or v.type not in PORT_TYPES:
+        return None
+    if v.type == "Boolean":
+        return 1.0 if str(raw).strip().lower() in ("true", "1") else 0.0
+    try:
+        return float(raw)
+    except (TypeError, ValueError):
+        return None
 
 
 @dataclass(frozen=True)
@@ -21,13 +40,17 @@ class FmuInterface:
         From the model description; ``fmi_version`` is ``"2.0"`` or ``"3.0"``,
         ``token`` is the GUID (FMI 2.0) or instantiation token (FMI 3.0).
     input_names, output_names : list of str
-        Real / Float64 scalar variables with causality input / output, declared order.
+        Scalar variables with causality input / output of a type in :data:`PORT_TYPES`:
+        the Float64 (Real) ones first, then the others, each in declared order (the C
+        stepper sets and gets the Float64 ones in one call, the others in typed groups).
     input_refs, output_refs : list of int
         Their value references.
+    input_types, output_types : tuple of str
+        Their FMI types (``Real``, ``Integer``, ``Boolean``, ``Int8``, ...).
     units : dict
         Variable name -> unit string ('' if none), for every variable.
     start_values : dict
-        Declared start values (float) of the inputs and outputs that have one.
+        Declared start values (float; Booleans 1.0/0.0) of the inputs and outputs that have one.
     can_rollback : bool
         ``canGetAndSetFMUstate``.
     output_feedthrough : bool
@@ -37,10 +60,14 @@ class FmuInterface:
     settable : dict
         Name -> FMPy variable, for every parameter and input that can be set.
     unported : tuple of str
-        Inputs and outputs that cannot be ports yet (not Float64 scalars), as
+        Inputs and outputs that cannot be ports (String, Binary, Clock, arrays), as
         ``"name (Type causality)"``; their start values can still be set.
     default_tolerance : float or None
         ``DefaultExperiment/@tolerance`` (relative).
+    input_types, output_types : tuple of str
+        The FMI type of each input / output (see above).
+    variables : dict
+        Name -> FMPy variable, for every model variable (what ``record:`` may read).
     """
 
     model_name: str
@@ -59,6 +86,9 @@ class FmuInterface:
     settable: dict[str, Any] = field(repr=False)
     unported: tuple[str, ...] = ()
     default_tolerance: float | None = None
+    input_types: tuple[str, ...] = ()
+    output_types: tuple[str, ...] = ()
+    variables: dict[str, Any] = field(default_factory=dict, repr=False)
 
 
 def _unit(variable: Any) -> str:
@@ -82,14 +112,15 @@ def read_interface(md: Any, where: str) -> FmuInterface:
     version = str(md.fmiVersion)
     if md.coSimulation is None or not (version.startswith("2.") or version.startswith("3.")):
         raise ConfigError(f"FMU '{where}' offers {offered(md)}; cosim runs FMI 2.0 and 3.0 Co-Simulation")
-    inputs = [v for v in md.modelVariables if v.causality == "input" and _is_port(v)]
-    outputs = [v for v in md.modelVariables if v.causality == "output" and _is_port(v)]
+    inputs = _float64_first([v for v in md.modelVariables if v.causality == "input" and _is_port(v)])
+    outputs = _float64_first([v for v in md.modelVariables if v.causality == "output" and _is_port(v)])
     unported = tuple(f"{v.name} ({v.type}{'[]' if v.dimensions else ''} {v.causality})"
                      for v in md.modelVariables if v.causality in ("input", "output") and not _is_port(v))
     start = {}
     for v in inputs + outputs:
-        if v.start is not None:
-            start[v.name] = float(v.start)
+        number = start_number(v)
+        if number is not None:
+            start[v.name] = number
     input_set = {id(v) for v in md.modelVariables if v.causality == "input"}
     feedthrough = False
     for unknown in md.outputs:
@@ -118,11 +149,19 @@ def read_interface(md: Any, where: str) -> FmuInterface:
         settable={v.name: v for v in md.modelVariables if v.causality in _SETTABLE},
         unported=unported,
         default_tolerance=float(tol) if tol is not None else None,
+        input_types=tuple(str(v.type) for v in inputs),
+        output_types=tuple(str(v.type) for v in outputs),
+        variables={v.name: v for v in md.modelVariables},
     )
 
 
 def _is_port(v: Any) -> bool:
-    return v.type in _REAL_TYPES and not v.dimensions
+    return v.type in PORT_TYPES and not v.dimensions
+
+
+def _float64_first(variables: list[Any]) -> list[Any]:
+    # an FMU of Float64 ports only keeps its declared order (and its bus layout)
+    return [v for v in variables if v.type in _REAL_TYPES] + [v for v in variables if v.type not in _REAL_TYPES]
 
 
 def offered(md: Any) -> str:

@@ -29,12 +29,12 @@ from fmpy.fmi3 import FMU3Slave
 from cosim.errors import ConfigError, FmiCallError, FmuError, FmuTerminated
 
 from .archive import extract_fmu
-from .description import FmuInterface, read_interface
+from .description import PORT_TYPES, FmuInterface, read_interface
 from .model_description import read_validated
 from .parameters import apply_parameters, check_parameters
 from .callbacks import fmi2_callbacks, fmi3_log_callback
 from .status import check_status
-from .stepper import FmuStepper
+from .stepper import FmuStepper, SingleFmu, TypedGroup, c_groups
 
 log = logging.getLogger(__name__)
 
@@ -63,6 +63,13 @@ class FastPath:
         The bound buffers (shapes (n_in,), (n_out,)).
     t_cell, h_cell : c_double
         The adapter's record of the last step [t, t + h] in s, written by the stepper.
+    n_in_f64, n_out_f64 : int
+        How many leading elements of ``inputs`` / ``outputs`` are Float64 scalars (one
+        SetReal/GetReal call with ``in_vr`` / ``out_vr``); the rest are typed groups.
+    in_groups, out_groups : tuple of TypedGroup
+        The typed setter / getter calls, in the order the C stepper makes them.
+    c_in_groups, c_out_groups
+        Their ``CosimGroup`` ctypes arrays (None when there are none).
     """
 
     instance_name: str
@@ -80,6 +87,37 @@ class FastPath:
     outputs: np.ndarray
     t_cell: c_double
     h_cell: c_double
+    n_in_f64: int = -1
+    n_out_f64: int = -1
+    in_groups: tuple[TypedGroup, ...] = ()
+    out_groups: tuple[TypedGroup, ...] = ()
+    c_in_groups: Any = None
+    c_out_groups: Any = None
+
+    def __post_init__(self) -> None:
+        # a fast path of Float64 ports only (e.g. built by another adapter) sets none of these
+        if self.n_in_f64 < 0:
+            object.__setattr__(self, "n_in_f64", int(self.inputs.size))
+        if self.n_out_f64 < 0:
+            object.__setattr__(self, "n_out_f64", int(self.outputs.size))
+
+
+# FMI type -> (element type code of csrc/stepper.c, function suffix), per FMI version;
+# FMI 2.0 Enumerations are set and got as Integer, FMI 3.0 ones as Int64
+_FMI2_TYPES = {"Real": (0, "Real"), "Integer": (6, "Integer"), "Enumeration": (6, "Integer"),
+               "Boolean": (10, "Boolean")}
+_FMI3_TYPES = {"Float64": (0, "Float64"), "Float32": (1, "Float32"), "Int8": (2, "Int8"), "UInt8": (3, "UInt8"),
+               "Int16": (4, "Int16"), "UInt16": (5, "UInt16"), "Int32": (6, "Int32"), "UInt32": (7, "UInt32"),
+               "Int64": (8, "Int64"), "UInt64": (9, "UInt64"), "Enumeration": (8, "Int64"),
+               "Boolean": (11, "Boolean")}
+_FLOAT64 = ("Real", "Float64")
+
+
+def _leading_float64(types: list[str]) -> int:
+    n = 0
+    while n < len(types) and types[n] in _FLOAT64:
+        n += 1
+    return n
 
 
 _DESCRIPTIONS: dict[tuple[str, bool], tuple[Any, tuple[str, ...]]] = {}
@@ -147,13 +185,19 @@ class FmuSlave:
         _check_platform(self.path, self._unzip, instance_name, itf.model_name)
         if itf.unported and str(self._unzip) not in _WARNED:
             _WARNED.add(str(self._unzip))
-            log.warning("FMU '%s' (%s): not ports yet (only Float64 scalars are), neither connected nor "
+            log.warning("FMU '%s' (%s): not ports (String, Binary, Clock and array variables are not), "
+                        "neither connected nor "
                         "recorded: %s", instance_name, itf.model_name, ", ".join(itf.unported))
         self._own_tolerance = tolerance
         self.model_name = itf.model_name
         self.fmi_version = itf.fmi_version
         self.input_names = list(itf.input_names)
         self.output_names = list(itf.output_names)
+        self.input_types = list(itf.input_types)
+        self.output_types = list(itf.output_types)
+        self._input_refs = list(itf.input_refs)
+        self._output_refs = list(itf.output_refs)
+        self.readouts: list[str] = []  # variables read after each step that are no outputs
         self.units = dict(itf.units)
         self.start_values = dict(itf.start_values)
         self.can_rollback = itf.can_rollback
@@ -193,6 +237,40 @@ class FmuSlave:
         self._failed_status = 0  # worst status above Discard returned so far (Error 3, Fatal 4)
         self._loaded = True
         self._own_stepper: FmuStepper | None = None  # for do_step(); built on first use
+        self._in_groups: list[tuple[TypedGroup, int, Any, list[int]]] = []
+        self._out_groups: list[tuple[TypedGroup, int, Any, list[int]]] = []
+        self._c_in_groups: Any = None
+        self._c_out_groups: Any = None
+        self._single: SingleFmu | None = None  # set/get through typed groups, when there are any
+
+    def add_readouts(self, names: list[str]) -> None:
+        """Read these variables (locals, states, parameters, ...) with the outputs, after every step.
+
+        They are appended to :attr:`output_names` (so the output buffer given to
+        :meth:`bind` is longer) and read through the same C call as the outputs.
+        Call before :meth:`bind`.
+
+        Raises
+        ------
+        ConfigError
+            A name is no variable of the FMU, or one whose type cannot be carried as a number.
+        """
+        for name in names:
+            if name in self.output_names:
+                continue
+            v = self.interface.variables.get(name)
+            if v is None:
+                raise ConfigError(f"FMU '{self.instance_name}' ({self.model_name}) has no variable '{name}'")
+            if v.type not in PORT_TYPES or v.dimensions:
+                kind = f"{v.type}{'[]' if v.dimensions else ''}"
+                raise ConfigError(f"FMU '{self.instance_name}': variable '{name}' is a {kind} variable; only "
+                                  f"numeric and Boolean scalars can be recorded")
+            self.output_names.append(name)
+            self.output_types.append(str(v.type))
+            self._output_refs.append(int(v.valueReference))
+            self.readouts.append(name)
+            if name not in self.units:
+                self.units[name] = ""
 
     # ---- binding --------------------------------------------------------------------
     def bind(self, inputs: np.ndarray, outputs: np.ndarray) -> None:
@@ -216,18 +294,43 @@ class FmuSlave:
             raise FmuError(f"FMU '{self.instance_name}': outputs buffer is read-only")
         self._inputs, self._outputs = inputs, outputs
         self._own_stepper = None
-        n_in, n_out = len(self.input_names), len(self.output_names)
-        in_vr = (c_uint * max(n_in, 1))(*self.interface.input_refs)
-        out_vr = (c_uint * max(n_out, 1))(*self.interface.output_refs)
+        self._single = None
+        n_in, n_out = _leading_float64(self.input_types), _leading_float64(self.output_types)
+        in_vr = (c_uint * max(n_in, 1))(*self._input_refs[:n_in])
+        out_vr = (c_uint * max(n_out, 1))(*self._output_refs[:n_out])
+        self._in_groups = self._typed_groups(self.input_names, self.input_types, self._input_refs, n_in, "Set")
+        self._out_groups = self._typed_groups(self.output_names, self.output_types, self._output_refs, n_out, "Get")
+        self._c_in_groups, keep_in = c_groups(self._in_groups)
+        self._c_out_groups, keep_out = c_groups(self._out_groups)
         in_ptr = inputs.ctypes.data_as(POINTER(c_double))
         out_ptr = outputs.ctypes.data_as(POINTER(c_double))
-        self._keep = [in_vr, out_vr, in_ptr, out_ptr]
+        self._keep = [in_vr, out_vr, in_ptr, out_ptr, keep_in, keep_out]
+        self._n_f64 = (n_in, n_out)
         if self._is3:
             self._set_args = (self._c, in_vr, c_size_t(n_in), in_ptr, c_size_t(n_in))
             self._get_args = (self._c, out_vr, c_size_t(n_out), out_ptr, c_size_t(n_out))
         else:
             self._set_args = (self._c, in_vr, c_size_t(n_in), in_ptr)
             self._get_args = (self._c, out_vr, c_size_t(n_out), out_ptr)
+
+    def _typed_groups(self, names: list[str], types: list[str], refs: list[int], first: int,
+                      verb: str) -> list[tuple[TypedGroup, int, Any, list[int]]]:
+        """One setter/getter call per FMI type for the elements after the leading Float64 ones."""
+        table = _FMI3_TYPES if self._is3 else _FMI2_TYPES
+        prefix = "fmi3" if self._is3 else "fmi2"
+        by_type: dict[str, list[int]] = {}
+        for pos in range(first, len(names)):
+            by_type.setdefault(types[pos], []).append(pos)
+        out = []
+        for fmi_type, positions in by_type.items():
+            if fmi_type not in table:
+                raise FmuError(f"FMU '{self.instance_name}': variable '{names[positions[0]]}' has type "
+                               f"{fmi_type}, which FMI {self.fmi_version} does not define")
+            kind, suffix = table[fmi_type]
+            function = f"{prefix}{verb}{suffix}"
+            group = TypedGroup(fmi_type, function, tuple(names[p] for p in positions), tuple(positions))
+            out.append((group, kind, self._fmu.dll[function], [refs[p] for p in positions]))
+        return out
 
     # ---- life cycle -----------------------------------------------------------------
     def setup(self, start_time: float, stop_time: float | None = None,
@@ -268,6 +371,8 @@ class FmuSlave:
                 apply_parameters(fmu, self.interface, self.parameters)
                 fmu.enterInitializationMode()
             self._set_time(float(start_time))
+            if self._in_groups or self._out_groups:
+                self._single = SingleFmu(self.fast_path())
             if self.input_names:
                 self.set_inputs()
             fmu.exitInitializationMode()
@@ -325,13 +430,21 @@ class FmuSlave:
 
     # ---- hot path -------------------------------------------------------------------
     def set_inputs(self) -> None:
-        """Write the bound input buffer into the FMU (one SetReal/SetFloat64 call)."""
+        """Write the bound input buffer into the FMU (one SetReal/SetFloat64 call, and one per
+        other type, converted in C)."""
+        if self._single is not None:
+            self._single.set_inputs(self.time)
+            return
         status = self._set_fn(*self._set_args)
         if status:
             self._status(status, self._set_name, self.time)
 
     def get_outputs(self) -> None:
-        """Read the FMU outputs into the bound output buffer (one GetReal/GetFloat64 call)."""
+        """Read the FMU outputs into the bound output buffer (one GetReal/GetFloat64 call, and one
+        per other type, converted in C)."""
+        if self._single is not None:
+            self._single.get_outputs(self.time)
+            return
         status = self._get_fn(*self._get_args)
         if status:
             self._status(status, self._get_name, self.time)
@@ -369,7 +482,9 @@ class FmuSlave:
         return FastPath(self.instance_name, 3 if self._is3 else 2, int(self._c.value or 0),
                         self._set_fn, self._step_fn, self._get_fn,
                         self._set_name, self._step_name, self._get_name,
-                        self._keep[0], self._keep[1], self._inputs, self._outputs, self._t, self._h)
+                        self._keep[0], self._keep[1], self._inputs, self._outputs, self._t, self._h,
+                        self._n_f64[0], self._n_f64[1], tuple(g for g, *_ in self._in_groups),
+                        tuple(g for g, *_ in self._out_groups), self._c_in_groups, self._c_out_groups)
 
     @property
     def time(self) -> float:

@@ -8,6 +8,11 @@ value references and bound buffers of all FMUs to a small C routine
 its source hash) that makes all 3N calls in one crossing: set every FMU's inputs,
 step every FMU, read every FMU's outputs. It is the only path in cosim that
 calls doStep; its outcome is interpreted by :func:`cosim.fmi.status.check_status`.
+
+Ports of other types than Float64 (and recorded variables that are no ports) are
+*typed groups* of the FMU's record (:class:`TypedGroup`): the C code converts
+between the float64 port buffers and a typed scratch buffer at the FMU boundary
+(see ``csrc/stepper.c`` for the rounding rule of integer and Boolean inputs).
 """
 
 from __future__ import annotations
@@ -17,12 +22,13 @@ import hashlib
 import os
 import tempfile
 from ctypes import POINTER, Structure, byref, c_double, c_int, c_int32, c_uint, c_uint64, c_void_p
+from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from cosim.errors import CosimError
+from cosim.errors import CosimError, FmuError
 from cosim.fmi.build import compile_shared
 from cosim.fmi.locations import cache_dir
 from cosim.fmi.status import check_status
@@ -34,27 +40,45 @@ _SOURCE = Path(__file__).with_name("csrc") / "stepper.c"
 _LIB: ctypes.CDLL | None = None
 
 
+RANGE = 100  # COSIM_RANGE of csrc/stepper.c: an input value does not fit its variable's type
+
+
+class _CosimGroup(Structure):
+    """``CosimGroup`` of csrc/stepper.c: one typed setter or getter call and its conversion."""
+
+    _fields_ = [("kind", c_int32), ("pad", c_int32), ("fn", c_void_p), ("vr", POINTER(c_uint)),
+                ("n_vr", c_uint64), ("n_values", c_uint64), ("pos", POINTER(ctypes.c_uint32)),
+                ("scratch", c_void_p)]
+
+
 class _CosimFmu(Structure):
+    """``CosimFmu`` of csrc/stepper.c: everything one FMU's step needs, by pointer."""
+
     _fields_ = [
         ("version", c_int32), ("pad", c_int32), ("component", c_void_p),
         ("set_fn", c_void_p), ("step_fn", c_void_p), ("get_fn", c_void_p),
         ("in_vr", POINTER(c_uint)), ("in_values", c_void_p), ("n_in", c_uint64),
         ("out_vr", POINTER(c_uint)), ("out_values", c_void_p), ("n_out", c_uint64),
         ("t_cell", POINTER(c_double)), ("h_cell", POINTER(c_double)),
+        ("in_groups", POINTER(_CosimGroup)), ("n_in_groups", c_uint64),
+        ("out_groups", POINTER(_CosimGroup)), ("n_out_groups", c_uint64),
     ]
+
 
 
 class _Outcome(Structure):
     """``CosimOutcome`` of csrc/stepper.c: the reported call's status and doStep flags."""
 
-    _fields_ = [("status", c_int32), ("flags", c_int32), ("last_time", c_double)]
+    _fields_ = [("status", c_int32), ("flags", c_int32), ("last_time", c_double),
+                ("group", c_int32), ("element", c_int32)]
+
 
 
 class _MemberOutcome(Structure):
     """``CosimMemberOutcome`` of csrc/stepper.c: one member's reported call."""
 
-    _fields_ = [("where", c_int32), ("status", c_int32), ("flags", c_int32), ("pad", c_int32),
-                ("last_time", c_double)]
+    _fields_ = [("where", c_int32), ("status", c_int32), ("flags", c_int32), ("group", c_int32),
+                ("last_time", c_double), ("element", c_int32), ("pad", c_int32)]
 
 
 def _library() -> ctypes.CDLL:
@@ -80,6 +104,8 @@ def _library() -> ctypes.CDLL:
     lib.cosim_advance.restype = c_int
     lib.cosim_advance_grid.restype = c_int
     lib.cosim_advance_members.restype = c_int
+    lib.cosim_set_inputs.restype = c_int
+    lib.cosim_get_outputs.restype = c_int
     _LIB = lib
     return lib
 
@@ -133,13 +159,42 @@ class FmuStepper:
 
     def _raise(self, where: int, t: float) -> None:
         """Interpret the call the C stepper reported (raises unless it was a Warning)."""
-        fp = self._paths[where // 4]
-        function = (fp.set_name, fp.step_name, fp.get_name)[where % 4]
         out = self._outcome
-        check_status(fp.instance_name, function, t, int(out.status), int(out.flags), float(out.last_time))
+        report(self._paths[where // 4], where % 4, t, int(out.status), int(out.flags), float(out.last_time),
+               int(out.group), int(out.element))
 
 
-def _fill(rec: _CosimFmu, fp: object) -> None:
+def report(fp: Any, phase: int, t: float, status: int, flags: int = 0, last_time: float = float("nan"),
+           group: int = -1, element: int = -1) -> None:
+    """Interpret one reported call of the C stepper (raises unless it was a Warning).
+
+    Parameters
+    ----------
+    fp : FastPath
+        The FMU the call was made to.
+    phase : int
+        0 set, 1 doStep, 2 get.
+    t : float
+        Time of the call in s.
+    status, flags, last_time, group, element
+        As the C outcome records them (``group`` -1: the Float64 call).
+    """
+    if phase == 1:
+        function = fp.step_name
+    else:
+        groups = fp.in_groups if phase == 0 else fp.out_groups
+        function = (fp.set_name if phase == 0 else fp.get_name) if group < 0 else groups[group].function
+    if status == RANGE:
+        g = fp.in_groups[group]
+        position = g.positions[element]
+        value = float(fp.inputs[position])
+        raise FmuError(f"FMU '{fp.instance_name}': input '{g.names[element]}' ({g.type}) cannot take "
+                       f"{value!r} at t={t:.9g} s: not finite or outside the range of {g.type} "
+                       f"(values are rounded half to even)")
+    check_status(fp.instance_name, function, t, status, flags, last_time)
+
+
+def _fill(rec: _CosimFmu, fp: Any) -> None:
     rec.version = fp.version
     rec.component = fp.component
     rec.set_fn = _fn_address(fp.set_fn)
@@ -147,12 +202,95 @@ def _fill(rec: _CosimFmu, fp: object) -> None:
     rec.get_fn = _fn_address(fp.get_fn)
     rec.in_vr = fp.in_vr
     rec.in_values = fp.inputs.ctypes.data
-    rec.n_in = fp.inputs.size
+    rec.n_in = fp.n_in_f64
     rec.out_vr = fp.out_vr
     rec.out_values = fp.outputs.ctypes.data
-    rec.n_out = fp.outputs.size
+    rec.n_out = fp.n_out_f64
     rec.t_cell = ctypes.pointer(fp.t_cell)
     rec.h_cell = ctypes.pointer(fp.h_cell)
+    if fp.in_groups:
+        rec.in_groups = fp.c_in_groups
+        rec.n_in_groups = len(fp.in_groups)
+    if fp.out_groups:
+        rec.out_groups = fp.c_out_groups
+        rec.n_out_groups = len(fp.out_groups)
+
+
+@dataclass(frozen=True, eq=False)
+class TypedGroup:
+    """One typed setter or getter call of an FMU's port buffer (or recorded variables).
+
+    Attributes
+    ----------
+    type : str
+        FMI type of its variables (``Integer``, ``Boolean``, ``Int8``, ``Float32``, ...).
+    function : str
+        The FMI function called, e.g. ``fmi2GetInteger``, for messages.
+    names : tuple of str
+        The variables, one per element.
+    positions : tuple of int
+        Position of each element in the float64 port buffer.
+    """
+
+    type: str
+    function: str
+    names: tuple[str, ...]
+    positions: tuple[int, ...]
+
+
+def c_groups(groups: list[tuple[TypedGroup, int, Any, list[int]]]) -> tuple[Any, list[Any]]:
+    """The ``CosimGroup`` array of ``(group, kind, function, value references)`` and what it points to.
+
+    Returns the ctypes array (None when empty) and the buffers to keep alive with it.
+    """
+    if not groups:
+        return None, []
+    arr = (_CosimGroup * len(groups))()
+    keep: list[Any] = [arr]
+    for rec, (g, kind, fn, refs) in zip(arr, groups):
+        n = len(g.positions)
+        vr = (c_uint * n)(*refs)
+        pos = (ctypes.c_uint32 * n)(*g.positions)
+        scratch = ctypes.create_string_buffer(8 * n)  # room for n elements of any type
+        rec.kind, rec.fn = kind, _fn_address(fn)
+        rec.vr, rec.n_vr, rec.n_values = vr, n, n
+        rec.pos, rec.scratch = pos, ctypes.cast(scratch, c_void_p)
+        keep += [vr, pos, scratch]
+    return arr, keep
+
+
+class SingleFmu:
+    """One FMU's set or get phase alone, through the C stepper's conversion (typed groups).
+
+    Parameters
+    ----------
+    fp : FastPath
+        The set-up, bound FMU.
+    """
+
+    def __init__(self, fp: Any) -> None:
+        self._fp = fp
+        self._rec = _CosimFmu()
+        _fill(self._rec, fp)
+        self._ref = byref(self._rec)
+        self._out = _Outcome()
+        self._out_ref = byref(self._out)
+        lib = _library()
+        self._set, self._get = lib.cosim_set_inputs, lib.cosim_get_outputs
+
+    def set_inputs(self, t: float) -> None:
+        """Write the input buffer into the FMU; ``t`` (s) names the time in errors."""
+        if self._set(self._ref, self._out_ref):
+            self._report(0, t)
+
+    def get_outputs(self, t: float) -> None:
+        """Read the FMU's outputs into the output buffer."""
+        if self._get(self._ref, self._out_ref):
+            self._report(2, t)
+
+    def _report(self, phase: int, t: float) -> None:
+        out = self._out
+        report(self._fp, phase, t, int(out.status), 0, float("nan"), int(out.group), int(out.element))
 
 
 class EnsembleStepper:
@@ -209,11 +347,9 @@ class EnsembleStepper:
                 continue
             where = int(out.where)
             out.where = -1
-            fp = self._paths[m][where // 4]
-            function = (fp.set_name, fp.step_name, fp.get_name)[where % 4]
             try:
-                check_status(fp.instance_name, function, t, int(out.status), int(out.flags),
-                             float(out.last_time))
+                report(self._paths[m][where // 4], where % 4, t, int(out.status), int(out.flags),
+                       float(out.last_time), int(out.group), int(out.element))
             except CosimError as exc:
                 failed.append((m, exc))
         return failed

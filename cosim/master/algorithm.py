@@ -40,6 +40,7 @@ from cosim.master import progress
 from cosim.master.recorder import Recorder
 from cosim.master.schedule import Schedule
 from cosim.system import FmuComponent, System
+from cosim.system.fmu_component import attach_readouts, column_dtypes
 
 log = logging.getLogger(__name__)
 
@@ -70,6 +71,7 @@ class Master:
         if experiment.step <= 0 or experiment.stop <= experiment.start:
             raise SimulationError("experiment needs step > 0 and stop > start")
         self.events: list[Event] = []
+        attach_readouts(system, experiment.record)  # recorded variables that are no ports, before the bus
         self.bus = Bus(system, emit=self._emit)  # _emit reads its state only once the run starts
         self.fmus: list[FmuComponent] = system.fmus()
         self.blocks: list[Block] = system.blocks()
@@ -78,6 +80,7 @@ class Master:
         can_locate = all(f.can_rollback for f in self.fmus)
         self._grid_only = {b.name for b in ct_blocks} if not can_locate else set()
         self.rec_idx, self.rec_names = self.bus.record_indices(tuple(experiment.record))
+        self.rec_dtypes = column_dtypes(system, self.rec_names)
         self.schedule = Schedule(system, self.bus, experiment.step)
         self.gathers = self.schedule.advance_gathers
         self.locator: EventLocator | None = None
@@ -218,7 +221,7 @@ class Master:
             self._terminate()
         if end_k == N:
             return SimulationResult(recorder.times(t0, H), list(self.rec_names), recorder.table(),
-                                    list(self.events), t0 + N * H, reason)
+                                    list(self.events), t0 + N * H, reason, self.rec_dtypes)
         # ended early: keep the rows recorded so far, and the end point itself
         grid = rows[:r]
         if not grid or grid[-1] != end_k:
@@ -227,7 +230,8 @@ class Master:
             grid = grid + [end_k]
         end_time = t0 + end_k * H
         return SimulationResult(t0 + np.array(grid) * H, list(self.rec_names), recorder.table()[:r].copy(),
-                                [e for e in self.events if e.time <= end_time], end_time, reason)
+                                [e for e in self.events if e.time <= end_time], end_time, reason,
+                                self.rec_dtypes)
 
     def _stop_request(self, exc: FmuError) -> FmuTerminated | None:
         """The FMU's request to end the simulation that ``exc`` is, or None for a failure."""
@@ -259,7 +263,7 @@ class Master:
             first = min(first, keep)
             where = f"between t={t_checked:.9g} s and t={t:.9g} s"
         partial = SimulationResult(times[:first].copy(), list(self.rec_names), table[:first].copy(),
-                                   list(self.events))
+                                   list(self.events), dtypes=self.rec_dtypes)
         raise NonFiniteValue(f"non-finite value in {', '.join(names[:5])} {where}", partial)
 
     def _terminate(self) -> None:

@@ -39,6 +39,7 @@ from cosim.master.events import EventLocator
 from cosim.master.experiment import Event, Experiment, SimulationResult
 from cosim.master.schedule import Schedule
 from cosim.system import System
+from cosim.system.fmu_component import attach_readouts, column_dtypes
 
 Call = Callable[[float], None]
 # (multiple, label, per-member calls or None, vectorised call or None)
@@ -70,6 +71,8 @@ class EnsembleMaster:
             raise SimulationError("experiment needs step > 0 and stop > start")
         self.exp = experiment
         self.n = n = len(systems)
+        for s in systems:  # recorded variables that are no ports, before the bus
+            attach_readouts(s, experiment.record)
         _, size = layout(systems[0])
         self.values = np.zeros((n, size))
         self.events: list[list[Event]] = [[] for _ in range(n)]
@@ -81,6 +84,7 @@ class EnsembleMaster:
         self._grid_only = set(ct_names) if not can_locate else set()
         self.buses = [Bus(s, emit=self._emitter(m), values=self.values[m]) for m, s in enumerate(systems)]
         self.rec_idx, self.rec_names = self.buses[0].record_indices(tuple(experiment.record))
+        self.rec_dtypes = column_dtypes(systems[0], self.rec_names)
         self.schedules = [Schedule(s, bus, experiment.step) for s, bus in zip(systems, self.buses)]
         self.live: tuple[int, ...] = tuple(range(n))
         self.cont = EnsembleStates(self.blocks, experiment.integrator, experiment.substeps, self._fail)
@@ -320,7 +324,7 @@ class EnsembleMaster:
         return [MemberResult(None, self.errors[m]) if m in self.errors else
                 MemberResult(SimulationResult(times.copy(), list(self.rec_names),
                                               np.ascontiguousarray(rec[:, m, :]), list(self.events[m]),
-                                              t0 + N * H, "stop_time"))
+                                              t0 + N * H, "stop_time", self.rec_dtypes))
                 for m in range(self.n)]
 
 

@@ -108,6 +108,9 @@ class SimulationResult:
         Time in s at which the run ended (the experiment's stop, or earlier when asked to).
     end_reason : str
         ``stop_time``, ``fmu_terminated`` or the reason a block gave to ``end_run``.
+    dtypes : dict
+        Column name -> type of its table column when not float64 (``int64``, ``bool``,
+        ``float32``, ...: FMU variables of that type); ``values`` holds them as float64.
     """
 
     time: np.ndarray
@@ -116,16 +119,19 @@ class SimulationResult:
     events: list[Event] = field(default_factory=list)
     end_time: float = float("nan")
     end_reason: str = "stop_time"
+    dtypes: dict[str, str] = field(default_factory=dict)
 
     def signal(self, name: str) -> np.ndarray:
         """One recorded column by name, shape (n,)."""
         return self.values[:, self.names.index(name)]
 
     def signals_frame(self, run_id: str = "") -> pd.DataFrame:
-        """The signals table of DESIGN.md: run_id, time, one float64 column per signal."""
+        """The signals table of DESIGN.md: run_id, time, one column per signal, typed as its
+        variable (float64 unless :attr:`dtypes` says otherwise)."""
         data = {"run_id": np.full(len(self.time), run_id, dtype=object), "time": self.time}
         for j, n in enumerate(self.names):
-            data[n] = self.values[:, j]
+            kind = self.dtypes.get(n)
+            data[n] = self.values[:, j] if kind is None else self.values[:, j].astype(kind)
         return pd.DataFrame(data)
 
     def events_frame(self, run_id: str = "") -> pd.DataFrame:

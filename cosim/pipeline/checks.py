@@ -34,6 +34,7 @@ from cosim.pipeline.model import FmuComponentSpec, PipelineSpec
 from cosim.pipeline.overrides import Overrides, resolve_path
 from cosim.pipeline.runs import RunSpec, connection_origins
 from cosim.system import FmuComponent, System
+from cosim.system.fmu_component import attach_readouts, unconnected_inputs
 
 #: most runs a pipeline may expand to unless ``--max-runs`` says otherwise
 MAX_RUNS = 100_000
@@ -53,6 +54,7 @@ class Placer:
     overrides: Overrides
     seen: set[str] = field(default_factory=set)
     errors: list[ConfigError] = field(default_factory=list)
+    notes: list[str] = field(default_factory=list)  # FMU inputs left unconnected (cosim check lists them)
 
     def at(self, path: Path_, message: str, label: str = "") -> None:
         """A problem at a key path of the pipeline file itself (``label`` follows the key)."""
@@ -209,6 +211,7 @@ def check_runs(spec: PipelineSpec, runs: list[RunSpec], fmus: dict[str, Path], p
             continue
         system = _system(run, comps, cache, placer)
         if system is not None:
+            placer.notes += [n for n in unconnected_inputs(system) if n not in placer.notes]
             _check_signals(spec, run, system, cache, placer)
     for path, message in cache.figure_missing.items():
         if path not in cache.figure_found:
@@ -339,6 +342,11 @@ def _check_signals(spec: PipelineSpec, run: RunSpec, system: System, cache: _Cac
     record = list(run.experiment.record)
     key = json.dumps([id(system), record, run.variant])  # figures depend on the variant drawn
     if key in cache.recorded:
+        return
+    try:
+        attach_readouts(system, record)  # recorded variables that are no ports, before the bus
+    except ConfigError as exc:
+        placer.in_run(run, ("experiment", "record"), exc.message)
         return
     bus = Bus(system)
     names: list[str] = []

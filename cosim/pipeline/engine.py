@@ -66,8 +66,8 @@ def prepare(path: str | Path | PipelineSpec, sets: list[str] | Overrides | None 
 
 def _load_checked(path: str | Path | PipelineSpec, sets: list[str] | Overrides | None,
                   variants: list[str] | None, base_dir: str | Path | None,
-                  max_runs: int) -> tuple[PipelineSpec, list[RunSpec], int]:
-    """:func:`prepare`, and the number of distinct systems it built."""
+                  max_runs: int) -> tuple[PipelineSpec, list[RunSpec], tuple[int, list[str]]]:
+    """:func:`prepare`, the number of distinct systems it built and the FMU inputs left unconnected."""
     overrides = Overrides.parse(sets)
     pos: dict[tuple, Pos] = {}
     if isinstance(path, PipelineSpec):
@@ -86,7 +86,7 @@ def _load_checked(path: str | Path | PipelineSpec, sets: list[str] | Overrides |
     fmus = resolve_fmus(spec, path.resolve().parent, placer)
     runs = _expand(spec, path, overrides, fmus, placer)
     systems = check_runs(spec, runs, fmus, placer)
-    return spec, runs, systems
+    return spec, runs, (systems, placer.notes)
 
 
 def _only_variants(spec: PipelineSpec, names: list[str]) -> PipelineSpec:
@@ -109,11 +109,12 @@ def check_pipeline(path: str | Path, sets: list[str] | Overrides | None = None,
     Returns
     -------
     dict
-        pipeline, runs, variants (sorted), systems_checked.
+        pipeline, runs, variants (sorted), systems_checked, unconnected (one line per FMU
+        input no connection drives, with the start value it keeps).
     """
-    spec, runs, systems = _load_checked(Path(path), sets, None, None, max_runs)
+    spec, runs, (systems, unconnected) = _load_checked(Path(path), sets, None, None, max_runs)
     return {"pipeline": spec.name, "runs": len(runs), "variants": sorted({r.variant for r in runs}),
-            "systems_checked": systems}
+            "systems_checked": systems, "unconnected": unconnected}
 
 
 def _expand(spec: PipelineSpec, path: Path, overrides: Overrides, fmus: dict[str, Path],

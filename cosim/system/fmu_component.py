@@ -1,17 +1,25 @@
 """An FMU as a system component: scalar FMI variables grouped into vector ports.
 
 Variables named ``q[1]``, ``q[2]`` (the FMI array convention) form one port ``q``
-of size 2, ordered by index; every other real input/output is a port of size 1.
+of size 2, ordered by index; every other scalar input/output is a port of size 1.
+Ports of every numeric and Boolean FMI type are carried on the float64 bus (see
+:mod:`cosim.fmi.stepper`); a recorded column keeps the variable's type
+(:func:`column_dtypes`). ``record:`` may name any other variable of the FMU too
+(:func:`attach_readouts`): it is read with the outputs after every step.
 """
 
 from __future__ import annotations
 
 import re
 from dataclasses import dataclass
-from typing import Any, Mapping
+from typing import TYPE_CHECKING, Any, Iterable, Mapping
 
 from cosim.blocks.base import Port
+from cosim.errors import ConfigError
 from cosim.fmi import FmuSlave
+
+if TYPE_CHECKING:
+    from cosim.system.graph import System
 
 _ARRAY = re.compile(r"^(?P<base>.+)\[(?P<i>\d+)\]$")
 
@@ -74,6 +82,7 @@ class FmuComponent:
         self.out_layout = group_ports(self.slave.output_names, self.slave.units)
         self.inputs = tuple(p.port for p in self.in_layout)
         self.outputs = tuple(p.port for p in self.out_layout)
+        self.readouts: tuple[Port, ...] = ()  # recorded variables that are no ports (add_readout)
         self.feedthrough = bool(self.slave.output_feedthrough)
         self.can_rollback = bool(self.slave.can_rollback)
         self.period: float | None = None
@@ -82,18 +91,59 @@ class FmuComponent:
         return next((p for p in self.inputs if p.name == name), None)
 
     def output_port(self, name: str) -> Port | None:
-        return next((p for p in self.outputs if p.name == name), None)
+        """The output port ``name``, or the recorded variable of that name (:meth:`add_readout`)."""
+        return next((p for p in (*self.outputs, *self.readouts) if p.name == name), None)
+
+    def add_readout(self, name: str) -> bool:
+        """Read the variable ``name`` (or the ``name[1]``, ``name[2]``, ... of an FMI 2.0 array)
+        after every step, so that it can be recorded as ``<component>.<name>``.
+
+        Must be called before the bus is laid out. Returns False when the FMU has no
+        such variable (nothing is added).
+
+        Raises
+        ------
+        ConfigError
+            The variable exists but is of a type that is not a number (String, Binary, ...).
+        """
+        if self.output_port(name) is not None:
+            return True
+        variables = self.slave.interface.variables
+        if name in variables:
+            names = [name]
+        else:
+            names = [n for n in variables if (m := _ARRAY.match(n)) and m.group("base") == name]
+        if not names:
+            return False
+        first = len(self.slave.output_names)
+        self.slave.add_readouts(names)
+        grouped = group_ports(self.slave.output_names[first:], self.slave.units)
+        added = [PortLayout(lay.port, tuple(first + i for i in lay.positions)) for lay in grouped]
+        self.out_layout = [*self.out_layout, *added]
+        self.readouts = (*self.readouts, *(lay.port for lay in added))
+        return True
+
+    def column_dtype(self, port: str) -> str | None:
+        """Parquet type of a recorded output (or read-out) port: ``int64``, ``uint64``, ``bool``,
+        ``float32``, or None for float64 (Real / Float64 variables, and mixed ports)."""
+        lay = next((p for p in self.out_layout if p.port.name == port), None)
+        if lay is None:
+            return None
+        kinds = {_DTYPES.get(self.slave.output_types[i]) for i in lay.positions}
+        return kinds.pop() if len(kinds) == 1 else None
 
     def may_leave_unconnected(self, port: str) -> bool:
-        """True when every element of ``port`` is given a value (``parameters:``/``start:``).
+        """True when every element of ``port`` has a value without a connection.
 
-        A declared start value alone does not yet count: FMI 2.0 requires one on every
-        input, so a forgotten connection would pass silently until ``cosim check`` lists
-        the inputs left at their start values (see :meth:`unconnected_needs`).
+        A value given in ``parameters:``/``start:`` counts, and so does a start value
+        declared in the modelDescription. FMI 2.0 requires a start on every input, so
+        only a ``start`` attribute written in the XML counts there (FMPy reads none
+        otherwise); ``cosim check`` lists every input left at its start value
+        (:func:`unconnected_inputs`), so a forgotten connection is seen.
         """
         layout = next(p for p in self.in_layout if p.port.name == port)
         names = [self.slave.input_names[i] for i in layout.positions]
-        return all(n in self.parameters for n in names)
+        return all(n in self.parameters or n in self.slave.start_values for n in names)
 
     def unconnected_needs(self, port: str) -> list[str]:
         """Input variables of ``port`` with neither a given value nor a declared start."""
@@ -107,3 +157,78 @@ class FmuComponent:
         if name in self.parameters:
             return float(self.parameters[name])
         return float(self.slave.start_values.get(name, 0.0))
+
+
+# FMI type -> Parquet column type of a recorded column (float64 types: None, unchanged)
+_DTYPES = {"Float32": "float32", "Boolean": "bool", "UInt64": "uint64",
+           **{t: "int64" for t in ("Integer", "Enumeration", "Int8", "UInt8", "Int16", "UInt16",
+                                   "Int32", "UInt32", "Int64")}}
+
+
+def attach_readouts(system: System, refs: Iterable[str]) -> None:
+    """Make every FMU variable that ``refs`` name and that is no port recordable.
+
+    Call before the bus of ``system`` is laid out. A reference that names no port
+    and no variable is left for the recording to report (with the ports it has).
+
+    Raises
+    ------
+    ConfigError
+        A named variable cannot be recorded (String, Binary, array); key ``experiment.record``.
+    """
+    from cosim.system.graph import parse_ref
+
+    for text in refs:
+        try:
+            ref = parse_ref(text)
+        except ValueError:
+            continue
+        comp = system.components.get(ref.component)
+        if not isinstance(comp, FmuComponent) or comp.input_port(ref.port) is not None:
+            continue
+        try:
+            comp.add_readout(ref.port)
+        except ConfigError as exc:
+            raise ConfigError(f"cannot record '{text}': {exc.message}", key="experiment.record") from None
+
+
+def column_dtypes(system: System, names: Iterable[str]) -> dict[str, str]:
+    """Parquet type of each recorded column ``comp.port[i]`` that is not float64.
+
+    Columns of FMU outputs and read-outs keep their variable's type; recorded inputs
+    hold the driving signal and stay float64.
+    """
+    from cosim.system.graph import parse_ref
+
+    out: dict[str, str] = {}
+    for name in names:
+        ref = parse_ref(name)
+        comp = system.components.get(ref.component)
+        if isinstance(comp, FmuComponent):
+            kind = comp.column_dtype(ref.port)
+            if kind is not None:
+                out[name] = kind
+    return out
+
+
+def unconnected_inputs(system: System) -> list[str]:
+    """One line per FMU input element no connection drives, with the value it keeps.
+
+    E.g. ``"plant.u: unconnected, keeps start 0.0"`` (``start`` declared by the FMU,
+    ``value`` given in the pipeline).
+    """
+    lines = []
+    for name, comp in system.components.items():
+        if not isinstance(comp, FmuComponent):
+            continue
+        for lay in comp.in_layout:
+            driven = {de for de, *_ in system.sources.get((name, lay.port.name), [])}
+            for e, pos in enumerate(lay.positions):
+                if e in driven:
+                    continue
+                var = comp.slave.input_names[pos]
+                label = f"{name}.{lay.port.name}" + (f"[{e}]" if lay.port.size > 1 else "")
+                given = var in comp.parameters
+                lines.append(f"{label}: unconnected, keeps {'value' if given else 'start'} "
+                             f"{comp.input_start(pos)!r}")
+    return lines

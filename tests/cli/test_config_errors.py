@@ -49,8 +49,6 @@ def test_good_file_passes(tmp_path):
      r"size mismatch, plant.x has 1 element\(s\), ctrl.u has 2"),
     (lambda s: s.replace("    - plant.v -> ctrl.u[1]\n", ""),
      r"input ctrl.u\[1\] is not connected"),
-    (lambda s: s.replace("    - ctrl.y -> plant.F\n", ""),
-     r"input plant.F is not connected"),
     (lambda s: s.replace("stop: 1.0", "stop: 1.0\n  stpe: 0.1"),
      r":15:3: experiment.stpe: unknown key"),
     (lambda s: s.replace("step: 0.01", "step: fast"),
@@ -133,8 +131,8 @@ def test_system_problems_point_at_their_connection_lines(tmp_path):
     code, out = _check(tmp_path, text)
     assert code == 2
     lines = out.splitlines()
-    assert len(lines) == 3, out  # the third is true too: nothing drives plant.F any more
-    assert ":4:5: system.components.plant: input plant.F is not connected" in lines[2]
+    # nothing drives plant.F any more: it keeps its declared start value (no error)
+    assert len(lines) == 2, out
     assert ":10:7: system.connections[0] 'plant.pos -> ctrl.u[0]': 'plant' has no output 'pos'" in lines[0]
     assert ":12:7: system.connections[2] 'ctrl.y -> plant.G': 'plant' has no input 'G' (inputs: F)" in lines[1]
 

@@ -38,8 +38,9 @@ def test_typed_values_reach_the_fmu():
     (counting is off), and with enable=true it rises at rate 0.7 until the first wrap."""
     def level_after(values: dict, t: float) -> float:
         with FmuSlave(build_fmu("ModeCounter"), "mc", values) as s:
-            out = np.zeros(1)
-            s.bind(np.zeros(0), out)
+            out = np.zeros(len(s.output_names))
+            # offset and enable are input ports: the bound buffer is what the FMU gets
+            s.bind(np.array([0.0, float(values["enable"])]), out)
             s.setup(0.0, 1.0)
             for k in range(round(t / 0.01)):
                 s.do_step(k * 0.01, 0.01)
@@ -67,7 +68,8 @@ def test_info_lists_every_variable_with_type_bounds_and_port(tmp_path):
                                     "variability": "fixed", "start": "1", "min": "0", "max": "1000",
                                     "unit": "", "port": ""}
     assert by["level"]["port"] == "level[0]" and by["mode"]["type"] == "Enumeration"
-    assert "count (Integer output)" in doc["not_ports"] and "linux64" in doc["platforms"]
+    assert by["count"]["port"] == "count[0]" and by["odd"]["port"] == "odd[0]"  # typed ports
+    assert doc["not_ports"] == [] and "linux64" in doc["platforms"]
 
 
 def test_ports_of_info_are_those_of_the_component():
@@ -79,21 +81,21 @@ def test_ports_of_info_are_those_of_the_component():
                 assert ports[names[pos]] == f"{pl.port.name}[{k}]"
 
 
-def test_unported_variables_are_named_in_one_warning(caplog):
+def test_typed_inputs_and_outputs_are_ports_without_warning(caplog):
     from cosim.fmi import slave as slave_mod
 
     slave_mod._WARNED.clear()
     with caplog.at_level(logging.WARNING, logger="cosim.fmi.slave"):
         FmuSlave(build_fmu("ModeCounter"), "a").terminate()
         FmuSlave(build_fmu("ModeCounter"), "b").terminate()
-    lines = [r.getMessage() for r in caplog.records if "not ports yet" in r.getMessage()]
-    assert len(lines) == 1 and "odd (Boolean output)" in lines[0] and "count (Integer output)" in lines[0]
+    lines = [r.getMessage() for r in caplog.records if "not ports" in r.getMessage()]
+    assert lines == []  # Integer and Boolean inputs/outputs are ports now (ModeCounter's String is a parameter)
 
 
 def test_unconnected_needs_names_inputs_without_value_or_declared_start():
     lag = FmuComponent("lag", build_fmu("LagWithStop"))  # u declares start=1.0
     assert lag.unconnected_needs("u") == [] and lag.input_start(0) == 1.0
-    assert not lag.may_leave_unconnected("u")  # not yet: a declared start alone does not count
+    assert lag.may_leave_unconnected("u")  # the declared start counts (cosim check lists it)
     assert FmuComponent("lag", build_fmu("LagWithStop"), {"u": 0.5}).may_leave_unconnected("u")
 
 
