@@ -108,7 +108,9 @@ CASES: list[Case] = [
       block: controller.state_feedback
       parameters: {A: [[0.0, 1.0], [-2.0, -0.5]], B: [[0.0, 0.0], [1.0, 1.0]], Q: [[10.0, 0.0], [0.0, 1.0]], R: [[1.0, 2.0], [0.0, 1.0]]}  #!"""),
          r"(R|positive|definite|symmetric)"),
-    Case("fmu-input-unconnected", "load-time", _sub("    - sum.y -> plant.F\n", ""), r"plant.F", marked=False),
+    # an FMU input with a declared start may stay unconnected (tests/fmi/test_typed_ports.py); a block's may not
+    Case("block-input-unconnected", "load-time", _sub("    - plant.v -> ctrl.u[1]\n", ""),
+         r"input ctrl\.u\[1\] is not connected", marked=False),
     Case("record-unknown-signal", "load-time", _sub("record: [plant.x, plant.v, ctrl.y]",
                                                      "record: [plant.x, plant.nope]  #!"), r"nope"),
     Case("record-unknown-component", "load-time", _sub("record: [plant.x, plant.v, ctrl.y]",

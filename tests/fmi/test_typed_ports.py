@@ -234,3 +234,59 @@ def test_bad_typed_input_is_one_line_with_file_and_line(tmp_path, edit, message)
     assert code == 2, out
     lines = [ln for ln in out.strip().splitlines() if ln]
     assert len(lines) == 1 and re.search(message, lines[0]) and "p.yaml" in lines[0], out
+
+
+def _reference3(offsets: list[int], enables: list[bool]) -> dict[str, np.ndarray]:
+    """ModeCounter3 (FMI 3.0) by direct FMPy calls: inputs of step k, then doStep."""
+    from fmpy import read_model_description
+    from fmpy.fmi3 import FMU3Slave
+
+    unzip = extract_fmu(build_fmu("ModeCounter3"))
+    md = read_model_description(str(unzip / "modelDescription.xml"))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    fmu = FMU3Slave(guid=md.instantiationToken, unzipDirectory=str(unzip), modelIdentifier="ModeCounter3",
+                    instanceName="ref3")
+    fmu.instantiate()
+    fmu.enterInitializationMode(startTime=0.0, stopTime=STOP)
+    fmu.exitInitializationMode()
+    rows: dict[str, list] = {"count": [], "total": [], "odd": [], "der": []}
+    for k, (off, en) in enumerate(zip(offsets, enables)):
+        fmu.setInt32([vr["offset"]], [off])
+        fmu.setBoolean([vr["enable"]], [en])
+        count, total = fmu.getInt32([vr["count"], vr["total"]])
+        rows["count"].append(count)
+        rows["total"].append(total)
+        rows["odd"].append(bool(fmu.getBoolean([vr["odd"]])[0]))
+        rows["der"].append(fmu.getFloat64([vr["der(level)"]])[0])
+        fmu.doStep(k * H, H)
+    fmu.terminate()
+    fmu.freeInstance()
+    return {k: np.array(v) for k, v in rows.items()}
+
+
+def test_fmi3_int32_and_boolean_ports_equal_direct_fmi3_calls():
+    n = 150
+    offsets = [(k // 10) % 4 - 1 for k in range(n)]  # -1, 0, 1, 2, ...
+    enables = [(k // 50) % 3 != 1 for k in range(n)]  # off for 0.5 s in the middle
+    ref = _reference3(offsets, enables)
+    with FmuSlave(build_fmu("ModeCounter3"), "mc3") as s:
+        assert s.fmi_version == "3.0" and s.input_types == ["Int32", "Boolean"]
+        assert s.output_types == ["Float64", "Int32", "Int32", "Boolean"]
+        s.add_readouts(["der(level)"])
+        u, y = np.zeros(2), np.zeros(len(s.output_names))
+        s.bind(u, y)
+        s.setup(0.0, STOP)
+        got = []
+        for k in range(n):
+            u[0], u[1] = offsets[k], float(enables[k])
+            s.set_inputs()  # total depends directly on offset
+            s.get_outputs()
+            got.append(y.copy())
+            s.do_step(k * H, H)
+    got = np.array(got)
+    np.testing.assert_array_equal(got[:, 1], ref["count"])
+    np.testing.assert_array_equal(got[:, 2], ref["total"])
+    np.testing.assert_array_equal(got[:, 3], ref["odd"].astype(float))
+    np.testing.assert_array_equal(got[:, 4], ref["der"])
+    assert ref["count"][-1] == 2 and set(ref["odd"]) == {False, True}  # the inputs mattered
+    assert set(got[:, 4]) == {0.0, 0.7}  # the local der(level) follows enable
