@@ -35,6 +35,7 @@ from .parameters import apply_parameters, check_parameters
 from .callbacks import fmi2_callbacks, fmi3_log_callback
 from .status import check_status
 from .stepper import FmuStepper, SingleFmu, TypedGroup, c_groups
+from .typed_groups import leading_float64, typed_groups
 
 log = logging.getLogger(__name__)
 
@@ -100,24 +101,6 @@ class FastPath:
             object.__setattr__(self, "n_in_f64", int(self.inputs.size))
         if self.n_out_f64 < 0:
             object.__setattr__(self, "n_out_f64", int(self.outputs.size))
-
-
-# FMI type -> (element type code of csrc/stepper.c, function suffix), per FMI version;
-# FMI 2.0 Enumerations are set and got as Integer, FMI 3.0 ones as Int64
-_FMI2_TYPES = {"Real": (0, "Real"), "Integer": (6, "Integer"), "Enumeration": (6, "Integer"),
-               "Boolean": (10, "Boolean")}
-_FMI3_TYPES = {"Float64": (0, "Float64"), "Float32": (1, "Float32"), "Int8": (2, "Int8"), "UInt8": (3, "UInt8"),
-               "Int16": (4, "Int16"), "UInt16": (5, "UInt16"), "Int32": (6, "Int32"), "UInt32": (7, "UInt32"),
-               "Int64": (8, "Int64"), "UInt64": (9, "UInt64"), "Enumeration": (8, "Int64"),
-               "Boolean": (11, "Boolean")}
-_FLOAT64 = ("Real", "Float64")
-
-
-def _leading_float64(types: list[str]) -> int:
-    n = 0
-    while n < len(types) and types[n] in _FLOAT64:
-        n += 1
-    return n
 
 
 _DESCRIPTIONS: dict[tuple[str, bool], tuple[Any, tuple[str, ...]]] = {}
@@ -295,11 +278,13 @@ class FmuSlave:
         self._inputs, self._outputs = inputs, outputs
         self._own_stepper = None
         self._single = None
-        n_in, n_out = _leading_float64(self.input_types), _leading_float64(self.output_types)
+        n_in, n_out = leading_float64(self.input_types), leading_float64(self.output_types)
         in_vr = (c_uint * max(n_in, 1))(*self._input_refs[:n_in])
         out_vr = (c_uint * max(n_out, 1))(*self._output_refs[:n_out])
-        self._in_groups = self._typed_groups(self.input_names, self.input_types, self._input_refs, n_in, "Set")
-        self._out_groups = self._typed_groups(self.output_names, self.output_types, self._output_refs, n_out, "Get")
+        self._in_groups = typed_groups(self._fmu.dll, self.fmi_version, self.instance_name, self.input_names,
+                                       self.input_types, self._input_refs, n_in, "Set")
+        self._out_groups = typed_groups(self._fmu.dll, self.fmi_version, self.instance_name, self.output_names,
+                                        self.output_types, self._output_refs, n_out, "Get")
         self._c_in_groups, keep_in = c_groups(self._in_groups)
         self._c_out_groups, keep_out = c_groups(self._out_groups)
         in_ptr = inputs.ctypes.data_as(POINTER(c_double))
@@ -312,25 +297,6 @@ class FmuSlave:
         else:
             self._set_args = (self._c, in_vr, c_size_t(n_in), in_ptr)
             self._get_args = (self._c, out_vr, c_size_t(n_out), out_ptr)
-
-    def _typed_groups(self, names: list[str], types: list[str], refs: list[int], first: int,
-                      verb: str) -> list[tuple[TypedGroup, int, Any, list[int]]]:
-        """One setter/getter call per FMI type for the elements after the leading Float64 ones."""
-        table = _FMI3_TYPES if self._is3 else _FMI2_TYPES
-        prefix = "fmi3" if self._is3 else "fmi2"
-        by_type: dict[str, list[int]] = {}
-        for pos in range(first, len(names)):
-            by_type.setdefault(types[pos], []).append(pos)
-        out = []
-        for fmi_type, positions in by_type.items():
-            if fmi_type not in table:
-                raise FmuError(f"FMU '{self.instance_name}': variable '{names[positions[0]]}' has type "
-                               f"{fmi_type}, which FMI {self.fmi_version} does not define")
-            kind, suffix = table[fmi_type]
-            function = f"{prefix}{verb}{suffix}"
-            group = TypedGroup(fmi_type, function, tuple(names[p] for p in positions), tuple(positions))
-            out.append((group, kind, self._fmu.dll[function], [refs[p] for p in positions]))
-        return out
 
     # ---- life cycle -----------------------------------------------------------------
     def setup(self, start_time: float, stop_time: float | None = None,
@@ -559,6 +525,7 @@ class FmuSlave:
                 fmu.freeLibrary()
         finally:
             self._own_stepper = None
+            self._single = None
             self._instantiated = False
             self._loaded = False
             self._states.clear()

@@ -61,8 +61,9 @@ class FmuComponent:
     fmu_path : str or Path
         The .fmu file.
     parameters : mapping
-        Parameter and start values set before initialisation. Inputs listed here
-        may stay unconnected: they keep this value for the whole run.
+        Parameter and start values set before initialisation. Inputs listed here,
+        and inputs with a declared start value, may stay unconnected: they keep that
+        value for the whole run.
     fmu_ref : str
         What the pipeline named (model name or path), for messages.
     tolerance : float, optional
