@@ -95,6 +95,11 @@ class ModelExchangeSlave:
         self.interface: FmuInterface = read_interface(md, instance_name, "model_exchange")
         itf = self.interface
         _check_platform(self.path, self._unzip, instance_name, itf.model_name)
+        typed = [f"{n} ({t})" for n, t in zip(itf.input_names + itf.output_names,
+                                                itf.input_types + itf.output_types) if t not in ("Real", "Float64")]
+        if typed:  # the C stepper's typed groups serve Co-Simulation only so far
+            raise ConfigError(f"FMU '{instance_name}' ({itf.model_name}): Model Exchange ports must be Real/Float64, "
+                              f"this one has {', '.join(typed)}; use its Co-Simulation interface if it has one")
         if itf.unported and str(self._unzip) not in _WARNED:
             _WARNED.add(str(self._unzip))
             log.warning("FMU '%s' (%s): not ports yet (only Float64 scalars are), neither connected nor "
