@@ -29,6 +29,13 @@ PIPELINE = REPO / "pipelines" / "msd-lqr.yaml"
 STOP, STEP = 10.0, 1e-3  # as in pipelines/msd-lqr.yaml
 
 
+#: what a one-run `cosim run` of msd-lqr imports, heaviest first (python -X importtime):
+#: python-control (for control.lqr, imports scipy.signal and matplotlib.pyplot), pandas,
+#: matplotlib's Agg figure (the report), FMPy, pyarrow, pydantic; `python` alone for scale
+IMPORTS = ("sys", "control", "scipy.signal", "matplotlib.pyplot", "pandas", "matplotlib.figure",
+           "scipy.linalg", "fmpy", "pyarrow.parquet", "pydantic", "numpy", "cosim.pipeline")
+
+
 def _bin(name: str) -> str:
     here = Path(sys.executable).with_name(name)
     return str(here) if here.exists() else name
@@ -50,6 +57,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--json", action="store_true")
     ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--imports", action="store_true", help="also time `import X` of the heavy packages")
     args = ap.parse_args()
     from cosim.fmi import build_fmu
 
@@ -60,10 +68,14 @@ def main() -> None:
             "cosim --help": cosim + ["--help"],
             "cosim check": cosim + ["check", str(PIPELINE)],
             "cosim run (1 run)": cosim + ["run", str(PIPELINE), "--force", "--no-report", "--out", out],
+            "cosim run (1 run, report)": cosim + ["run", str(PIPELINE), "--force", "--out", out],
             "fmpy simulate": [_bin("fmpy"), "simulate", fmu, "--stop-time", str(STOP),
                               "--output-interval", str(STEP), "--output-file", os.path.join(out, "fmpy.csv")],
         }
         times = {name: _time(cmd, args.repeat) for name, cmd in cmds.items()}
+    if args.imports:
+        times.update({f"import {m}": _time([sys.executable, "-c", f"import {m}"], args.repeat)
+                      for m in IMPORTS})
     base = times["fmpy simulate"]
     result = {"seconds": times, "ratio_to_fmpy_simulate": {k: v / base for k, v in times.items()},
               "target_run_ratio": 1.5}
@@ -71,7 +83,7 @@ def main() -> None:
         print(json.dumps(result, indent=2))
         return
     for name, t in times.items():
-        print(f"{name:22s} {t:7.3f} s   {t / base:5.2f}x fmpy simulate")
+        print(f"{name:26s} {t:7.3f} s   {t / base:5.2f}x fmpy simulate")
 
 
 if __name__ == "__main__":

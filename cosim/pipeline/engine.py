@@ -10,7 +10,7 @@ from typing import Any, Callable
 
 from cosim.errors import ConfigError, OutputError
 from cosim.fmi import describe, fmu_hash
-from cosim.pipeline.checks import MAX_RUNS, Placer, check_runs, check_spec, resolve_fmus
+from cosim.pipeline.checks import MAX_RUNS, Placer, check_runs, check_spec, count_runs, resolve_fmus
 from cosim.pipeline.execute import RunOutcome, execute_run, metric_specs, run_metrics
 from cosim.pipeline.loader import Pos, _locate, apply_overrides, load_pipeline
 from cosim.pipeline.model import FmuComponentSpec, PipelineSpec
@@ -66,8 +66,13 @@ def prepare(path: str | Path | PipelineSpec, sets: list[str] | Overrides | None 
 
 def _load_checked(path: str | Path | PipelineSpec, sets: list[str] | Overrides | None,
                   variants: list[str] | None, base_dir: str | Path | None,
-                  max_runs: int) -> tuple[PipelineSpec, list[RunSpec], int]:
-    """:func:`prepare`, and the number of distinct systems it built."""
+                  max_runs: int, on_counted: Callable[[int], None] | None = None,
+                  ) -> tuple[PipelineSpec, list[RunSpec], int]:
+    """:func:`prepare`, and the number of distinct systems it built.
+
+    ``on_counted(n)`` is called with the number of runs once it is known, before the FMUs
+    are built and the systems instantiated (the slow part of the checks).
+    """
     overrides = Overrides.parse(sets)
     pos: dict[tuple, Pos] = {}
     if isinstance(path, PipelineSpec):
@@ -83,6 +88,8 @@ def _load_checked(path: str | Path | PipelineSpec, sets: list[str] | Overrides |
         spec = _only_variants(spec, variants)
     placer = Placer(spec, pos, file, overrides)
     check_spec(spec, placer, max_runs)
+    if on_counted is not None:
+        on_counted(count_runs(spec)[0])
     fmus = resolve_fmus(spec, path.resolve().parent, placer)
     runs = _expand(spec, path, overrides, fmus, placer)
     systems = check_runs(spec, runs, fmus, placer)
@@ -172,7 +179,8 @@ def run_pipeline(path: str | Path | PipelineSpec, out: str | Path, sets: list[st
     sets : ``--set`` overrides; force : recompute finished runs
     executor : callable(runs, metrics, on_outcome, verbose) that executes runs
         (see :mod:`cosim.pipeline.executors`); serial in this process when None. Its
-        optional ``warm_up()`` is called first, before the pipeline is expanded.
+        optional ``warm_up(n_runs)`` is called as soon as the number of runs is known,
+        before the FMUs are built and the systems checked.
     on_result : called in this process with each outcome, after it is stored
     on_start : called with the summary (total, skipped known) and the number of runs to execute
     variants, base_dir, max_runs : see :func:`prepare` (``path`` may be an already loaded pipeline)
@@ -184,10 +192,9 @@ def run_pipeline(path: str | Path | PipelineSpec, out: str | Path, sets: list[st
     and consolidated before the exception propagates; the summary is then incomplete.
     """
     t0 = time.perf_counter()
+    # e.g. start worker processes while this process checks the pipeline (or none for one run)
     warm_up = getattr(executor, "warm_up", None)
-    if warm_up is not None:  # e.g. start worker processes while the pipeline is expanded
-        warm_up()
-    spec, runs = prepare(path, sets, variants, base_dir, max_runs)
+    spec, runs, _ = _load_checked(path, sets, variants, base_dir, max_runs, on_counted=warm_up)
     writable_folder(Path(out) / spec.name)
     in_memory = isinstance(path, PipelineSpec)
     folder = Path(base_dir if base_dir is not None else Path.cwd()) if in_memory else Path(path).resolve().parent

@@ -219,9 +219,16 @@ class LocalExecutor:
         #: CPU seconds used by the workers that exited normally (not the ones that died)
         self.worker_cpu_s = 0.0
 
-    def warm_up(self) -> None:
+    def warm_up(self, n_runs: int | None = None) -> None:
         """Start the fork server now: it imports numpy, FMPy, the blocks... while the
-        caller expands the pipeline, instead of when the first worker is needed."""
+        caller checks the pipeline, instead of when the first worker is needed.
+
+        Not for a pipeline of ``n_runs`` <= 1: its one run is forked from this process,
+        and a fork server importing everything beside it would only take a core from
+        this process's own start-up.
+        """
+        if n_runs is not None and n_runs <= 1:
+            return
         if sys.platform.startswith("linux"):
             from multiprocessing import forkserver
 
