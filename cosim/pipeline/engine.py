@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -18,6 +19,7 @@ from cosim.pipeline.overrides import Overrides
 from cosim.pipeline.runs import RunSpec, expand_runs
 from cosim.pipeline.units import signal_units
 from cosim.results import EVENT_COLUMNS, ResultStore, RunRecord, StoredRun, table_columns, write_json
+from cosim.results.reader import SignalsUnreadable, signals_problem
 
 
 @dataclass
@@ -170,7 +172,8 @@ def run_pipeline(path: str | Path | PipelineSpec, out: str | Path, sets: list[st
                  on_start: Callable[[PipelineRun, int], None] | None = None,
                  variants: list[str] | None = None,
                  base_dir: str | Path | None = None,
-                 max_runs: int = MAX_RUNS) -> PipelineRun:
+                 max_runs: int = MAX_RUNS,
+                 on_notice: Callable[[str], None] | None = None) -> PipelineRun:
     """Execute every run of the pipeline at ``path`` that is not stored yet.
 
     Parameters
@@ -184,6 +187,8 @@ def run_pipeline(path: str | Path | PipelineSpec, out: str | Path, sets: list[st
     on_result : called in this process with each outcome, after it is stored
     on_start : called with the summary (total, skipped known) and the number of runs to execute
     variants, base_dir, max_runs : see :func:`prepare` (``path`` may be an already loaded pipeline)
+    on_notice : called with each one-line notice, e.g. that a stored run whose signals do
+        not read back is recomputed (default: printed on stderr)
 
     Every configuration mistake (those :func:`check_pipeline` reports) raises ConfigError
     before anything runs; an unusable ``out`` raises OutputError.
@@ -203,13 +208,23 @@ def run_pipeline(path: str | Path | PipelineSpec, out: str | Path, sets: list[st
     summary = PipelineRun(spec.name, store.root, len(runs))
     todo = []
     metrics = metric_specs(spec.metrics)
+    notice = on_notice if on_notice is not None else _to_stderr
     for r in runs:
         if force:
             store.discard_run(r.run_id)
         stored = store.run_done(r.run_id)
+        if stored is None and r.run_id in store.damaged:  # its signals file does not read back
+            notice(f"run {r.run_id}: stored signals unreadable "
+                   f"({signals_problem(store.root, r.run_id) or 'unreadable'}), recomputing")
         if stored is not None and stored.record.ok:
+            try:
+                rec = _refresh_metrics(store, stored, metrics, r.variant)
+            except SignalsUnreadable as exc:  # the footer read, the data did not
+                notice(f"{exc}, recomputing")
+                store.discard_run(r.run_id)  # an interruption must not leave it looking done
+                todo.append(r)
+                continue
             summary.skipped += 1
-            rec = _refresh_metrics(store, stored, metrics, r.variant)
             if not rec.ok:
                 summary.failed.append(rec)
         else:
@@ -256,12 +271,21 @@ def run_pipeline(path: str | Path | PipelineSpec, out: str | Path, sets: list[st
     return summary
 
 
+def _to_stderr(message: str) -> None:
+    print(message, file=sys.stderr)
+
+
 def _refresh_metrics(store: ResultStore, stored: StoredRun, metrics: list[Any], variant: str) -> RunRecord:
     """Recompute a stored run's metrics from its stored signals when the metric list changed.
 
     The run id hashes the simulation, not the metrics, so adding a metric to a pipeline
     must not re-simulate; a metric that cannot be computed fails the run, as it would have.
     Returns the run's record as stored now.
+
+    Raises
+    ------
+    SignalsUnreadable
+        The stored signals do not read back: the run must be simulated again.
     """
     names = (stored.metrics or {}).get("metric", [])
     if list(dict.fromkeys(names)) == [m.name for m in metrics]:
@@ -272,8 +296,9 @@ def _refresh_metrics(store: ResultStore, stored: StoredRun, metrics: list[Any], 
 
     rid = stored.record.run_id
     events = pd.DataFrame(stored.events or {c: [] for c in EVENT_COLUMNS})
+    signals = store.signals(rid)  # SignalsUnreadable propagates: recomputed, not failed
     try:
-        table = run_metrics(store.signals(rid), events, metrics, variant)
+        table = run_metrics(signals, events, metrics, variant)
     except (CosimError, OSError) as exc:
         failed = StoredRun(stored.record.failed(str(exc)), stored.events, None)
         store.write_run(failed)

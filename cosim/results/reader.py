@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import Any
 
 import pandas as pd
+import pyarrow as pa
 import pyarrow.parquet as pq
 
 from cosim.errors import ConfigError
@@ -60,6 +61,27 @@ def signals_path(root: Path, run_id: str) -> Path:
     return root / SIGNALS_DIR / f"{run_id}.parquet"
 
 
+class SignalsUnreadable(SignalsMissing):
+    """A run's signals file exists but does not read back (truncated, corrupted)."""
+
+
+def signals_problem(root: Path, run_id: str) -> str | None:
+    """Why the signals file of ``run_id`` does not read back, in a few words; None when its
+    Parquet footer reads (a file cut short loses its footer first)."""
+    try:
+        pq.read_metadata(signals_path(root, run_id))
+    except FileNotFoundError:
+        return "no signals file"
+    except (OSError, ValueError, pa.ArrowException) as exc:
+        return _first_line(exc)
+    return None
+
+
+def _first_line(exc: BaseException) -> str:
+    text = str(exc).strip().splitlines()
+    return text[0] if text else type(exc).__name__
+
+
 def read_signals(root: Path, run_id: str, columns: list[str] | None = None) -> pd.DataFrame:
     """The stored signals table of one run (run_id, time, one column per signal).
 
@@ -68,13 +90,23 @@ def read_signals(root: Path, run_id: str, columns: list[str] | None = None) -> p
     root : the result folder
     run_id : the run
     columns : signal names to read (``time`` is always read); None reads every column
+
+    Raises
+    ------
+    SignalsMissing
+        The run has no signals file.
+    SignalsUnreadable
+        The file does not read back as Parquet (the message says why).
     """
     p = signals_path(root, run_id)
     if not p.is_file():
         raise SignalsMissing(f"run {run_id} has no signals file in {root}")
-    if columns is None:
-        return pd.read_parquet(p)
-    return pd.read_parquet(p, columns=["time", *dict.fromkeys(c for c in columns if c != "time")])
+    try:
+        if columns is None:
+            return pd.read_parquet(p)
+        return pd.read_parquet(p, columns=["time", *dict.fromkeys(c for c in columns if c != "time")])
+    except (OSError, pa.ArrowException) as exc:  # ArrowInvalid is also a ValueError
+        raise SignalsUnreadable(f"run {run_id}: stored signals unreadable ({_first_line(exc)})") from None
 
 
 class ResultFolder:

@@ -106,7 +106,7 @@ class DaskExecutor:
                 except Exception as exc:  # noqa: BLE001 - e.g. a task cancelled with a lost worker
                     if len(batch) > 1 and type(exc).__name__ in ("FutureCancelledError", "CancelledError"):
                         for run in batch:  # not the batch's fault: retry its runs one by one
-                            f = client.submit(execute_batch, [run], metrics, verbose, pure=False)
+                            f = client.submit(execute_batch, [run], metrics, verbose, self.ensemble, pure=False)
                             futures[f] = [run]
                             pending.add(f)
                         continue
