@@ -25,7 +25,6 @@ import time
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
-PIPELINE = REPO / "pipelines" / "msd-lqr.yaml"
 STOP, STEP = 10.0, 1e-3  # as in pipelines/msd-lqr.yaml
 
 
@@ -41,11 +40,12 @@ def _bin(name: str) -> str:
     return str(here) if here.exists() else name
 
 
-def _time(cmd: list[str], repeat: int) -> float:
+def _time(cmd: list[str], repeat: int, repo: Path = REPO) -> float:
     best = float("inf")
+    env = dict(os.environ, PYTHONPATH=str(repo) + os.pathsep + os.environ.get("PYTHONPATH", ""))
     for _ in range(repeat):
         t0 = time.perf_counter()
-        proc = subprocess.run(cmd, cwd=REPO, capture_output=True, text=True)
+        proc = subprocess.run(cmd, cwd=repo, capture_output=True, text=True, env=env)
         dt = time.perf_counter() - t0
         if proc.returncode != 0:
             raise SystemExit(f"{' '.join(cmd)} failed ({proc.returncode}):\n{proc.stderr[-2000:]}")
@@ -58,7 +58,10 @@ def main() -> None:
     ap.add_argument("--json", action="store_true")
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--imports", action="store_true", help="also time `import X` of the heavy packages")
+    ap.add_argument("--repo", type=Path, default=REPO, help="checkout whose cosim is timed")
     args = ap.parse_args()
+    repo = args.repo.resolve()
+    pipeline = repo / "pipelines" / "msd-lqr.yaml"
     from cosim.fmi import build_fmu
 
     fmu = str(build_fmu("MassSpringDamper"))
@@ -66,13 +69,13 @@ def main() -> None:
     with tempfile.TemporaryDirectory(prefix="cosim-startup-") as out:
         cmds = {
             "cosim --help": cosim + ["--help"],
-            "cosim check": cosim + ["check", str(PIPELINE)],
-            "cosim run (1 run)": cosim + ["run", str(PIPELINE), "--force", "--no-report", "--out", out],
-            "cosim run (1 run, report)": cosim + ["run", str(PIPELINE), "--force", "--out", out],
+            "cosim check": cosim + ["check", str(pipeline)],
+            "cosim run (1 run)": cosim + ["run", str(pipeline), "--force", "--no-report", "--out", out],
+            "cosim run (1 run, report)": cosim + ["run", str(pipeline), "--force", "--out", out],
             "fmpy simulate": [_bin("fmpy"), "simulate", fmu, "--stop-time", str(STOP),
                               "--output-interval", str(STEP), "--output-file", os.path.join(out, "fmpy.csv")],
         }
-        times = {name: _time(cmd, args.repeat) for name, cmd in cmds.items()}
+        times = {name: _time(cmd, args.repeat, repo) for name, cmd in cmds.items()}
     if args.imports:
         times.update({f"import {m}": _time([sys.executable, "-c", f"import {m}"], args.repeat)
                       for m in IMPORTS})
