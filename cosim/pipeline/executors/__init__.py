@@ -3,7 +3,8 @@
 An executor is a callable ``executor(runs, metrics, on_outcome, verbose)`` that
 executes every :class:`~cosim.pipeline.runs.RunSpec` in ``runs`` and calls
 ``on_outcome(outcome)`` in the calling process, once per run, as runs finish (in any
-order); an optional ``warm_up()`` method is called before the pipeline is expanded.
+order); an optional ``warm_up(n_runs)`` method is called as soon as the number of runs
+is known, before the FMUs are built and the systems checked.
 It never raises for a failed run: a run that raised, or whose worker died,
 arrives as a ``failed`` record. ``KeyboardInterrupt`` stops it after shutting its
 workers down; outcomes already delivered stay delivered.

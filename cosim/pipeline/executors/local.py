@@ -12,9 +12,10 @@ cannot do this: one dead worker breaks the whole pool.
 A run that overruns its wall-clock limit (:mod:`cosim.pipeline.executors.watchdog`:
 ``experiment.timeout``, else ``run_timeout``) has its worker killed and is recorded as
 ``failed`` with where it was (the worker's master publishes its phase and time in a
-shared cell). A pipeline of one run does not start the pool: its single worker is
-forked from this process (about a millisecond, against a second or more for a warm
-fork server), which keeps the isolation and the limit. Workers ask the kernel to kill
+shared cell). A pipeline of one run starts neither the pool nor the fork server: its
+single worker is forked from this process, which has imported everything by then (measured
+about 0.1 s more than running the run in a thread of this process, against seconds for a
+fork server importing it all again), and keeps the isolation and the limit. Workers ask the kernel to kill
 them when their parent dies, so none outlives a killed pipeline.
 
 The parent is the only writer of results (``on_outcome`` runs in the parent).
