@@ -25,8 +25,14 @@ import time
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
-PIPELINE = REPO / "pipelines" / "msd-lqr.yaml"
 STOP, STEP = 10.0, 1e-3  # as in pipelines/msd-lqr.yaml
+
+
+#: what a one-run `cosim run` of msd-lqr imports, heaviest first (python -X importtime):
+#: python-control (for control.lqr, imports scipy.signal and matplotlib.pyplot), pandas,
+#: matplotlib's Agg figure (the report), FMPy, pyarrow, pydantic; `python` alone for scale
+IMPORTS = ("sys", "control", "scipy.signal", "matplotlib.pyplot", "pandas", "matplotlib.figure",
+           "scipy.linalg", "fmpy", "pyarrow.parquet", "pydantic", "numpy", "cosim.pipeline")
 
 
 def _bin(name: str) -> str:
@@ -34,11 +40,12 @@ def _bin(name: str) -> str:
     return str(here) if here.exists() else name
 
 
-def _time(cmd: list[str], repeat: int) -> float:
+def _time(cmd: list[str], repeat: int, repo: Path = REPO) -> float:
     best = float("inf")
+    env = dict(os.environ, PYTHONPATH=str(repo) + os.pathsep + os.environ.get("PYTHONPATH", ""))
     for _ in range(repeat):
         t0 = time.perf_counter()
-        proc = subprocess.run(cmd, cwd=REPO, capture_output=True, text=True)
+        proc = subprocess.run(cmd, cwd=repo, capture_output=True, text=True, env=env)
         dt = time.perf_counter() - t0
         if proc.returncode != 0:
             raise SystemExit(f"{' '.join(cmd)} failed ({proc.returncode}):\n{proc.stderr[-2000:]}")
@@ -50,7 +57,11 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--json", action="store_true")
     ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--imports", action="store_true", help="also time `import X` of the heavy packages")
+    ap.add_argument("--repo", type=Path, default=REPO, help="checkout whose cosim is timed")
     args = ap.parse_args()
+    repo = args.repo.resolve()
+    pipeline = repo / "pipelines" / "msd-lqr.yaml"
     from cosim.fmi import build_fmu
 
     fmu = str(build_fmu("MassSpringDamper"))
@@ -58,12 +69,16 @@ def main() -> None:
     with tempfile.TemporaryDirectory(prefix="cosim-startup-") as out:
         cmds = {
             "cosim --help": cosim + ["--help"],
-            "cosim check": cosim + ["check", str(PIPELINE)],
-            "cosim run (1 run)": cosim + ["run", str(PIPELINE), "--force", "--no-report", "--out", out],
+            "cosim check": cosim + ["check", str(pipeline)],
+            "cosim run (1 run)": cosim + ["run", str(pipeline), "--force", "--no-report", "--out", out],
+            "cosim run (1 run, report)": cosim + ["run", str(pipeline), "--force", "--out", out],
             "fmpy simulate": [_bin("fmpy"), "simulate", fmu, "--stop-time", str(STOP),
                               "--output-interval", str(STEP), "--output-file", os.path.join(out, "fmpy.csv")],
         }
-        times = {name: _time(cmd, args.repeat) for name, cmd in cmds.items()}
+        times = {name: _time(cmd, args.repeat, repo) for name, cmd in cmds.items()}
+    if args.imports:
+        times.update({f"import {m}": _time([sys.executable, "-c", f"import {m}"], args.repeat)
+                      for m in IMPORTS})
     base = times["fmpy simulate"]
     result = {"seconds": times, "ratio_to_fmpy_simulate": {k: v / base for k, v in times.items()},
               "target_run_ratio": 1.5}
@@ -71,7 +86,7 @@ def main() -> None:
         print(json.dumps(result, indent=2))
         return
     for name, t in times.items():
-        print(f"{name:22s} {t:7.3f} s   {t / base:5.2f}x fmpy simulate")
+        print(f"{name:26s} {t:7.3f} s   {t / base:5.2f}x fmpy simulate")
 
 
 if __name__ == "__main__":

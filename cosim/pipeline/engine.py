@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -10,7 +11,7 @@ from typing import Any, Callable
 
 from cosim.errors import ConfigError, OutputError
 from cosim.fmi import describe, fmu_hash
-from cosim.pipeline.checks import MAX_RUNS, Placer, check_runs, check_spec, resolve_fmus
+from cosim.pipeline.checks import MAX_RUNS, Placer, check_runs, check_spec, count_runs, resolve_fmus
 from cosim.pipeline.execute import RunOutcome, execute_run, metric_specs, run_metrics
 from cosim.pipeline.loader import Pos, _locate, apply_overrides, load_pipeline
 from cosim.pipeline.model import FmuComponentSpec, PipelineSpec
@@ -18,6 +19,7 @@ from cosim.pipeline.overrides import Overrides
 from cosim.pipeline.runs import RunSpec, expand_runs
 from cosim.pipeline.units import signal_units
 from cosim.results import EVENT_COLUMNS, ResultStore, RunRecord, StoredRun, table_columns, write_json
+from cosim.results.reader import SignalsUnreadable, signals_problem
 
 
 @dataclass
@@ -66,8 +68,13 @@ def prepare(path: str | Path | PipelineSpec, sets: list[str] | Overrides | None 
 
 def _load_checked(path: str | Path | PipelineSpec, sets: list[str] | Overrides | None,
                   variants: list[str] | None, base_dir: str | Path | None,
-                  max_runs: int) -> tuple[PipelineSpec, list[RunSpec], tuple[int, list[str]]]:
-    """:func:`prepare`, the number of distinct systems it built and the FMU inputs left unconnected."""
+                  max_runs: int, on_counted: Callable[[int], None] | None = None,
+                  ) -> tuple[PipelineSpec, list[RunSpec], tuple[int, list[str]]]:
+    """:func:`prepare`, the number of distinct systems it built and the FMU inputs left unconnected.
+
+    ``on_counted(n)`` is called with the number of runs once it is known, before the FMUs
+    are built and the systems instantiated (the slow part of the checks).
+    """
     overrides = Overrides.parse(sets)
     pos: dict[tuple, Pos] = {}
     if isinstance(path, PipelineSpec):
@@ -83,6 +90,8 @@ def _load_checked(path: str | Path | PipelineSpec, sets: list[str] | Overrides |
         spec = _only_variants(spec, variants)
     placer = Placer(spec, pos, file, overrides)
     check_spec(spec, placer, max_runs)
+    if on_counted is not None:
+        on_counted(count_runs(spec)[0])
     fmus = resolve_fmus(spec, path.resolve().parent, placer)
     runs = _expand(spec, path, overrides, fmus, placer)
     systems = check_runs(spec, runs, fmus, placer)
@@ -164,7 +173,8 @@ def run_pipeline(path: str | Path | PipelineSpec, out: str | Path, sets: list[st
                  on_start: Callable[[PipelineRun, int], None] | None = None,
                  variants: list[str] | None = None,
                  base_dir: str | Path | None = None,
-                 max_runs: int = MAX_RUNS) -> PipelineRun:
+                 max_runs: int = MAX_RUNS,
+                 on_notice: Callable[[str], None] | None = None) -> PipelineRun:
     """Execute every run of the pipeline at ``path`` that is not stored yet.
 
     Parameters
@@ -173,10 +183,13 @@ def run_pipeline(path: str | Path | PipelineSpec, out: str | Path, sets: list[st
     sets : ``--set`` overrides; force : recompute finished runs
     executor : callable(runs, metrics, on_outcome, verbose) that executes runs
         (see :mod:`cosim.pipeline.executors`); serial in this process when None. Its
-        optional ``warm_up()`` is called first, before the pipeline is expanded.
+        optional ``warm_up(n_runs)`` is called as soon as the number of runs is known,
+        before the FMUs are built and the systems checked.
     on_result : called in this process with each outcome, after it is stored
     on_start : called with the summary (total, skipped known) and the number of runs to execute
     variants, base_dir, max_runs : see :func:`prepare` (``path`` may be an already loaded pipeline)
+    on_notice : called with each one-line notice, e.g. that a stored run whose signals do
+        not read back is recomputed (default: printed on stderr)
 
     Every configuration mistake (those :func:`check_pipeline` reports) raises ConfigError
     before anything runs; an unusable ``out`` raises OutputError.
@@ -185,10 +198,9 @@ def run_pipeline(path: str | Path | PipelineSpec, out: str | Path, sets: list[st
     and consolidated before the exception propagates; the summary is then incomplete.
     """
     t0 = time.perf_counter()
+    # e.g. start worker processes while this process checks the pipeline (or none for one run)
     warm_up = getattr(executor, "warm_up", None)
-    if warm_up is not None:  # e.g. start worker processes while the pipeline is expanded
-        warm_up()
-    spec, runs = prepare(path, sets, variants, base_dir, max_runs)
+    spec, runs, _ = _load_checked(path, sets, variants, base_dir, max_runs, on_counted=warm_up)
     writable_folder(Path(out) / spec.name)
     in_memory = isinstance(path, PipelineSpec)
     folder = Path(base_dir if base_dir is not None else Path.cwd()) if in_memory else Path(path).resolve().parent
@@ -197,13 +209,23 @@ def run_pipeline(path: str | Path | PipelineSpec, out: str | Path, sets: list[st
     summary = PipelineRun(spec.name, store.root, len(runs))
     todo = []
     metrics = metric_specs(spec.metrics)
+    notice = on_notice if on_notice is not None else _to_stderr
     for r in runs:
         if force:
             store.discard_run(r.run_id)
         stored = store.run_done(r.run_id)
+        if stored is None and r.run_id in store.damaged:  # its signals file does not read back
+            notice(f"run {r.run_id}: stored signals unreadable "
+                   f"({signals_problem(store.root, r.run_id) or 'unreadable'}), recomputing")
         if stored is not None and stored.record.ok:
+            try:
+                rec = _refresh_metrics(store, stored, metrics, r.variant)
+            except SignalsUnreadable as exc:  # the footer read, the data did not
+                notice(f"{exc}, recomputing")
+                store.discard_run(r.run_id)  # an interruption must not leave it looking done
+                todo.append(r)
+                continue
             summary.skipped += 1
-            rec = _refresh_metrics(store, stored, metrics, r.variant)
             if not rec.ok:
                 summary.failed.append(rec)
         else:
@@ -250,12 +272,21 @@ def run_pipeline(path: str | Path | PipelineSpec, out: str | Path, sets: list[st
     return summary
 
 
+def _to_stderr(message: str) -> None:
+    print(message, file=sys.stderr)
+
+
 def _refresh_metrics(store: ResultStore, stored: StoredRun, metrics: list[Any], variant: str) -> RunRecord:
     """Recompute a stored run's metrics from its stored signals when the metric list changed.
 
     The run id hashes the simulation, not the metrics, so adding a metric to a pipeline
     must not re-simulate; a metric that cannot be computed fails the run, as it would have.
     Returns the run's record as stored now.
+
+    Raises
+    ------
+    SignalsUnreadable
+        The stored signals do not read back: the run must be simulated again.
     """
     names = (stored.metrics or {}).get("metric", [])
     if list(dict.fromkeys(names)) == [m.name for m in metrics]:
@@ -266,8 +297,9 @@ def _refresh_metrics(store: ResultStore, stored: StoredRun, metrics: list[Any], 
 
     rid = stored.record.run_id
     events = pd.DataFrame(stored.events or {c: [] for c in EVENT_COLUMNS})
+    signals = store.signals(rid)  # SignalsUnreadable propagates: recomputed, not failed
     try:
-        table = run_metrics(store.signals(rid), events, metrics, variant)
+        table = run_metrics(signals, events, metrics, variant)
     except (CosimError, OSError) as exc:
         failed = StoredRun(stored.record.failed(str(exc)), stored.events, None)
         store.write_run(failed)

@@ -12,9 +12,10 @@ cannot do this: one dead worker breaks the whole pool.
 A run that overruns its wall-clock limit (:mod:`cosim.pipeline.executors.watchdog`:
 ``experiment.timeout``, else ``run_timeout``) has its worker killed and is recorded as
 ``failed`` with where it was (the worker's master publishes its phase and time in a
-shared cell). A pipeline of one run does not start the pool: its single worker is
-forked from this process (about a millisecond, against a second or more for a warm
-fork server), which keeps the isolation and the limit. Workers ask the kernel to kill
+shared cell). A pipeline of one run starts neither the pool nor the fork server: its
+single worker is forked from this process, which has imported everything by then (measured
+about 0.1 s more than running the run in a thread of this process, against seconds for a
+fork server importing it all again), and keeps the isolation and the limit. Workers ask the kernel to kill
 them when their parent dies, so none outlives a killed pipeline.
 
 The parent is the only writer of results (``on_outcome`` runs in the parent).
@@ -219,9 +220,16 @@ class LocalExecutor:
         #: CPU seconds used by the workers that exited normally (not the ones that died)
         self.worker_cpu_s = 0.0
 
-    def warm_up(self) -> None:
+    def warm_up(self, n_runs: int | None = None) -> None:
         """Start the fork server now: it imports numpy, FMPy, the blocks... while the
-        caller expands the pipeline, instead of when the first worker is needed."""
+        caller checks the pipeline, instead of when the first worker is needed.
+
+        Not for a pipeline of ``n_runs`` <= 1: its one run is forked from this process,
+        and a fork server importing everything beside it would only take a core from
+        this process's own start-up.
+        """
+        if n_runs is not None and n_runs <= 1:
+            return
         if sys.platform.startswith("linux"):
             from multiprocessing import forkserver
 
