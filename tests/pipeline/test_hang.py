@@ -150,11 +150,13 @@ def test_sigint_ends_a_serial_run_stuck_in_an_fmu(hanger_fmu, tmp_path):
     pipe = write_pipeline(tmp_path, "hang", text)
     proc = _start("run", str(pipe), "--out", str(tmp_path / "out"), "--executor", "serial", "--no-report")
     try:
-        # spinning: the process uses a full core
+        # spinning in the FMU: the process keeps burning CPU (a full core when the machine is
+        # quiet; on a loaded one its share of it, so the bound is CPU seconds, not a percentage)
         me = psutil.Process(proc.pid)
-        me.cpu_percent()
+        assert _wait_for(lambda: sum(me.cpu_times()[:2]) > 0.0, 30)
+        before = sum(me.cpu_times()[:2])
         time.sleep(4.0)
-        assert me.cpu_percent() > 50
+        assert sum(me.cpu_times()[:2]) - before > 0.4
         proc.send_signal(signal.SIGINT)
         assert _wait_for(lambda: proc.poll() is not None, 2.0)
         _, err = proc.communicate(timeout=5)

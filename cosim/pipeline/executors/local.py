@@ -341,8 +341,9 @@ class LocalExecutor:
 
 
 def _stop_forkserver() -> None:
-    """Kill the fork server (started again on demand), rather than wait for it to notice
-    that its parent has gone: a loaded machine takes seconds to unwind its imports."""
+    """Kill the fork server and the resource tracker (both started again on demand), rather
+    than wait for them to notice that their parent has gone: a loaded machine takes seconds
+    to unwind their imports."""
     if not sys.platform.startswith("linux"):
         return
     from multiprocessing import forkserver
@@ -357,6 +358,21 @@ def _stop_forkserver() -> None:
         try:
             server._stop()  # closes its pipe, reaps it, forgets it (a private API, since 3.8)
         except (OSError, AttributeError):
+            pass
+    # the resource tracker ends only when every holder of its pipe has gone: end it too, as
+    # no worker is left whose semaphores it could still need to clean up
+    from multiprocessing import resource_tracker
+
+    tracker = resource_tracker._resource_tracker
+    pid = getattr(tracker, "_pid", None)
+    if pid:
+        try:
+            os.kill(pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+        try:
+            tracker._stop()  # reaps it and forgets it (private, since 3.8), so it restarts on demand
+        except (OSError, AttributeError, ChildProcessError):
             pass
 
 
