@@ -226,6 +226,7 @@ class FaultInject(FaultBlock):
     """Fault injection on a signal: additive, loss of effectiveness or stuck, inside (t_on, t_off]."""
 
     kind = "fault.inject"
+    vectorised = True  # f(t) is the same for every member; window phase and stuck value per member
     params = (
         Param("mode", "str", "additive",
               "additive: y = u + f(t); loss_of_effectiveness: y = (1 - f(t)) u; stuck: y = value", "",
@@ -260,9 +261,39 @@ class FaultInject(FaultBlock):
 
     def start(self, t0: float) -> None:
         super().start(t0)
-        self._stuck = np.zeros(self.profile.size)
+        self._stuck = np.zeros(self.member_shape(self.profile.size))
+
+    def _output_members(self, t: float) -> None:
+        u, y, f, phase = self.u.u, self.y.y, self._f, self._phase
+        if not self.profile.evaluate(t, f):
+            if t > self.profile.t_off:
+                cleared = np.flatnonzero(phase == self._ACTIVE).tolist()
+                if cleared:
+                    phase[cleared] = self._CLEARED
+                    for m in cleared:
+                        self.emit_member(m, t, "fault_clear", 0.0)
+            y[:] = u
+            return
+        onset = np.flatnonzero(phase == self._BEFORE).tolist()
+        if onset:
+            phase[onset] = self._ACTIVE
+        stuck = self.mode == "stuck"
+        if self.mode == "additive":
+            np.add(u, f, out=y)
+        elif self.mode == "loss_of_effectiveness":
+            np.subtract(1.0, f, out=y)
+            y *= u
+        else:
+            if onset:
+                self._stuck[onset] = u[onset] if self._value is None else self._value
+            y[:] = self._stuck
+        for m in onset:
+            self.emit_member(m, t, "fault_onset", float(np.linalg.norm(self._stuck[m] if stuck else f)))
 
     def output(self, t: float) -> None:
+        if self.members is not None:
+            self._output_members(t)
+            return
         u, y, f = self.u.u, self.y.y, self._f
         active = self.profile.evaluate(t, f)
         onset = self.track(t, active)

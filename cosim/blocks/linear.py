@@ -94,6 +94,7 @@ class Integrator(Block):
     """Continuous integrator dx/dt = u, y = x."""
 
     kind = "integrator"
+    vectorised = True  # y = x and dx/dt = u are the same element-wise on (N, n) arrays
     params = (Param("x0", "vector", 0.0, "initial state, shape (n,); sets the size", ""),)
 
     def setup(self) -> None:
@@ -125,6 +126,7 @@ class StateSpace(Block):
     """Linear state space dx/dt = A x + B u (or x+ = A x + B u with dt), y = C x + D u."""
 
     kind = "state_space"
+    vectorised = True  # stacked matrix-vector products (see _stacked), one per member row
     params = (
         Param("A", "matrix", doc="state matrix, shape (n, n); [] for a static gain", unit=""),
         Param("B", "matrix", doc="input matrix, shape (n, m)", unit=""),
@@ -181,7 +183,11 @@ class StateSpace(Block):
 
     def start(self, t0: float) -> None:
         self._t0 = t0
-        if self.discrete:
+        if self.members is not None:
+            n = self._x0.size if self.discrete else 0
+            self._xd = np.empty(self.member_shape(n))
+            self._xd[:] = self._x0[:n]
+        elif self.discrete:
             self._xd = self._x0.copy()
 
     def initial_state(self) -> np.ndarray:
@@ -192,16 +198,36 @@ class StateSpace(Block):
             return  # between hits the output is held
         y = self.y.y
         x = self._xd if self.discrete else self.x
+        if self.members is not None:
+            np.matmul(self._C, x[:, :, None], out=y[:, :, None])
+            if self._has_D:
+                y += _stacked(self._D, self.u.u)
+            return
         np.matmul(self._C, x, out=y)
         if self._has_D:
             y += self._D @ self.u.u
 
     def update(self, t: float) -> None:
         if self.discrete and is_sample_hit(t, self._t0, self.period):
-            self._xd = self._A @ self._xd + self._B @ self.u.u
+            if self.members is not None:
+                self._xd = _stacked(self._A, self._xd) + _stacked(self._B, self.u.u)
+            else:
+                self._xd = self._A @ self._xd + self._B @ self.u.u
 
     def derivatives(self, t: float, x: np.ndarray) -> np.ndarray:
+        if self.members is not None:
+            return _stacked(self._A, x) + _stacked(self._B, self.u.u)
         return self._A @ x + self._B @ self.u.u
+
+
+def _stacked(M: np.ndarray, X: np.ndarray) -> np.ndarray:
+    """``M @ X[m]`` for every row m of X (N, k), shape (N, p).
+
+    A stack of matrix-vector products equals the one-run ``M @ x`` bitwise
+    (tests/blocks/test_vectorised_studies.py checks it on strided rows); the matrix
+    product ``X @ M.T`` does not.
+    """
+    return np.matmul(M, X[:, :, None])[:, :, 0]
 
 
 @register

@@ -29,6 +29,8 @@ class NetworkChannel(Block):
     """Sampled network channel with delay (in periods), packet loss and quantisation."""
 
     kind = "network.channel"
+    vectorised = True  # per-member counters, ring and loss draws (each member's own seed)
+    member_params: ClassVar[tuple[str, ...]] = ("seed",)
     params = (
         Param("period", "float", doc="sampling (packet) period, a multiple of the step", unit="s"),
         Param("delay", "int", 0, "transport delay as a whole number of periods", "periods"),
@@ -71,9 +73,25 @@ class NetworkChannel(Block):
         self._draws = np.zeros(0)
         self.start(0.0)
 
+    def bind_member_parameters(self, singles: list[Block]) -> None:
+        """Each member draws its losses from its own seed, as its one-run instance does."""
+        self._seeds = [int(b.p["seed"]) for b in singles]
+
     def start(self, t0: float) -> None:
         n = self.p["size"]
         self._t0 = t0
+        if self.members is not None:
+            N = self.members
+            self._k = np.zeros(N, dtype=np.int64)
+            self._ring = np.zeros((N, max(self._delay, 1), n))
+            self._last = np.empty((N, n))
+            self._last[:] = self._initial
+            self.lost = np.zeros(N, dtype=np.int64)
+            self.__dict__.setdefault("_seeds", [self._seed] * N)
+            self._member_draws: tuple[int, np.ndarray] = (-1, np.zeros((N, 0)))
+            self._rows_ix = np.arange(N)
+            self._enc = np.zeros((N, n))
+            return
         self._k = 0
         self._ring = np.zeros((max(self._delay, 1), n))
         self._last = self._initial.copy()
@@ -97,7 +115,40 @@ class NetworkChannel(Block):
         else:
             out[:] = u
 
+    def _lost_members(self, sent: np.ndarray) -> np.ndarray:
+        """Whether each member's packet sent[m] is lost, shape (N,); draws as :meth:`is_lost`."""
+        out = np.zeros(sent.shape, dtype=bool)
+        if self._loss <= 0.0:
+            return out
+        blocks = sent // _DRAW_BLOCK
+        for b in np.unique(blocks).tolist():
+            if self._member_draws[0] != b:
+                self._member_draws = (b, np.stack([loss_draws(s, b) for s in self._seeds]))
+            sel = blocks == b
+            out[sel] = self._member_draws[1][sel, sent[sel] % _DRAW_BLOCK] < self._loss
+        return out
+
+    def _output_members(self, t: float) -> None:
+        k, d = self._k, self._delay
+        if is_sample_hit(t, self._t0, self.period):
+            ready = k >= d
+            sent = k - d
+            lost = ready & self._lost_members(np.where(ready, sent, 0))
+            for m in np.flatnonzero(lost).tolist():
+                self.lost[m] += 1
+                self.emit_member(m, t, "packet_lost", float(sent[m]))
+            got = ready & ~lost
+            if d == 0:
+                self._encode(self.u.u, self._enc)
+                self._last[got] = self._enc[got]
+            elif got.any():
+                self._last[got] = self._ring[got, k[got] % d]
+        self.y.y[:] = self._last
+
     def output(self, t: float) -> None:
+        if self.members is not None:
+            self._output_members(t)
+            return
         k, d = self._k, self._delay
         if not is_sample_hit(t, self._t0, self.period):
             pass  # between hits the receiver holds
@@ -114,6 +165,12 @@ class NetworkChannel(Block):
 
     def update(self, t: float) -> None:
         if not is_sample_hit(t, self._t0, self.period):
+            return
+        if self.members is not None:
+            if self._delay > 0:
+                self._encode(self.u.u, self._enc)
+                self._ring[self._rows_ix, self._k % self._delay] = self._enc
+            self._k += 1
             return
         if self._delay > 0:
             # Sent after every output of this step, so u is this step's value.

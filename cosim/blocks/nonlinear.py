@@ -49,6 +49,7 @@ class SampleHold(Block):
     """Sample-and-hold: y = u sampled at each hit of the period, held in between."""
 
     kind = "sample_hold"
+    vectorised = True  # the held value is per member: _held has the member axis
     params = (
         Param("period", "float", doc="sample period (a multiple of the communication step)", unit="s"),
         Param("size", "int", 1, "signal size", ""),
@@ -71,7 +72,7 @@ class SampleHold(Block):
 
     def start(self, t0: float) -> None:
         self._t0 = t0
-        self._held = np.zeros(self.p["size"])
+        self._held = np.zeros(self.member_shape(self.p["size"]))
 
     def output(self, t: float) -> None:
         if is_sample_hit(t, self._t0, self.period):

@@ -8,6 +8,8 @@ import pytest
 from cosim.blocks import block_class
 from cosim.blocks.registry import all_blocks
 
+from .vectorised_cases import STUDY_BITWISE, STUDY_PARAMS, STUDY_VARIANTS
+
 N = 7
 
 # parameters for the blocks that need some (others take their defaults)
@@ -53,6 +55,7 @@ def test_one_call_equals_n_single_evaluations(kind):
     params = PARAMS.get(kind, {})
     rng = np.random.default_rng(1)
     vec = cls("b", **params)
+    vec.members = N  # as the ensemble master sets it
     u, y = _bind(vec, N, rng)
     singles = []
     for m in range(N):
@@ -109,6 +112,10 @@ VARIANTS = [
 # built-in blocks whose member axis must equal the one-run path bitwise
 BITWISE = {"trigger.beets", "gain", "controller.state_feedback", "fault.profile", "reference.ode", "trigger.periodic", "trigger.send_on_delta", "trigger.relative_threshold",
            "trigger.relative_csch", "controller.nussbaum_dsc"}
+
+PARAMS.update(STUDY_PARAMS)
+VARIANTS += STUDY_VARIANTS
+BITWISE |= STUDY_BITWISE
 
 
 def _cases() -> list[tuple[str, dict]]:
@@ -203,11 +210,17 @@ def _check_member_axis(kind: str, per_member: list[dict]) -> None:
         singles[j].restore(before[j])
         for m, b in enumerate(singles):
             _same_state(vec.member_state(m), b.snapshot(), kind, f"state after rollback of {j}, member {m}")
+        # then every member back, and the update redone in one call (an update need not be
+        # idempotent: the critic's weights take one gradient step per call)
+        for m, b in enumerate(singles):
+            vec.set_member_state(m, before[m])
+            b.restore(before[m])
         snap = vec.snapshot()
         vec.update(t)
-        singles[j].update(t)
-        vec.restore(snap)
+        vec.restore(snap)  # a rolled-back step of every member
         vec.update(t)
+        for b in singles:
+            b.update(t)
     for m, b in enumerate(singles):
         _same_state(vec.member_state(m), b.snapshot(), kind, f"final state member {m}")
     if kind == "fault.profile":

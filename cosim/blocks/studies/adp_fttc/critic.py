@@ -31,6 +31,7 @@ from cosim.blocks.models.affine import MODEL_NAMES, affine_model
 from cosim.blocks.base import Block, Param, Port
 from cosim.blocks.approximators.polynomial import PolynomialBasis
 from cosim.blocks.reference_ode import FAMILIES, reference_dynamics
+from cosim.blocks.member_rows import by_rows
 from cosim.blocks.registry import register
 from cosim.blocks.params import param_error, square_matrix
 
@@ -71,6 +72,7 @@ MODEL_PARAMS = (
 
 
 @register
+@by_rows  # per-member model algebra: the one-run law on each row, bitwise
 class AdpCritic(Block):
     """Critic-NN ADP tracking controller: mu from the last transmitted chi_s, weights by gradient descent."""
 

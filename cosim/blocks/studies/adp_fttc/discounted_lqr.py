@@ -13,10 +13,12 @@ import numpy as np
 from cosim.blocks.params import square_matrix
 from cosim.blocks.models.affine import MODEL_NAMES, affine_model
 from cosim.blocks.base import Block, Param, Port
+from cosim.blocks.member_rows import by_rows
 from cosim.blocks.registry import register
 
 
 @register
+@by_rows  # per-member model algebra: the one-run law on each row, bitwise
 class DiscountedLqr(Block):
     """mu = -K eps_s with K the discounted LQR gain of the linearised model (python-control)."""
 

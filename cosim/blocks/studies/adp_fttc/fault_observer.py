@@ -23,11 +23,13 @@ import numpy as np
 from cosim.blocks.params import square_matrix
 from cosim.blocks.models.affine import MODEL_NAMES, affine_model
 from cosim.blocks.base import Block, Param, Port
+from cosim.blocks.member_rows import by_rows
 from cosim.blocks.registry import register
 from cosim.blocks.params import param_error
 
 
 @register
+@by_rows  # per-member model algebra: the one-run law on each row, bitwise
 class NnFaultObserver(Block):
     """Fault observer (27) with gain A and fault-estimate law (29); states xhat and uf_hat."""
 
@@ -85,6 +87,7 @@ class NnFaultObserver(Block):
 
 
 @register
+@by_rows  # per-member model algebra: the one-run law on each row, bitwise
 class FaultCompensation(Block):
     """Applied input u = mu + uf_hat (eq. 28); ``hold`` both parts between transmissions or mu only."""
 

@@ -6,11 +6,13 @@ import numpy as np
 
 from cosim.blocks.base import Block, Param, Port
 from cosim.blocks.models.mechanics import mechanical_model
+from cosim.blocks.member_rows import by_rows
 from cosim.blocks.registry import register
 from cosim.errors import ConfigError
 
 
 @register
+@by_rows  # per-member model algebra: the one-run law on each row, bitwise
 class ComputedTorquePD(Block):
     """Computed torque u = M(q)(q̈_d − Kd ė − Kp e) + C(q, q̇) q̇ + G(q), e = q − q_d.
 

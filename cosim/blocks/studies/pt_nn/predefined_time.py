@@ -30,6 +30,7 @@ import numpy as np
 from cosim.blocks.base import Block, Param, Port
 from cosim.blocks.models.mechanics import mechanical_model
 from cosim.blocks.approximators.rbf import CENTRE_LAYOUTS, GaussianRBF, norm_rate, sig
+from cosim.blocks.member_rows import by_rows
 from cosim.blocks.registry import register
 from cosim.errors import ConfigError
 
@@ -131,6 +132,7 @@ def _common_params(mapping: bool, input_mapping: str, zero_s: bool) -> tuple[Par
 
 
 @register
+@by_rows  # per-member model algebra: the one-run law on each row, bitwise
 class PredefinedTimeNN(Block):
     """Predefined-time adaptive NN backstepping with constraint mapping (paper 001).
 
