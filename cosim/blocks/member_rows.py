@@ -45,20 +45,17 @@ class MemberRows(Block):
         self._row_sources = singles
 
     def _detached(self, src: Block) -> Block:
-        """A one-run deep copy of ``src`` without its (N, size) bindings."""
-        saved = {k: src.__dict__.get(k) for k in ("u", "y", "x", "_emit", "_rows", "_row_sources",
-                                                 "_x_bound", "_member_emits", "_broken")}
-        src.u, src.y, src.x, src._emit = PortViews({}), PortViews({}), np.zeros(0), None
-        for k in ("_rows", "_row_sources", "_x_bound", "_member_emits", "_broken"):
-            src.__dict__.pop(k, None)
+        """A one-run deep copy of ``src`` without its bindings (ports, state, events, rows)."""
+        keys = ("u", "y", "x", "_emit", "_rows", "_row_sources", "_x_bound", "_member_emits", "_broken",
+                "_end_requests")
+        saved = {k: src.__dict__.pop(k) for k in keys if k in src.__dict__}
         try:
             row = copy.deepcopy(src)
         finally:
-            for k, v in saved.items():
-                if v is None:
-                    src.__dict__.pop(k, None)
-                else:
-                    src.__dict__[k] = v
+            for k in keys:
+                src.__dict__.pop(k, None)
+            src.__dict__.update(saved)
+        row.u, row.y, row.x, row._emit = PortViews({}), PortViews({}), np.zeros(0), None
         row.members = None
         return row
 

@@ -77,6 +77,9 @@ class AdpCritic(Block):
     """Critic-NN ADP tracking controller: mu from the last transmitted chi_s, weights by gradient descent."""
 
     kind = "controller.adp_critic"
+    # per member (each row copies its own instance); the others change ports or the sample period
+    member_params = ("W0", "Qbar", "R", "discount", "learning_rate", "observer_gain", "model_params",
+                     "reference_params")
     params = (
         *MODEL_PARAMS,
         Param("basis", "any", PAPER_BASIS, "monomial exponent vectors, one per neuron (l x 2n)"),

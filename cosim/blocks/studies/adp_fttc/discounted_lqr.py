@@ -23,6 +23,7 @@ class DiscountedLqr(Block):
     """mu = -K eps_s with K the discounted LQR gain of the linearised model (python-control)."""
 
     kind = "controller.discounted_lqr"
+    member_params = ("Q", "R", "discount", "model_params")  # per member: each row copies its own
     params = (
         Param("model", "str", "affine2", "nominal model f, g (cosim.blocks.models.affine)", "", choices=MODEL_NAMES),
         Param("model_params", "any", None, "coefficient overrides of the model"),

@@ -34,6 +34,8 @@ class NnFaultObserver(Block):
     """Fault observer (27) with gain A and fault-estimate law (29); states xhat and uf_hat."""
 
     kind = "observer.nn_fault"
+    # per member: each row copies its own instance
+    member_params = ("model_params", "gain", "Theta", "R", "xhat0", "uf0", "error_signal", "sign", "mu_term")
     params = (
         Param("model", "str", "affine2", "nominal model f, g (cosim.blocks.models.affine)", "", choices=MODEL_NAMES),
         Param("model_params", "any", None, "coefficient overrides of the model"),
@@ -92,6 +94,7 @@ class FaultCompensation(Block):
     """Applied input u = mu + uf_hat (eq. 28); ``hold`` both parts between transmissions or mu only."""
 
     kind = "controller.fault_compensation"
+    member_params = ("compensate", "hold")  # per member: each row copies its own instance
     params = (
         Param("size", "int", 1, "input size m", ""),
         Param("compensate", "bool", True, "add the fault estimate (false: u = mu)"),

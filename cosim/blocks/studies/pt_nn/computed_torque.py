@@ -23,6 +23,7 @@ class ComputedTorquePD(Block):
     """
 
     kind = "controller.computed_torque_pd"
+    member_params = ("Kp", "Kd", "u_max", "model_parameters")  # per member: each row copies its own
     params = (
         Param("n", "int", 2, "number of generalized coordinates"),
         Param("Kp", "vector", [25.0], "proportional gains, shape (n,) or scalar (PLACEHOLDER)", "1/s²"),

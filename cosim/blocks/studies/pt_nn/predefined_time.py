@@ -144,6 +144,10 @@ class PredefinedTimeNN(Block):
     """
 
     kind = "controller.predefined_time_nn"
+    # a sweep may vary these per member (each row is a copy of its member's instance);
+    # the others can change the state size or the ports
+    member_params = ("a", "b", "c", *(f"k{i}" for i in range(1, 9)), "eta", "sigma1", "sigma2", "sigma3",
+                     "sigma4", "gamma", "switch", "epsilon", "theta0", "x3_0", "model_parameters")
     params = _common_params(True, "tanh", zero_s=False)
 
     def setup(self) -> None:
