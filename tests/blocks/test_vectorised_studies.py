@@ -139,3 +139,14 @@ def test_fault_inject_onset_per_member_after_a_rollback():
     vec.output(0.2)
     np.testing.assert_array_equal(y[:, 0], [1.0, 20.0, 3.0])  # stuck at the onset input
     assert events[1] == [("fault_onset", 0.2, 2.0), ("fault_onset", 0.2, 20.0)] and len(events[0]) == 1
+
+
+def test_every_built_in_block_is_vectorised():
+    from cosim.blocks.registry import all_blocks
+
+    builtin = [i for i in all_blocks() if i.cls.__module__.startswith("cosim.blocks.")]
+    assert len(builtin) >= 29
+    assert [i.kind for i in builtin if not getattr(i.cls, "vectorised", False)] == []
+    # the study blocks served by rows keep their one-run class name and documentation
+    cls = block_class("controller.adp_critic")
+    assert cls.__name__ == "AdpCritic" and cls.describe().startswith("Critic-NN ADP")
