@@ -46,6 +46,7 @@ from .parameters import apply_parameters, check_parameters
 from .slave import _WARNED, _check_platform, _model_description
 
 log = logging.getLogger(__name__)
+_REAL = ("Real", "Float64")
 
 DEFAULT_TOLERANCE = 1e-6  # CVode rtol when neither the pipeline nor the FMU gives one
 _EPS = 1e-12  # relative: two times this close are one instant (a time event at t + h is at t + h)
@@ -95,11 +96,6 @@ class ModelExchangeSlave:
         self.interface: FmuInterface = read_interface(md, instance_name, "model_exchange")
         itf = self.interface
         _check_platform(self.path, self._unzip, instance_name, itf.model_name)
-        typed = [f"{n} ({t})" for n, t in zip(itf.input_names + itf.output_names,
-                                                itf.input_types + itf.output_types) if t not in ("Real", "Float64")]
-        if typed:  # the C stepper's typed groups serve Co-Simulation only so far
-            raise ConfigError(f"FMU '{instance_name}' ({itf.model_name}): Model Exchange ports must be Real/Float64, "
-                              f"this one has {', '.join(typed)}; use its Co-Simulation interface if it has one")
         if itf.unported and str(self._unzip) not in _WARNED:
             _WARNED.add(str(self._unzip))
             log.warning("FMU '%s' (%s): not ports yet (only Float64 scalars are), neither connected nor "
@@ -107,8 +103,23 @@ class ModelExchangeSlave:
         self._own_tolerance = tolerance
         self.model_name = itf.model_name
         self.fmi_version = itf.fmi_version
-        self.input_names = list(itf.input_names)
-        self.output_names = list(itf.output_names)
+        # the Model Exchange path carries Real/Float64 ports only so far: others stay unported
+        real_in = [i for i, t in enumerate(itf.input_types) if t in _REAL]
+        real_out = [i for i, t in enumerate(itf.output_types) if t in _REAL]
+        typed = [f"{n} ({t} {c})" for names, types, c in ((itf.input_names, itf.input_types, "input"),
+                                                           (itf.output_names, itf.output_types, "output"))
+                 for n, t in zip(names, types) if t not in _REAL]
+        if typed and str(self._unzip) + ":me" not in _WARNED:
+            _WARNED.add(str(self._unzip) + ":me")
+            log.warning("FMU '%s' (%s) as Model Exchange: only Real/Float64 variables are ports there, "
+                        "neither connected nor recorded: %s", instance_name, itf.model_name, ", ".join(typed))
+        self.input_names = [itf.input_names[i] for i in real_in]
+        self.output_names = [itf.output_names[i] for i in real_out]
+        self.input_types = [itf.input_types[i] for i in real_in]
+        self.output_types = [itf.output_types[i] for i in real_out]
+        self._input_refs = [itf.input_refs[i] for i in real_in]
+        self._output_refs = [itf.output_refs[i] for i in real_out]
+        self.readouts: list[str] = []  # variables read with the outputs that are no outputs
         self.units = dict(itf.units)
         self.start_values = dict(itf.start_values)
         self.can_rollback = itf.can_rollback
@@ -141,6 +152,28 @@ class ModelExchangeSlave:
         self._failed_status = 0
         self._loaded = True
 
+    def add_readouts(self, names: list[str]) -> None:
+        """Read these Real/Float64 variables (locals, states, ...) with the outputs after every step.
+
+        Appended to :attr:`output_names` and read in the same GetReal/GetFloat64 call; call
+        before :meth:`bind`. Other types are refused (the Model Exchange path carries Float64 only).
+        """
+        for name in names:
+            if name in self.output_names:
+                continue
+            v = self.interface.variables.get(name)
+            if v is None:
+                raise ConfigError(f"FMU '{self.instance_name}' ({self.model_name}) has no variable '{name}'")
+            if v.type not in ("Real", "Float64") or v.dimensions:
+                kind = f"{v.type}{'[]' if v.dimensions else ''}"
+                raise ConfigError(f"FMU '{self.instance_name}': variable '{name}' is a {kind} variable; a Model "
+                                  f"Exchange FMU can record Real/Float64 scalars only")
+            self.output_names.append(name)
+            self.output_types.append(str(v.type))
+            self._output_refs.append(int(v.valueReference))
+            self.readouts.append(name)
+            self.units.setdefault(name, "")
+
     # ---- binding --------------------------------------------------------------------
     def bind(self, inputs: np.ndarray, outputs: np.ndarray) -> None:
         """Bind the float64 buffers of the inputs and outputs (see ``FmuSlave.bind``)."""
@@ -153,8 +186,8 @@ class ModelExchangeSlave:
                     f"1-D array of length {len(names)} ({', '.join(names)})")
         self._inputs, self._outputs = inputs, outputs
         n_in, n_out = len(self.input_names), len(self.output_names)
-        in_vr = (c_uint * max(n_in, 1))(*self.interface.input_refs)
-        out_vr = (c_uint * max(n_out, 1))(*self.interface.output_refs)
+        in_vr = (c_uint * max(n_in, 1))(*self._input_refs)
+        out_vr = (c_uint * max(n_out, 1))(*self._output_refs)
         in_ptr = inputs.ctypes.data_as(POINTER(c_double))
         out_ptr = outputs.ctypes.data_as(POINTER(c_double))
         extra = (c_size_t(n_in),) if self._is3 else ()
