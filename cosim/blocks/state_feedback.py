@@ -1,12 +1,63 @@
-"""State feedback u = N r − K x, with K designed by LQR (python-control) or given."""
+"""State feedback u = N r − K x, with K designed by LQR or given.
+
+The LQR gain is computed here as python-control's ``control.lqr`` computes it without
+slycot (``care(..., method="scipy")``: SciPy's Riccati solver, then ``R \\ B' X``), with
+its shape and symmetry checks, so the gain is bitwise the same (tests cross-check it)
+while ``import control`` (about 2.5 s: scipy.signal, matplotlib.pyplot) is left out.
+"""
 
 from __future__ import annotations
 
 import numpy as np
 
 from cosim.blocks.base import Block, Param, Port
+from cosim.blocks.params import param_error
 from cosim.blocks.registry import register
 from cosim.errors import ConfigError
+
+
+def _checked(block: Block, name: str, value: object, rows: int, cols: int, square: bool = True,
+             symmetric: bool = False) -> np.ndarray:
+    # python-control's care() checks, in its order and with its words (mateqn._check_shape)
+    M = np.array(value, ndmin=2, dtype=float)
+    if square and M.shape[0] != M.shape[1]:
+        raise param_error(block, name, "must be a square matrix")
+    # one-sided like python-control's _is_symmetric, so the same matrices pass
+    if symmetric and not ((M - M.T) < np.finfo(M.dtype).eps).all():
+        raise param_error(block, name, "must be a symmetric matrix")
+    if M.shape != (rows, cols):
+        raise param_error(block, name, f"has incompatible dimensions: expected ({rows}, {cols}) "
+                                       f"but found {M.shape}")
+    return M
+
+
+def lqr_gain(block: Block, A: object, B: object, Q: object, R: object) -> tuple[np.ndarray, np.ndarray]:
+    """Continuous-time LQR: the gain K (m x n) and the Riccati solution X (n x n).
+
+    The operations of ``control.lqr(A, B, Q, R)`` without slycot, so K is bitwise equal.
+
+    Parameters
+    ----------
+    block : the block the matrices are parameters of (for the messages)
+    A, B : plant matrices (n x n, n x m)
+    Q, R : state and input weights (n x n, m x m), symmetric
+
+    Raises
+    ------
+    ConfigError
+        A matrix is not square, not symmetric or of the wrong size, naming the parameter.
+    """
+    from scipy.linalg import solve_continuous_are
+
+    A_ = np.array(A, ndmin=2, dtype=float)
+    B_ = np.array(B, ndmin=2, dtype=float)
+    n, m = A_.shape[0], B_.shape[1]
+    A_ = _checked(block, "A", A_, n, n)
+    B_ = _checked(block, "B", B_, n, m, square=False)
+    Q_ = _checked(block, "Q", Q, n, n, symmetric=True)
+    R_ = _checked(block, "R", R, m, m, symmetric=True)
+    X = solve_continuous_are(A_, B_, Q_, R_)
+    return np.linalg.solve(R_, B_.T @ X), X
 
 
 @register
@@ -39,10 +90,7 @@ class StateFeedback(Block):
             if any(p[k] is None for k in ("A", "B", "Q", "R")):
                 raise ConfigError(f"block '{self.name}': give K, or A, B, Q and R for the LQR design",
                                   key=f"{self.name}.parameters")
-            import control
-
-            K, _S, _E = control.lqr(A, B, p["Q"], p["R"])
-            K = np.asarray(K)
+            K, _X = lqr_gain(self, A, B, p["Q"], p["R"])
         m, n = K.shape
         C = p["C"] if p["C"] is not None else np.eye(1, n)
         self.K = K

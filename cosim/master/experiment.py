@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field, fields
-from typing import Any, NamedTuple
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
-import pandas as pd
 
 from cosim.master.integrate import SCHEMES
+
+if TYPE_CHECKING:  # pandas (about 0.8 s to import) only where a table is made: `cosim check` needs none
+    import pandas as pd
 
 
 def option(default: Any, doc: str, *, required: bool = False, gt: float | None = None,
@@ -128,6 +130,8 @@ class SimulationResult:
     def signals_frame(self, run_id: str = "") -> pd.DataFrame:
         """The signals table of DESIGN.md: run_id, time, one column per signal, typed as its
         variable (float64 unless :attr:`dtypes` says otherwise)."""
+        import pandas as pd
+
         data = {"run_id": np.full(len(self.time), run_id, dtype=object), "time": self.time}
         for j, n in enumerate(self.names):
             kind = self.dtypes.get(n)
@@ -136,6 +140,8 @@ class SimulationResult:
 
     def events_frame(self, run_id: str = "") -> pd.DataFrame:
         """The events table: run_id, time, component, kind, value, localized."""
+        import pandas as pd
+
         ev = self.events
         return pd.DataFrame({
             "run_id": pd.Series([run_id] * len(ev), dtype=object),
