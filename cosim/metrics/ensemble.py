@@ -5,12 +5,14 @@ from __future__ import annotations
 import json
 import math
 from collections.abc import Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import pandas as pd
 
 from cosim.errors import ConfigError
+
+if TYPE_CHECKING:  # pandas only where a table is made: `cosim check` validates metrics without it
+    import pandas as pd
 
 STAT_COLUMNS = ("count", "n_nan", "mean", "std", "median",
                 "q05", "q25", "q75", "q95", "min", "max")
@@ -37,6 +39,8 @@ def _param(params: Any, path: str) -> Any:
 
 
 def _group_columns(metrics: pd.DataFrame, runs: pd.DataFrame | None, by: Sequence[str]) -> pd.DataFrame:
+    import pandas as pd
+
     frame = metrics[["run_id", "metric", "value"]].copy()
     need = [b for b in by if b not in metrics.columns]
     for b in by:
@@ -121,6 +125,8 @@ def aggregate(
         ``min``, ``max``; NaN values are left out of every statistic. Groups in
         order of first appearance.
     """
+    import pandas as pd
+
     by = list(by)
     lacking = [c for c in ("run_id", "metric", "value") if c not in metrics.columns]
     if lacking:

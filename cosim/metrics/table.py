@@ -3,13 +3,16 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
 
 from cosim.errors import ConfigError, ConfigErrors
 from cosim.metrics.kinds import METRIC_KINDS, MetricSpec, RunWindow
 from cosim.metrics.timeseries import MetricInputError
+
+if TYPE_CHECKING:  # pandas only where a table is made: `cosim check` validates metrics without it
+    import pandas as pd
 
 SIGNAL_KEYS = ("run_id", "time")
 EVENT_COLUMNS = ("run_id", "time", "component", "kind")
@@ -154,6 +157,8 @@ def compute_metrics(
         than 2 samples, option values the metric rejects. Several problems are
         reported together as :class:`ConfigErrors`.
     """
+    import pandas as pd
+
     specs = list(specs)
     _check_inputs(signals, events, specs)
     events_by_run: dict[object, pd.DataFrame] = {}

@@ -7,19 +7,20 @@ import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable
+from typing import TYPE_CHECKING, Any, Callable
 
 from cosim.errors import ConfigError, OutputError
 from cosim.fmi import describe, fmu_hash
 from cosim.pipeline.checks import MAX_RUNS, Placer, check_runs, check_spec, count_runs, resolve_fmus
-from cosim.pipeline.execute import RunOutcome, execute_run, metric_specs, run_metrics
 from cosim.pipeline.loader import Pos, _locate, apply_overrides, load_pipeline
 from cosim.pipeline.model import FmuComponentSpec, PipelineSpec
 from cosim.pipeline.overrides import Overrides
 from cosim.pipeline.runs import RunSpec, expand_runs
 from cosim.pipeline.units import signal_units
-from cosim.results import EVENT_COLUMNS, ResultStore, RunRecord, StoredRun, table_columns, write_json
-from cosim.results.reader import SignalsUnreadable, signals_problem
+
+if TYPE_CHECKING:  # imported where runs execute: `cosim check` needs no pandas nor pyarrow (about 1 s)
+    from cosim.pipeline.execute import RunOutcome
+    from cosim.results import ResultStore, RunRecord, StoredRun
 
 
 @dataclass
@@ -197,6 +198,10 @@ def run_pipeline(path: str | Path | PipelineSpec, out: str | Path, sets: list[st
     Runs finished before an interruption (``KeyboardInterrupt`` or any error) are stored
     and consolidated before the exception propagates; the summary is then incomplete.
     """
+    from cosim.pipeline.execute import execute_run, metric_specs
+    from cosim.results import ResultStore, write_json
+    from cosim.results.reader import SignalsUnreadable, signals_problem
+
     t0 = time.perf_counter()
     # e.g. start worker processes while this process checks the pipeline (or none for one run)
     warm_up = getattr(executor, "warm_up", None)
@@ -294,6 +299,8 @@ def _refresh_metrics(store: ResultStore, stored: StoredRun, metrics: list[Any], 
     import pandas as pd
 
     from cosim.errors import CosimError
+    from cosim.pipeline.execute import run_metrics
+    from cosim.results import EVENT_COLUMNS, StoredRun, table_columns
 
     rid = stored.record.run_id
     events = pd.DataFrame(stored.events or {c: [] for c in EVENT_COLUMNS})
