@@ -126,6 +126,7 @@ class FmuDescription:
 
 
 _CACHE: dict[tuple[str, ...], FmuDescription] = {}
+_WARNED: set[tuple[str, tuple[str, ...]]] = set()  # (GUID, problems) of FMUs warned about
 
 
 def _key(path: Path) -> tuple[str, ...]:
@@ -164,10 +165,13 @@ def describe(path: str | Path, validate: bool = True) -> FmuDescription:
     p = Path(path)
     if not p.exists():
         raise FmuError(f"FMU '{p}': file not found")
-    key = _key(p) + (str(validate),)
-    cached = _CACHE.get(key)
+    key = _key(p)
+    cached = _CACHE.get(key + (str(validate),))
     if cached is None:
-        cached = _CACHE[key] = _read(p, validate)
+        # a description read the other way serves when it has no problems (read once, not twice)
+        other = _CACHE.get(key + (str(not validate),))
+        cached = other if other is not None and not other.problems else _read(p, validate)
+        _CACHE[key + (str(validate),)] = cached
     return cached
 
 
@@ -192,12 +196,16 @@ def read_validated(path: Path, validate: bool, where: str) -> tuple[Any, tuple[s
                            f"{_more(problems)} (set validate: false to run it anyway)") from exc
     except Exception as exc:  # FMPy raises bare Exception, zip and XML errors
         raise FmuError(f"FMU '{where}': cannot read its model description: {exc}") from exc
-    log.warning("FMU '%s': modelDescription breaks the standard: %s%s; running it with validate: false",
-                where, problems[0], _more(problems))
     try:
-        return read_model_description(str(path), validate=False), problems
+        md = read_model_description(str(path), validate=False)
     except Exception as exc:
         raise FmuError(f"FMU '{where}': cannot read its model description: {exc}") from exc
+    warned = (str(md.guid), problems)
+    if warned not in _WARNED:  # once per FMU, however often (describe, each instance) it is read
+        _WARNED.add(warned)
+        log.warning("FMU '%s': modelDescription breaks the standard: %s%s; running it with validate: false",
+                    where, problems[0], _more(problems))
+    return md, problems
 
 
 def _more(problems: tuple[str, ...]) -> str:

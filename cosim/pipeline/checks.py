@@ -155,21 +155,27 @@ def check_spec(spec: PipelineSpec, placer: Placer, max_runs: int = MAX_RUNS) -> 
 
 
 def resolve_fmus(spec: PipelineSpec, base_dir: Path, placer: Placer) -> dict[str, Path]:
-    """FMU reference -> its .fmu file, each found, built and its description read."""
-    where: list[tuple[str, Path_]] = []
+    """FMU reference -> its .fmu file, each found, built and its description read.
+
+    The description is validated against the standard unless the component says
+    ``validate: false`` (then it is read anyway, with one warning naming its first problem).
+    """
+    where: list[tuple[str, bool, Path_]] = []
     if spec.system is not None:
-        where += [(c.fmu, ("system", "components", n, "fmu")) for n, c in spec.system.components.items()
-                  if isinstance(c, FmuComponentSpec)]
+        where += [(c.fmu, c.validate_, ("system", "components", n, "fmu"))
+                  for n, c in spec.system.components.items() if isinstance(c, FmuComponentSpec)]
     for v, variant in spec.variants.items():
-        where += [(c.fmu, ("variants", v, "components", n, "fmu")) for n, c in variant.components.items()
-                  if isinstance(c, FmuComponentSpec)]
+        where += [(c.fmu, c.validate_, ("variants", v, "components", n, "fmu"))
+                  for n, c in variant.components.items() if isinstance(c, FmuComponentSpec)]
     found: dict[str, Path] = {}
-    for ref, path in where:
-        if ref in found:
+    seen: set[tuple[str, bool]] = set()
+    for ref, validate, path in where:
+        if (ref, validate) in seen:
             continue
+        seen.add((ref, validate))
         try:
-            fmu = resolve_fmu(ref, base_dir)
-            describe(fmu)
+            fmu = found[ref] if ref in found else resolve_fmu(ref, base_dir)
+            describe(fmu, validate=validate)
             found[ref] = fmu
         except (FmuError, ConfigError, OSError) as exc:  # ConfigError: an interface cosim does not run
             placer.at(path, _one_line(exc))
@@ -264,7 +270,12 @@ def _fmu_component(run: RunSpec, name: str, comp: dict[str, Any], fmus: dict[str
     path = fmus.get(comp["fmu"])
     if path is None:
         return None
-    desc = describe(path)
+    validate = comp.get("validate", True) is not False
+    try:
+        desc = describe(path, validate=validate)
+    except FmuError as exc:  # a variant or --set turned validation back on for an FMU read without it
+        placer.in_run(run, (*at, "fmu"), _one_line(exc))
+        return None
     ok = True
     values: dict[str, Any] = {}
     for section in ("parameters", "start"):
@@ -279,11 +290,14 @@ def _fmu_component(run: RunSpec, name: str, comp: dict[str, Any], fmus: dict[str
         return None
     # the library is loaded once per instance name and set of names given (values do not
     # change the ports); loading finds a missing binary or an unloadable library
-    lkey = json.dumps(["fmu-load", name, comp["fmu"], sorted(values), comp.get("interface")])
+    lkey = json.dumps(["fmu-load", name, comp["fmu"], sorted(values), comp.get("interface"), validate,
+                       comp.get("tolerance")])
     if lkey in cache.components:
         return cache.components[lkey]
     try:
-        inst = FmuComponent(name, path, values, fmu_ref=comp["fmu"], interface=comp.get("interface"))
+        # as the run builds it (cosim.pipeline.build), so that check refuses what the run would
+        inst = FmuComponent(name, path, values, fmu_ref=comp["fmu"], interface=comp.get("interface"),
+                            tolerance=comp.get("tolerance"), validate=validate)
     except ConfigError as exc:
         where = "interface" if exc.key == f"{name}.interface" else "fmu"
         placer.in_run(run, (*at, where), exc.message if where == "interface" else _one_line(exc))

@@ -138,7 +138,7 @@ def _expand(spec: PipelineSpec, path: Path, overrides: Overrides, fmus: dict[str
         comps.update({k: c for k, c in v.components.items() if c is not None})
     for name, c in comps.items():
         if isinstance(c, FmuComponentSpec) and c.fmu in fmus:
-            params[name] = set(describe(fmus[c.fmu]).settable)
+            params[name] = set(describe(fmus[c.fmu], validate=c.validate_).settable)
 
     def where(key: tuple) -> dict[str, Any]:
         f, ln, col = _locate(placer.pos, key, placer.file)

@@ -16,7 +16,7 @@ from cosim.pipeline.model import FmuComponentSpec, PipelineSpec
 
 @lru_cache(maxsize=64)
 def _fmu_units(path: Path) -> tuple[tuple[str, str], ...]:
-    units = describe(path).units
+    units = describe(path, validate=False).units  # validated (or not, as asked) by the checks already
     return tuple((name, unit) for name, unit in units.items() if unit)
 
 
