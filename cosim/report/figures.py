@@ -1,5 +1,10 @@
 """PNG figures of a report, drawn with matplotlib's Figure API on the Agg backend (no pyplot).
 
+Drawing is kept cheap for a report rendered after every ``cosim run``: fixed margins,
+widened only when a label would stick out (matplotlib's constrained layout drew each
+figure several times over, about a second), and a signal with far more samples than
+pixel columns drawn from its per-column extrema (:mod:`cosim.report.decimate`).
+
 Every kind of :data:`cosim.pipeline.report_spec.FIGURE_KINDS` is a function
 ``(results, config) -> Figure``; :func:`render_figure` draws one and writes the PNG.
 Ensembles (several ok runs of a variant) are drawn as the mean with a band.
@@ -20,10 +25,14 @@ from matplotlib.ticker import MaxNLocator
 from cosim.errors import ConfigError
 from cosim.metrics import settling_time
 from cosim.pipeline.report_spec import FigureConfig
+from cosim.report.decimate import decimate, decimate_band
 from cosim.report.resultset import ResultSet, label
 
 COLORS = ["#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf"]
 _WIDTH, _PANEL_HEIGHT = 8.0, 2.6
+#: margins in inches: left (tick labels and y label), right, bottom (x label), top (title), between panels
+_LEFT, _RIGHT, _BOTTOM, _TOP, _GAP = 0.9, 0.3, 0.55, 0.5, 0.3
+_PAD = 0.05  # inches kept free around what is drawn
 _DEFAULT_RUNS = {"signals": "first", "inter_event": "first"}
 _DEFAULT_SPREAD = {"ensemble": "std"}
 
@@ -54,13 +63,34 @@ def _variants(r: ResultSet, cfg: FigureConfig) -> list[str]:
 
 
 def _new(panels: int, title: str) -> tuple[Figure, list]:
-    fig = Figure(figsize=(_WIDTH, 1.0 + _PANEL_HEIGHT * panels), layout="constrained")
+    height = 1.0 + _PANEL_HEIGHT * panels
+    fig = Figure(figsize=(_WIDTH, height))
     FigureCanvasAgg(fig)
+    panel = (height - _TOP - _BOTTOM - _GAP * (panels - 1)) / panels
+    fig.subplots_adjust(left=_LEFT / _WIDTH, right=1 - _RIGHT / _WIDTH, bottom=_BOTTOM / height,
+                        top=1 - _TOP / height, hspace=_GAP / panel)
     axes = fig.subplots(panels, 1, sharex=True, squeeze=False)[:, 0].tolist()
-    fig.suptitle(title)
+    fig.suptitle(title, y=1 - 0.12 / height, va="top")
     for ax in axes:
         ax.grid(True, alpha=0.3)
     return fig, axes
+
+
+def _fit(fig: Figure) -> None:
+    """Widen the margins where a label sticks out of the figure (long tick labels or titles).
+
+    Measuring the extents lays the text out without drawing anything; the draw that
+    follows reuses that layout, so a figure that fits costs nothing more.
+    """
+    w, h = fig.get_size_inches()
+    box = fig.get_tightbbox(fig.canvas.get_renderer())
+    out = {"left": _PAD - box.x0, "right": box.x1 - (w - _PAD), "bottom": _PAD - box.y0,
+           "top": box.y1 - (h - _PAD)}
+    if max(out.values()) <= 0:
+        return
+    sp = fig.subplotpars
+    fig.subplots_adjust(left=sp.left + max(out["left"], 0) / w, right=sp.right - max(out["right"], 0) / w,
+                        bottom=sp.bottom + max(out["bottom"], 0) / h, top=sp.top - max(out["top"], 0) / h)
 
 
 def _finish(fig: Figure, axes: list, cfg: FigureConfig, xlabel: str = "time [s]") -> Figure:
@@ -74,7 +104,15 @@ def _finish(fig: Figure, axes: list, cfg: FigureConfig, xlabel: str = "time [s]"
             ax.legend(fontsize="small", loc="best")
     if xlabel.startswith("time") and (cfg.t_from is not None or cfg.t_to is not None):
         axes[-1].set_xlim(cfg.t_from, cfg.t_to)
+    _fit(fig)
     return fig
+
+
+def _span(t: np.ndarray, cfg: FigureConfig) -> tuple[float, float] | None:
+    """The visible time range when the axis is limited, for :func:`decimate`."""
+    if cfg.t_from is None and cfg.t_to is None or t.size == 0:
+        return None
+    return (float(t[0]) if cfg.t_from is None else cfg.t_from, float(t[-1]) if cfg.t_to is None else cfg.t_to)
 
 
 def _draw(ax, t: np.ndarray, v: np.ndarray, color: str, name: str, cfg: FigureConfig,
@@ -82,12 +120,13 @@ def _draw(ax, t: np.ndarray, v: np.ndarray, color: str, name: str, cfg: FigureCo
     """Draw runs ``v`` (shape (runs, n)) of one variant: mean + band, first run, or all runs."""
     mode = cfg.runs or _DEFAULT_RUNS.get(cfg.kind, "mean")
     draw = "steps-post" if steps else "default"
+    span = _span(t, cfg)
     if mode == "first" or v.shape[0] == 1:
-        ax.plot(t, v[0], color=color, label=name, drawstyle=draw, lw=1.3)
+        ax.plot(*decimate(t, v[0], span), color=color, label=name, drawstyle=draw, lw=1.3)
         return
     if mode == "all":
         for i, run in enumerate(v):
-            ax.plot(t, run, color=color, alpha=0.35, lw=0.8, drawstyle=draw,
+            ax.plot(*decimate(t, run, span), color=color, alpha=0.35, lw=0.8, drawstyle=draw,
                     label=f"{name} ({v.shape[0]} runs)" if i == 0 else None)
         return
     with np.errstate(invalid="ignore"):
@@ -105,9 +144,9 @@ def _draw(ax, t: np.ndarray, v: np.ndarray, color: str, name: str, cfg: FigureCo
             what = f"{q0 * 100:g}–{q1 * 100:g} %"
         else:
             lo = hi = None
-    ax.plot(t, mean, color=color, lw=1.4, drawstyle=draw, label=f"{name} mean of {v.shape[0]}")
+    ax.plot(*decimate(t, mean, span), color=color, lw=1.4, drawstyle=draw, label=f"{name} mean of {v.shape[0]}")
     if lo is not None:
-        ax.fill_between(t, lo, hi, color=color, alpha=0.2, lw=0, step="post" if steps else None,
+        ax.fill_between(*decimate_band(t, lo, hi, span), color=color, alpha=0.2, lw=0, step="post" if steps else None,
                         label=f"{name} {what}")
 
 
@@ -151,7 +190,7 @@ def fig_signal_panels(r: ResultSet, cfg: FigureConfig) -> Figure:
             ref = refs[i]
             if isinstance(ref, str):
                 t, v = r.signal(rid, [ref])
-                ax.plot(t, v[:, 0], "k--", lw=1.0, label=f"reference {ref}")
+                ax.plot(*decimate(t, v[:, 0], _span(t, cfg)), "k--", lw=1.0, label=f"reference {ref}")
             else:
                 ax.axhline(ref, color="k", ls="--", lw=1.0, label=f"reference {ref:g}")
         ax.set_ylabel(cfg.ylabel or label(sig, cfg.unit or r.unit(sig)))
