@@ -3,11 +3,10 @@
 from __future__ import annotations
 
 import sys
-from typing import Any, TextIO
+from typing import TYPE_CHECKING, Any, TextIO
 
-from rich.console import Console
-from rich.progress import (BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn,
-                           TimeRemainingColumn)
+if TYPE_CHECKING:
+    from rich.progress import Progress
 
 
 class RunProgress:
@@ -24,6 +23,11 @@ class RunProgress:
         self._task: Any = None
         self._failed = 0
         if self.enabled:
+            # imported only for a terminal: rich takes about 0.2 s, a piped or logged run draws nothing
+            from rich.console import Console
+            from rich.progress import (BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn,
+                                       TimeRemainingColumn)
+
             self._progress = Progress(
                 TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
                 TextColumn("[red]{task.fields[failed]} failed"), TimeElapsedColumn(),
