@@ -29,8 +29,9 @@ STOP, STEP = 10.0, 1e-3  # as in pipelines/msd-lqr.yaml
 
 
 #: what a one-run `cosim run` of msd-lqr imports, heaviest first (python -X importtime):
-#: python-control (for control.lqr, imports scipy.signal and matplotlib.pyplot), pandas,
-#: matplotlib's Agg figure (the report), FMPy, pyarrow, pydantic; `python` alone for scale
+#: pandas and pyarrow (results; `cosim check` imports neither), scipy.linalg (the LQR gain),
+#: matplotlib's Agg figure (the report), FMPy, pydantic; python-control, scipy.signal and
+#: matplotlib.pyplot for scale (cosim imported them before round 2 of issue 12's item 13)
 IMPORTS = ("sys", "control", "scipy.signal", "matplotlib.pyplot", "pandas", "matplotlib.figure",
            "scipy.linalg", "fmpy", "pyarrow.parquet", "pydantic", "numpy", "cosim.pipeline")
 
