@@ -153,7 +153,9 @@ def test_sigint_ends_a_serial_run_stuck_in_an_fmu(hanger_fmu, tmp_path):
         # spinning in the FMU: the process keeps burning CPU (a full core when the machine is
         # quiet; on a loaded one its share of it, so the bound is CPU seconds, not a percentage)
         me = psutil.Process(proc.pid)
-        assert _wait_for(lambda: sum(me.cpu_times()[:2]) > 0.0, 30)
+        # the run has begun once the FMU's library is loaded (before that cosim is still starting)
+        assert _wait_for(lambda: any("Hanger" in m.path for m in me.memory_maps()), 120)
+        time.sleep(1.0)
         before = sum(me.cpu_times()[:2])
         time.sleep(4.0)
         assert sum(me.cpu_times()[:2]) - before > 0.4
