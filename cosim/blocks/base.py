@@ -351,6 +351,47 @@ class Block:
 
     _member_emits: list[EmitFn] = []
 
+    member_time: ClassVar[bool] = False
+    """Set True by vectorised blocks whose calls also take per-member times.
+
+    The ensemble master then locates the events of several members together: ``t``
+    of ``output``, ``derivatives`` and ``event_indicator`` may be an (N, 1) array of
+    member times (row m: member m's time, s) instead of a float; each row must be
+    computed as the one-run path computes it at that row's time (use
+    :func:`member_t` to get one member's time, e.g. for an event).
+    """
+
+    def restore_members(self, snap: Any, idx: np.ndarray) -> None:
+        """Put back the rows ``idx`` (member indices) of a full :meth:`snapshot`; other rows stay.
+
+        The default serves blocks whose ``state_fields`` all carry the member axis
+        (arrays of leading length N); others go through :meth:`member_state`.
+        """
+        if _rows_only(self):
+            for f, v in zip(self.state_fields, snap):
+                getattr(self, f)[idx] = v[idx]
+            return
+        current = self.snapshot()
+        self.restore(snap)
+        rows = [self.member_state(m) for m in idx.tolist()]
+        self.restore(current)
+        for m, row in zip(idx.tolist(), rows):
+            self.set_member_state(m, row)
+
+    def merge_members(self, snap: Any, idx: np.ndarray) -> Any:
+        """``snap`` (a full :meth:`snapshot`) with its rows ``idx`` replaced by the current
+        state's (in place where it can; use the returned snapshot)."""
+        if _rows_only(self):
+            for f, v in zip(self.state_fields, snap):
+                v[idx] = getattr(self, f)[idx]
+            return snap
+        current = self.snapshot()
+        self.restore(snap)
+        self.restore_members(current, idx)
+        out = self.snapshot()
+        self.restore(current)
+        return out
+
     def finish(self, t: float) -> None:
         """Called once after the last step (release resources)."""
 
@@ -390,6 +431,21 @@ class Block:
     def exposed(self) -> dict[str, str]:
         """Named quantities of interest a report may plot, mapped to output port names."""
         return {}
+
+
+def member_t(t: Any, m: int) -> float:
+    """Member m's time in s from a ``t`` that is a float or an (N, 1) array of member times."""
+    return float(t) if np.ndim(t) == 0 else float(t[m, 0])
+
+
+def _rows_only(block: Block) -> bool:
+    """Whether every state field of a member-axis instance is an array with the member axis
+    (and snapshot/restore are the defaults), so rows can be copied by index."""
+    cls = type(block)
+    if cls.snapshot is not Block.snapshot or cls.restore is not Block.restore:
+        return False
+    return all(isinstance(v, np.ndarray) and v.ndim >= 1 and v.shape[0] == block.members
+               for v in (getattr(block, f) for f in block.state_fields))
 
 
 def _row(v: Any, m: int) -> Any:

@@ -66,6 +66,7 @@ class Sine(Source):
 
     kind = "sine"
     vectorised = True
+    member_time = True  # t may be an (N, 1) array of member times: element-wise arithmetic
     params = (
         Param("amplitude", "vector", 1.0, "amplitude, shape (n,) or scalar", ""),
         Param("omega", "float", 1.0, "angular frequency", "rad/s"),

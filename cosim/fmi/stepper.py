@@ -104,6 +104,7 @@ def _library() -> ctypes.CDLL:
     lib.cosim_advance.restype = c_int
     lib.cosim_advance_grid.restype = c_int
     lib.cosim_advance_members.restype = c_int
+    lib.cosim_advance_members_at.restype = c_int
     lib.cosim_set_inputs.restype = c_int
     lib.cosim_get_outputs.restype = c_int
     _LIB = lib
@@ -335,6 +336,14 @@ class EnsembleStepper:
         self._fn = _library().cosim_advance_members
         self._args = (self._array, self.n, self.per_member,
                       self.active.ctypes.data_as(ctypes.POINTER(ctypes.c_uint8)))
+        # advance_at: which members, and each one's t and h (s), preallocated
+        self.select = np.zeros(self.n, dtype=np.uint8)
+        self.t_at = np.zeros(self.n)
+        self.h_at = np.zeros(self.n)
+        self._at_fn = _library().cosim_advance_members_at
+        self._at_args = (*self._args, self.select.ctypes.data_as(ctypes.POINTER(ctypes.c_uint8)),
+                         self.t_at.ctypes.data_as(POINTER(c_double)),
+                         self.h_at.ctypes.data_as(POINTER(c_double)), self._outs)
 
     def advance(self, t: float, h: float) -> list[tuple[int, CosimError]]:
         """Advance every active member over [t, t + h] (s).
@@ -361,3 +370,27 @@ class EnsembleStepper:
             except CosimError as exc:
                 failed.append((m, exc))
         return failed
+
+    def advance_at(self) -> list[tuple[int, CosimError]]:
+        """Advance each active member m with ``select[m]`` set over [t_at[m], t_at[m] + h_at[m]] (s).
+
+        The caller fills :attr:`select`, :attr:`t_at` and :attr:`h_at` (shape (N,)) first;
+        each selected member sees the calls :meth:`advance` makes. Returns as :meth:`advance`.
+        """
+        if not self._at_fn(*self._at_args):
+            return []
+        failed: list[tuple[int, CosimError]] = []
+        t = self.t_at
+        for m in np.flatnonzero(self.select & self.active).tolist():
+            out = self._outs[m]
+            if out.where < 0:
+                continue
+            where = int(out.where)
+            out.where = -1
+            try:
+                report(self._paths[m][where // 4], where % 4, float(t[m]), int(out.status), int(out.flags),
+                       float(out.last_time), int(out.group), int(out.element))
+            except CosimError as exc:
+                failed.append((m, exc))
+        return failed
+

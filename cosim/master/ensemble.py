@@ -40,6 +40,7 @@ from cosim.fmi import EnsembleStepper, FmuStepper
 from cosim.master.bus import Bus, layout
 from cosim.master.ensemble_parts import (EnsembleProbe, EnsembleStates, StateRow, bind_member_axis,
                                          same_parameters)
+from cosim.master.ensemble_locate import GroupLocator, can_group
 from cosim.master.events import EventLocator
 from cosim.master.experiment import Event, Experiment, SimulationResult
 from cosim.master.schedule import Schedule
@@ -67,9 +68,12 @@ class EnsembleMaster:
     systems : list of System
         The members; built independently, each with its own FMU instances and blocks.
     experiment : Experiment
+    group_events : bool
+        Locate the events of the members that fired in one step together
+        (:class:`~cosim.master.ensemble_locate.GroupLocator`); False: one by one.
     """
 
-    def __init__(self, systems: list[System], experiment: Experiment) -> None:
+    def __init__(self, systems: list[System], experiment: Experiment, group_events: bool = True) -> None:
         if not systems:
             raise SimulationError("an ensemble needs at least one member")
         if experiment.step <= 0 or experiment.stop <= experiment.start:
@@ -104,6 +108,10 @@ class EnsembleMaster:
         self._label, self._t = "setup", experiment.start
         self.stepper: EnsembleStepper | None = None
         self.locators: list[EventLocator | None] = [None] * n
+        # locate the fired members' events together where every vectorised block takes
+        # member times (else one by one on one-run instances)
+        self.group_events = group_events
+        self._group: GroupLocator | None = None
 
     # ------------------------------------------------------------------ set-up
     def _emitter(self, m: int) -> Callable[[str, str, float, float], None]:
@@ -215,6 +223,8 @@ class EnsembleMaster:
             for m in self.live:
                 self.locators[m] = self._locator(m)
             self._probe_ops = self._vec_probe_ops()
+            if self.group_events and can_group(self):
+                self._group = GroupLocator(self)
 
     def _locator(self, m: int) -> EventLocator:
         exp = self.exp
@@ -283,6 +293,11 @@ class EnsembleMaster:
         bus, x, n_ev = self.values.copy(), self.cont.x.copy(), [len(e) for e in self.events]
         self._advance(ta, tb - ta)
         fired = self._probe_ops(tb, k + 1, self.live)
+        if self._group is not None:
+            rows = np.array([m for m in np.flatnonzero(fired).tolist() if m not in self.errors], dtype=np.intp)
+            if rows.size:
+                self._group.resolve(k, rows, bus, x, n_ev)
+            return
         for m in np.flatnonzero(fired).tolist():
             if m in self.errors:
                 continue

@@ -22,7 +22,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from cosim.blocks.base import Block, Param, Port
+from cosim.blocks.base import Block, Param, Port, member_t
 from cosim.blocks import vmath
 from cosim.blocks.params import is_sample_hit, param_error
 
@@ -39,6 +39,7 @@ class Trigger(Block):
     state_fields: ClassVar[tuple[str, ...]] = ("_held", "count", "_started")
     norm_kind: str = "2"
     vectorised: ClassVar[bool] = True
+    member_time: ClassVar[bool] = True  # t is only used for the events of a transmission
 
     def setup(self) -> None:
         n = self.p["size"]
@@ -134,7 +135,7 @@ class Trigger(Block):
         self.count[idx] += 1  # type: ignore[index]
         self._started[idx] = True  # type: ignore[index]
         for m, value in zip(idx.tolist(), self.norm_members(self._held[idx]).tolist()):
-            self.emit_member(m, t, "transmit", value)
+            self.emit_member(m, member_t(t, m), "transmit", value)
 
 
 class ThresholdTrigger(Trigger):

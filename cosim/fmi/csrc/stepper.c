@@ -353,3 +353,30 @@ int cosim_advance_members(CosimFmu *fmus, int n_members, int per_member, const u
     }
     return reported;
 }
+
+/* The ensemble with a time and step length per member (grouped event location:
+ * every member bisects its own bracket). Member m is advanced over [t[m], t[m] + h[m]]
+ * exactly as cosim_advance_members() advances it, when both active[m] and
+ * select[m] are nonzero; the others are not called. Returns the number reported. */
+int cosim_advance_members_at(CosimFmu *fmus, int n_members, int per_member, const uint8_t *active,
+                             const uint8_t *select, const double *t, const double *h,
+                             CosimMemberOutcome *outs)
+{
+    int m, reported = 0;
+    for (m = 0; m < n_members; m++) {
+        CosimOutcome o;
+        int where;
+        if (!active[m] || !select[m]) continue;
+        where = cosim_advance(fmus + (size_t)m * per_member, per_member, t[m], h[m], &o);
+        outs[m].where = where;
+        if (where >= 0) {
+            outs[m].status = o.status;
+            outs[m].flags = o.flags;
+            outs[m].last_time = o.last_time;
+            outs[m].group = o.group;
+            outs[m].element = o.element;
+            reported++;
+        }
+    }
+    return reported;
+}

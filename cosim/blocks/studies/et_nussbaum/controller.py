@@ -85,6 +85,7 @@ class NussbaumDSC(Block):
         Param("rbf_high", "float", 2.0, "last RBF centre (every input)"),
         Param("rbf_width", "float", 2.0, "RBF width κ_j"),
     )
+    member_time: ClassVar[bool] = True  # the law does not depend on t
     state_fields: ClassVar[tuple[str, ...]] = ("_filters_set",)
     vectorised: ClassVar[bool] = True  # the member-axis law is in .members
     # stage gains a sweep varies: per member, (N,) arrays in the member-axis law
