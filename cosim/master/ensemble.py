@@ -52,6 +52,12 @@ Call = Callable[[float], None]
 _Op = tuple[int, str, "list[Call] | None", "Call | None"]
 
 
+# Fewer fired members than this in a step are located one by one: a vectorised block's
+# call costs several one-run calls (numpy per-call overhead; measured break-even about 8
+# members for the paper-000 controller). Both ways give the same numbers bitwise.
+GROUP_MIN = 8
+
+
 @dataclass(frozen=True)
 class MemberResult:
     """What one member produced: its result, or the error that failed it."""
@@ -111,6 +117,7 @@ class EnsembleMaster:
         # locate the fired members' events together where every vectorised block takes
         # member times (else one by one on one-run instances)
         self.group_events = group_events
+        self.group_min = GROUP_MIN
         self._group: GroupLocator | None = None
 
     # ------------------------------------------------------------------ set-up
@@ -295,9 +302,11 @@ class EnsembleMaster:
         fired = self._probe_ops(tb, k + 1, self.live)
         if self._group is not None:
             rows = np.array([m for m in np.flatnonzero(fired).tolist() if m not in self.errors], dtype=np.intp)
-            if rows.size:
+            if rows.size >= self.group_min:
                 self._group.resolve(k, rows, bus, x, n_ev)
-            return
+                return
+            fired = np.zeros(self.n, dtype=bool)
+            fired[rows] = True
         for m in np.flatnonzero(fired).tolist():
             if m in self.errors:
                 continue

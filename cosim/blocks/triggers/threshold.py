@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from cosim.blocks.base import Param
+from cosim.blocks.base import Block, Param
 from cosim.blocks.params import param_error
 from cosim.blocks.registry import register
 from cosim.blocks.triggers.base import NORM_PARAM, PERIOD_PARAM, SIZE_PARAM, ThresholdTrigger, Trigger
@@ -45,11 +45,16 @@ class SendOnDelta(ThresholdTrigger):
         SIZE_PARAM,
     )
 
+    member_params = ("delta",)
+
     def configure_rule(self) -> None:
         delta = self.p["delta"]
         if not np.isfinite(delta) or delta <= 0:
             raise param_error(self, "delta", f"must be > 0, got {delta}")
         self._delta = delta
+
+    def bind_member_parameters(self, singles: list[Block]) -> None:
+        self._delta = np.array([s._delta for s in singles])  # type: ignore[attr-defined]
 
     def condition(self, t: float) -> float:
         return self.error_norm() - self._delta
