@@ -12,13 +12,14 @@ Part 2: ``et-nussbaum-example1`` with SEEDS seeds x 4 rules, ``--no-ensemble`` v
 ensemble path (local executor, same machine, same run), wall time in s.
 
 usage: python benchmarks/ensemble.py [--json] [--steps S] [--sizes 1,10,100,1000]
-       [--study-seeds 100] [--study-stop T] [--no-study]
+       [--study-seeds 100] [--study-stop T] [--no-study] [--no-members] [--study-per-member]
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import subprocess
 import sys
 import tempfile
@@ -77,18 +78,31 @@ def c_loop_ns(fmu: Path, n: int, steps: int, h: float) -> tuple[float, np.ndarra
     return ns, np.array([x, v])
 
 
-def study_wall(seeds: int, stop: float | None, enabled: bool) -> float:
-    """Wall time in s of et-nussbaum-example1 (SEEDS seeds x 4 rules), local executor."""
+def study_wall(seeds: int, stop: float | None, enabled: bool, group_min: int | None = None) -> float:
+    """Wall time in s of et-nussbaum-example1 (SEEDS seeds x 4 rules), local executor.
+
+    ``group_min``: fired members from which the events of one step are located together
+    (``COSIM_ENSEMBLE_GROUP_MIN`` of the workers); None: the default.
+    """
     from cosim.pipeline import run_pipeline
     from cosim.pipeline.ensemble import EnsembleOptions
     from cosim.pipeline.executors import make_executor
 
     sets = [f"seeds={seeds}"] + ([f"experiment.stop={stop}"] if stop else [])
-    with tempfile.TemporaryDirectory() as out:
-        t0 = time.perf_counter()
-        run_pipeline(HERE.parent / "pipelines" / "et-nussbaum-example1.yaml", out, sets,
-                     executor=make_executor("local", ensemble=EnsembleOptions(enabled=enabled)))
-        return time.perf_counter() - t0
+    old = os.environ.get("COSIM_ENSEMBLE_GROUP_MIN")
+    if group_min is not None:
+        os.environ["COSIM_ENSEMBLE_GROUP_MIN"] = str(group_min)
+    try:
+        with tempfile.TemporaryDirectory() as out:
+            t0 = time.perf_counter()
+            run_pipeline(HERE.parent / "pipelines" / "et-nussbaum-example1.yaml", out, sets,
+                         executor=make_executor("local", ensemble=EnsembleOptions(enabled=enabled)))
+            return time.perf_counter() - t0
+    finally:
+        if old is None:
+            os.environ.pop("COSIM_ENSEMBLE_GROUP_MIN", None)
+        else:
+            os.environ["COSIM_ENSEMBLE_GROUP_MIN"] = old
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -100,40 +114,53 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--study-seeds", type=int, default=100)
     ap.add_argument("--study-stop", type=float, default=None, help="shorten the study horizon (s)")
     ap.add_argument("--no-study", action="store_true")
+    ap.add_argument("--no-members", action="store_true", help="only the study part")
+    ap.add_argument("--study-per-member", action="store_true",
+                    help="also time the ensemble with every event located member by member")
     args = ap.parse_args(argv)
     from cosim.fmi import resolve_fmu
 
     fmu = resolve_fmu("MassSpringDamper")
-    sizes = [int(s) for s in args.sizes.split(",")]
-    single, ref = so._cosim(fmu, args.steps, args.h)
-    fmpy_ns, _ = so._fmpy_loop(fmu, args.steps, args.h)
+    sizes = [] if args.no_members else [int(s) for s in args.sizes.split(",")]
+    report: dict = {}
     ens, cl = {}, {}
-    for n in sizes:
-        ens[n], last = ensemble_ns(fmu, n, args.steps, args.h)
-        assert np.allclose(last, ref, rtol=1e-12, atol=1e-14), (n, last, ref)  # same loop, same answer
-        cl[n], _ = c_loop_ns(fmu, n, args.steps, args.h)
-    report: dict = {
-        "ensemble_ns_per_member_step": {str(n): round(ens[n], 1) for n in sizes},
-        "single_ns_per_step": round(single, 1),
-        "fmpy_loop_ns_per_step": round(fmpy_ns, 1),
-        "c_loop_ns_per_member_step": {str(n): round(cl[n], 1) for n in sizes},
-    }
+    if sizes:
+        single, ref = so._cosim(fmu, args.steps, args.h)
+        fmpy_ns, _ = so._fmpy_loop(fmu, args.steps, args.h)
+        for n in sizes:
+            ens[n], last = ensemble_ns(fmu, n, args.steps, args.h)
+            assert np.allclose(last, ref, rtol=1e-12, atol=1e-14), (n, last, ref)  # same loop, same answer
+            cl[n], _ = c_loop_ns(fmu, n, args.steps, args.h)
+        report = {
+            "ensemble_ns_per_member_step": {str(n): round(ens[n], 1) for n in sizes},
+            "single_ns_per_step": round(single, 1),
+            "fmpy_loop_ns_per_step": round(fmpy_ns, 1),
+            "c_loop_ns_per_member_step": {str(n): round(cl[n], 1) for n in sizes},
+        }
     if not args.no_study:
         report["study_seeds"] = args.study_seeds
         report["study_stop_s"] = args.study_stop
         report["study_no_ensemble_s"] = round(study_wall(args.study_seeds, args.study_stop, False), 2)
         report["study_ensemble_s"] = round(study_wall(args.study_seeds, args.study_stop, True), 2)
+        if args.study_per_member:  # the same ensemble, every event located member by member
+            report["study_ensemble_per_member_s"] = round(
+                study_wall(args.study_seeds, args.study_stop, True, group_min=1 << 30), 2)
     if args.json:
         print(json.dumps(report))
         return 0
-    print(f"single run: {single:.1f} ns/step   FMPy loop: {fmpy_ns:.1f} ns/step")
-    print(f"{'N':>6}{'ensemble ns/member-step':>26}{'C loop ns/member-step':>24}{'vs FMPy':>10}")
-    for n in sizes:
-        print(f"{n:>6}{ens[n]:>26.1f}{cl[n]:>24.1f}{fmpy_ns / ens[n]:>9.1f}x")
+    if sizes:
+        single, fmpy_ns = report["single_ns_per_step"], report["fmpy_loop_ns_per_step"]
+        print(f"single run: {single:.1f} ns/step   FMPy loop: {fmpy_ns:.1f} ns/step")
+        print(f"{'N':>6}{'ensemble ns/member-step':>26}{'C loop ns/member-step':>24}{'vs FMPy':>10}")
+        for n in sizes:
+            print(f"{n:>6}{ens[n]:>26.1f}{cl[n]:>24.1f}{fmpy_ns / ens[n]:>9.1f}x")
     if not args.no_study:
         a, b = report["study_no_ensemble_s"], report["study_ensemble_s"]
         print(f"et-nussbaum-example1 ({args.study_seeds} seeds x 4): --no-ensemble {a:.1f} s, "
               f"ensemble {b:.1f} s ({a / b:.2f}x)")
+        if "study_ensemble_per_member_s" in report:
+            c = report["study_ensemble_per_member_s"]
+            print(f"  ensemble with events located member by member: {c:.1f} s ({a / c:.2f}x)")
     return 0
 
 
