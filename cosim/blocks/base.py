@@ -367,7 +367,7 @@ class Block:
         The default serves blocks whose ``state_fields`` all carry the member axis
         (arrays of leading length N); others go through :meth:`member_state`.
         """
-        if _rows_only(self):
+        if rows_only(self):
             for f, v in zip(self.state_fields, snap):
                 getattr(self, f)[idx] = v[idx]
             return
@@ -381,7 +381,7 @@ class Block:
     def merge_members(self, snap: Any, idx: np.ndarray) -> Any:
         """``snap`` (a full :meth:`snapshot`) with its rows ``idx`` replaced by the current
         state's (in place where it can; use the returned snapshot)."""
-        if _rows_only(self):
+        if rows_only(self):
             for f, v in zip(self.state_fields, snap):
                 v[idx] = getattr(self, f)[idx]
             return snap
@@ -438,7 +438,7 @@ def member_t(t: Any, m: int) -> float:
     return float(t) if np.ndim(t) == 0 else float(t[m, 0])
 
 
-def _rows_only(block: Block) -> bool:
+def rows_only(block: Block) -> bool:
     """Whether every state field of a member-axis instance is an array with the member axis
     (and snapshot/restore are the defaults), so rows can be copied by index."""
     cls = type(block)

@@ -39,7 +39,7 @@ from typing import TYPE_CHECKING, Any, Callable
 
 import numpy as np
 
-from cosim.blocks.base import Block, _rows_only
+from cosim.blocks.base import Block, rows_only
 from cosim.master.ensemble_parts import bind_member_axis
 from cosim.master.integrate import integrate
 from cosim.errors import SimulationError
@@ -53,7 +53,7 @@ BISECT, FINAL, COMMIT, RECHECK, DONE = 0, 1, 2, 3, 4
 def can_group(master: EnsembleMaster) -> bool:
     """Whether :class:`GroupLocator` serves ``master`` (see the module docstring)."""
     vec = master.vectorised
-    if not vec or any(not getattr(b, "member_time", False) or not _rows_only(b) for b, _ in vec.values()):
+    if not vec or any(not getattr(b, "member_time", False) or not rows_only(b) for b, _ in vec.values()):
         return False
     if any(b.name not in vec for b in master.blocks[0]):
         return False

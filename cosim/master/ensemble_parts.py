@@ -12,7 +12,7 @@ from typing import Any, Callable
 
 import numpy as np
 
-from cosim.blocks.base import Block, member_t
+from cosim.blocks.base import Block
 from cosim.errors import ConfigError
 from cosim.master.bus import Bus
 from cosim.master.integrate import SCHEMES, integrate
@@ -121,40 +121,6 @@ class EnsembleStates:
     def advance(self, t: float, h: float) -> None:
         """Integrate every member from t over h seconds, in place."""
         integrate(self.x, self.rhs, t, h, self.substeps, self.scheme)
-
-    def advance_rows(self, t: np.ndarray, h: np.ndarray, rows: np.ndarray) -> None:
-        """Integrate each member m of ``rows`` from t[m, 0] over h[m, 0] s; the other rows stay.
-
-        ``t`` and ``h`` are (N, 1) arrays (grouped event location); the arithmetic of
-        each row is that of :meth:`advance_member` at its own t and h.
-        """
-        keep = self.x.copy()
-        sel = tuple(rows.tolist())
-
-        def rhs(ti: np.ndarray, x: np.ndarray) -> np.ndarray:
-            out = np.zeros_like(x)
-            for b, sl in self.vec:
-                try:
-                    out[:, sl] = b.derivatives(ti, x[:, sl])
-                except Exception as exc:  # one call serves every member: all fail
-                    for m in sel:
-                        self.on_error(m, exc)
-            rest = self._rest
-            for m in sel:
-                if not rest[m]:
-                    continue
-                try:
-                    tm = float(ti[m, 0])
-                    for b, sl in rest[m]:
-                        out[m, sl] = b.derivatives(tm, x[m, sl])
-                except Exception as exc:
-                    self.on_error(m, exc)
-                    out[m] = 0.0
-            return out
-        integrate(self.x, rhs, t, h, self.substeps, self.scheme)  # type: ignore[arg-type]
-        others = np.ones(self.x.shape[0], dtype=bool)
-        others[rows] = False
-        self.x[others] = keep[others]
 
     def advance_member(self, m: int, t: float, h: float) -> None:
         """Integrate member m alone (event location), same arithmetic as :meth:`advance`."""
@@ -269,11 +235,8 @@ class EnsembleProbe:
         self.vec = [b for b, _ in vectorised.values()]
         self.plain, self.events, self.on_error = plain, events, on_error
 
-    def __call__(self, t: Any, grid_k: int | None, live: tuple[int, ...]) -> np.ndarray:
-        """Which members' indicators fire at t (s); ``grid_k`` as for :meth:`EventLocator.probe`.
-
-        ``t`` is a float or an (N, 1) array of member times (grouped event location).
-        """
+    def __call__(self, t: float, grid_k: int | None, live: tuple[int, ...]) -> np.ndarray:
+        """Which members' indicators fire at t (s); ``grid_k`` as for :meth:`EventLocator.probe`."""
         n = len(self.events)
         fired = np.zeros(n, dtype=bool)
         saved_vec = [b.snapshot() for b in self.vec]
@@ -305,16 +268,15 @@ class EnsembleProbe:
                     continue
                 try:
                     ct = cts[m]
-                    tm = member_t(t, m)
                     if ct is not None:
                         block, gather = ct
                         if gather is not None:
                             gather()
-                        val = block.event_indicator(tm)
+                        val = block.event_indicator(t)
                         if val is not None and val >= 0:
                             fired[m] = True
                             continue
-                    calls[m](tm)
+                    calls[m](t)
                 except Exception as exc:
                     self.on_error(m, exc)
         for b, snap in zip(self.vec, saved_vec):

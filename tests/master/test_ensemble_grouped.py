@@ -6,6 +6,7 @@ must equal the one-run path (and the member-by-member ensemble path) bitwise.
 
 from __future__ import annotations
 
+import copy
 import math
 from pathlib import Path
 
@@ -101,3 +102,87 @@ def test_study_grouped_location_equals_one_run_bitwise(variant, group_sizes):
         np.testing.assert_array_equal(member.result.values, ref.values)
         assert _events(member.result) == _events(ref)
         assert len(ref.events) > 2
+
+
+MEMBER_TIME_PARAMS = {
+    "sine": {"amplitude": [1.0, 0.5], "omega": 3.0, "phase": [0.1, 0.2]},
+    "trigger.send_on_delta": {"delta": 0.8, "size": 2},
+    "trigger.relative_threshold": {"delta": 0.2, "m": 0.5},
+    "trigger.relative_csch": {"mu0": 0.2, "mu1": 1.0, "n_errors": 2},
+    "controller.nussbaum_dsc": {"n": 2, "k": [2.0, 20.0], "c": [1.0, 2.0], "gamma": [0.02],
+                                "filter_tau": [0.01], "beta": 0.9, "lam": 0.1, "iota": 1.2},
+}
+
+
+@pytest.mark.parametrize("kind", sorted(MEMBER_TIME_PARAMS))
+def test_member_time_blocks_evaluate_each_row_at_its_own_time(kind):
+    """A block with member_time: output, derivatives, indicator and events at an (N, 1) array
+    of member times equal N one-run instances each at its own time, bitwise; and
+    restore_members / merge_members move only the rows asked for."""
+    from cosim.blocks import block_class
+
+    cls = block_class(kind)
+    assert cls.vectorised and cls.member_time
+    n, params, rng = 5, MEMBER_TIME_PARAMS[kind], np.random.default_rng(3)
+    events: list[list[tuple]] = [[] for _ in range(n)]
+    vec = cls("b", **params)
+    vec.members = n
+    u = {p.name: rng.normal(size=(n, p.size)) * 0.5 for p in vec.inputs}
+    y = {p.name: np.full((n, p.size), np.nan) for p in vec.outputs}
+    vec.bind(u, y)
+    vec._member_emits = [lambda c, k, t, v, m=m: events[m].append((t, k, v)) for m in range(n)]
+    singles, single_events = [], [[] for _ in range(n)]
+    for m in range(n):
+        b = cls("b", **params)
+        b.bind({k: v[m].copy() for k, v in u.items()}, {p.name: np.full(p.size, np.nan) for p in b.outputs},
+               emit=lambda c, k, t, v, m=m: single_events[m].append((t, k, v)))
+        singles.append(b)
+    for b in (vec, *singles):
+        b.start(0.0)
+    if vec.n_continuous:
+        x = rng.normal(size=(n, vec.n_continuous)) * 0.1
+        vec.x = x.copy()
+        for m, b in enumerate(singles):
+            b.x = x[m].copy()
+    for _ in range(3):
+        times = rng.uniform(0.0, 2.0, size=(n, 1))
+        for k in u:
+            u[k][...] = rng.normal(size=u[k].shape) * 0.5
+            for m, b in enumerate(singles):
+                b.u[k][...] = u[k][m]
+        if vec.has_event_indicator:
+            ind = vec.event_indicator(times)
+            for m, b in enumerate(singles):
+                assert ind[m] == b.event_indicator(float(times[m, 0]))
+        vec.output(times)
+        for m, b in enumerate(singles):
+            b.output(float(times[m, 0]))
+            for p in b.outputs:
+                np.testing.assert_array_equal(y[p.name][m], b.y[p.name], err_msg=f"{kind}.{p.name} member {m}")
+        if vec.n_continuous:
+            d = vec.derivatives(times, vec.x)
+            for m, b in enumerate(singles):
+                np.testing.assert_array_equal(d[m], b.derivatives(float(times[m, 0]), b.x))
+    assert events == single_events
+    # masked state moves: rows 1 and 3 back to an earlier snapshot, the others untouched
+    before = vec.snapshot()
+    rows_before = [vec.member_state(m) for m in range(n)]
+    u_all = {k: v.copy() for k, v in u.items()}
+    for k in u:
+        u[k][...] = u_all[k] + 3.0
+    vec.output(np.full((n, 1), 2.5))
+    after = [vec.member_state(m) for m in range(n)]
+    if kind.startswith("trigger"):  # they all transmitted: the rows moved
+        assert all(a[1] == b[1] + 1 for a, b in zip(after, rows_before))
+    idx = np.array([1, 3])
+    vec.restore_members(before, idx)
+    for m in range(n):
+        want = rows_before[m] if m in (1, 3) else after[m]
+        for a, b in zip(vec.member_state(m), want):
+            np.testing.assert_array_equal(np.asarray(a), np.asarray(b))
+    # a snapshot with rows 0 and 2 taken from now (their state after the last output)
+    merged = vec.merge_members(copy.deepcopy(before), np.array([0, 2]))
+    vec.restore(merged)
+    for m in range(n):
+        for a, b in zip(vec.member_state(m), after[m] if m in (0, 2) else rows_before[m]):
+            np.testing.assert_array_equal(np.asarray(a), np.asarray(b))
