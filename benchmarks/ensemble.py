@@ -12,14 +12,13 @@ Part 2: ``et-nussbaum-example1`` with SEEDS seeds x 4 rules, ``--no-ensemble`` v
 ensemble path (local executor, same machine, same run), wall time in s.
 
 usage: python benchmarks/ensemble.py [--json] [--steps S] [--sizes 1,10,100,1000]
-       [--study-seeds 100] [--study-stop T] [--no-study] [--no-members] [--study-per-member]
+       [--study-seeds 100] [--study-stop T] [--no-study] [--no-members] [--study-batch B]
 """
 
 from __future__ import annotations
 
 import argparse
 import json
-import os
 import subprocess
 import sys
 import tempfile
@@ -78,31 +77,43 @@ def c_loop_ns(fmu: Path, n: int, steps: int, h: float) -> tuple[float, np.ndarra
     return ns, np.array([x, v])
 
 
-def study_wall(seeds: int, stop: float | None, enabled: bool, group_min: int | None = None) -> float:
-    """Wall time in s of et-nussbaum-example1 (SEEDS seeds x 4 rules), local executor.
-
-    ``group_min``: fired members from which the events of one step are located together
-    (``COSIM_ENSEMBLE_GROUP_MIN`` of the workers); None: the default.
-    """
+def study_wall(seeds: int, stop: float | None, enabled: bool) -> float:
+    """Wall time in s of et-nussbaum-example1 (SEEDS seeds x 4 rules), local executor."""
     from cosim.pipeline import run_pipeline
     from cosim.pipeline.ensemble import EnsembleOptions
     from cosim.pipeline.executors import make_executor
 
     sets = [f"seeds={seeds}"] + ([f"experiment.stop={stop}"] if stop else [])
-    old = os.environ.get("COSIM_ENSEMBLE_GROUP_MIN")
-    if group_min is not None:
-        os.environ["COSIM_ENSEMBLE_GROUP_MIN"] = str(group_min)
-    try:
-        with tempfile.TemporaryDirectory() as out:
+    with tempfile.TemporaryDirectory() as out:
+        t0 = time.perf_counter()
+        run_pipeline(HERE.parent / "pipelines" / "et-nussbaum-example1.yaml", out, sets,
+                     executor=make_executor("local", ensemble=EnsembleOptions(enabled=enabled)))
+        return time.perf_counter() - t0
+
+
+def batch_location(members: int, stop: float | None) -> dict[str, float]:
+    """CPU-process wall time in s of one batch of MEMBERS seeds of each threshold rule of
+    et-nussbaum-example1, in this process: events located together (the default) and
+    member by member; both give the same numbers (checked)."""
+    from cosim.master.ensemble import EnsembleMaster
+    from cosim.pipeline.engine import prepare
+    from cosim.pipeline.ensemble import _build
+
+    sets = [f"seeds={members}"] + ([f"experiment.stop={stop}"] if stop else [])
+    out = {"grouped": 0.0, "per_member": 0.0}
+    for variant in ("relative_csch", "fixed_threshold", "relative_threshold"):
+        _, runs = prepare(HERE.parent / "pipelines" / "et-nussbaum-example1.yaml", sets, variants=[variant])
+        values = {}
+        for mode in ("grouped", "per_member"):
+            master = EnsembleMaster([_build(r) for r in runs], runs[0].experiment)
+            if mode == "per_member":
+                master.group_min = 1 << 30
             t0 = time.perf_counter()
-            run_pipeline(HERE.parent / "pipelines" / "et-nussbaum-example1.yaml", out, sets,
-                         executor=make_executor("local", ensemble=EnsembleOptions(enabled=enabled)))
-            return time.perf_counter() - t0
-    finally:
-        if old is None:
-            os.environ.pop("COSIM_ENSEMBLE_GROUP_MIN", None)
-        else:
-            os.environ["COSIM_ENSEMBLE_GROUP_MIN"] = old
+            got = master.run()
+            out[mode] += time.perf_counter() - t0
+            values[mode] = [g.result.values for g in got]
+        assert all(np.array_equal(a, b) for a, b in zip(values["grouped"], values["per_member"]))
+    return out
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -115,8 +126,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--study-stop", type=float, default=None, help="shorten the study horizon (s)")
     ap.add_argument("--no-study", action="store_true")
     ap.add_argument("--no-members", action="store_true", help="only the study part")
-    ap.add_argument("--study-per-member", action="store_true",
-                    help="also time the ensemble with every event located member by member")
+    ap.add_argument("--study-batch", type=int, default=0,
+                    help="also time one batch of this many members per threshold rule in this process, "
+                         "events located together and member by member")
     args = ap.parse_args(argv)
     from cosim.fmi import resolve_fmu
 
@@ -142,9 +154,11 @@ def main(argv: list[str] | None = None) -> int:
         report["study_stop_s"] = args.study_stop
         report["study_no_ensemble_s"] = round(study_wall(args.study_seeds, args.study_stop, False), 2)
         report["study_ensemble_s"] = round(study_wall(args.study_seeds, args.study_stop, True), 2)
-        if args.study_per_member:  # the same ensemble, every event located member by member
-            report["study_ensemble_per_member_s"] = round(
-                study_wall(args.study_seeds, args.study_stop, True, group_min=1 << 30), 2)
+        if args.study_batch:
+            times = batch_location(args.study_batch, args.study_stop)
+            report["study_batch_members"] = args.study_batch
+            report["study_batch_grouped_s"] = round(times["grouped"], 2)
+            report["study_batch_per_member_s"] = round(times["per_member"], 2)
     if args.json:
         print(json.dumps(report))
         return 0
@@ -158,9 +172,10 @@ def main(argv: list[str] | None = None) -> int:
         a, b = report["study_no_ensemble_s"], report["study_ensemble_s"]
         print(f"et-nussbaum-example1 ({args.study_seeds} seeds x 4): --no-ensemble {a:.1f} s, "
               f"ensemble {b:.1f} s ({a / b:.2f}x)")
-        if "study_ensemble_per_member_s" in report:
-            c = report["study_ensemble_per_member_s"]
-            print(f"  ensemble with events located member by member: {c:.1f} s ({a / c:.2f}x)")
+        if args.study_batch:
+            g, p = report["study_batch_grouped_s"], report["study_batch_per_member_s"]
+            print(f"  one batch of {args.study_batch} per threshold rule: events located together {g:.1f} s, "
+                  f"member by member {p:.1f} s ({p / g:.2f}x)")
     return 0
 
 

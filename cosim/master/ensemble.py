@@ -29,7 +29,6 @@ equal :class:`~cosim.master.algorithm.Master`'s bitwise.
 from __future__ import annotations
 
 import copy
-import os
 from dataclasses import dataclass
 from typing import Callable
 
@@ -55,9 +54,8 @@ _Op = tuple[int, str, "list[Call] | None", "Call | None"]
 
 # Fewer fired members than this in a step are located one by one: a vectorised block's
 # call costs several one-run calls (numpy per-call overhead; measured break-even about 8
-# members for the paper-000 controller). Both ways give the same numbers bitwise; the
-# environment variable lets benchmarks/ensemble.py compare them in worker processes.
-GROUP_MIN = int(os.environ.get("COSIM_ENSEMBLE_GROUP_MIN", "8"))
+# members for the paper-000 controller). Both ways give the same numbers bitwise.
+GROUP_MIN = 8
 
 
 @dataclass(frozen=True)
