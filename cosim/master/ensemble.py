@@ -17,8 +17,11 @@ seeds and parameters. Each communication step follows the one-run algorithm
   ``derivatives`` in one call);
 * continuous-time events: all members advance together and are probed together
   (vectorised indicators); only the members whose indicator fired are rolled back
-  and bisected, each on its own, with its own one-run instances, into which the
-  vectorised blocks' state of that member is moved for the bisection and back after;
+  and bisected. Where every block is vectorised and takes member times and at least
+  ``GROUP_MIN`` members fired, they are bisected together, each with its own bracket
+  (:class:`~cosim.master.ensemble_locate.GroupLocator`); otherwise each on its own,
+  with its own one-run instances, into which the vectorised blocks' state of that
+  member is moved for the bisection and back after;
 * a member that fails (FMU status, a block that raised, a non-finite value) is
   terminated and masked; the others finish.
 
