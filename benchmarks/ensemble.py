@@ -12,7 +12,7 @@ Part 2: ``et-nussbaum-example1`` with SEEDS seeds x 4 rules, ``--no-ensemble`` v
 ensemble path (local executor, same machine, same run), wall time in s.
 
 usage: python benchmarks/ensemble.py [--json] [--steps S] [--sizes 1,10,100,1000]
-       [--study-seeds 100] [--study-stop T] [--no-study]
+       [--study-seeds 100] [--study-stop T] [--no-study] [--no-members] [--study-batch B]
 """
 
 from __future__ import annotations
@@ -91,6 +91,31 @@ def study_wall(seeds: int, stop: float | None, enabled: bool) -> float:
         return time.perf_counter() - t0
 
 
+def batch_location(members: int, stop: float | None) -> dict[str, float]:
+    """CPU-process wall time in s of one batch of MEMBERS seeds of each threshold rule of
+    et-nussbaum-example1, in this process: events located together (the default) and
+    member by member; both give the same numbers (checked)."""
+    from cosim.master.ensemble import EnsembleMaster
+    from cosim.pipeline.engine import prepare
+    from cosim.pipeline.ensemble import _build
+
+    sets = [f"seeds={members}"] + ([f"experiment.stop={stop}"] if stop else [])
+    out = {"grouped": 0.0, "per_member": 0.0}
+    for variant in ("relative_csch", "fixed_threshold", "relative_threshold"):
+        _, runs = prepare(HERE.parent / "pipelines" / "et-nussbaum-example1.yaml", sets, variants=[variant])
+        values = {}
+        for mode in ("grouped", "per_member"):
+            master = EnsembleMaster([_build(r) for r in runs], runs[0].experiment)
+            if mode == "per_member":
+                master.group_min = 1 << 30
+            t0 = time.perf_counter()
+            got = master.run()
+            out[mode] += time.perf_counter() - t0
+            values[mode] = [g.result.values for g in got]
+        assert all(np.array_equal(a, b) for a, b in zip(values["grouped"], values["per_member"]))
+    return out
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--json", action="store_true")
@@ -100,40 +125,57 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--study-seeds", type=int, default=100)
     ap.add_argument("--study-stop", type=float, default=None, help="shorten the study horizon (s)")
     ap.add_argument("--no-study", action="store_true")
+    ap.add_argument("--no-members", action="store_true", help="only the study part")
+    ap.add_argument("--study-batch", type=int, default=0,
+                    help="also time one batch of this many members per threshold rule in this process, "
+                         "events located together and member by member")
     args = ap.parse_args(argv)
     from cosim.fmi import resolve_fmu
 
     fmu = resolve_fmu("MassSpringDamper")
-    sizes = [int(s) for s in args.sizes.split(",")]
-    single, ref = so._cosim(fmu, args.steps, args.h)
-    fmpy_ns, _ = so._fmpy_loop(fmu, args.steps, args.h)
+    sizes = [] if args.no_members else [int(s) for s in args.sizes.split(",")]
+    report: dict = {}
     ens, cl = {}, {}
-    for n in sizes:
-        ens[n], last = ensemble_ns(fmu, n, args.steps, args.h)
-        assert np.allclose(last, ref, rtol=1e-12, atol=1e-14), (n, last, ref)  # same loop, same answer
-        cl[n], _ = c_loop_ns(fmu, n, args.steps, args.h)
-    report: dict = {
-        "ensemble_ns_per_member_step": {str(n): round(ens[n], 1) for n in sizes},
-        "single_ns_per_step": round(single, 1),
-        "fmpy_loop_ns_per_step": round(fmpy_ns, 1),
-        "c_loop_ns_per_member_step": {str(n): round(cl[n], 1) for n in sizes},
-    }
+    if sizes:
+        single, ref = so._cosim(fmu, args.steps, args.h)
+        fmpy_ns, _ = so._fmpy_loop(fmu, args.steps, args.h)
+        for n in sizes:
+            ens[n], last = ensemble_ns(fmu, n, args.steps, args.h)
+            assert np.allclose(last, ref, rtol=1e-12, atol=1e-14), (n, last, ref)  # same loop, same answer
+            cl[n], _ = c_loop_ns(fmu, n, args.steps, args.h)
+        report = {
+            "ensemble_ns_per_member_step": {str(n): round(ens[n], 1) for n in sizes},
+            "single_ns_per_step": round(single, 1),
+            "fmpy_loop_ns_per_step": round(fmpy_ns, 1),
+            "c_loop_ns_per_member_step": {str(n): round(cl[n], 1) for n in sizes},
+        }
     if not args.no_study:
         report["study_seeds"] = args.study_seeds
         report["study_stop_s"] = args.study_stop
         report["study_no_ensemble_s"] = round(study_wall(args.study_seeds, args.study_stop, False), 2)
         report["study_ensemble_s"] = round(study_wall(args.study_seeds, args.study_stop, True), 2)
+        if args.study_batch:
+            times = batch_location(args.study_batch, args.study_stop)
+            report["study_batch_members"] = args.study_batch
+            report["study_batch_grouped_s"] = round(times["grouped"], 2)
+            report["study_batch_per_member_s"] = round(times["per_member"], 2)
     if args.json:
         print(json.dumps(report))
         return 0
-    print(f"single run: {single:.1f} ns/step   FMPy loop: {fmpy_ns:.1f} ns/step")
-    print(f"{'N':>6}{'ensemble ns/member-step':>26}{'C loop ns/member-step':>24}{'vs FMPy':>10}")
-    for n in sizes:
-        print(f"{n:>6}{ens[n]:>26.1f}{cl[n]:>24.1f}{fmpy_ns / ens[n]:>9.1f}x")
+    if sizes:
+        single, fmpy_ns = report["single_ns_per_step"], report["fmpy_loop_ns_per_step"]
+        print(f"single run: {single:.1f} ns/step   FMPy loop: {fmpy_ns:.1f} ns/step")
+        print(f"{'N':>6}{'ensemble ns/member-step':>26}{'C loop ns/member-step':>24}{'vs FMPy':>10}")
+        for n in sizes:
+            print(f"{n:>6}{ens[n]:>26.1f}{cl[n]:>24.1f}{fmpy_ns / ens[n]:>9.1f}x")
     if not args.no_study:
         a, b = report["study_no_ensemble_s"], report["study_ensemble_s"]
         print(f"et-nussbaum-example1 ({args.study_seeds} seeds x 4): --no-ensemble {a:.1f} s, "
               f"ensemble {b:.1f} s ({a / b:.2f}x)")
+        if args.study_batch:
+            g, p = report["study_batch_grouped_s"], report["study_batch_per_member_s"]
+            print(f"  one batch of {args.study_batch} per threshold rule: events located together {g:.1f} s, "
+                  f"member by member {p:.1f} s ({p / g:.2f}x)")
     return 0
 
 
