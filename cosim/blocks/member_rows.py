@@ -13,8 +13,9 @@ instead of N, and the member's state moves with :meth:`member_state` /
 
 A row that raises (a member's values gone out of the law's domain, ``end_run``,
 which the member axis does not serve) must not fail the other members: its outputs
-become NaN from then on, so the master's non-finite check fails that member alone and
-re-runs it on the one-run path, where the block raises as it always did.
+become NaN from then on and :attr:`MemberRows.n_broken` counts it; the master then fails
+that member alone at the end of the step (:meth:`broken_members`) and re-runs it on the
+one-run path, where the block raises (or ends the run) as it always did.
 
 A block using it lists :class:`MemberRows` before :class:`~cosim.blocks.base.Block`
 and keeps its one-run methods as they are: the mixin's methods dispatch to them when
@@ -39,6 +40,7 @@ class MemberRows(Block):
     _row_sources: list[Block] | None = None
     _x_bound: np.ndarray | None = None
     _broken: list[bool] = []
+    n_broken: int = 0  # rows that raised so far: the master masks those members (broken_members)
 
     def bind_member_parameters(self, singles: list[Block]) -> None:
         """Rows start as copies of the members' own instances (their parameters differ)."""
@@ -69,6 +71,7 @@ class MemberRows(Block):
             row.bind(ins, outs, emit=lambda c, k, t, v, m=m: self._member_emits[m](c, k, t, v))
         self._rows = rows
         self._broken = [False] * len(rows)
+        self.n_broken = 0
         self._bind_x()
 
     def _bind_x(self) -> None:
@@ -110,7 +113,12 @@ class MemberRows(Block):
                 getattr(row, call)(t)
             except Exception:  # this member only: see the module docstring
                 broken[m] = True
+                self.n_broken += 1
                 self._poison(m)
+
+    def broken_members(self) -> list[int]:
+        """Members whose row raised (their outputs are NaN from then on)."""
+        return [m for m, b in enumerate(self._broken) if b]
 
     def _poison(self, m: int) -> None:
         for p in self.outputs:
@@ -129,6 +137,7 @@ class MemberRows(Block):
                     continue
                 except Exception:  # this member only: see the module docstring
                     broken[m] = True
+                    self.n_broken += 1
             out[m] = np.nan
             self._poison(m)
         return out
@@ -143,6 +152,7 @@ class MemberRows(Block):
                 values.append(None if self._broken[m] else row.event_indicator(t))
             except Exception:  # this member only: see the module docstring
                 self._broken[m] = True
+                self.n_broken += 1
                 self._poison(m)
                 values.append(None)
         if all(v is None for v in values):

@@ -114,6 +114,10 @@ class EnsembleMaster:
         self._singles = [[(vec, b) for b in blocks if (vec := self.vectorised.get(b.name, (None,))[0])]
                          for blocks in self.blocks]
         self._plain = [[b for b in blocks if b.name not in self.vectorised] for blocks in self.blocks]
+        # blocks that serve the member axis row by row report a row that raised (an end_run
+        # among them): that member is masked at once and simulated again on the one-run path
+        self._row_blocks = [b for b, _ in self.vectorised.values() if hasattr(b, "broken_members")]
+        self._rows_seen = [0] * len(self._row_blocks)
         self._label, self._t = "setup", experiment.start
         self.stepper: EnsembleStepper | None = None
         self.locators: list[EventLocator | None] = [None] * n
@@ -339,6 +343,16 @@ class EnsembleMaster:
             except Exception as exc:
                 self._fail(m, exc)
 
+    def _check_rows(self, t: float) -> None:
+        """Fail the members whose row of a row-by-row block raised since the last check."""
+        for i, b in enumerate(self._row_blocks):
+            if b.n_broken != self._rows_seen[i]:
+                self._rows_seen[i] = b.n_broken
+                for m in b.broken_members():
+                    if m in self.live:
+                        self._fail(m, f"block '{b.name}' raised for this member at t={t:.9g} s "
+                                      f"(simulated again alone)")
+
     def _check_finite(self, t: float) -> None:
         live = np.array(self.live, dtype=np.intp)
         if not live.size:
@@ -397,6 +411,8 @@ class EnsembleMaster:
                 for mult, label, calls, vec in upd_ops:
                     if mult == 1 or k % mult == 0:
                         call(label, calls, vec, t)
+                if self._row_blocks:
+                    self._check_rows(t)
                 if k % 1000 == 0:
                     self._check_finite(t)
             self._check_finite(t)
