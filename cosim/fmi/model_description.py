@@ -46,7 +46,8 @@ class Variable:
         Declared bounds (of the variable, else of its declared type), as written.
     port : str
         The port element it maps to, ``"q[0]"`` (the FMI 2.0 array convention ``q[1]``,
-        ``q[2]`` makes one port ``q``); '' when it is no port.
+        ``q[2]`` makes one port ``q``), or ``"y[0..n-1]"`` for an FMI 3.0 array variable
+        (one port ``y`` of its ``n`` elements); '' when it is no port.
     """
 
     name: str
@@ -214,6 +215,9 @@ def _read(path: Path, validate: bool) -> FmuDescription:
 
         platforms = tuple(supported_platforms(str(path)))
     ports = port_elements(interface.input_names) | port_elements(interface.output_names)
+    for name, shape in interface.shapes.items():  # an FMI 3.0 array: its port's elements
+        if interface.element_names(name)[0] in ports:
+            ports[name] = f"{name}[0..{len(interface.element_names(name)) - 1}]"
     return FmuDescription(path=path, model_name=interface.model_name, fmi_version=interface.fmi_version,
                           generation_tool=str(md.generationTool or ""), interface=interface,
                           variables=tuple(_variable(v, interface.units, ports) for v in md.modelVariables),

@@ -6,13 +6,20 @@ build inside FMPy), the way ``fmpy.simulate_fmu`` drives Model Exchange:
 
 - inputs are set at t and held over the step (as a Co-Simulation FMU holds
   them); a change of inputs restarts CVode at t, and an event indicator whose
-  sign the new inputs flipped is an event at t;
+  sign the new inputs flipped is an event at t; a change of a discrete input
+  (Integer, Boolean, Enumeration, every non-float type) is an event at t, the
+  inputs set in event mode, where the standard allows setting them;
 - CVode runs with a stop time at the next time event (``nextEventTime``) or at
   t + h, whichever is first, and finds roots of the event indicators (state
   events); ``completedIntegratorStep`` may ask for a step event;
 - at every event: event mode, ``newDiscreteStates`` / ``updateDiscreteStates``
   until no new discrete states are needed, continuous-time mode, CVode restarted;
 - the step ends exactly at t + h, where the outputs are read.
+
+Ports of every numeric and Boolean type, FMI 3.0 arrays and recorded variables
+(:meth:`ModelExchangeSlave.add_readouts`) go through the C stepper's typed groups
+as on the Co-Simulation path (same conversion: round half to even, a value out of
+the type's range refused naming FMU, variable and time).
 
 The adapter has the interface of :class:`~cosim.fmi.slave.FmuSlave` (bind,
 setup, set_inputs, get_outputs, do_step, FMU state, terminate, after_failure);
@@ -43,7 +50,10 @@ from .cvode import CV_ROOT_RETURN, Cvode, CvodeError
 from .description import FmuInterface, read_interface
 from .me_calls import OdeCalls
 from .parameters import apply_parameters, check_parameters
-from .slave import _WARNED, _check_platform, _model_description
+from .readouts import Readouts
+from .slave import _WARNED, FastPath, _check_platform, _model_description
+from .stepper import SingleFmu, c_groups
+from .typed_groups import leading_float64, typed_groups
 
 log = logging.getLogger(__name__)
 
@@ -71,7 +81,7 @@ class SolverError(FmuError):
                          f"t={step_start:.9g} s: {detail}")
 
 
-class ModelExchangeSlave:
+class ModelExchangeSlave(Readouts):
     """One instance of a Model Exchange FMU, integrated by cosim with CVode.
 
     Parameters
@@ -95,20 +105,20 @@ class ModelExchangeSlave:
         self.interface: FmuInterface = read_interface(md, instance_name, "model_exchange")
         itf = self.interface
         _check_platform(self.path, self._unzip, instance_name, itf.model_name)
-        typed = [f"{n} ({t})" for n, t in zip(itf.input_names + itf.output_names,
-                                                itf.input_types + itf.output_types) if t not in ("Real", "Float64")]
-        if typed:  # the C stepper's typed groups serve Co-Simulation only so far
-            raise ConfigError(f"FMU '{instance_name}' ({itf.model_name}): Model Exchange ports must be Real/Float64, "
-                              f"this one has {', '.join(typed)}; use its Co-Simulation interface if it has one")
         if itf.unported and str(self._unzip) not in _WARNED:
             _WARNED.add(str(self._unzip))
-            log.warning("FMU '%s' (%s): not ports yet (only Float64 scalars are), neither connected nor "
+            log.warning("FMU '%s' (%s): not ports (String, Binary, Clock variables and arrays whose size is "
+                        "not known at load time are not), neither connected nor "
                         "recorded: %s", instance_name, itf.model_name, ", ".join(itf.unported))
         self._own_tolerance = tolerance
         self.model_name = itf.model_name
         self.fmi_version = itf.fmi_version
         self.input_names = list(itf.input_names)
         self.output_names = list(itf.output_names)
+        self.input_types = list(itf.input_types)
+        self.output_types = list(itf.output_types)
+        self._output_refs = list(itf.output_refs)
+        self.readouts: list[str] = []  # variables read with the outputs that are no outputs
         self.units = dict(itf.units)
         self.start_values = dict(itf.start_values)
         self.can_rollback = itf.can_rollback
@@ -130,6 +140,12 @@ class ModelExchangeSlave:
                            self._note)
         self._last_in = np.zeros(len(self.input_names))
         self._changed = np.zeros(len(self.input_names), dtype=bool)
+        # discrete inputs (every type but Float64) may change in event mode only
+        self._discrete = np.array([t not in ("Real", "Float64") for t in self.input_types], dtype=bool)
+        self._discrete_changed = np.zeros_like(self._discrete)
+        self._has_discrete = bool(self._discrete.any())
+        self._single: SingleFmu | None = None  # set/get through typed groups, when there are any
+        self._groups: tuple = ()
         self._solver: Cvode | None = None
         self._restart = True
         self._next_event: float | None = None
@@ -152,11 +168,22 @@ class ModelExchangeSlave:
                     f"FMU '{self.instance_name}': {label} buffer must be a C-contiguous float64 "
                     f"1-D array of length {len(names)} ({', '.join(names)})")
         self._inputs, self._outputs = inputs, outputs
-        n_in, n_out = len(self.input_names), len(self.output_names)
-        in_vr = (c_uint * max(n_in, 1))(*self.interface.input_refs)
-        out_vr = (c_uint * max(n_out, 1))(*self.interface.output_refs)
+        self._single = None
+        elements = self.interface.elements
+        n_in = leading_float64(self.input_types, self.input_names, elements)
+        n_out = leading_float64(self.output_types, self.output_names, elements)
+        in_vr = (c_uint * max(n_in, 1))(*self.interface.input_refs[:n_in])
+        out_vr = (c_uint * max(n_out, 1))(*self._output_refs[:n_out])
         in_ptr = inputs.ctypes.data_as(POINTER(c_double))
         out_ptr = outputs.ctypes.data_as(POINTER(c_double))
+        dll, version = self._fmu.dll, self.fmi_version
+        in_groups = typed_groups(dll, version, self.instance_name, self.input_names, self.input_types,
+                                 list(self.interface.input_refs), n_in, "Set", elements)
+        out_groups = typed_groups(dll, version, self.instance_name, self.output_names, self.output_types,
+                                  self._output_refs, n_out, "Get", elements)
+        c_in, keep_in = c_groups(in_groups)
+        c_out, keep_out = c_groups(out_groups)
+        self._groups = (in_groups, out_groups, c_in, c_out, in_vr, out_vr, keep_in, keep_out, (n_in, n_out))
         extra = (c_size_t(n_in),) if self._is3 else ()
         self._set_args = (self._o.c, in_vr, c_size_t(n_in), in_ptr, *extra)
         extra = (c_size_t(n_out),) if self._is3 else ()
@@ -195,6 +222,8 @@ class ModelExchangeSlave:
                 fmu.setupExperiment(tolerance=tol, startTime=t0, stopTime=stop_time)
                 apply_parameters(fmu, self.interface, self.parameters)
                 fmu.enterInitializationMode()
+            if self._groups[0] or self._groups[1]:
+                self._single = SingleFmu(self._fast_path())
             if self.input_names:
                 self.set_inputs()
                 self._last_in[:] = self._inputs
@@ -217,15 +246,40 @@ class ModelExchangeSlave:
         self._restart = False
         self.get_outputs()
 
+    def _fast_path(self) -> FastPath:
+        # the C stepper's set and get phases (typed groups); it never steps this FMU
+        in_groups, out_groups, c_in, c_out, in_vr, out_vr, _, _, (n_in, n_out) = self._groups
+        names = self._o.names
+        return FastPath(self.instance_name, 3 if self._is3 else 2, int(self._o.c.value or 0),
+                        self._set_fn, self._set_fn, self._get_fn, names["set"], "", names["get"],
+                        in_vr, out_vr, self._inputs, self._outputs, c_double(0.0), c_double(0.0),
+                        n_in, n_out, tuple(g for g, *_ in in_groups), tuple(g for g, *_ in out_groups),
+                        c_in, c_out)
+
     # ---- hot path -------------------------------------------------------------------
     def set_inputs(self) -> None:
-        """Write the bound input buffer into the FMU (one SetReal/SetFloat64 call)."""
+        """Write the bound input buffer into the FMU (one SetReal/SetFloat64 call, and one per
+        other type, converted in C)."""
+        if self._single is not None:
+            try:
+                self._single.set_inputs(self._o.time)
+            except FmiCallError as exc:
+                self._note(exc.status)
+                raise
+            return
         status = self._set_fn(*self._set_args)
         if status:
             self._o.status(status, "set", self._o.time)
 
     def get_outputs(self) -> None:
         """Read the FMU outputs at its current time into the bound output buffer."""
+        if self._single is not None:
+            try:
+                self._single.get_outputs(self._o.time)
+            except FmiCallError as exc:
+                self._note(exc.status)
+                raise
+            return
         status = self._get_fn(*self._get_args)
         if status:
             self._o.status(status, "get", self._o.time)
@@ -252,7 +306,11 @@ class ModelExchangeSlave:
             if abs(t - o.time) > _EPS * max(1.0, abs(t)):
                 self._restart = True
             o.set_time(t)
-        if self.input_names:
+        if self.input_names and self._discrete_input_changed():
+            # the standard lets discrete inputs change in event mode only: an event at t
+            self._last_in[:] = self._inputs
+            self._event(t, set_inputs=True)
+        elif self.input_names:
             o.indicators(previous=True)
             self.set_inputs()
             np.not_equal(self._inputs, self._last_in, out=self._changed)
@@ -264,6 +322,13 @@ class ModelExchangeSlave:
                     self._event(t)
         self._integrate(t, t + h)
         self.get_outputs()
+
+    def _discrete_input_changed(self) -> bool:
+        if not self._has_discrete:
+            return False
+        np.not_equal(self._inputs, self._last_in, out=self._changed)
+        np.logical_and(self._changed, self._discrete, out=self._discrete_changed)
+        return bool(self._discrete_changed.any())
 
     def _integrate(self, t: float, t_end: float) -> None:
         solver, o = self._solver, self._o
@@ -321,10 +386,13 @@ class ModelExchangeSlave:
         raise SolverError(self.instance_name, time, self._step_start, str(exc)) from exc
 
     # ---- events ---------------------------------------------------------------------
-    def _event(self, time: float) -> None:
-        """Event mode at ``time`` (s), the discrete states settled, back to continuous time."""
+    def _event(self, time: float, set_inputs: bool = False) -> None:
+        """Event mode at ``time`` (s) (the inputs set there with ``set_inputs``), the discrete
+        states settled, back to continuous time."""
         try:
             self._fmu.enterEventMode()
+            if set_inputs:
+                self.set_inputs()
             self._settle(time)
         except FMICallException as exc:
             status = int(getattr(exc, "status", 3))
@@ -433,6 +501,7 @@ class ModelExchangeSlave:
                 fmu.freeLibrary()
         finally:
             self._solver = None
+            self._single = None
             self._instantiated = False
             self._loaded = False
             self._states.clear()

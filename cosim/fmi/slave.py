@@ -29,9 +29,10 @@ from fmpy.fmi3 import FMU3Slave
 from cosim.errors import ConfigError, FmiCallError, FmuError, FmuTerminated
 
 from .archive import extract_fmu
-from .description import PORT_TYPES, FmuInterface, read_interface
+from .description import FmuInterface, read_interface
 from .model_description import read_validated
 from .parameters import apply_parameters, check_parameters
+from .readouts import Readouts
 from .callbacks import fmi2_callbacks, fmi3_log_callback
 from .status import check_status
 from .stepper import FmuStepper, SingleFmu, TypedGroup, c_groups
@@ -124,7 +125,7 @@ def _check_platform(path: Path, unzip: Path, instance_name: str, model_name: str
                           f"its platforms: {has}" + (" (it ships sources)" if "c-code" in found else ""))
 
 
-class FmuSlave:
+class FmuSlave(Readouts):
     """One instance of a Co-Simulation FMU, stepped through raw ctypes calls.
 
     Parameters
@@ -168,7 +169,8 @@ class FmuSlave:
         _check_platform(self.path, self._unzip, instance_name, itf.model_name)
         if itf.unported and str(self._unzip) not in _WARNED:
             _WARNED.add(str(self._unzip))
-            log.warning("FMU '%s' (%s): not ports (String, Binary, Clock and array variables are not), "
+            log.warning("FMU '%s' (%s): not ports (String, Binary, Clock variables and arrays whose size is "
+                        "not known at load time are not), "
                         "neither connected nor "
                         "recorded: %s", instance_name, itf.model_name, ", ".join(itf.unported))
         self._own_tolerance = tolerance
@@ -226,35 +228,6 @@ class FmuSlave:
         self._c_out_groups: Any = None
         self._single: SingleFmu | None = None  # set/get through typed groups, when there are any
 
-    def add_readouts(self, names: list[str]) -> None:
-        """Read these variables (locals, states, parameters, ...) with the outputs, after every step.
-
-        They are appended to :attr:`output_names` (so the output buffer given to
-        :meth:`bind` is longer) and read through the same C call as the outputs.
-        Call before :meth:`bind`.
-
-        Raises
-        ------
-        ConfigError
-            A name is no variable of the FMU, or one whose type cannot be carried as a number.
-        """
-        for name in names:
-            if name in self.output_names:
-                continue
-            v = self.interface.variables.get(name)
-            if v is None:
-                raise ConfigError(f"FMU '{self.instance_name}' ({self.model_name}) has no variable '{name}'")
-            if v.type not in PORT_TYPES or v.dimensions:
-                kind = f"{v.type}{'[]' if v.dimensions else ''}"
-                raise ConfigError(f"FMU '{self.instance_name}': variable '{name}' is a {kind} variable; only "
-                                  f"numeric and Boolean scalars can be recorded")
-            self.output_names.append(name)
-            self.output_types.append(str(v.type))
-            self._output_refs.append(int(v.valueReference))
-            self.readouts.append(name)
-            if name not in self.units:
-                self.units[name] = ""
-
     # ---- binding --------------------------------------------------------------------
     def bind(self, inputs: np.ndarray, outputs: np.ndarray) -> None:
         """Bind the float64 buffers that the per-step calls read and write.
@@ -278,13 +251,15 @@ class FmuSlave:
         self._inputs, self._outputs = inputs, outputs
         self._own_stepper = None
         self._single = None
-        n_in, n_out = leading_float64(self.input_types), leading_float64(self.output_types)
+        elements = self.interface.elements
+        n_in = leading_float64(self.input_types, self.input_names, elements)
+        n_out = leading_float64(self.output_types, self.output_names, elements)
         in_vr = (c_uint * max(n_in, 1))(*self._input_refs[:n_in])
         out_vr = (c_uint * max(n_out, 1))(*self._output_refs[:n_out])
         self._in_groups = typed_groups(self._fmu.dll, self.fmi_version, self.instance_name, self.input_names,
-                                       self.input_types, self._input_refs, n_in, "Set")
+                                       self.input_types, self._input_refs, n_in, "Set", elements)
         self._out_groups = typed_groups(self._fmu.dll, self.fmi_version, self.instance_name, self.output_names,
-                                        self.output_types, self._output_refs, n_out, "Get")
+                                        self.output_types, self._output_refs, n_out, "Get", elements)
         self._c_in_groups, keep_in = c_groups(self._in_groups)
         self._c_out_groups, keep_out = c_groups(self._out_groups)
         in_ptr = inputs.ctypes.data_as(POINTER(c_double))

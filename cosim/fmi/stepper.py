@@ -257,11 +257,12 @@ def c_groups(groups: list[tuple[TypedGroup, int, Any, list[int]]]) -> tuple[Any,
     keep: list[Any] = [arr]
     for rec, (g, kind, fn, refs) in zip(arr, groups):
         n = len(g.positions)
-        vr = (c_uint * n)(*refs)
+        vr = (c_uint * max(len(refs), 1))(*refs)
         pos = (ctypes.c_uint32 * n)(*g.positions)
         scratch = ctypes.create_string_buffer(8 * n)  # room for n elements of any type
         rec.kind, rec.fn = kind, _fn_address(fn)
-        rec.vr, rec.n_vr, rec.n_values = vr, n, n
+        # an FMI 3.0 array is one value reference and several values
+        rec.vr, rec.n_vr, rec.n_values = vr, len(refs), n
         rec.pos, rec.scratch = pos, ctypes.cast(scratch, c_void_p)
         keep += [vr, pos, scratch]
     return arr, keep

@@ -7,6 +7,7 @@ converted in ``csrc/stepper.c`` (:class:`~cosim.fmi.stepper.TypedGroup`).
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import Any
 
 from cosim.errors import FmuError
@@ -24,17 +25,28 @@ _FMI3_TYPES = {"Float64": (0, "Float64"), "Float32": (1, "Float32"), "Int8": (2,
 _FLOAT64 = ("Real", "Float64")
 
 
-def leading_float64(types: list[str]) -> int:
-    """How many leading elements are Float64 (Real) scalars: the one-call part of a buffer."""
+def leading_float64(types: list[str], names: list[str] | None = None,
+                    elements: Mapping[str, tuple[str, int]] | None = None) -> int:
+    """How many leading elements are Float64 (Real) scalars: the one-call part of a buffer.
+
+    ``elements`` (element name -> (array variable, index)) marks FMI 3.0 array elements,
+    which are set and got with their array's value reference in a typed group instead.
+    """
     n = 0
-    while n < len(types) and types[n] in _FLOAT64:
+    while n < len(types) and types[n] in _FLOAT64 and not (elements and names and names[n] in elements):
         n += 1
     return n
 
 
 def typed_groups(dll: Any, fmi_version: str, instance_name: str, names: list[str], types: list[str],
-                 refs: list[int], first: int, verb: str) -> list[tuple[TypedGroup, int, Any, list[int]]]:
+                 refs: list[int], first: int, verb: str,
+                 elements: Mapping[str, tuple[str, int]] | None = None,
+                 ) -> list[tuple[TypedGroup, int, Any, list[int]]]:
     """One setter (``verb="Set"``) or getter (``"Get"``) call per FMI type, for elements ``first:``.
+
+    An FMI 3.0 array variable (its elements named in ``elements``, consecutive and in
+    row-major order in the buffer) is one value reference of the call and as many values
+    as it has elements: the call's ``nValues`` counts elements, ``nValueReferences`` variables.
 
     Parameters
     ----------
@@ -47,7 +59,8 @@ def typed_groups(dll: Any, fmi_version: str, instance_name: str, names: list[str
     -------
     list of (TypedGroup, int, function, list of int)
         The group, its element type code of ``csrc/stepper.c``, the FMI function and the
-        value references, in the order the calls are made.
+        value references (one per variable, fewer than elements when there are arrays), in
+        the order the calls are made.
     """
     is3 = fmi_version.startswith("3")
     table = _FMI3_TYPES if is3 else _FMI2_TYPES
@@ -63,5 +76,6 @@ def typed_groups(dll: Any, fmi_version: str, instance_name: str, names: list[str
         kind, suffix = table[fmi_type]
         function = f"{prefix}{verb}{suffix}"
         group = TypedGroup(fmi_type, function, tuple(names[p] for p in positions), tuple(positions))
-        out.append((group, kind, dll[function], [refs[p] for p in positions]))
+        vrs = [refs[p] for p in positions if not (elements and names[p] in elements and elements[names[p]][1] > 0)]
+        out.append((group, kind, dll[function], vrs))
     return out

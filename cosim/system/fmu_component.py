@@ -1,7 +1,9 @@
-"""An FMU as a system component: scalar FMI variables grouped into vector ports.
+"""An FMU as a system component: FMI variables grouped into vector ports.
 
 Variables named ``q[1]``, ``q[2]`` (the FMI array convention) form one port ``q``
-of size 2, ordered by index; every other scalar input/output is a port of size 1.
+of size 2, ordered by index; an FMI 3.0 array variable ``y`` with ``n`` elements
+(``<Dimension>``) is one port ``y`` of size ``n``, elements in row-major order,
+recorded as ``y[0]`` .. ``y[n-1]``; every other scalar input/output is a port of size 1.
 Ports of every numeric and Boolean FMI type are carried on the float64 bus (see
 :mod:`cosim.fmi.stepper`); a recorded column keeps the variable's type
 (:func:`column_dtypes`). ``record:`` may name any other variable of the FMU too
@@ -32,13 +34,22 @@ class PortLayout:
     positions: tuple[int, ...]
 
 
-def group_ports(names: list[str], units: Mapping[str, str]) -> list[PortLayout]:
-    """Group FMI variable names into ports (see module docstring)."""
+def group_ports(names: list[str], units: Mapping[str, str],
+                elements: Mapping[str, tuple[str, int]] | None = None) -> list[PortLayout]:
+    """Group FMI variable names into ports (see module docstring).
+
+    ``elements`` maps the element names of FMI 3.0 array variables to (variable, flat
+    row-major index): such an array is one port of its size, named after the variable,
+    whatever its elements are called.
+    """
     groups: dict[str, list[tuple[int, int]]] = {}
     order: list[str] = []
     for pos, name in enumerate(names):
         m = _ARRAY.match(name)
-        base, idx = (m.group("base"), int(m.group("i"))) if m else (name, 0)
+        if elements and name in elements:
+            base, idx = elements[name]
+        else:
+            base, idx = (m.group("base"), int(m.group("i"))) if m else (name, 0)
         if base not in groups:
             groups[base] = []
             order.append(base)
@@ -84,8 +95,9 @@ class FmuComponent:
         self.slave = open_slave(fmu_path, name, self.parameters, tolerance=tolerance, validate=validate,
                                 interface=interface)
         self.fmu_path = fmu_path
-        self.in_layout = group_ports(self.slave.input_names, self.slave.units)
-        self.out_layout = group_ports(self.slave.output_names, self.slave.units)
+        self._elements = self.slave.interface.elements
+        self.in_layout = group_ports(self.slave.input_names, self.slave.units, self._elements)
+        self.out_layout = group_ports(self.slave.output_names, self.slave.units, self._elements)
         self.inputs = tuple(p.port for p in self.in_layout)
         self.outputs = tuple(p.port for p in self.out_layout)
         self.readouts: tuple[Port, ...] = ()  # recorded variables that are no ports (add_readout)
@@ -123,7 +135,7 @@ class FmuComponent:
             return False
         first = len(self.slave.output_names)
         self.slave.add_readouts(names)
-        grouped = group_ports(self.slave.output_names[first:], self.slave.units)
+        grouped = group_ports(self.slave.output_names[first:], self.slave.units, self._elements)
         added = [PortLayout(lay.port, tuple(first + i for i in lay.positions)) for lay in grouped]
         self.out_layout = [*self.out_layout, *added]
         self.readouts = (*self.readouts, *(lay.port for lay in added))

@@ -112,33 +112,48 @@ fmi3Status fmi3Reset(fmi3Instance instance)
 }
 
 /* One getter/setter pair per FMI 3.0 type, over the runtime's typed helpers.
+ * A variable with MODEL_ARRAY_LENGTH(vr) > 1 is an array: its elements are the
+ * slots vr, vr + 1, ... (row-major), so nValues counts elements, not variables.
  * Getters compute ME outputs first; setters mark them stale. */
+static size_t element_count(const fmi3ValueReference vrs[], size_t n_vr)
+{
+    size_t n, total = 0;
+    for (n = 0; n < n_vr; n++) total += PLANT_ARRAY_LENGTH(vrs[n]);
+    return total;
+}
+
 #define TYPED_ACCESS(T, ctype, get, set)                                                          \
     fmi3Status fmi3Get##T(fmi3Instance instance, const fmi3ValueReference valueReferences[],      \
                           size_t nValueReferences, fmi3##T values[], size_t nValues)              \
     {                                                                                              \
         Instance *inst = (Instance *)instance;                                                     \
-        size_t n;                                                                                  \
-        if (nValues != nValueReferences) return fail(inst, "fmi3Get" #T, "nValues != nValueReferences"); \
+        size_t n, e, k = 0;                                                                        \
+        if (nValues != element_count(valueReferences, nValueReferences))                           \
+            return fail(inst, "fmi3Get" #T, "nValues is not the number of elements");              \
         if (inst->model_exchange && inst->outputs_stale) {                                         \
             model_outputs(&inst->s);                                                               \
             inst->outputs_stale = 0;                                                               \
         }                                                                                          \
-        for (n = 0; n < nValueReferences; n++) {                                                   \
-            ctype v;                                                                               \
-            if (get(&inst->s, valueReferences[n], &v)) return fail(inst, "fmi3Get" #T, "unknown value reference"); \
-            values[n] = (fmi3##T)v;                                                                \
-        }                                                                                          \
+        for (n = 0; n < nValueReferences; n++)                                                     \
+            for (e = 0; e < PLANT_ARRAY_LENGTH(valueReferences[n]); e++) {                          \
+                ctype v;                                                                           \
+                if (get(&inst->s, valueReferences[n] + (uint32_t)e, &v))                           \
+                    return fail(inst, "fmi3Get" #T, "unknown value reference");                    \
+                values[k++] = (fmi3##T)v;                                                          \
+            }                                                                                      \
         return fmi3OK;                                                                             \
     }                                                                                              \
     fmi3Status fmi3Set##T(fmi3Instance instance, const fmi3ValueReference valueReferences[],      \
                           size_t nValueReferences, const fmi3##T values[], size_t nValues)        \
     {                                                                                              \
         Instance *inst = (Instance *)instance;                                                     \
-        size_t n;                                                                                  \
-        if (nValues != nValueReferences) return fail(inst, "fmi3Set" #T, "nValues != nValueReferences"); \
+        size_t n, e, k = 0;                                                                        \
+        if (nValues != element_count(valueReferences, nValueReferences))                           \
+            return fail(inst, "fmi3Set" #T, "nValues is not the number of elements");              \
         for (n = 0; n < nValueReferences; n++)                                                     \
-            if (set(&inst->s, valueReferences[n], (ctype)values[n])) return fail(inst, "fmi3Set" #T, "unknown value reference"); \
+            for (e = 0; e < PLANT_ARRAY_LENGTH(valueReferences[n]); e++)                           \
+                if (set(&inst->s, valueReferences[n] + (uint32_t)e, (ctype)values[k++]))           \
+                    return fail(inst, "fmi3Set" #T, "unknown value reference");                    \
         inst->outputs_stale = 1;                                                                   \
         return fmi3OK;                                                                             \
     }

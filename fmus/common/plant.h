@@ -29,7 +29,12 @@
  *                         Co-Simulation step locates the crossings itself;
  *   MODEL_STOP_TIME(s)    the time (s) at which the plant asks the importer to
  *                         end the simulation (CS: at the first communication
- *                         point at or after it; ME: a time event there).
+ *                         point at or after it; ME: a time event there);
+ *   MODEL_ARRAY_LENGTH(vr) FMI 3.0 arrays: the number of elements of the
+ *                         variable with value reference vr (1 for a scalar).
+ *                         Its elements, in row-major order, are the storage
+ *                         slots vr, vr + 1, ... of its type (the value
+ *                         references in between belong to no variable).
  *
  * Time is counted as (substep index j, fraction frac of substep j done), so
  * t = t0 + (j + frac) * dt and nothing ever accumulates `t += h`.
@@ -103,6 +108,12 @@
 #define PLANT_STRING_SIZE 256
 
 #define PLANT_DIM(n) ((n) > 0 ? (n) : 1)
+
+#ifdef MODEL_ARRAY_LENGTH
+#define PLANT_ARRAY_LENGTH(vr) ((size_t)(MODEL_ARRAY_LENGTH(vr)))
+#else
+#define PLANT_ARRAY_LENGTH(vr) ((size_t)1)
+#endif
 
 #define PLANT_STATE_MAGIC 0x636f73696d535431ULL /* "cosimST1" */
 

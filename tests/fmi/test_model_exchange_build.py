@@ -25,8 +25,9 @@ def _log(env, name, status, category, message) -> None:
 
 ME_PLANTS = ["AffineNonlinear2", "BouncingBall", "CartPendulum", "LagWithStop", "MassSpringDamper",
              "MassSpringDamper3", "ModeCounter", "RobotArm"]
-# noise on by default (SDEs), and ModeCounter3, the FMI 3.0 twin of typed ports, CS only
-CS_ONLY = ["ModeCounter3", "NonStrictStochastic2", "StochasticMassSpringDamper"]
+# noise on by default (SDEs), ModeCounter3, the FMI 3.0 twin of typed ports, and ArrayLag3
+# (FMI 3.0 array ports), CS only
+CS_ONLY = ["ArrayLag3", "ModeCounter3", "NonStrictStochastic2", "StochasticMassSpringDamper"]
 # Plants whose signals are continuous over the run (no state events), compared point by point.
 SMOOTH = {"AffineNonlinear2": {}, "CartPendulum": {}, "LagWithStop": {"t_stop": 10.0},
           "MassSpringDamper": {"x0": 1.0, "F": 0.5}, "MassSpringDamper3": {"x0": 1.0, "F": 0.5},

@@ -1,0 +1,116 @@
+"""Integer, Boolean and Enumeration ports on a Model Exchange FMU: ModeCounter's ME build
+(integrated by cosim with CVode) against its Co-Simulation build, through whole pipelines."""
+
+from __future__ import annotations
+
+import textwrap
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pyarrow.parquet as pq
+import pytest
+
+from cosim.errors import FmuError
+from cosim.fmi import build_fmu
+from cosim.fmi.model_exchange import ModelExchangeSlave
+from cosim.pipeline import run_pipeline
+from cosim.pipeline.ensemble import EnsembleOptions
+from cosim.pipeline.executors import SerialExecutor
+
+H = 0.01
+# enable (Boolean input) off for t >= 1.2 s; offset (Integer input) 0 -> 2.5 at t = 0.5 s (rounds to 2)
+PIPELINE = """\
+name: typed_me
+system:
+  components:
+    plant:
+      fmu: ModeCounter
+      INTERFACE
+      parameters: {increment: 1}
+    en:
+      block: step
+      parameters: {initial: 1.0, final: 0.0, time: 1.2}
+    off:
+      block: step
+      parameters: {initial: 0.0, final: 2.5, time: 0.5}
+    g:
+      block: gain
+      parameters: {K: [[2.0]]}
+  connections:
+    - en.y -> plant.enable
+    - off.y -> plant.offset
+    - plant.count -> g.u
+experiment:
+  stop: 2.0
+  step: 0.01
+  record: [plant.level, plant.count, plant.total, plant.odd, g.y, plant.der(level)]
+"""
+TYPED = ["plant.count[0]", "plant.odd[0]", "g.y[0]"]
+
+
+def _run(tmp_path: Path, interface: str, ensemble: bool = False, out: str | None = None) -> pd.DataFrame:
+    text = PIPELINE.replace("INTERFACE", f"interface: {interface}")
+    f = tmp_path / f"{interface}.yaml"
+    f.write_text(textwrap.dedent(text))
+    folder = tmp_path / (out or interface)
+    run_pipeline(f, folder, executor=SerialExecutor(EnsembleOptions(enabled=ensemble)))
+    runs = pd.read_parquet(folder / "typed_me" / "runs.parquet")
+    assert list(runs.status) == ["ok"], runs.error.tolist()
+    return pd.read_parquet(folder / "typed_me" / "signals").sort_values("time").reset_index(drop=True)
+
+
+def test_model_exchange_typed_ports_equal_co_simulation(tmp_path):
+    cs = _run(tmp_path, "co_simulation")
+    me = _run(tmp_path, "model_exchange")
+    assert list(cs.columns) == list(me.columns) and len(me) == 201
+    schema = pq.read_schema(next((tmp_path / "model_exchange" / "typed_me" / "signals").rglob("*.parquet")))
+    assert str(schema.field("plant.count[0]").type) == "int64" and str(schema.field("plant.odd[0]").type) == "bool"
+    # the level is integrated by CVode (rtol 1e-6 by default), the counter events located by root finding:
+    # no event falls within the tolerance of a sample, so the discrete outputs agree exactly
+    np.testing.assert_allclose(me["plant.level[0]"], cs["plant.level[0]"], rtol=0, atol=1e-6)
+    for col in TYPED:
+        np.testing.assert_array_equal(me[col].to_numpy(), cs[col].to_numpy(), err_msg=col)
+    # total = count + offset, offset 2.5 rounded half to even to 2 from t = 0.5 s. ME computes it
+    # from the input just set (the declared feedthrough); the CS build only in doStep, so at the
+    # instant the offset steps (t = 0.5 s) CS still shows the old sum: the one sample they differ
+    count = me["plant.count[0]"].to_numpy()
+    offset = np.where(me.time.to_numpy() >= 0.5, 2, 0)
+    np.testing.assert_array_equal(me["plant.total[0]"].to_numpy(), count + offset)
+    differ = np.flatnonzero(me["plant.total[0]"].to_numpy() != cs["plant.total[0]"].to_numpy())
+    assert list(differ) == [50]
+    # counting stops at 1.2 s (enable false)
+    assert count[-1] == count[121] > 0
+    # a local variable (the derivative) recorded: 0 once disabled
+    assert me["plant.der(level)[0]"].iloc[-1] == 0.0 and me["plant.der(level)[0]"].iloc[10] == pytest.approx(0.7)
+
+
+def test_model_exchange_typed_ports_ensemble_equals_no_ensemble(tmp_path):
+    one = _run(tmp_path, "model_exchange", ensemble=False, out="one")
+    ens = _run(tmp_path, "model_exchange", ensemble=True, out="ens")
+    pd.testing.assert_frame_equal(one, ens, check_exact=True)
+
+
+def test_model_exchange_out_of_range_input_names_fmu_variable_and_time():
+    with ModelExchangeSlave(build_fmu("ModeCounter"), "mc") as s:
+        u = np.array([0.0, 1.0])
+        s.bind(u, np.zeros(len(s.output_names)))
+        s.setup(0.0, 1.0)
+        s.do_step(0.0, H)
+        u[0] = 3.0e9  # Integer is 32 bits
+        with pytest.raises(FmuError, match=r"FMU 'mc': input 'offset' \(Integer\) cannot take 3000000000.0 at "
+                                           r"t=0.01 s: not finite or outside the range of Integer"):
+            s.do_step(H, H)
+
+
+def test_model_exchange_boolean_input_rounds_half_to_even():
+    def level(enable: float) -> float:
+        with ModelExchangeSlave(build_fmu("ModeCounter"), "mc") as s:
+            out = np.zeros(len(s.output_names))
+            s.bind(np.array([0.0, enable]), out)
+            s.setup(0.0, 1.0)
+            s.do_step(0.0, 0.1)
+            return float(out[s.output_names.index("level")])
+    # 0.5 rounds to 0 (false: no fill), 1.5 to 2 (true: fills at the rate 0.7 1/s)
+    assert level(0.5) == 0.0 and level(0.4) == 0.0
+    assert level(1.5) == pytest.approx(0.07, abs=1e-7) and level(1.0) == level(1.5)
