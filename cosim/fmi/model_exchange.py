@@ -33,7 +33,7 @@ from __future__ import annotations
 
 import logging
 from collections.abc import Mapping
-from ctypes import POINTER, byref, c_double, c_size_t, c_uint, c_void_p
+from ctypes import POINTER, byref, c_double, c_void_p
 from pathlib import Path
 from types import TracebackType
 
@@ -51,9 +51,8 @@ from .description import FmuInterface, read_interface
 from .me_calls import OdeCalls
 from .parameters import apply_parameters, check_parameters
 from .readouts import Readouts
-from .slave import _WARNED, FastPath, _check_platform, _model_description
-from .stepper import SingleFmu, c_groups
-from .typed_groups import leading_float64, typed_groups
+from .me_ports import MePorts
+from .slave import _WARNED, _check_platform, _model_description
 
 log = logging.getLogger(__name__)
 
@@ -144,8 +143,7 @@ class ModelExchangeSlave(Readouts):
         self._discrete = np.array([t not in ("Real", "Float64") for t in self.input_types], dtype=bool)
         self._discrete_changed = np.zeros_like(self._discrete)
         self._has_discrete = bool(self._discrete.any())
-        self._single: SingleFmu | None = None  # set/get through typed groups, when there are any
-        self._groups: tuple = ()
+        self._ports = MePorts(self._fmu.dll, itf, self._o, self._note)
         self._solver: Cvode | None = None
         self._restart = True
         self._next_event: float | None = None
@@ -168,27 +166,7 @@ class ModelExchangeSlave(Readouts):
                     f"FMU '{self.instance_name}': {label} buffer must be a C-contiguous float64 "
                     f"1-D array of length {len(names)} ({', '.join(names)})")
         self._inputs, self._outputs = inputs, outputs
-        self._single = None
-        elements = self.interface.elements
-        n_in = leading_float64(self.input_types, self.input_names, elements)
-        n_out = leading_float64(self.output_types, self.output_names, elements)
-        in_vr = (c_uint * max(n_in, 1))(*self.interface.input_refs[:n_in])
-        out_vr = (c_uint * max(n_out, 1))(*self._output_refs[:n_out])
-        in_ptr = inputs.ctypes.data_as(POINTER(c_double))
-        out_ptr = outputs.ctypes.data_as(POINTER(c_double))
-        dll, version = self._fmu.dll, self.fmi_version
-        in_groups = typed_groups(dll, version, self.instance_name, self.input_names, self.input_types,
-                                 list(self.interface.input_refs), n_in, "Set", elements)
-        out_groups = typed_groups(dll, version, self.instance_name, self.output_names, self.output_types,
-                                  self._output_refs, n_out, "Get", elements)
-        c_in, keep_in = c_groups(in_groups)
-        c_out, keep_out = c_groups(out_groups)
-        self._groups = (in_groups, out_groups, c_in, c_out, in_vr, out_vr, keep_in, keep_out, (n_in, n_out))
-        extra = (c_size_t(n_in),) if self._is3 else ()
-        self._set_args = (self._o.c, in_vr, c_size_t(n_in), in_ptr, *extra)
-        extra = (c_size_t(n_out),) if self._is3 else ()
-        self._get_args = (self._o.c, out_vr, c_size_t(n_out), out_ptr, *extra)
-        self._set_fn, self._get_fn = self._o.fn["set"], self._o.fn["get"]
+        self._ports.bind(inputs, outputs, self.output_names, self.output_types, self._output_refs)
 
     # ---- life cycle -----------------------------------------------------------------
     def setup(self, start_time: float, stop_time: float | None = None,
@@ -222,8 +200,7 @@ class ModelExchangeSlave(Readouts):
                 fmu.setupExperiment(tolerance=tol, startTime=t0, stopTime=stop_time)
                 apply_parameters(fmu, self.interface, self.parameters)
                 fmu.enterInitializationMode()
-            if self._groups[0] or self._groups[1]:
-                self._single = SingleFmu(self._fast_path())
+            self._ports.start()
             if self.input_names:
                 self.set_inputs()
                 self._last_in[:] = self._inputs
@@ -246,43 +223,15 @@ class ModelExchangeSlave(Readouts):
         self._restart = False
         self.get_outputs()
 
-    def _fast_path(self) -> FastPath:
-        # the C stepper's set and get phases (typed groups); it never steps this FMU
-        in_groups, out_groups, c_in, c_out, in_vr, out_vr, _, _, (n_in, n_out) = self._groups
-        names = self._o.names
-        return FastPath(self.instance_name, 3 if self._is3 else 2, int(self._o.c.value or 0),
-                        self._set_fn, self._set_fn, self._get_fn, names["set"], "", names["get"],
-                        in_vr, out_vr, self._inputs, self._outputs, c_double(0.0), c_double(0.0),
-                        n_in, n_out, tuple(g for g, *_ in in_groups), tuple(g for g, *_ in out_groups),
-                        c_in, c_out)
-
     # ---- hot path -------------------------------------------------------------------
     def set_inputs(self) -> None:
         """Write the bound input buffer into the FMU (one SetReal/SetFloat64 call, and one per
         other type, converted in C)."""
-        if self._single is not None:
-            try:
-                self._single.set_inputs(self._o.time)
-            except FmiCallError as exc:
-                self._note(exc.status)
-                raise
-            return
-        status = self._set_fn(*self._set_args)
-        if status:
-            self._o.status(status, "set", self._o.time)
+        self._ports.set_inputs()
 
     def get_outputs(self) -> None:
         """Read the FMU outputs at its current time into the bound output buffer."""
-        if self._single is not None:
-            try:
-                self._single.get_outputs(self._o.time)
-            except FmiCallError as exc:
-                self._note(exc.status)
-                raise
-            return
-        status = self._get_fn(*self._get_args)
-        if status:
-            self._o.status(status, "get", self._o.time)
+        self._ports.get_outputs()
 
     def do_step(self, t: float, h: float) -> None:
         """Set the inputs, integrate over [t, t + h] (s) with every event inside, read the outputs.
@@ -501,7 +450,7 @@ class ModelExchangeSlave(Readouts):
                 fmu.freeLibrary()
         finally:
             self._solver = None
-            self._single = None
+            self._ports.stop()
             self._instantiated = False
             self._loaded = False
             self._states.clear()

@@ -76,8 +76,8 @@ def check_values(description: Any, values: Mapping[str, Any]) -> list[ValueProbl
                                                f"valid: {valid}"))
             continue
         try:
-            converted = convert_value(var, value)
-            _check_range(var, converted)
+            for converted in _elements(itf, var, value):
+                _check_range(var, converted)
         except _Invalid as exc:
             problems.append(ValueProblem(name, str(exc)))
     return problems
@@ -122,6 +122,18 @@ def convert_value(var: Any, value: Any) -> Any:
             raise _Invalid(f"String variable needs text, got {value!r}")
         return value
     raise _Invalid(f"a {kind} variable cannot be set from a pipeline")
+
+
+def _elements(itf: FmuInterface, var: Any, value: Any) -> list[Any]:
+    # an FMI 3.0 array takes a list of all its elements (row-major), a scalar one value
+    shape = itf.shapes.get(var.name)
+    if shape is None:
+        return [convert_value(var, value)]
+    n = len(itf.element_names(var.name))
+    if not isinstance(value, (list, tuple)) or len(value) != n:
+        raise _Invalid(f"{var.type} array of {n} element(s) needs a list of {n} values (row-major), "
+                       f"got {value!r}")
+    return [convert_value(var, v) for v in value]
 
 
 def _items(var: Any) -> dict[str, int]:
@@ -173,7 +185,7 @@ def apply_parameters(fmu: Any, itf: FmuInterface, values: Mapping[str, Any]) -> 
     is3 = itf.fmi_version == "3.0"
     for name, value in values.items():
         var = itf.settable[name]
-        v = convert_value(var, value)
+        v = _elements(itf, var, value)  # FMPy passes nValues = len(values)
         vr = [var.valueReference]
         kind = var.type
         if not is3:
@@ -181,4 +193,4 @@ def apply_parameters(fmu: Any, itf: FmuInterface, values: Mapping[str, Any]) -> 
                       "Boolean": fmu.setBoolean, "String": fmu.setString}[kind]
         else:
             setter = getattr(fmu, "set" + ("Int64" if kind == "Enumeration" else kind))
-        setter(vr, [v])
+        setter(vr, v)

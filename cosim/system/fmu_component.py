@@ -161,20 +161,27 @@ class FmuComponent:
         """
         layout = next(p for p in self.in_layout if p.port.name == port)
         names = [self.slave.input_names[i] for i in layout.positions]
-        return all(n in self.parameters or n in self.slave.start_values for n in names)
+        return all(self.has_given_value(n) or n in self.slave.start_values for n in names)
 
     def unconnected_needs(self, port: str) -> list[str]:
         """Input variables of ``port`` with neither a given value nor a declared start."""
         layout = next(p for p in self.in_layout if p.port.name == port)
         names = [self.slave.input_names[i] for i in layout.positions]
-        return [n for n in names if n not in self.parameters and n not in self.slave.start_values]
+        return [n for n in names if not self.has_given_value(n) and n not in self.slave.start_values]
 
     def input_start(self, position: int) -> float:
         """Value of the input variable at ``position`` before any connection drives it."""
         name = self.slave.input_names[position]
+        if name in self._elements and self.has_given_value(name):  # an FMI 3.0 array: the list's element
+            variable, k = self._elements[name]
+            return float(self.parameters[variable][k])
         if name in self.parameters:
             return float(self.parameters[name])
         return float(self.slave.start_values.get(name, 0.0))
+
+    def has_given_value(self, name: str) -> bool:
+        """True when `parameters:`/`start:` give input `name` a value (an FMI 3.0 array element: its array)."""
+        return name in self.parameters or (name in self._elements and self._elements[name][0] in self.parameters)
 
 
 # FMI type -> Parquet column type of a recorded column (float64 types: None, unchanged)
@@ -246,7 +253,7 @@ def unconnected_inputs(system: System) -> list[str]:
                     continue
                 var = comp.slave.input_names[pos]
                 label = f"{name}.{lay.port.name}" + (f"[{e}]" if lay.port.size > 1 else "")
-                given = var in comp.parameters
+                given = comp.has_given_value(var)
                 lines.append(f"{label}: unconnected, keeps {'value' if given else 'start'} "
                              f"{comp.input_start(pos)!r}")
     return lines

@@ -17,6 +17,18 @@ static void refresh_outputs(Instance *inst)
     }
 }
 
+/* Start values, time 0, state header: what fmi2Instantiate and fmi2Reset share. */
+static void instance_defaults(Instance *inst)
+{
+    inst->s.magic = PLANT_STATE_MAGIC;
+    inst->s.size = sizeof(PlantState);
+    model_defaults(&inst->s);
+    plant_start(&inst->s, 0.0);
+    inst->mode = MODE_INSTANTIATED;
+    inst->terminated = 0;
+    inst->outputs_stale = 0;
+}
+
 const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
 const char *fmi2GetVersion(void) { return fmi2Version; }
 
@@ -48,11 +60,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     inst->cb = *functions;
     snprintf(inst->name, sizeof inst->name, "%s", instanceName ? instanceName : "");
     inst->logging_on = loggingOn;
-    inst->s.magic = PLANT_STATE_MAGIC;
-    inst->s.size = sizeof(PlantState);
-    model_defaults(&inst->s);
-    plant_start(&inst->s, 0.0);
-    inst->mode = MODE_INSTANTIATED;
+    instance_defaults(inst);
     inst->type = fmuType;
     return inst;
 }
@@ -111,12 +119,7 @@ fmi2Status fmi2Terminate(fmi2Component c)
 
 fmi2Status fmi2Reset(fmi2Component c)
 {
-    Instance *inst = (Instance *)c;
-    model_defaults(&inst->s);
-    plant_start(&inst->s, 0.0);
-    inst->mode = MODE_INSTANTIATED;
-    inst->terminated = 0;
-    inst->outputs_stale = 0;
+    instance_defaults((Instance *)c);
     return fmi2OK;
 }
 

@@ -4,6 +4,8 @@
 #define COSIM_FMI3_INSTANCE_H
 
 #include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
 
 #include "fmi3Functions.h"
 #include "plant.h"
@@ -43,6 +45,30 @@ static void instance_defaults(Instance *inst)
     plant_start(&inst->s, 0.0);
     inst->mode = MODE_INSTANTIATED;
     inst->outputs_stale = 0;
+}
+
+/* What fmi3InstantiateCoSimulation and fmi3InstantiateModelExchange share: check the
+ * token (and `refuse`, a further reason of the caller), allocate, take the name and
+ * the logger, set the defaults. On refusal `why` is logged and NULL returned. */
+static Instance *instance_new(fmi3String instanceName, fmi3String instantiationToken, const char *expected,
+                              int refuse, const char *why, fmi3Boolean loggingOn,
+                              fmi3InstanceEnvironment instanceEnvironment, fmi3LogMessageCallback logMessage,
+                              int model_exchange)
+{
+    Instance *inst;
+    if (!instantiationToken || strcmp(instantiationToken, expected) != 0 || refuse) {
+        if (logMessage) logMessage(instanceEnvironment, fmi3Error, "logStatusError", why);
+        return NULL;
+    }
+    inst = (Instance *)calloc(1, sizeof(Instance));
+    if (!inst) return NULL;
+    inst->env = instanceEnvironment;
+    inst->logger = logMessage;
+    snprintf(inst->name, sizeof inst->name, "%s", instanceName ? instanceName : "");
+    inst->logging_on = loggingOn;
+    inst->model_exchange = model_exchange;
+    instance_defaults(inst);
+    return inst;
 }
 
 #endif

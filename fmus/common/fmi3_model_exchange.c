@@ -30,24 +30,11 @@ fmi3Instance fmi3InstantiateModelExchange(fmi3String instanceName, fmi3String in
                                           fmi3Boolean loggingOn, fmi3InstanceEnvironment instanceEnvironment,
                                           fmi3LogMessageCallback logMessage)
 {
-    Instance *inst;
     (void)resourcePath;
     (void)visible;
-    if (!instantiationToken || strcmp(instantiationToken, MODEL_TOKEN) != 0) {
-        if (logMessage)
-            logMessage(instanceEnvironment, fmi3Error, "logStatusError",
-                       "fmi3InstantiateModelExchange: wrong instantiationToken");
-        return NULL;
-    }
-    inst = (Instance *)calloc(1, sizeof(Instance));
-    if (!inst) return NULL;
-    inst->env = instanceEnvironment;
-    inst->logger = logMessage;
-    snprintf(inst->name, sizeof inst->name, "%s", instanceName ? instanceName : "");
-    inst->logging_on = loggingOn;
-    inst->model_exchange = 1;
-    instance_defaults(inst);
-    return inst;
+    return instance_new(instanceName, instantiationToken, MODEL_TOKEN, 0,
+                        "fmi3InstantiateModelExchange: wrong instantiationToken",
+                        loggingOn, instanceEnvironment, logMessage, 1);
 }
 
 fmi3Status fmi3EnterEventMode(fmi3Instance instance)

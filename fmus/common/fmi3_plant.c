@@ -31,23 +31,11 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String ins
                                          fmi3LogMessageCallback logMessage,
                                          fmi3IntermediateUpdateCallback intermediateUpdate)
 {
-    Instance *inst;
     (void)resourcePath; (void)visible; (void)earlyReturnAllowed;
     (void)requiredIntermediateVariables; (void)nRequiredIntermediateVariables; (void)intermediateUpdate;
-    if (!instantiationToken || strcmp(instantiationToken, MODEL_TOKEN) != 0 || eventModeUsed) {
-        if (logMessage)
-            logMessage(instanceEnvironment, fmi3Error, "logStatusError",
-                       "fmi3InstantiateCoSimulation: wrong instantiationToken or event mode requested");
-        return NULL;
-    }
-    inst = (Instance *)calloc(1, sizeof(Instance));
-    if (!inst) return NULL;
-    inst->env = instanceEnvironment;
-    inst->logger = logMessage;
-    snprintf(inst->name, sizeof inst->name, "%s", instanceName ? instanceName : "");
-    inst->logging_on = loggingOn;
-    instance_defaults(inst);
-    return inst;
+    return instance_new(instanceName, instantiationToken, MODEL_TOKEN, eventModeUsed,
+                        "fmi3InstantiateCoSimulation: wrong instantiationToken or event mode requested",
+                        loggingOn, instanceEnvironment, logMessage, 0);
 }
 
 fmi3Instance fmi3InstantiateScheduledExecution(fmi3String instanceName, fmi3String instantiationToken,
@@ -118,6 +106,7 @@ fmi3Status fmi3Reset(fmi3Instance instance)
 static size_t element_count(const fmi3ValueReference vrs[], size_t n_vr)
 {
     size_t n, total = 0;
+    (void)vrs; /* unused when the plant has no arrays */
     for (n = 0; n < n_vr; n++) total += PLANT_ARRAY_LENGTH(vrs[n]);
     return total;
 }

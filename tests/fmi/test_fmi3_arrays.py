@@ -153,3 +153,49 @@ def test_array_port_connected_to_a_port_of_another_size_is_one_line_exit_2(tmp_p
     assert len(lines) == 1, res.output
     assert f"{tmp_path / 'p.yaml'}:19:7: system.connections[2] 'plant.y -> sum.u': size mismatch, " \
            f"plant.y has 3 element(s), sum.u has 2" in lines[0]
+
+
+UNCONNECTED = """\
+name: arrays
+system:
+  components:
+    plant:
+      fmu: ArrayLag3
+      parameters: {T: 0.2, U}
+    sum:
+      block: gain
+      parameters: {K: [[1.0, 1.0, 1.0]]}
+  connections:
+    - plant.y -> sum.u
+experiment:
+  stop: 1.0
+  step: 0.01
+  record: [plant.y]
+"""
+
+
+def test_unconnected_array_input_keeps_its_list_value_or_declared_start(tmp_path):
+    text = UNCONNECTED.replace("U", "u: [1.0, -2.0, 0.5]")
+    res = CliRunner().invoke(main, ["check", str(_write(tmp_path, text))])
+    assert res.exit_code == 0, res.output
+    assert res.output.splitlines()[:3] == ["plant.u[0]: unconnected, keeps value 1.0",
+                                           "plant.u[1]: unconnected, keeps value -2.0",
+                                           "plant.u[2]: unconnected, keeps value 0.5"]
+    sig = _run(tmp_path, text, ensemble=False)
+    # y = u (1 - exp(-t / T)), element by element, within RK4's error
+    expected = np.outer(1.0 - np.exp(-sig.time.to_numpy() / 0.2), [1.0, -2.0, 0.5])
+    np.testing.assert_allclose(sig[Y].to_numpy(), expected, rtol=1e-9, atol=1e-12)
+    # the declared start "0 0 0": listed as kept, the lags stay at rest
+    text = UNCONNECTED.replace(", U", "")
+    res = CliRunner().invoke(main, ["check", str(_write(tmp_path, text))])
+    assert res.exit_code == 0 and res.output.splitlines()[0] == "plant.u[0]: unconnected, keeps start 0.0", res.output
+
+
+def test_array_parameter_of_the_wrong_size_is_one_line_exit_2(tmp_path):
+    text = UNCONNECTED.replace("U", "u: [1.0, 2.0]")
+    res = CliRunner().invoke(main, ["check", str(_write(tmp_path, text))])
+    assert res.exit_code == 2
+    lines = [ln for ln in res.output.splitlines() if ln.strip()]
+    assert len(lines) == 1 and lines[0].startswith(f"error: {tmp_path / 'p.yaml'}:6:"), res.output
+    assert "system.components.plant.parameters.u: FMU 'plant' (ArrayLag3): parameter 'u' is invalid: Float64 " \
+           "array of 3 element(s) needs a list of 3 values (row-major), got [1.0, 2.0]" in lines[0]
