@@ -20,10 +20,7 @@ static void refresh_outputs(Instance *inst)
 /* Start values, time 0, state header: what fmi2Instantiate and fmi2Reset share. */
 static void instance_defaults(Instance *inst)
 {
-    inst->s.magic = PLANT_STATE_MAGIC;
-    inst->s.size = sizeof(PlantState);
-    model_defaults(&inst->s);
-    plant_start(&inst->s, 0.0);
+    plant_defaults(&inst->s);
     inst->mode = MODE_INSTANTIATED;
     inst->terminated = 0;
     inst->outputs_stale = 0;

@@ -39,10 +39,7 @@ static fmi3Status fail(Instance *inst, const char *fn, const char *what)
 /* Start values, time 0, state header: what instantiation and reset share. */
 static void instance_defaults(Instance *inst)
 {
-    inst->s.magic = PLANT_STATE_MAGIC;
-    inst->s.size = sizeof(PlantState);
-    model_defaults(&inst->s);
-    plant_start(&inst->s, 0.0);
+    plant_defaults(&inst->s);
     inst->mode = MODE_INSTANTIATED;
     inst->outputs_stale = 0;
 }

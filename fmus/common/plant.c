@@ -226,6 +226,14 @@ int plant_stop_requested(const PlantState *s, double t)
 #endif
 }
 
+void plant_defaults(PlantState *s)
+{
+    s->magic = PLANT_STATE_MAGIC;
+    s->size = sizeof(PlantState);
+    model_defaults(s);
+    plant_start(s, 0.0);
+}
+
 int plant_get_real(const PlantState *s, uint32_t vr, double *value)
 {
     if (vr >= PLANT_VR_DERIVATIVE && vr < PLANT_VR_DERIVATIVE + MODEL_NX) {

@@ -165,6 +165,9 @@ void model_event(PlantState *s, double t);
 
 /* ---- runtime ------------------------------------------------------------- */
 
+/* State header, start values (model_defaults), time 0: what instantiation and reset do. */
+void plant_defaults(PlantState *s);
+
 /* Current time in s. */
 double plant_time(const PlantState *s);
 

@@ -17,35 +17,13 @@ from cosim.fmi.model_exchange import ModelExchangeSlave
 from cosim.pipeline import run_pipeline
 from cosim.pipeline.ensemble import EnsembleOptions
 from cosim.pipeline.executors import SerialExecutor
+from test_typed_ports import PIPELINE as TYPED_PIPELINE
 
 H = 0.01
-# enable (Boolean input) off for t >= 1.2 s; offset (Integer input) 0 -> 2.5 at t = 0.5 s (rounds to 2)
-PIPELINE = """\
-name: typed_me
-system:
-  components:
-    plant:
-      fmu: ModeCounter
-      INTERFACE
-      parameters: {increment: 1}
-    en:
-      block: step
-      parameters: {initial: 1.0, final: 0.0, time: 1.2}
-    off:
-      block: step
-      parameters: {initial: 0.0, final: 2.5, time: 0.5}
-    g:
-      block: gain
-      parameters: {K: [[2.0]]}
-  connections:
-    - en.y -> plant.enable
-    - off.y -> plant.offset
-    - plant.count -> g.u
-experiment:
-  stop: 2.0
-  step: 0.01
-  record: [plant.level, plant.count, plant.total, plant.odd, g.y, plant.der(level)]
-"""
+# ModeCounter's typed-ports pipeline (enable off for t >= 1.2 s; offset 0 -> 2.5 at t = 0.5 s,
+# rounding to 2), with the interface chosen
+PIPELINE = TYPED_PIPELINE.replace("name: typed\n", "name: typed_me\n").replace(
+    "      parameters: {increment: INC}\n", "      INTERFACE\n      parameters: {increment: 1}\n")
 TYPED = ["plant.count[0]", "plant.odd[0]", "g.y[0]"]
 
 
