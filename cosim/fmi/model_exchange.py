@@ -6,13 +6,20 @@ build inside FMPy), the way ``fmpy.simulate_fmu`` drives Model Exchange:
 
 - inputs are set at t and held over the step (as a Co-Simulation FMU holds
   them); a change of inputs restarts CVode at t, and an event indicator whose
-  sign the new inputs flipped is an event at t;
+  sign the new inputs flipped is an event at t; a change of a discrete input
+  (Integer, Boolean, Enumeration, every non-float type) is an event at t, the
+  inputs set in event mode, where the standard allows setting them;
 - CVode runs with a stop time at the next time event (``nextEventTime``) or at
   t + h, whichever is first, and finds roots of the event indicators (state
   events); ``completedIntegratorStep`` may ask for a step event;
 - at every event: event mode, ``newDiscreteStates`` / ``updateDiscreteStates``
   until no new discrete states are needed, continuous-time mode, CVode restarted;
 - the step ends exactly at t + h, where the outputs are read.
+
+Ports of every numeric and Boolean type, FMI 3.0 arrays and recorded variables
+(:meth:`ModelExchangeSlave.add_readouts`) go through the C stepper's typed groups
+as on the Co-Simulation path (same conversion: round half to even, a value out of
+the type's range refused naming FMU, variable and time).
 
 The adapter has the interface of :class:`~cosim.fmi.slave.FmuSlave` (bind,
 setup, set_inputs, get_outputs, do_step, FMU state, terminate, after_failure);
@@ -26,7 +33,7 @@ from __future__ import annotations
 
 import logging
 from collections.abc import Mapping
-from ctypes import POINTER, byref, c_double, c_size_t, c_uint, c_void_p
+from ctypes import POINTER, byref, c_double, c_void_p
 from pathlib import Path
 from types import TracebackType
 
@@ -43,10 +50,11 @@ from .cvode import CV_ROOT_RETURN, Cvode, CvodeError
 from .description import FmuInterface, read_interface
 from .me_calls import OdeCalls
 from .parameters import apply_parameters, check_parameters
+from .readouts import Readouts
+from .me_ports import MePorts
 from .slave import _WARNED, _check_platform, _model_description
 
 log = logging.getLogger(__name__)
-_REAL = ("Real", "Float64")
 
 DEFAULT_TOLERANCE = 1e-6  # CVode rtol when neither the pipeline nor the FMU gives one
 _EPS = 1e-12  # relative: two times this close are one instant (a time event at t + h is at t + h)
@@ -72,7 +80,7 @@ class SolverError(FmuError):
                          f"t={step_start:.9g} s: {detail}")
 
 
-class ModelExchangeSlave:
+class ModelExchangeSlave(Readouts):
     """One instance of a Model Exchange FMU, integrated by cosim with CVode.
 
     Parameters
@@ -98,27 +106,17 @@ class ModelExchangeSlave:
         _check_platform(self.path, self._unzip, instance_name, itf.model_name)
         if itf.unported and str(self._unzip) not in _WARNED:
             _WARNED.add(str(self._unzip))
-            log.warning("FMU '%s' (%s): not ports yet (only Float64 scalars are), neither connected nor "
+            log.warning("FMU '%s' (%s): not ports (String, Binary, Clock variables and arrays whose size is "
+                        "not known at load time are not), neither connected nor "
                         "recorded: %s", instance_name, itf.model_name, ", ".join(itf.unported))
         self._own_tolerance = tolerance
         self.model_name = itf.model_name
         self.fmi_version = itf.fmi_version
-        # the Model Exchange path carries Real/Float64 ports only so far: others stay unported
-        real_in = [i for i, t in enumerate(itf.input_types) if t in _REAL]
-        real_out = [i for i, t in enumerate(itf.output_types) if t in _REAL]
-        typed = [f"{n} ({t} {c})" for names, types, c in ((itf.input_names, itf.input_types, "input"),
-                                                           (itf.output_names, itf.output_types, "output"))
-                 for n, t in zip(names, types) if t not in _REAL]
-        if typed and str(self._unzip) + ":me" not in _WARNED:
-            _WARNED.add(str(self._unzip) + ":me")
-            log.warning("FMU '%s' (%s) as Model Exchange: only Real/Float64 variables are ports there, "
-                        "neither connected nor recorded: %s", instance_name, itf.model_name, ", ".join(typed))
-        self.input_names = [itf.input_names[i] for i in real_in]
-        self.output_names = [itf.output_names[i] for i in real_out]
-        self.input_types = [itf.input_types[i] for i in real_in]
-        self.output_types = [itf.output_types[i] for i in real_out]
-        self._input_refs = [itf.input_refs[i] for i in real_in]
-        self._output_refs = [itf.output_refs[i] for i in real_out]
+        self.input_names = list(itf.input_names)
+        self.output_names = list(itf.output_names)
+        self.input_types = list(itf.input_types)
+        self.output_types = list(itf.output_types)
+        self._output_refs = list(itf.output_refs)
         self.readouts: list[str] = []  # variables read with the outputs that are no outputs
         self.units = dict(itf.units)
         self.start_values = dict(itf.start_values)
@@ -141,6 +139,11 @@ class ModelExchangeSlave:
                            self._note)
         self._last_in = np.zeros(len(self.input_names))
         self._changed = np.zeros(len(self.input_names), dtype=bool)
+        # discrete inputs (every type but Float64) may change in event mode only
+        self._discrete = np.array([t not in ("Real", "Float64") for t in self.input_types], dtype=bool)
+        self._discrete_changed = np.zeros_like(self._discrete)
+        self._has_discrete = bool(self._discrete.any())
+        self._ports = MePorts(self._fmu.dll, itf, self._o, self._note)
         self._solver: Cvode | None = None
         self._restart = True
         self._next_event: float | None = None
@@ -151,28 +154,6 @@ class ModelExchangeSlave:
         self._instantiated = False
         self._failed_status = 0
         self._loaded = True
-
-    def add_readouts(self, names: list[str]) -> None:
-        """Read these Real/Float64 variables (locals, states, ...) with the outputs after every step.
-
-        Appended to :attr:`output_names` and read in the same GetReal/GetFloat64 call; call
-        before :meth:`bind`. Other types are refused (the Model Exchange path carries Float64 only).
-        """
-        for name in names:
-            if name in self.output_names:
-                continue
-            v = self.interface.variables.get(name)
-            if v is None:
-                raise ConfigError(f"FMU '{self.instance_name}' ({self.model_name}) has no variable '{name}'")
-            if v.type not in ("Real", "Float64") or v.dimensions:
-                kind = f"{v.type}{'[]' if v.dimensions else ''}"
-                raise ConfigError(f"FMU '{self.instance_name}': variable '{name}' is a {kind} variable; a Model "
-                                  f"Exchange FMU can record Real/Float64 scalars only")
-            self.output_names.append(name)
-            self.output_types.append(str(v.type))
-            self._output_refs.append(int(v.valueReference))
-            self.readouts.append(name)
-            self.units.setdefault(name, "")
 
     # ---- binding --------------------------------------------------------------------
     def bind(self, inputs: np.ndarray, outputs: np.ndarray) -> None:
@@ -185,16 +166,7 @@ class ModelExchangeSlave:
                     f"FMU '{self.instance_name}': {label} buffer must be a C-contiguous float64 "
                     f"1-D array of length {len(names)} ({', '.join(names)})")
         self._inputs, self._outputs = inputs, outputs
-        n_in, n_out = len(self.input_names), len(self.output_names)
-        in_vr = (c_uint * max(n_in, 1))(*self._input_refs)
-        out_vr = (c_uint * max(n_out, 1))(*self._output_refs)
-        in_ptr = inputs.ctypes.data_as(POINTER(c_double))
-        out_ptr = outputs.ctypes.data_as(POINTER(c_double))
-        extra = (c_size_t(n_in),) if self._is3 else ()
-        self._set_args = (self._o.c, in_vr, c_size_t(n_in), in_ptr, *extra)
-        extra = (c_size_t(n_out),) if self._is3 else ()
-        self._get_args = (self._o.c, out_vr, c_size_t(n_out), out_ptr, *extra)
-        self._set_fn, self._get_fn = self._o.fn["set"], self._o.fn["get"]
+        self._ports.bind(inputs, outputs, self.output_names, self.output_types, self._output_refs)
 
     # ---- life cycle -----------------------------------------------------------------
     def setup(self, start_time: float, stop_time: float | None = None,
@@ -228,6 +200,7 @@ class ModelExchangeSlave:
                 fmu.setupExperiment(tolerance=tol, startTime=t0, stopTime=stop_time)
                 apply_parameters(fmu, self.interface, self.parameters)
                 fmu.enterInitializationMode()
+            self._ports.start()
             if self.input_names:
                 self.set_inputs()
                 self._last_in[:] = self._inputs
@@ -252,16 +225,13 @@ class ModelExchangeSlave:
 
     # ---- hot path -------------------------------------------------------------------
     def set_inputs(self) -> None:
-        """Write the bound input buffer into the FMU (one SetReal/SetFloat64 call)."""
-        status = self._set_fn(*self._set_args)
-        if status:
-            self._o.status(status, "set", self._o.time)
+        """Write the bound input buffer into the FMU (one SetReal/SetFloat64 call, and one per
+        other type, converted in C)."""
+        self._ports.set_inputs()
 
     def get_outputs(self) -> None:
         """Read the FMU outputs at its current time into the bound output buffer."""
-        status = self._get_fn(*self._get_args)
-        if status:
-            self._o.status(status, "get", self._o.time)
+        self._ports.get_outputs()
 
     def do_step(self, t: float, h: float) -> None:
         """Set the inputs, integrate over [t, t + h] (s) with every event inside, read the outputs.
@@ -285,7 +255,11 @@ class ModelExchangeSlave:
             if abs(t - o.time) > _EPS * max(1.0, abs(t)):
                 self._restart = True
             o.set_time(t)
-        if self.input_names:
+        if self.input_names and self._discrete_input_changed():
+            # the standard lets discrete inputs change in event mode only: an event at t
+            self._last_in[:] = self._inputs
+            self._event(t, set_inputs=True)
+        elif self.input_names:
             o.indicators(previous=True)
             self.set_inputs()
             np.not_equal(self._inputs, self._last_in, out=self._changed)
@@ -297,6 +271,13 @@ class ModelExchangeSlave:
                     self._event(t)
         self._integrate(t, t + h)
         self.get_outputs()
+
+    def _discrete_input_changed(self) -> bool:
+        if not self._has_discrete:
+            return False
+        np.not_equal(self._inputs, self._last_in, out=self._changed)
+        np.logical_and(self._changed, self._discrete, out=self._discrete_changed)
+        return bool(self._discrete_changed.any())
 
     def _integrate(self, t: float, t_end: float) -> None:
         solver, o = self._solver, self._o
@@ -354,10 +335,13 @@ class ModelExchangeSlave:
         raise SolverError(self.instance_name, time, self._step_start, str(exc)) from exc
 
     # ---- events ---------------------------------------------------------------------
-    def _event(self, time: float) -> None:
-        """Event mode at ``time`` (s), the discrete states settled, back to continuous time."""
+    def _event(self, time: float, set_inputs: bool = False) -> None:
+        """Event mode at ``time`` (s) (the inputs set there with ``set_inputs``), the discrete
+        states settled, back to continuous time."""
         try:
             self._fmu.enterEventMode()
+            if set_inputs:
+                self.set_inputs()
             self._settle(time)
         except FMICallException as exc:
             status = int(getattr(exc, "status", 3))
@@ -466,6 +450,7 @@ class ModelExchangeSlave:
                 fmu.freeLibrary()
         finally:
             self._solver = None
+            self._ports.stop()
             self._instantiated = False
             self._loaded = False
             self._states.clear()
