@@ -44,15 +44,13 @@ from fmpy.fmi3 import FMU3Model
 
 from cosim.errors import ConfigError, FmiCallError, FmuError, FmuTerminated
 
-from .archive import extract_fmu
 from .callbacks import fmi2_callbacks, fmi3_log_callback
 from .cvode import CV_ROOT_RETURN, Cvode, CvodeError
-from .description import FmuInterface, read_interface
 from .me_calls import OdeCalls
-from .parameters import apply_parameters, check_parameters
+from .parameters import apply_parameters
 from .readouts import Readouts
 from .me_ports import MePorts
-from .slave import _WARNED, _check_platform, _model_description
+from .slave import open_interface
 
 log = logging.getLogger(__name__)
 
@@ -95,36 +93,8 @@ class ModelExchangeSlave(Readouts):
     def __init__(self, path: Path | str, instance_name: str,
                  parameters: Mapping[str, Value] | None = None, tolerance: float | None = None,
                  validate: bool = True) -> None:
-        self.path = Path(path)
-        self.instance_name = instance_name
-        if not self.path.is_file():
-            raise FmuError(f"FMU '{instance_name}': file {self.path} not found")
-        self._unzip = extract_fmu(self.path)
-        md = _model_description(self._unzip, instance_name, validate)
-        self.interface: FmuInterface = read_interface(md, instance_name, "model_exchange")
+        md = open_interface(self, path, instance_name, parameters, tolerance, validate, "model_exchange")
         itf = self.interface
-        _check_platform(self.path, self._unzip, instance_name, itf.model_name)
-        if itf.unported and str(self._unzip) not in _WARNED:
-            _WARNED.add(str(self._unzip))
-            log.warning("FMU '%s' (%s): not ports (String, Binary, Clock variables and arrays whose size is "
-                        "not known at load time are not), neither connected nor "
-                        "recorded: %s", instance_name, itf.model_name, ", ".join(itf.unported))
-        self._own_tolerance = tolerance
-        self.model_name = itf.model_name
-        self.fmi_version = itf.fmi_version
-        self.input_names = list(itf.input_names)
-        self.output_names = list(itf.output_names)
-        self.input_types = list(itf.input_types)
-        self.output_types = list(itf.output_types)
-        self._output_refs = list(itf.output_refs)
-        self.readouts: list[str] = []  # variables read with the outputs that are no outputs
-        self.units = dict(itf.units)
-        self.start_values = dict(itf.start_values)
-        self.can_rollback = itf.can_rollback
-        self.output_feedthrough = itf.output_feedthrough
-        self.default_step = itf.default_step
-        self.parameters = dict(parameters or {})
-        check_parameters(itf, self.parameters, instance_name)
         self._nx = int(md.numberOfContinuousStates)
         self._nz = int(md.numberOfEventIndicators or 0)
         self._completed_step = bool(md.modelExchange.needsCompletedIntegratorStep)

@@ -125,6 +125,48 @@ def _check_platform(path: Path, unzip: Path, instance_name: str, model_name: str
                           f"its platforms: {has}" + (" (it ships sources)" if "c-code" in found else ""))
 
 
+
+def open_interface(slave: Any, path: Path | str, instance_name: str, parameters: Mapping[str, Value] | None,
+                   tolerance: float | None, validate: bool, kind: str) -> Any:
+    """The load-time part both slave kinds share: extract, describe, check, set the common attributes.
+
+    Sets on ``slave``: ``path``, ``instance_name``, ``interface`` (of ``kind``), the port
+    names, types and value references, ``readouts``, ``units``, ``start_values``,
+    capabilities, ``default_step`` and the checked ``parameters``. Returns FMPy's model
+    description.
+    """
+    slave.path = Path(path)
+    slave.instance_name = instance_name
+    if not slave.path.is_file():
+        raise FmuError(f"FMU '{instance_name}': file {slave.path} not found")
+    slave._unzip = extract_fmu(slave.path)
+    md = _model_description(slave._unzip, instance_name, validate)
+    slave.interface = itf = read_interface(md, instance_name, kind)
+    _check_platform(slave.path, slave._unzip, instance_name, itf.model_name)
+    if itf.unported and str(slave._unzip) not in _WARNED:
+        _WARNED.add(str(slave._unzip))
+        log.warning("FMU '%s' (%s): not ports (String, Binary, Clock variables and arrays whose size is "
+                    "not known at load time are not), neither connected nor recorded: %s",
+                    instance_name, itf.model_name, ", ".join(itf.unported))
+    slave._own_tolerance = tolerance
+    slave.model_name = itf.model_name
+    slave.fmi_version = itf.fmi_version
+    slave.input_names = list(itf.input_names)
+    slave.output_names = list(itf.output_names)
+    slave.input_types = list(itf.input_types)
+    slave.output_types = list(itf.output_types)
+    slave._input_refs = list(itf.input_refs)
+    slave._output_refs = list(itf.output_refs)
+    slave.readouts = []  # variables read with the outputs that are no outputs
+    slave.units = dict(itf.units)
+    slave.start_values = dict(itf.start_values)
+    slave.can_rollback = itf.can_rollback
+    slave.output_feedthrough = itf.output_feedthrough
+    slave.default_step = itf.default_step
+    slave.parameters = dict(parameters or {})
+    check_parameters(itf, slave.parameters, instance_name)
+    return md
+
 class FmuSlave(Readouts):
     """One instance of a Co-Simulation FMU, stepped through raw ctypes calls.
 
@@ -158,38 +200,8 @@ class FmuSlave(Readouts):
     def __init__(self, path: Path | str, instance_name: str,
                  parameters: Mapping[str, Value] | None = None, tolerance: float | None = None,
                  validate: bool = True) -> None:
-        self.path = Path(path)
-        self.instance_name = instance_name
-        if not self.path.is_file():
-            raise FmuError(f"FMU '{instance_name}': file {self.path} not found")
-        self._unzip = extract_fmu(self.path)
-        md = _model_description(self._unzip, instance_name, validate)
-        self.interface: FmuInterface = read_interface(md, instance_name)
+        md = open_interface(self, path, instance_name, parameters, tolerance, validate, "co_simulation")
         itf = self.interface
-        _check_platform(self.path, self._unzip, instance_name, itf.model_name)
-        if itf.unported and str(self._unzip) not in _WARNED:
-            _WARNED.add(str(self._unzip))
-            log.warning("FMU '%s' (%s): not ports (String, Binary, Clock variables and arrays whose size is "
-                        "not known at load time are not), "
-                        "neither connected nor "
-                        "recorded: %s", instance_name, itf.model_name, ", ".join(itf.unported))
-        self._own_tolerance = tolerance
-        self.model_name = itf.model_name
-        self.fmi_version = itf.fmi_version
-        self.input_names = list(itf.input_names)
-        self.output_names = list(itf.output_names)
-        self.input_types = list(itf.input_types)
-        self.output_types = list(itf.output_types)
-        self._input_refs = list(itf.input_refs)
-        self._output_refs = list(itf.output_refs)
-        self.readouts: list[str] = []  # variables read after each step that are no outputs
-        self.units = dict(itf.units)
-        self.start_values = dict(itf.start_values)
-        self.can_rollback = itf.can_rollback
-        self.output_feedthrough = itf.output_feedthrough
-        self.default_step = itf.default_step
-        self.parameters = dict(parameters or {})
-        check_parameters(itf, self.parameters, instance_name)
         cls = FMU2Slave if self.fmi_version == "2.0" else FMU3Slave
         try:
             self._fmu = cls(guid=itf.token, unzipDirectory=str(self._unzip),
