@@ -11,8 +11,9 @@ itself (bitwise by construction); the master makes one call per block per step
 instead of N, and the member's state moves with :meth:`member_state` /
 :meth:`set_member_state` as the snapshot of its row copy.
 
-A row that raises (a member's values gone out of the law's domain, ``end_run``,
-which the member axis does not serve) must not fail the other members: its outputs
+A row's ``end_run`` ends that member alone (the master serves per-member requests through
+:meth:`serve_end_requests`). A row that raises (a member's values gone out of the law's
+domain) must not fail the other members: its outputs
 become NaN from then on and :attr:`MemberRows.n_broken` counts it; the master then fails
 that member alone at the end of the step (:meth:`broken_members`) and re-runs it on the
 one-run path, where the block raises (or ends the run) as it always did.
@@ -49,7 +50,7 @@ class MemberRows(Block):
     def _detached(self, src: Block) -> Block:
         """A one-run deep copy of ``src`` without its bindings (ports, state, events, rows)."""
         keys = ("u", "y", "x", "_emit", "_rows", "_row_sources", "_x_bound", "_member_emits", "_broken",
-                "_end_requests")
+                "_end_requests", "_finished")
         saved = {k: src.__dict__.pop(k) for k in keys if k in src.__dict__}
         try:
             row = copy.deepcopy(src)
@@ -71,6 +72,7 @@ class MemberRows(Block):
             row.bind(ins, outs, emit=lambda c, k, t, v, m=m: self._member_emits[m](c, k, t, v))
         self._rows = rows
         self._broken = [False] * len(rows)
+        self._finished: set[int] = set()
         self.n_broken = 0
         self._bind_x()
 
@@ -115,6 +117,11 @@ class MemberRows(Block):
                 broken[m] = True
                 self.n_broken += 1
                 self._poison(m)
+
+    def retire_member(self, m: int) -> None:
+        """The master masked member m (failed or ended): its row is no longer computed."""
+        if self._rows is not None:
+            self._broken[m] = True
 
     def broken_members(self) -> list[int]:
         """Members whose row raised (their outputs are NaN from then on)."""
@@ -163,8 +170,19 @@ class MemberRows(Block):
         if self.members is None:
             super().finish(t)
             return
-        for row in self._rows or ():
-            row.finish(t)
+        for m, row in enumerate(self._rows or ()):
+            if m not in self._finished:
+                row.finish(t)
+
+    def serve_end_requests(self, lists: list[list[tuple[str, float, str]]]) -> None:
+        """Let row m's ``end_run`` append to ``lists[m]`` (the master's per-member requests)."""
+        for row, requests in zip(self._rows or (), lists):
+            row._end_requests = requests
+
+    def finish_member(self, m: int, t: float) -> None:
+        """Finish row m alone, at its own end of run (later :meth:`finish` skips it)."""
+        self._finished.add(m)
+        self._rows[m].finish(t)  # type: ignore[index]
 
     # ----------------------------------------------------------- state
     def member_state(self, m: int) -> Any:

@@ -118,6 +118,10 @@ class EnsembleMaster:
         # among them): that member is masked at once and simulated again on the one-run path
         self._row_blocks = [b for b, _ in self.vectorised.values() if hasattr(b, "broken_members")]
         self._rows_seen = [0] * len(self._row_blocks)
+        # Block.end_run per member: requests, and the members that ended (grid index, reason,
+        # the recorded columns at that point), as the one-run path ends them
+        self._end_lists: list[list[tuple[str, float, str]]] = [[] for _ in range(n)]
+        self._ended: dict[int, tuple[int, str, np.ndarray]] = {}
         self._label, self._t = "setup", experiment.start
         self.stepper: EnsembleStepper | None = None
         self.locators: list[EventLocator | None] = [None] * n
@@ -200,6 +204,8 @@ class EnsembleMaster:
         self._terminate_member(m)
 
     def _terminate_member(self, m: int) -> None:
+        for b in self._row_blocks:  # stop computing its rows (the broken count stays as it is)
+            b.retire_member(m)
         loc = self.locators[m]
         if loc is not None:
             loc.free_states()
@@ -230,9 +236,14 @@ class EnsembleMaster:
         try:
             for vec, _ in self.vectorised.values():
                 vec.start(t0)
+                if hasattr(vec, "serve_end_requests"):
+                    vec.serve_end_requests(self._end_lists)
         except Exception as exc:
             for m in self.live:
                 self._fail(m, exc)
+        for m in range(self.n):
+            for b in self._plain[m]:
+                b._end_requests = self._end_lists[m]
         if self.locate:
             for m in self.live:
                 self.locators[m] = self._locator(m)
@@ -343,6 +354,33 @@ class EnsembleMaster:
             except Exception as exc:
                 self._fail(m, exc)
 
+    def _end_members(self, k: int, t: float) -> None:
+        """End the members that asked to (Block.end_run) at grid point k, as the one-run path does.
+
+        Their columns at this point are kept (the one-run path records the end point), their
+        blocks finish at t, their FMUs are terminated and their slots masked. A member whose
+        values are not all finite at its end fails instead (its rerun alone names them).
+        """
+        for m in [m for m in self.live if self._end_lists[m]]:
+            if not np.isfinite(self.values[m]).all():
+                self._fail(m, _non_finite_message(self.buses[m], t))
+                continue
+            try:
+                for b in self._plain[m]:
+                    b.finish(t)
+                for vec, _ in self.vectorised.values():
+                    if hasattr(vec, "finish_member"):
+                        vec.finish_member(m, t)
+            except Exception as exc:
+                self._fail(m, exc)
+                continue
+            self._ended[m] = (k, self._end_lists[m][0][2], self.values[m, self.rec_idx].copy())
+            self.live = tuple(i for i in self.live if i != m)
+            self.cont.live = self.live
+            if self.stepper is not None:
+                self.stepper.active[m] = 0
+            self._terminate_member(m)
+
     def _check_rows(self, t: float) -> None:
         """Fail the members whose row of a row-by-row block raised since the last check."""
         for i, b in enumerate(self._row_blocks):
@@ -413,6 +451,10 @@ class EnsembleMaster:
                         call(label, calls, vec, t)
                 if self._row_blocks:
                     self._check_rows(t)
+                for m in self.live:
+                    if self._end_lists[m]:
+                        self._end_members(k, t)
+                        break
                 if k % 1000 == 0:
                     self._check_finite(t)
             self._check_finite(t)
@@ -434,10 +476,27 @@ class EnsembleMaster:
                 self._terminate_member(m)
         times = t0 + np.array(rows) * H
         return [MemberResult(None, self.errors[m]) if m in self.errors else
+                self._ended_result(m, rows, rec) if m in self._ended else
                 MemberResult(SimulationResult(times.copy(), list(self.rec_names),
                                               np.ascontiguousarray(rec[:, m, :]), list(self.events[m]),
-                                              t0 + N * H, "stop_time", self.rec_dtypes))
+                                              t0 + N * H, self._end_lists[m][0][2] if self._end_lists[m]
+                                              else "stop_time", self.rec_dtypes))
                 for m in range(self.n)]
+
+    def _ended_result(self, m: int, rows: list[int], rec: np.ndarray) -> MemberResult:
+        """Member m's result when it ended early: the rows up to its end point, and that point."""
+        end_k, reason, last = self._ended[m]
+        t0, H = self.exp.start, self.exp.step
+        r = sum(1 for g in rows if g <= end_k)
+        grid, table = rows[:r], rec[:r, m, :]
+        if not grid or grid[-1] != end_k:
+            grid = grid + [end_k]
+            table = np.vstack([table, last[None, :]])
+        end_time = t0 + end_k * H
+        return MemberResult(SimulationResult(t0 + np.array(grid) * H, list(self.rec_names),
+                                             np.ascontiguousarray(table),
+                                             [e for e in self.events[m] if e.time <= end_time],
+                                             end_time, reason, self.rec_dtypes))
 
 
 def _non_finite_message(bus: Bus, t: float) -> str:

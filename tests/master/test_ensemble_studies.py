@@ -27,20 +27,17 @@ _NEAR = ("trig.lhs", "trig.rhs")
 def _same_as_one_run(runs, got) -> int:
     """Compare every member with its one-run simulation; return how many were compared.
 
-    A run that a block ends early (``end_run``: paper 001's constraint check) fails in the
-    ensemble, which does not serve end requests, and the pipeline simulates it again on the
-    one-run path (test_ic_sweep_pipeline_... below): such members are only checked to fail.
+    A run that a block ends early (``end_run``: paper 001's constraint check) ends in the
+    ensemble too, at the same grid point, with the same reason and the same rows.
     """
     from cosim.pipeline.ensemble import _build
 
     compared = 0
     for run, member in zip(runs, got):
         ref = Master(_build(run), run.experiment).run()
-        if ref.end_reason != "stop_time":
-            assert member.error != ""
-            continue
         compared += 1
         assert member.error == ""
+        assert (member.result.end_time, member.result.end_reason) == (ref.end_time, ref.end_reason)
         assert member.result.names == ref.names
         np.testing.assert_array_equal(member.result.time, ref.time)
         near = np.array([n.startswith(_NEAR) for n in ref.names], dtype=bool)
