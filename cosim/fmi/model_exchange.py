@@ -50,7 +50,7 @@ from .me_calls import OdeCalls
 from .parameters import apply_parameters
 from .readouts import Readouts
 from .me_ports import MePorts
-from .slave import open_interface
+from .slave import open_interface, release_instance
 
 log = logging.getLogger(__name__)
 
@@ -399,25 +399,10 @@ class ModelExchangeSlave(Readouts):
         """
         if not self._loaded:
             return
-        fmu = self._fmu
         try:
             if self._solver is not None:
                 self._solver.free()
-            if self._instantiated and self._failed_status < 3:
-                for handle, _, _ in list(self._states.values()):
-                    try:
-                        self.free_state(handle)
-                    except FmiCallError:
-                        pass
-                try:
-                    fmu.terminate()
-                except Exception:  # a failed FMU may refuse; still free it
-                    pass
-                fmu.freeInstance()
-            elif self._instantiated and self._failed_status == 3:
-                fmu.freeInstance()
-            else:
-                fmu.freeLibrary()
+            release_instance(self, [entry[0] for entry in self._states.values()])
         finally:
             self._solver = None
             self._ports.stop()

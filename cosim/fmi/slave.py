@@ -167,6 +167,31 @@ def open_interface(slave: Any, path: Path | str, instance_name: str, parameters:
     check_parameters(itf, slave.parameters, instance_name)
     return md
 
+
+def release_instance(slave: Any, state_handles: list[Any]) -> None:
+    """End an FMU instance as the FMI state machine allows, then unload it (both slave kinds).
+
+    Before Error: free the saved states, terminate (a failed FMU may refuse) and free the
+    instance; after Error only free the instance (that frees the states too); after Fatal,
+    or when never instantiated, make no FMI call at all and only unload the library.
+    """
+    fmu = slave._fmu
+    if slave._instantiated and slave._failed_status < 3:
+        for handle in state_handles:
+            try:
+                slave.free_state(handle)
+            except FmiCallError:
+                pass
+        try:
+            fmu.terminate()
+        except Exception as exc:  # a failed FMU may refuse; still free it
+            log.debug("FMU '%s': terminate failed: %s", slave.instance_name, exc)
+        fmu.freeInstance()
+    elif slave._instantiated and slave._failed_status == 3:
+        fmu.freeInstance()
+    else:
+        fmu.freeLibrary()
+
 class FmuSlave(Readouts):
     """One instance of a Co-Simulation FMU, stepped through raw ctypes calls.
 
@@ -492,24 +517,8 @@ class FmuSlave(Readouts):
         """Terminate, free the instance and unload the library; idempotent."""
         if not self._loaded:
             return
-        fmu = self._fmu
         try:
-            if self._instantiated and self._failed_status < 3:
-                for handle, _ in list(self._states.values()):
-                    try:
-                        self.free_state(handle)
-                    except FmiCallError:
-                        pass
-                try:
-                    fmu.terminate()
-                except Exception as exc:  # a failed FMU may refuse; still free it
-                    log.debug("FMU '%s': terminate failed: %s", self.instance_name, exc)
-                fmu.freeInstance()
-            elif self._instantiated and self._failed_status == 3:
-                # after Error the standard allows freeing the instance (it frees the states too)
-                fmu.freeInstance()
-            else:  # not instantiated, or Fatal: no FMI call is allowed, only unload
-                fmu.freeLibrary()
+            release_instance(self, [entry[0] for entry in self._states.values()])
         finally:
             self._own_stepper = None
             self._single = None
