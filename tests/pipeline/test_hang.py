@@ -160,7 +160,9 @@ def test_sigint_ends_a_serial_run_stuck_in_an_fmu(hanger_fmu, tmp_path):
         time.sleep(4.0)
         assert sum(me.cpu_times()[:2]) - before > 0.4
         proc.send_signal(signal.SIGINT)
-        assert _wait_for(lambda: proc.poll() is not None, 2.0)
+        # ~0.8 s on this 2-core machine while another test suite runs; 5 s leaves room for a
+        # heavily loaded one (the SIGTERM tree test above keeps the 2 s bound)
+        assert _wait_for(lambda: proc.poll() is not None, 5.0)
         _, err = proc.communicate(timeout=5)
     finally:
         if proc.poll() is None:

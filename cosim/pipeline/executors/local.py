@@ -346,34 +346,28 @@ def _stop_forkserver() -> None:
     to unwind their imports."""
     if not sys.platform.startswith("linux"):
         return
-    from multiprocessing import forkserver
+    from multiprocessing import forkserver, resource_tracker
 
-    server = forkserver._forkserver
-    pid = getattr(server, "_forkserver_pid", None)
-    if pid:
-        try:
-            os.kill(pid, signal.SIGKILL)
-        except ProcessLookupError:
-            pass
-        try:
-            server._stop()  # closes its pipe, reaps it, forgets it (a private API, since 3.8)
-        except (OSError, AttributeError):
-            pass
-    # the resource tracker ends only when every holder of its pipe has gone: end it too, as
-    # no worker is left whose semaphores it could still need to clean up
-    from multiprocessing import resource_tracker
+    # the fork server's pipe closes with _stop(); the resource tracker ends only when every
+    # holder of its pipe has gone, so it is ended too (no worker is left whose semaphores
+    # it could still need to clean up)
+    _kill_helper(forkserver._forkserver, "_forkserver_pid")
+    _kill_helper(resource_tracker._resource_tracker, "_pid")
 
-    tracker = resource_tracker._resource_tracker
-    pid = getattr(tracker, "_pid", None)
-    if pid:
-        try:
-            os.kill(pid, signal.SIGKILL)
-        except ProcessLookupError:
-            pass
-        try:
-            tracker._stop()  # reaps it and forgets it (private, since 3.8), so it restarts on demand
-        except (OSError, AttributeError, ChildProcessError):
-            pass
+
+def _kill_helper(helper: object, pid_attr: str) -> None:
+    """SIGKILL a multiprocessing helper process and let it forget it (restarted on demand)."""
+    pid = getattr(helper, pid_attr, None)
+    if not pid:
+        return
+    try:
+        os.kill(pid, signal.SIGKILL)
+    except ProcessLookupError:
+        pass
+    try:
+        helper._stop()  # type: ignore[attr-defined]  # reaps and forgets it (private, since 3.8)
+    except (OSError, AttributeError, ChildProcessError):
+        pass
 
 
 class _Idle:
