@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import subprocess
 import sys
 import tempfile
 import time
@@ -54,27 +53,6 @@ def ensemble_ns(fmu: Path, n: int, steps: int, h: float) -> tuple[float, np.ndar
     res = master.run()
     elapsed = time.perf_counter_ns() - t0
     return elapsed / (steps * n), res[-1].result.values[-1].copy()
-
-
-def c_loop_ns(fmu: Path, n: int, steps: int, h: float) -> tuple[float, np.ndarray]:
-    import fmpy
-    from fmpy import read_model_description
-
-    from cosim.fmi import extract_fmu
-    from cosim.fmi.locations import cache_dir
-
-    md = read_model_description(str(fmu))
-    library = extract_fmu(fmu) / "binaries" / "linux64" / f"{md.coSimulation.modelIdentifier}.so"
-    exe = cache_dir() / "c_loop_ensemble"
-    source = HERE / "c_loop" / "c_loop_ensemble.c"
-    if not exe.exists() or exe.stat().st_mtime < source.stat().st_mtime:
-        headers = Path(fmpy.__file__).parent / "c-code"
-        subprocess.run(["gcc", "-O2", "-std=c99", f"-I{headers}", str(source), "-o", str(exe), "-ldl"],
-                       check=True)
-    out = subprocess.run([str(exe), str(library), md.guid, str(steps), repr(h), repr(so.X0),
-                          repr(so.K[0]), repr(so.K[1]), str(n)], check=True, capture_output=True, text=True)
-    ns, x, v = (float(s) for s in out.stdout.split())
-    return ns, np.array([x, v])
 
 
 def study_wall(seeds: int, stop: float | None, enabled: bool) -> float:
@@ -142,7 +120,7 @@ def main(argv: list[str] | None = None) -> int:
         for n in sizes:
             ens[n], last = ensemble_ns(fmu, n, args.steps, args.h)
             assert np.allclose(last, ref, rtol=1e-12, atol=1e-14), (n, last, ref)  # same loop, same answer
-            cl[n], _ = c_loop_ns(fmu, n, args.steps, args.h)
+            cl[n], _ = so.c_loop_ns(fmu, n, args.steps, args.h)
         report = {
             "ensemble_ns_per_member_step": {str(n): round(ens[n], 1) for n in sizes},
             "single_ns_per_step": round(single, 1),

@@ -8,7 +8,7 @@ K = [1.0, 0.5], communication step h) is run four ways:
 (b) fmpy loop  -- a hand-written FMPy ``FMU2Slave`` loop (setReal/doStep/getReal)
 (c) simulate   -- ``fmpy.simulate_fmu`` with a ``step_finished`` callback that
                   applies the controller (reads x, v and sets F through ``recorder.fmu``)
-(d) C loop     -- benchmarks/c_loop/c_loop.c, dlopen-ing the same FMU binary
+(d) C loop     -- benchmarks/c_loop/c_loop_ensemble.c with one instance, dlopen-ing the same FMU binary
 
 usage: python benchmarks/step_overhead.py [--json] [--steps N] [--h H]
 """
@@ -104,7 +104,9 @@ def _simulate_fmu(fmu_path: Path, steps: int, h: float) -> tuple[float, np.ndarr
     return elapsed / steps, np.array([result["x"][-1], result["v"][-1]])
 
 
-def _c_loop(fmu_path: Path, steps: int, h: float) -> tuple[float, np.ndarray]:
+def c_loop_ns(fmu_path: Path, n: int, steps: int, h: float) -> tuple[float, np.ndarray]:
+    """ns per member-step of n instances of the loop stepped from C (the limit), and the last
+    member's final [x, v]; n = 1 is the single-run limit."""
     import fmpy
     from fmpy import read_model_description
 
@@ -113,16 +115,20 @@ def _c_loop(fmu_path: Path, steps: int, h: float) -> tuple[float, np.ndarray]:
 
     md = read_model_description(str(fmu_path))
     library = extract_fmu(fmu_path) / "binaries" / "linux64" / f"{md.coSimulation.modelIdentifier}.so"
-    exe = cache_dir() / "c_loop"
-    source = HERE / "c_loop" / "c_loop.c"
+    exe = cache_dir() / "c_loop_ensemble"
+    source = HERE / "c_loop" / "c_loop_ensemble.c"
     if not exe.exists() or exe.stat().st_mtime < source.stat().st_mtime:
         headers = Path(fmpy.__file__).parent / "c-code"
         subprocess.run(["gcc", "-O2", "-std=c99", f"-I{headers}", str(source), "-o", str(exe), "-ldl"],
                        check=True)
     out = subprocess.run([str(exe), str(library), md.guid, str(steps), repr(h), repr(X0),
-                          repr(K[0]), repr(K[1])], check=True, capture_output=True, text=True)
+                          repr(K[0]), repr(K[1]), str(n)], check=True, capture_output=True, text=True)
     ns, x, v = (float(s) for s in out.stdout.split())
     return ns, np.array([x, v])
+
+
+def _c_loop(fmu_path: Path, steps: int, h: float) -> tuple[float, np.ndarray]:
+    return c_loop_ns(fmu_path, 1, steps, h)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -1,5 +1,6 @@
-/* c_loop_ensemble.c -- the limit for an ensemble: N instances of the closed loop of
- * c_loop.c (u = -K x around an FMI 2.0 FMU), all stepped from one C loop.
+/* c_loop_ensemble.c -- the lower bound for the step overhead: N instances of the closed
+ * loop of benchmarks/step_overhead.py (u = -K x around an FMI 2.0 FMU), all stepped from
+ * one C loop (N = 1: the single-run limit).
  *
  * usage: c_loop_ensemble LIBRARY.so GUID STEPS H X0 K1 K2 N
  * prints: ns_per_member_step x v (of the last member)
