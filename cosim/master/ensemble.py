@@ -120,7 +120,8 @@ class EnsembleMaster:
         self._rows_seen = [0] * len(self._row_blocks)
         # Block.end_run per member: requests, and the members that ended (grid index, reason,
         # the recorded columns at that point), as the one-run path ends them
-        self._end_lists: list[list[tuple[str, float, str]]] = [[] for _ in range(n)]
+        self._ending = [False]  # set by any member's request, so the step loop checks one flag
+        self._end_lists: list[list[tuple[str, float, str]]] = [_EndRequests(self._ending) for _ in range(n)]
         self._ended: dict[int, tuple[int, str, np.ndarray]] = {}
         self._label, self._t = "setup", experiment.start
         self.stepper: EnsembleStepper | None = None
@@ -451,10 +452,9 @@ class EnsembleMaster:
                         call(label, calls, vec, t)
                 if self._row_blocks:
                     self._check_rows(t)
-                for m in self.live:
-                    if self._end_lists[m]:
-                        self._end_members(k, t)
-                        break
+                if self._ending[0]:
+                    self._ending[0] = False
+                    self._end_members(k, t)
                 if k % 1000 == 0:
                     self._check_finite(t)
             self._check_finite(t)
@@ -497,6 +497,18 @@ class EnsembleMaster:
                                              np.ascontiguousarray(table),
                                              [e for e in self.events[m] if e.time <= end_time],
                                              end_time, reason, self.rec_dtypes))
+
+
+class _EndRequests(list):
+    """One member's Block.end_run requests; appending also raises the master's shared flag."""
+
+    def __init__(self, flag: list[bool]) -> None:
+        super().__init__()
+        self._flag = flag
+
+    def append(self, request: tuple[str, float, str]) -> None:  # type: ignore[override]
+        super().append(request)
+        self._flag[0] = True
 
 
 def _non_finite_message(bus: Bus, t: float) -> str:
