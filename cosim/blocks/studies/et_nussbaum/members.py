@@ -4,7 +4,15 @@ Each function mirrors its one-run counterpart in :mod:`.controller` expression b
 expression, with (N,) arrays where that one has floats, so that every member's
 numbers are the one-run path's bitwise: the arithmetic is element-wise in the same
 order and the transcendental functions are :mod:`math`'s (:mod:`cosim.blocks.vmath`).
-Keep the two in step when the law changes (tests/blocks/test_vectorised.py compares them).
+
+:func:`output` and :func:`derivatives` run the same law in C over the members
+(``nb_law`` of ``cosim/blocks/csrc/member_math.c``, one call for all of them: a numpy
+pass costs about a hundred small-array operations per call, which is what event
+location, calling the law on a few members again and again, paid). The numpy
+functions below stay as the readable reference of the member-axis law, and serve
+where the C law does not (more than ``NB_MAX`` stages).
+Keep the three in step when the law changes (tests/blocks/test_vectorised.py and
+tests/blocks/test_member_law.py compare them).
 """
 
 from __future__ import annotations
@@ -15,6 +23,7 @@ from typing import TYPE_CHECKING, Any, Callable
 import numpy as np
 
 from cosim.blocks import vmath
+from cosim.blocks.member_c import NB_MAX, NbConst, library
 
 if TYPE_CHECKING:  # pragma: no cover
     from cosim.blocks.studies.et_nussbaum.controller import NussbaumDSC
@@ -99,8 +108,81 @@ def law(b: "NussbaumDSC", xp: Array, s: Array, yd: Array) -> dict[str, Any]:
             "xi_drive": xi_drive, "q": q, "xc": xc, "theta": theta, "xi": xi}
 
 
+_GAINS = ("_k", "_c", "_gamma", "_kappa", "_l", "_inv2a2")
+_NUSSBAUM_CODES = {"exp_cos": 0, "sq_cos": 1}
+
+
+def _constants(b: "NussbaumDSC", n_members: int) -> bytes | None:
+    """The ``NbConst`` of the C law for ``n_members`` members (bytes), or None where the C
+    law does not serve; cached on the block until its gains are rebound."""
+    gains = tuple(getattr(b, g) for g in _GAINS)
+    cached = b.__dict__.get("_member_c")
+    if cached is not None and cached[0] == n_members and all(x is y for x, y in zip(cached[1], gains)):
+        return cached[2]
+    if b.n > NB_MAX or b.p["nussbaum"] not in _NUSSBAUM_CODES:
+        b.__dict__["_member_c"] = (n_members, gains, None, ())
+        return None
+    c2, dc2, neg_k2 = _node_arrays(b)
+    keep = [np.ascontiguousarray(a, dtype=float) for a in (c2, dc2, neg_k2)]
+    keep.append(np.array(b._nn, dtype=float))
+    keep.append(np.array(b._tau if b._tau else [1.0], dtype=float))
+    for g in gains:  # (n, N): stage i's gain of every member
+        keep.append(np.ascontiguousarray(np.stack([np.broadcast_to(np.asarray(gi, dtype=float), (n_members,))
+                                                   for gi in g])))
+    addr = [a.ctypes.data for a in keep]
+    const = NbConst(b.n, len(b._nodes), int(b._comp), int(b._literal), int(b._smooth),
+                    _NUSSBAUM_CODES[b.p["nussbaum"]], b._p_ft, b._eps_s, b._mu0, b._iota, b._o, b._beta,
+                    b._lam, b._sigma, *addr)
+    raw = bytes(const)
+    b.__dict__["_member_c"] = (n_members, gains, raw, keep)  # keep: the arrays the pointers point to
+    return raw
+
+
+def _c_outputs(b: "NussbaumDSC", const: bytes, x: Array, yd: Array) -> Array:
+    """The C law's outputs of every member, (N, 6n + 2): [varpi, z, v, xi, N, alpha, q, theta]."""
+    out = np.empty((x.shape[0], 6 * b.n + 2))
+    library().nb_law(0, const, x.shape[0], b.u.x, x, yd, out)
+    return out
+
+
 def output(b: "NussbaumDSC") -> None:
     """``output`` of every member."""
+    const = _constants(b, b.members)  # type: ignore[arg-type]
+    if const is None:
+        _output_numpy(b)
+        return
+    n = b.n
+    yd = b.u.yd
+    pending = ~b._filters_set  # type: ignore[operator]
+    if pending.any():
+        for i in range(1, n):
+            alpha = _c_outputs(b, const, b.x, yd)[:, 1 + 4 * n + i - 1]
+            b.x[pending, i - 1] = alpha[pending]
+        b._filters_set[pending] = True  # type: ignore[index]
+    out = _c_outputs(b, const, b.x, yd)
+    y = b.y
+    y.varpi[:, 0] = out[:, 0]
+    y.z[:] = out[:, 1:1 + n]
+    y.vc[:] = out[:, 1 + n:1 + 2 * n]
+    y.xi[:] = out[:, 1 + 2 * n:1 + 3 * n]
+    y.N[:] = out[:, 1 + 3 * n:1 + 4 * n]
+    y.alpha[:] = out[:, 1 + 4 * n:1 + 5 * n]
+    y.q[:] = out[:, 1 + 5 * n:1 + 6 * n]
+    y.theta[:, 0] = out[:, -1]
+
+
+def derivatives(b: "NussbaumDSC", x: Array) -> Array:
+    """``derivatives`` of every member, shape (N, 3n)."""
+    const = _constants(b, x.shape[0])
+    if const is None:
+        return _derivatives_numpy(b, x)
+    d = np.empty((x.shape[0], 3 * b.n))
+    library().nb_law(1, const, x.shape[0], b.u.x, x, b.u.yd, d)
+    return d
+
+
+def _output_numpy(b: "NussbaumDSC") -> None:
+    """``output`` of every member with the numpy law."""
     yd = b.u.yd[:, 0]
     pending = ~b._filters_set  # type: ignore[operator]
     if pending.any():
@@ -119,8 +201,8 @@ def output(b: "NussbaumDSC") -> None:
     y.theta[:, 0] = lw["theta"]
 
 
-def derivatives(b: "NussbaumDSC", x: Array) -> Array:
-    """``derivatives`` of every member, shape (N, 3n)."""
+def _derivatives_numpy(b: "NussbaumDSC", x: Array) -> Array:
+    """``derivatives`` of every member with the numpy law, shape (N, 3n)."""
     n = b.n
     lw = law(b, b.u.x, x, b.u.yd[:, 0])
     alpha, v3, s2s, xc = lw["alpha"], lw["v3"], lw["s2"], lw["xc"]

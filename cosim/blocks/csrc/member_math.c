@@ -1,0 +1,269 @@
+/* Element-wise libm over arrays, and the paper-000 design law over a member axis.
+ *
+ * Why C: a vectorised block must equal its one-run counterpart bitwise, and the
+ * one-run blocks compute with Python's math module, that is with this process's
+ * libm (exp, cos, sin, tanh, sinh, pow). Calling the same libm functions here on
+ * every element gives the same doubles; only the per-element Python overhead goes.
+ * The arithmetic is written expression by expression in Python's evaluation order
+ * (left to right, no reassociation): compiled with -std=c99 -ffp-contract=off and
+ * without -ffast-math, every +, -, *, / is the IEEE 754 operation Python performs.
+ *
+ * A CPython extension module (``_member_math``): a call from Python costs well under a
+ * microsecond (ctypes costs several). Loaded by cosim/blocks/member_c.py, built on first use.
+ */
+#define PY_SSIZE_T_CLEAN
+#include <Python.h>
+#include <math.h>
+#include <stddef.h>
+#include <string.h>
+
+/* ------------------------------------------------------------------ element-wise */
+static void cm_apply(int code, const double *a, double *out, Py_ssize_t n) {
+    switch (code) {
+    case 0: for (Py_ssize_t i = 0; i < n; i++) out[i] = exp(a[i]); break;
+    case 1: for (Py_ssize_t i = 0; i < n; i++) out[i] = cos(a[i]); break;
+    case 2: for (Py_ssize_t i = 0; i < n; i++) out[i] = sin(a[i]); break;
+    case 3: for (Py_ssize_t i = 0; i < n; i++) out[i] = tanh(a[i]); break;
+    default: for (Py_ssize_t i = 0; i < n; i++) out[i] = sinh(a[i]); break;
+    }
+}
+
+/* a ** p of Python floats for a >= 0 (or NaN): float_pow returns 1.0 for p == 0 and
+ * otherwise pow(a, p) for these bases, which is what C99 pow gives as well. */
+static void cm_pow(const double *a, double p, double *out, Py_ssize_t n) {
+    for (Py_ssize_t i = 0; i < n; i++) out[i] = (p == 0.0) ? 1.0 : pow(a[i], p);
+}
+
+/* ------------------------------------------------------------------ paper 000 law */
+#define NB_MAX 16  /* stages; the Python side falls back above it */
+static const double NB_PI = 3.141592653589793;  /* math.pi */
+
+/* Constants of controller.nussbaum_dsc shared by every member (see members.py). */
+typedef struct {
+    int n, nodes, comp, literal, smooth, nussbaum; /* nussbaum: 0 exp_cos, 1 sq_cos */
+    double p_ft, eps_s, mu0, iota, o, beta, lam, sigma;
+    const double *c2, *dc2, *neg_k2;  /* (nodes,) */
+    const double *nn;                 /* (n,) 1 = stage has its RBF term */
+    const double *tau;                /* (n - 1,) */
+    /* per-member gains, each (n, N) row-major: [i * N + m] */
+    const double *k, *c, *gamma, *kappa, *l, *inv2a2;
+} NbConst;
+
+typedef struct {
+    double x[NB_MAX], xc[NB_MAX], q[NB_MAX], xi[NB_MAX], z[NB_MAX], v[NB_MAX], v3[NB_MAX], s2[NB_MAX];
+    double abar[NB_MAX], nx[NB_MAX], alpha[NB_MAX], drive[NB_MAX];
+    double theta, varpi;
+} NbLaw;
+
+static double nb_s2(const NbConst *C, const double *x, double v) {
+    double zz = v * v, zs = v, total = 0.0;
+    for (int k = 0; k < C->n; k++) {
+        zz = zz + x[k] * x[k];
+        zs = zs + x[k];
+    }
+    for (int j = 0; j < C->nodes; j++)
+        total = total + exp(C->neg_k2[j] * (zz - C->c2[j] * zs + C->dc2[j]));
+    return total;
+}
+
+static double nb_ft(const NbConst *C, double v) {
+    double mag = (C->p_ft == 0.0) ? 1.0 : pow(fabs(v), C->p_ft);
+    if (C->smooth) return mag * tanh(v / C->eps_s);
+    return v != 0.0 ? copysign(mag, v) : 0.0;
+}
+
+static double nb_nussbaum(const NbConst *C, double xi) {
+    if (C->nussbaum == 0) return exp(xi * xi) * cos(0.5 * NB_PI * xi);
+    return xi * xi * cos(xi);
+}
+
+/* One member's law: xp (n,), s (3n,), reference yd; m indexes the per-member gains. */
+static void nb_law(const NbConst *C, long N, long m, const double *xp, const double *s, double yd, NbLaw *L) {
+    int n = C->n, nf = n - 1;
+    for (int i = 0; i < n; i++) {
+        L->x[i] = xp[i];
+        L->q[i] = C->comp ? s[nf + i] : 0.0;
+        L->xi[i] = s[nf + n + 1 + i];
+    }
+    for (int i = 0; i < nf; i++) L->xc[i] = s[i];
+    L->theta = s[nf + n];
+    L->z[0] = L->x[0] - yd;
+    for (int i = 1; i < n; i++) L->z[i] = L->x[i] - L->xc[i - 1];
+    for (int i = 0; i < n; i++) {
+        L->v[i] = L->z[i] - L->q[i];
+        L->v3[i] = L->v[i] * L->v[i] * L->v[i];
+    }
+    for (int i = 0; i < n; i++) L->s2[i] = C->nn[i] != 0.0 ? nb_s2(C, L->x, L->v[i]) : 0.0;
+    for (int i = 0; i < n; i++) {
+        long g = (long)i * N + m;
+        L->abar[i] = (C->k[g] + 0.75) * L->v[i] + L->theta * C->inv2a2[g] * L->v3[i] * L->s2[i]
+                     + C->c[g] * nb_ft(C, L->v[i]);
+        L->nx[i] = nb_nussbaum(C, L->xi[i]);
+        L->alpha[i] = L->nx[i] * L->abar[i];
+        L->drive[i] = L->abar[i];
+    }
+    double robust = C->iota * tanh(L->v3[n - 1] * C->iota / C->o);
+    if (C->literal) {
+        double a_n = L->alpha[n - 1];
+        L->varpi = -(1.0 + C->mu0) * (a_n * tanh(L->v3[n - 1] * a_n / C->o) + robust);
+    } else {
+        double ab = L->abar[n - 1];
+        double wbar = (1.0 + C->mu0) * (ab * tanh(L->v3[n - 1] * ab / C->o) + robust);
+        L->varpi = L->nx[n - 1] * wbar;
+        L->drive[n - 1] = wbar;
+    }
+}
+
+/* The outputs of N members into out (N, 1 + 6n + 1), columns
+ * [varpi, z(n), v(n), xi(n), N(n), alpha(n), q(n), theta]. Row strides in doubles. */
+static void nb_output(const NbConst *C, long N, const double *xp, long sxp, const double *s, long ss,
+               const double *yd, long syd, double *out) {
+    int n = C->n;
+    long w = 6L * n + 2;
+    NbLaw L;
+    for (long m = 0; m < N; m++) {
+        nb_law(C, N, m, xp + m * sxp, s + m * ss, yd[m * syd], &L);
+        double *o = out + m * w;
+        o[0] = L.varpi;
+        for (int i = 0; i < n; i++) {
+            o[1 + i] = L.z[i];
+            o[1 + n + i] = L.v[i];
+            o[1 + 2 * n + i] = L.xi[i];
+            o[1 + 3 * n + i] = L.nx[i];
+            o[1 + 4 * n + i] = L.alpha[i];
+            o[1 + 5 * n + i] = L.q[i];
+        }
+        o[w - 1] = L.theta;
+    }
+}
+
+/* dx/dt of N members into d (N, 3n) contiguous. */
+static void nb_derivatives(const NbConst *C, long N, const double *xp, long sxp, const double *s, long ss,
+                    const double *yd, long syd, double *d) {
+    int n = C->n, nf = n - 1;
+    long w = 3L * n;
+    NbLaw L;
+    for (long m = 0; m < N; m++) {
+        nb_law(C, N, m, xp + m * sxp, s + m * ss, yd[m * syd], &L);
+        double *o = d + m * w;
+        for (long j = 0; j < w; j++) o[j] = 0.0;
+        for (int i = 0; i < nf; i++) o[i] = (L.alpha[i] - L.xc[i]) / C->tau[i];
+        if (C->comp) {
+            for (int i = 0; i < n; i++) {
+                long g = (long)i * N + m;
+                double aq = fabs(L.q[i]);
+                double pw = (C->beta == 0.0) ? 1.0 : pow(aq, C->beta);
+                double dq = -C->kappa[g] * L.q[i] - C->l[g] * copysign(pw, L.q[i]);
+                if (i < nf) dq = dq + ((L.xc[i] - L.alpha[i]) + L.q[i + 1]);
+                o[nf + i] = dq;
+            }
+        }
+        /* Python's sum() starts from the integer 0 */
+        double th = 0.0;
+        for (int i = 0; i < n; i++) {
+            long g = (long)i * N + m;
+            th = th + C->lam * C->inv2a2[g] * L.v3[i] * L.v3[i] * L.s2[i];
+        }
+        o[nf + n] = th - C->sigma * L.theta;
+        for (int i = 0; i < n; i++) {
+            long g = (long)i * N + m;
+            o[nf + n + 1 + i] = C->gamma[g] * L.v3[i] * L.drive[i];
+        }
+    }
+}
+
+/* ------------------------------------------------------------------ Python entry points */
+/* A float64 array with contiguous rows: its address and row stride in doubles. */
+static int get_rows(PyObject *obj, Py_buffer *view, const double **ptr, long *stride, long n_rows, int writable) {
+    int flags = PyBUF_STRIDES | PyBUF_FORMAT | (writable ? PyBUF_WRITABLE : 0);
+    if (PyObject_GetBuffer(obj, view, flags) < 0) return -1;
+    if (view->itemsize != 8 || view->format == NULL || strcmp(view->format, "d") != 0 || view->ndim < 1
+        || view->ndim > 2 || view->shape[0] < n_rows || view->strides[0] % 8
+        || (view->ndim == 2 && view->shape[1] > 1 && view->strides[1] != 8)) {
+        PyBuffer_Release(view);
+        PyErr_SetString(PyExc_ValueError, "member_math: expected float64 rows, contiguous within a row");
+        return -1;
+    }
+    *ptr = (const double *)view->buf;
+    *stride = (long)(view->strides[0] / 8);
+    return 0;
+}
+
+static PyObject *py_apply(PyObject *self, PyObject *args) {
+    int code;
+    Py_buffer a, out;
+    if (!PyArg_ParseTuple(args, "iy*w*", &code, &a, &out)) return NULL;
+    if (a.len != out.len) {
+        PyBuffer_Release(&a); PyBuffer_Release(&out);
+        PyErr_SetString(PyExc_ValueError, "member_math.apply: sizes differ");
+        return NULL;
+    }
+    cm_apply(code, (const double *)a.buf, (double *)out.buf, a.len / 8);
+    PyBuffer_Release(&a); PyBuffer_Release(&out);
+    Py_RETURN_NONE;
+}
+
+static PyObject *py_power(PyObject *self, PyObject *args) {
+    double p;
+    Py_buffer a, out;
+    if (!PyArg_ParseTuple(args, "y*dw*", &a, &p, &out)) return NULL;
+    if (a.len != out.len) {
+        PyBuffer_Release(&a); PyBuffer_Release(&out);
+        PyErr_SetString(PyExc_ValueError, "member_math.power: sizes differ");
+        return NULL;
+    }
+    cm_pow((const double *)a.buf, p, (double *)out.buf, a.len / 8);
+    PyBuffer_Release(&a); PyBuffer_Release(&out);
+    Py_RETURN_NONE;
+}
+
+/* nb_law(which, consts, N, xp, s, yd, out): which 0 = outputs, 1 = derivatives. */
+static PyObject *py_nb_law(PyObject *self, PyObject *args) {
+    int which;
+    long N, sxp, ss, syd, sout;
+    Py_buffer cst, bxp, bs, byd, bout;
+    PyObject *oxp, *os_, *oyd, *oout;
+    const double *xp, *s, *yd, *out;
+    if (!PyArg_ParseTuple(args, "iy*lOOOO", &which, &cst, &N, &oxp, &os_, &oyd, &oout)) return NULL;
+    if (cst.len != (Py_ssize_t)sizeof(NbConst)) {
+        PyBuffer_Release(&cst);
+        PyErr_SetString(PyExc_ValueError, "member_math.nb_law: bad constants");
+        return NULL;
+    }
+    const NbConst *C = (const NbConst *)cst.buf;
+    if (C->n < 1 || C->n > NB_MAX) {
+        PyBuffer_Release(&cst);
+        PyErr_SetString(PyExc_ValueError, "member_math.nb_law: too many stages");
+        return NULL;
+    }
+    if (get_rows(oxp, &bxp, &xp, &sxp, N, 0) < 0) { PyBuffer_Release(&cst); return NULL; }
+    if (get_rows(os_, &bs, &s, &ss, N, 0) < 0) { PyBuffer_Release(&cst); PyBuffer_Release(&bxp); return NULL; }
+    if (get_rows(oyd, &byd, &yd, &syd, N, 0) < 0) {
+        PyBuffer_Release(&cst); PyBuffer_Release(&bxp); PyBuffer_Release(&bs); return NULL;
+    }
+    if (get_rows(oout, &bout, &out, &sout, N, 1) < 0) {
+        PyBuffer_Release(&cst); PyBuffer_Release(&bxp); PyBuffer_Release(&bs); PyBuffer_Release(&byd); return NULL;
+    }
+    long want = which == 0 ? 6L * C->n + 2 : 3L * C->n;
+    if (bout.ndim != 2 || bout.shape[1] != want || sout != want) {
+        PyErr_SetString(PyExc_ValueError, "member_math.nb_law: output must be C-contiguous (N, width)");
+    } else if (which == 0) {
+        nb_output(C, N, xp, sxp, s, ss, yd, syd, (double *)out);
+    } else {
+        nb_derivatives(C, N, xp, sxp, s, ss, yd, syd, (double *)out);
+    }
+    PyBuffer_Release(&cst); PyBuffer_Release(&bxp); PyBuffer_Release(&bs); PyBuffer_Release(&byd);
+    PyBuffer_Release(&bout);
+    if (PyErr_Occurred()) return NULL;
+    Py_RETURN_NONE;
+}
+
+static PyMethodDef methods[] = {
+    {"apply", py_apply, METH_VARARGS, "apply(code, a, out): libm function `code` of every element"},
+    {"power", py_power, METH_VARARGS, "power(a, p, out): a ** p of every element (a >= 0)"},
+    {"nb_law", py_nb_law, METH_VARARGS, "nb_law(which, consts, N, xp, s, yd, out): paper-000 law"},
+    {NULL, NULL, 0, NULL}};
+
+static struct PyModuleDef module = {PyModuleDef_HEAD_INIT, "_member_math", NULL, -1, methods};
+
+PyMODINIT_FUNC PyInit__member_math(void) { return PyModule_Create(&module); }
