@@ -55,10 +55,11 @@ Call = Callable[[float], None]
 _Op = tuple[int, str, "list[Call] | None", "Call | None"]
 
 
-# Fewer fired members than this in a step are located one by one: a vectorised block's
-# call costs several one-run calls (numpy per-call overhead; measured break-even about 8
-# members for the paper-000 controller). Both ways give the same numbers bitwise.
-GROUP_MIN = 8
+# Fewer fired members than this in a step are located one by one. With the paper-000
+# law in C (cosim/blocks/csrc/member_math.c) a grouped round costs less than one member's
+# one-run round even for one member (measured: a 100-seed batch 1.5x faster than with 8).
+# Both ways give the same numbers bitwise.
+GROUP_MIN = 1
 
 
 @dataclass(frozen=True)

@@ -87,11 +87,22 @@ class _Sub:
             ops.append((op.multiple, op.sampled, b, g, op.component in ct))
         last = max((i for i, o in enumerate(ops) if o[4]), default=-1)
         self.probe_ops = ops[:last + 1]
+        # the last probe op is a trigger whose indicator is all the probe needs: its output
+        # (a transmission, events) would be undone at once (the one-run probe stops there
+        # when it fires; when it does not, that output rewrites the held value unchanged)
+        self.probe_last = last
         self.every = [(self.blocks[op.component], self.gathers[op.component]) for op in master.schedules[0].every_step]
         self.adv_gathers = [g for b, g in ((self.blocks[n], self.gathers[n]) for n in self.blocks)
                             if g is not None and b.n_continuous]
         self.t_col = np.zeros((k, 1))
         self.h_col = np.zeros((k, 1))
+
+    def rhs(self, ti: Any, x: np.ndarray) -> np.ndarray:
+        """dx/dt of the K members' stacked states at their times ``ti`` ((K, 1), s)."""
+        out = np.zeros_like(x)
+        for b, sl in self.cont:
+            out[:, sl] = b.derivatives(ti, x[:, sl])
+        return out
 
     def bind(self, master: EnsembleMaster, rows: np.ndarray) -> None:
         """Serve the members ``rows``: parameters, event sinks, state and bus rows moved in."""
@@ -204,14 +215,8 @@ class GroupLocator:
             g()
         if sub.cont:
             keep = sub.x.copy()
-
-            def rhs(ti: np.ndarray, x: np.ndarray) -> np.ndarray:
-                out = np.zeros_like(x)
-                for b, sl in sub.cont:
-                    out[:, sl] = b.derivatives(ti, x[:, sl])
-                return out
             try:
-                integrate(sub.x, rhs, t, h, ms.cont.substeps, ms.cont.scheme)  # type: ignore[arg-type]
+                integrate(sub.x, sub.rhs, t, h, ms.cont.substeps, ms.cont.scheme)  # type: ignore[arg-type]
             except Exception as exc:  # one call serves every member: all fail
                 for m in rows.tolist():
                     ms._fail(m, exc)
@@ -235,8 +240,9 @@ class GroupLocator:
         saved = [b.snapshot() for b in sub.order]
         n_ev = [len(ms.events[m]) for m in rows.tolist()]
         fired = np.zeros(rows.size, dtype=bool)
+        last = sub.probe_last
         try:
-            for mult, sampled, block, gather, is_ct in sub.probe_ops:
+            for i, (mult, sampled, block, gather, is_ct) in enumerate(sub.probe_ops):
                 if grid_k is None:
                     if sampled:
                         continue
@@ -248,7 +254,8 @@ class GroupLocator:
                     ind = block.event_indicator(t)
                     if ind is not None:
                         fired |= np.asarray(ind) >= 0
-                block.output(t)
+                if i != last:
+                    block.output(t)
         except Exception as exc:  # one call serves every member: all fail (re-run alone)
             for m in rows.tolist():
                 ms._fail(m, exc)

@@ -146,6 +146,7 @@ class NussbaumDSC(Block):
         self._filters_set = False
 
     def bind_member_parameters(self, singles: list[Block]) -> None:
+        self.__dict__.pop("_member_c", None)  # the C law's constants hold the gains (members.py)
         for attr in ("_k", "_c", "_gamma", "_kappa", "_l", "_inv2a2"):
             setattr(self, attr, [np.array([getattr(s, attr)[i] for s in singles]) for i in range(self.n)])
 

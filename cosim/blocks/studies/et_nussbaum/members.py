@@ -112,15 +112,37 @@ _GAINS = ("_k", "_c", "_gamma", "_kappa", "_l", "_inv2a2")
 _NUSSBAUM_CODES = {"exp_cos": 0, "sq_cos": 1}
 
 
+class _CConstants:
+    """The packed ``NbConst`` and the arrays its pointers point to (kept alive here).
+
+    A copy or a pickle of the block must not carry the raw pointers: both give None,
+    and the copy packs its own on first use."""
+
+    __slots__ = ("members", "raw", "keep")
+
+    def __init__(self, members: int, raw: bytes | None, keep: list[Array]) -> None:
+        self.members, self.raw, self.keep = members, raw, keep
+
+    def __deepcopy__(self, memo: dict) -> None:
+        return None
+
+    def __copy__(self) -> None:
+        return None
+
+    def __reduce__(self) -> tuple:
+        return (type(None), ())
+
+
 def _constants(b: "NussbaumDSC", n_members: int) -> bytes | None:
     """The ``NbConst`` of the C law for ``n_members`` members (bytes), or None where the C
-    law does not serve; cached on the block until its gains are rebound."""
+    law does not serve; cached on the block until its gains are rebound (the cache is
+    dropped by ``bind_member_parameters``)."""
+    cached = b.__dict__.get("_member_c")  # NussbaumDSC.bind_member_parameters drops it
+    if cached is not None and cached.members == n_members:
+        return cached.raw
     gains = tuple(getattr(b, g) for g in _GAINS)
-    cached = b.__dict__.get("_member_c")
-    if cached is not None and cached[0] == n_members and all(x is y for x, y in zip(cached[1], gains)):
-        return cached[2]
     if b.n > NB_MAX or b.p["nussbaum"] not in _NUSSBAUM_CODES:
-        b.__dict__["_member_c"] = (n_members, gains, None, ())
+        b.__dict__["_member_c"] = _CConstants(n_members, None, [])
         return None
     c2, dc2, neg_k2 = _node_arrays(b)
     keep = [np.ascontiguousarray(a, dtype=float) for a in (c2, dc2, neg_k2)]
@@ -134,7 +156,7 @@ def _constants(b: "NussbaumDSC", n_members: int) -> bytes | None:
                     _NUSSBAUM_CODES[b.p["nussbaum"]], b._p_ft, b._eps_s, b._mu0, b._iota, b._o, b._beta,
                     b._lam, b._sigma, *addr)
     raw = bytes(const)
-    b.__dict__["_member_c"] = (n_members, gains, raw, keep)  # keep: the arrays the pointers point to
+    b.__dict__["_member_c"] = _CConstants(n_members, raw, keep)
     return raw
 
 
