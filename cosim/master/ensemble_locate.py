@@ -236,7 +236,11 @@ class GroupLocator:
     def _probe(self, sub: _Sub, rows: np.ndarray, local: np.ndarray, t: Any, grid_k: int | None) -> np.ndarray:
         """Which of ``local`` fire at t (float, or (K, 1) member times); everything put back."""
         ms = self.ms
-        put_back = self._keep_others(sub, rows, local)
+        # every row's block state and events are put back below; of the other rows' bus
+        # (left as the probe found it for ``local``, as the one-run probe does) only the bus
+        others = np.ones(rows.size, dtype=bool)
+        others[local] = False
+        bus_others = sub.values[others]
         saved = [b.snapshot() for b in sub.order]
         n_ev = [len(ms.events[m]) for m in rows.tolist()]
         fired = np.zeros(rows.size, dtype=bool)
@@ -263,7 +267,7 @@ class GroupLocator:
             b.restore(s)
         for m, k in zip(rows.tolist(), n_ev):
             del ms.events[m][k:]
-        put_back()
+        sub.values[others] = bus_others
         return fired[local]
 
     def _every_step(self, sub: _Sub, rows: np.ndarray, local: np.ndarray, t: np.ndarray) -> None:
