@@ -3,9 +3,15 @@
   fmiVersion="3.0"
   modelName="ModeCounter3"
   instantiationToken="{5d7e2b90-3c4f-4a1e-9b6d-8f0a2c4e6b13}"
-  description="FMI 3.0 twin of ModeCounter (Co-Simulation): Int32, Boolean and String variables"
+  description="FMI 3.0 twin of ModeCounter (Model Exchange and Co-Simulation): Int32, Boolean and String variables"
   generationTool="cosim"
   variableNamingConvention="structured">
+
+  <ModelExchange
+    modelIdentifier="ModeCounter3"
+    needsCompletedIntegratorStep="false"
+    canGetAndSetFMUState="true"
+    canSerializeFMUState="true"/>
 
   <CoSimulation
     modelIdentifier="ModeCounter3"
@@ -38,7 +44,8 @@
     <String name="label" valueReference="11" causality="parameter" variability="fixed" description="free text, read back unchanged">
       <Start value="counter"/>
     </String>
-    <Float64 name="der(level)" valueReference="100000" causality="local" variability="continuous" initial="calculated" unit="1/s" description="derivative of level"/>
+    <Float64 name="der(level)" valueReference="100000" causality="local" variability="continuous" initial="calculated" unit="1/s" derivative="0" description="derivative of level (Model Exchange)"/>
+    <Float64 name="indicator" valueReference="200000" causality="local" variability="continuous" initial="calculated" unit="1" description="event indicator: capacity - level (Model Exchange)"/>
   </ModelVariables>
 
   <ModelStructure>
@@ -46,9 +53,12 @@
     <Output valueReference="4" dependencies=""/>
     <Output valueReference="5" dependencies="7"/>
     <Output valueReference="10" dependencies=""/>
+    <ContinuousStateDerivative valueReference="100000"/>
     <InitialUnknown valueReference="0" dependencies=""/>
     <InitialUnknown valueReference="4" dependencies=""/>
     <InitialUnknown valueReference="5" dependencies="7"/>
     <InitialUnknown valueReference="10" dependencies=""/>
+    <InitialUnknown valueReference="100000"/>
+    <EventIndicator valueReference="200000"/>
   </ModelStructure>
 </fmiModelDescription>

@@ -242,6 +242,14 @@ int plant_get_real(const PlantState *s, uint32_t vr, double *value)
         *value = dxdt[vr - PLANT_VR_DERIVATIVE];
         return 0;
     }
+#if MODEL_NZ > 0
+    if (vr >= PLANT_VR_EVENT_INDICATOR && vr < PLANT_VR_EVENT_INDICATOR + MODEL_NZ) {
+        double z[MODEL_NZ];
+        model_event_indicators(s, plant_time(s), s->x, z);
+        *value = z[vr - PLANT_VR_EVENT_INDICATOR];
+        return 0;
+    }
+#endif
     if (vr >= MODEL_NR) return 1;
     *value = s->r[vr];
     return 0;

@@ -104,6 +104,9 @@
 #define PLANT_VR_END (PLANT_VR_U64 + MODEL_NU64)
 /* Derivative of state k: value reference PLANT_VR_DERIVATIVE + k. */
 #define PLANT_VR_DERIVATIVE 100000u
+/* Event indicator k (MODEL_NZ > 0): value reference PLANT_VR_EVENT_INDICATOR + k, read-only;
+ * FMI 3.0 names each indicator by a variable (<EventIndicator valueReference=.../>). */
+#define PLANT_VR_EVENT_INDICATOR 200000u
 /* Strings live inside the state (pointer-free): at most this many bytes with the NUL. */
 #define PLANT_STRING_SIZE 256
 
@@ -185,7 +188,8 @@ void plant_normal_pair(uint64_t seed, uint64_t j, uint32_t stream, double *n1, d
 int plant_stop_requested(const PlantState *s, double t);
 
 /* Value-reference helpers shared by the FMI wrappers.  Return 0 on success.
- * plant_get_real also serves the derivatives (PLANT_VR_DERIVATIVE + k). */
+ * plant_get_real also serves the derivatives (PLANT_VR_DERIVATIVE + k) and the event
+ * indicators (PLANT_VR_EVENT_INDICATOR + k). */
 int plant_get_real(const PlantState *s, uint32_t vr, double *value);
 int plant_set_real(PlantState *s, uint32_t vr, double value);
 int plant_get_int(const PlantState *s, uint32_t vr, int32_t *value);

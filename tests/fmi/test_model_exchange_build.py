@@ -24,10 +24,9 @@ def _log(env, name, status, category, message) -> None:
 
 
 ME_PLANTS = ["AffineNonlinear2", "BouncingBall", "CartPendulum", "LagWithStop", "MassSpringDamper",
-             "MassSpringDamper3", "ModeCounter", "RobotArm"]
-# noise on by default (SDEs), ModeCounter3, the FMI 3.0 twin of typed ports, and ArrayLag3
-# (FMI 3.0 array ports), CS only
-CS_ONLY = ["ArrayLag3", "ModeCounter3", "NonStrictStochastic2", "StochasticMassSpringDamper"]
+             "MassSpringDamper3", "ModeCounter", "ModeCounter3", "RobotArm"]
+# noise on by default (SDEs), and ArrayLag3 (FMI 3.0 array ports), CS only
+CS_ONLY = ["ArrayLag3", "NonStrictStochastic2", "StochasticMassSpringDamper"]
 # Plants whose signals are continuous over the run (no state events), compared point by point.
 SMOOTH = {"AffineNonlinear2": {}, "CartPendulum": {}, "LagWithStop": {"t_stop": 10.0},
           "MassSpringDamper": {"x0": 1.0, "F": 0.5}, "MassSpringDamper3": {"x0": 1.0, "F": 0.5},
@@ -55,7 +54,7 @@ def test_built_fmu_validates_and_declares_its_interfaces(model):
     states = [d.variable.derivative for d in md.derivatives]
     assert len(states) == md.numberOfContinuousStates >= 1
     assert all(s is not None and s.variability == "continuous" for s in states)
-    assert md.numberOfEventIndicators == (1 if model in ("BouncingBall", "ModeCounter") else 0)
+    assert md.numberOfEventIndicators == (1 if model in ("BouncingBall", "ModeCounter", "ModeCounter3") else 0)
 
 
 @pytest.mark.parametrize("model", sorted(SMOOTH))

@@ -117,6 +117,8 @@ def test_bouncing_ball_bounce_times_match_analytic(step):
 @pytest.mark.parametrize("model, start, names", [
     ("BouncingBall", {"e": 0.7, "h0": 1.5}, ("h", "v")),
     ("MassSpringDamper3", {"x0": 1.0, "F": 0.5}, ("x", "v")),
+    # FMI 3.0 with Int32 and Boolean outputs and a state event every 3/7 s (level reaches capacity)
+    ("ModeCounter3", {"increment": 2}, ("level", "count", "odd")),
 ])
 def test_model_exchange_run_by_cosim_gives_what_fmpy_gives(model, start, names):
     path = build_fmu(model)

@@ -1,5 +1,6 @@
 """Integer, Boolean and Enumeration ports on a Model Exchange FMU: ModeCounter's ME build
-(integrated by cosim with CVode) against its Co-Simulation build, through whole pipelines."""
+(integrated by cosim with CVode) against its Co-Simulation build, through whole pipelines, for
+FMI 2.0 (ModeCounter) and FMI 3.0 (ModeCounter3: Int32 and Boolean, an EventIndicator variable)."""
 
 from __future__ import annotations
 
@@ -27,8 +28,9 @@ PIPELINE = TYPED_PIPELINE.replace("name: typed\n", "name: typed_me\n").replace(
 TYPED = ["plant.count[0]", "plant.odd[0]", "g.y[0]"]
 
 
-def _run(tmp_path: Path, interface: str, ensemble: bool = False, out: str | None = None) -> pd.DataFrame:
-    text = PIPELINE.replace("INTERFACE", f"interface: {interface}")
+def _run(tmp_path: Path, interface: str, ensemble: bool = False, out: str | None = None,
+         fmu: str = "ModeCounter") -> pd.DataFrame:
+    text = PIPELINE.replace("INTERFACE", f"interface: {interface}").replace("fmu: ModeCounter\n", f"fmu: {fmu}\n")
     f = tmp_path / f"{interface}.yaml"
     f.write_text(textwrap.dedent(text))
     folder = tmp_path / (out or interface)
@@ -38,9 +40,10 @@ def _run(tmp_path: Path, interface: str, ensemble: bool = False, out: str | None
     return pd.read_parquet(folder / "typed_me" / "signals").sort_values("time").reset_index(drop=True)
 
 
-def test_model_exchange_typed_ports_equal_co_simulation(tmp_path):
-    cs = _run(tmp_path, "co_simulation")
-    me = _run(tmp_path, "model_exchange")
+@pytest.mark.parametrize("fmu", ["ModeCounter", "ModeCounter3"])
+def test_model_exchange_typed_ports_equal_co_simulation(tmp_path, fmu):
+    cs = _run(tmp_path, "co_simulation", fmu=fmu)
+    me = _run(tmp_path, "model_exchange", fmu=fmu)
     assert list(cs.columns) == list(me.columns) and len(me) == 201
     schema = pq.read_schema(next((tmp_path / "model_exchange" / "typed_me" / "signals").rglob("*.parquet")))
     assert str(schema.field("plant.count[0]").type) == "int64" and str(schema.field("plant.odd[0]").type) == "bool"
@@ -63,9 +66,10 @@ def test_model_exchange_typed_ports_equal_co_simulation(tmp_path):
     assert me["plant.der(level)[0]"].iloc[-1] == 0.0 and me["plant.der(level)[0]"].iloc[10] == pytest.approx(0.7)
 
 
-def test_model_exchange_typed_ports_ensemble_equals_no_ensemble(tmp_path):
-    one = _run(tmp_path, "model_exchange", ensemble=False, out="one")
-    ens = _run(tmp_path, "model_exchange", ensemble=True, out="ens")
+@pytest.mark.parametrize("fmu", ["ModeCounter", "ModeCounter3"])
+def test_model_exchange_typed_ports_ensemble_equals_no_ensemble(tmp_path, fmu):
+    one = _run(tmp_path, "model_exchange", ensemble=False, out="one", fmu=fmu)
+    ens = _run(tmp_path, "model_exchange", ensemble=True, out="ens", fmu=fmu)
     pd.testing.assert_frame_equal(one, ens, check_exact=True)
 
 
