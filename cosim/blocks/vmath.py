@@ -21,15 +21,14 @@ import numpy as np
 from cosim.blocks.member_c import ELEMENTWISE, library
 
 
-_LIB = library()
 _CODE = ELEMENTWISE
 
 
 def _apply(name: str, a: np.ndarray) -> np.ndarray:
     arr = np.ascontiguousarray(a, dtype=np.float64)
     out = np.empty_like(arr)
-    _LIB.apply(_CODE[name], arr, out)
-    return out
+    library().apply(_CODE[name], arr, out)  # built on first use, not at import
+    return out if out.ndim == np.ndim(a) else out.reshape(np.shape(a))
 
 
 def exp(a: np.ndarray) -> np.ndarray:
@@ -61,8 +60,8 @@ def power(a: np.ndarray, p: float) -> np.ndarray:
     """``a ** p`` of every element with Python's float power (libm ``pow``), a >= 0."""
     arr = np.ascontiguousarray(a, dtype=np.float64)
     out = np.empty_like(arr)
-    _LIB.power(arr, float(p), out)
-    return out
+    library().power(arr, float(p), out)
+    return out if out.ndim == np.ndim(a) else out.reshape(np.shape(a))
 
 
 def rowdot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
