@@ -14,10 +14,9 @@ from typing import Any, Literal
 
 from cosim.errors import ConfigError
 
-from .archive import extract_fmu
 from .description import SUPPORTED, offered
 from .model_exchange import ModelExchangeSlave
-from .slave import FmuSlave, _model_description
+from .slave import FmuSlave, _model_description, extracted
 
 Interface = Literal["co_simulation", "model_exchange"]
 INTERFACES: tuple[str, ...] = ("co_simulation", "model_exchange")
@@ -41,7 +40,7 @@ def choose_interface(path: Path | str, instance_name: str, requested: str | None
     ConfigError
         The FMU offers neither interface cosim runs, or not the one requested.
     """
-    md = _model_description(extract_fmu(Path(path)), instance_name, validate)
+    md = _model_description(extracted(Path(path)), instance_name, validate)
     version = str(md.fmiVersion)
     has = {"co_simulation": md.coSimulation is not None, "model_exchange": md.modelExchange is not None}
     if not (version.startswith("2.") or version.startswith("3.")) or not any(has.values()):

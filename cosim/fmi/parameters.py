@@ -194,3 +194,40 @@ def apply_parameters(fmu: Any, itf: FmuInterface, values: Mapping[str, Any]) -> 
         else:
             setter = getattr(fmu, "set" + ("Int64" if kind == "Enumeration" else kind))
         setter(vr, v)
+
+
+# FMI type -> (ctypes element type, setter suffix); Enumerations go as Integer (2.0) / Int64 (3.0)
+_C2 = {"Real": ("c_double", "Real"), "Integer": ("c_int", "Integer"), "Enumeration": ("c_int", "Integer"),
+       "Boolean": ("c_int", "Boolean"), "String": ("c_char_p", "String")}
+_C3 = {"Float64": ("c_double", "Float64"), "Float32": ("c_float", "Float32"), "Int8": ("c_int8", "Int8"),
+       "UInt8": ("c_uint8", "UInt8"), "Int16": ("c_int16", "Int16"), "UInt16": ("c_uint16", "UInt16"),
+       "Int32": ("c_int32", "Int32"), "UInt32": ("c_uint32", "UInt32"), "Int64": ("c_int64", "Int64"),
+       "UInt64": ("c_uint64", "UInt64"), "Enumeration": ("c_int64", "Int64"), "Boolean": ("c_bool", "Boolean"),
+       "String": ("c_char_p", "String")}
+
+
+def set_start_values(lib: Any, component: Any, itf: FmuInterface, values: Mapping[str, Any]) -> None:
+    """:func:`apply_parameters` through a shared :class:`~cosim.fmi.library.FmuLibrary`'s raw
+    functions: the same calls with the same values, for the instance ``component``.
+
+    Raises
+    ------
+    cosim.fmi.library.SetupCallFailed
+        A setter returned a status above Warning.
+    """
+    import ctypes
+
+    is3 = itf.fmi_version == "3.0"
+    prefix, table = ("fmi3Set", _C3) if is3 else ("fmi2Set", _C2)
+    for name, value in values.items():
+        var = itf.settable[name]
+        v = _elements(itf, var, value)
+        ctype_name, suffix = table[var.type]
+        if ctype_name == "c_char_p":
+            v = [s.encode("utf-8") for s in v]
+        arr = (getattr(ctypes, ctype_name) * len(v))(*v)
+        vr = (ctypes.c_uint * 1)(var.valueReference)
+        if is3:
+            lib.call(prefix + suffix, component, vr, ctypes.c_size_t(1), arr, ctypes.c_size_t(len(v)))
+        else:
+            lib.call(prefix + suffix, component, vr, ctypes.c_size_t(1), arr)

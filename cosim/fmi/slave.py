@@ -13,6 +13,7 @@ every FMI status is interpreted by :func:`~cosim.fmi.status.check_status`.
 from __future__ import annotations
 
 import logging
+import os
 from collections.abc import Mapping
 from ctypes import POINTER, byref, c_double, c_size_t, c_uint, c_void_p
 from dataclasses import dataclass
@@ -22,18 +23,15 @@ from typing import Any
 
 import numpy as np
 from fmpy import platform, supported_platforms
-from fmpy.fmi1 import FMICallException
-from fmpy.fmi2 import FMU2Slave
-from fmpy.fmi3 import FMU3Slave
 
 from cosim.errors import ConfigError, FmiCallError, FmuError, FmuTerminated
 
 from .archive import extract_fmu
 from .description import FmuInterface, read_interface
 from .model_description import read_validated
-from .parameters import apply_parameters, check_parameters
+from .library import FmuLibrary, SetupCallFailed, shared_library
+from .parameters import check_parameters, set_start_values
 from .readouts import Readouts
-from .callbacks import fmi2_callbacks, fmi3_log_callback
 from .status import check_status
 from .stepper import FmuStepper, SingleFmu, TypedGroup, c_groups
 from .typed_groups import leading_float64, typed_groups
@@ -105,7 +103,29 @@ class FastPath:
 
 
 _DESCRIPTIONS: dict[tuple[str, bool], tuple[Any, tuple[str, ...]]] = {}
+_INTERFACES: dict[tuple[str, bool, str, str], FmuInterface] = {}  # read_interface per extracted FMU
+_PLATFORM_OK: set[str] = set()  # extracted FMUs whose binary for this platform was found
 _WARNED: set[str] = set()  # FMUs whose unported variables were named once already
+
+
+_EXTRACTED: dict[tuple[str, int, int, str | None], Path] = {}
+
+
+def extracted(path: Path) -> Path:
+    """:func:`~cosim.fmi.archive.extract_fmu` once per FMU file (and cache folder) per process.
+
+    Keyed by the file's size and modification time, as the hash memo is, so a rebuilt FMU
+    is extracted anew; hashing and resolving the cache folder cost about 1 ms a call.
+    """
+    try:
+        st = path.stat()
+    except OSError:
+        return extract_fmu(path)  # it says why the file cannot be read
+    key = (str(path), st.st_size, st.st_mtime_ns, os.environ.get("COSIM_CACHE"))
+    unzip = _EXTRACTED.get(key)
+    if unzip is None:
+        unzip = _EXTRACTED[key] = extract_fmu(path)
+    return unzip
 
 
 def _model_description(unzip: Path, instance_name: str, validate: bool) -> Any:
@@ -118,8 +138,12 @@ def _model_description(unzip: Path, instance_name: str, validate: bool) -> Any:
 
 def _check_platform(path: Path, unzip: Path, instance_name: str, model_name: str) -> None:
     # a missing binary is a configuration problem: say so at load time, naming what it has
+    if str(unzip) in _PLATFORM_OK:
+        return
     found = supported_platforms(str(unzip))
-    if platform not in found:
+    if platform in found:
+        _PLATFORM_OK.add(str(unzip))
+    else:
         has = ", ".join(p for p in found if p != "c-code") or "none"
         raise ConfigError(f"FMU '{instance_name}' ({path.name}, {model_name}) has no binary for {platform}; "
                           f"its platforms: {has}" + (" (it ships sources)" if "c-code" in found else ""))
@@ -139,9 +163,13 @@ def open_interface(slave: Any, path: Path | str, instance_name: str, parameters:
     slave.instance_name = instance_name
     if not slave.path.is_file():
         raise FmuError(f"FMU '{instance_name}': file {slave.path} not found")
-    slave._unzip = extract_fmu(slave.path)
+    slave._unzip = extracted(slave.path)
     md = _model_description(slave._unzip, instance_name, validate)
-    slave.interface = itf = read_interface(md, instance_name, kind)
+    key = (str(slave._unzip), validate, kind, instance_name)  # frozen: every instance of the FMU shares it
+    itf = _INTERFACES.get(key)
+    if itf is None:
+        itf = _INTERFACES[key] = read_interface(md, instance_name, kind)
+    slave.interface = itf
     _check_platform(slave.path, slave._unzip, instance_name, itf.model_name)
     if itf.unported and str(slave._unzip) not in _WARNED:
         _WARNED.add(str(slave._unzip))
@@ -227,16 +255,13 @@ class FmuSlave(Readouts):
                  validate: bool = True) -> None:
         md = open_interface(self, path, instance_name, parameters, tolerance, validate, "co_simulation")
         itf = self.interface
-        cls = FMU2Slave if self.fmi_version == "2.0" else FMU3Slave
-        try:
-            self._fmu = cls(guid=itf.token, unzipDirectory=str(self._unzip),
-                            modelIdentifier=itf.model_identifier, instanceName=instance_name)
-        except Exception as exc:  # FMPy raises bare Exception for load failures
-            raise FmuError(f"FMU '{instance_name}': cannot load library: {exc}") from exc
+        #: the FMU declares canBeInstantiatedOnlyOncePerProcess (then one instance per process)
+        self.once_per_process = bool(getattr(md.coSimulation, "canBeInstantiatedOnlyOncePerProcess", False))
+        # one loaded binary and function table per FMU per process (FMPy's wrappers cost ms)
+        self._lib: FmuLibrary = shared_library(self._unzip, itf, self.once_per_process, instance_name)
         self._is3 = self.fmi_version == "3.0"
         p = "fmi3" if self._is3 else "fmi2"
-        dll = self._fmu.dll
-        # Fresh function objects (dll[name]) so FMPy's argtypes stay untouched.
+        dll = self._lib  # raw function objects without argtypes, shared by the instances
         self._set_fn = dll[f"{p}SetFloat64" if self._is3 else "fmi2SetReal"]
         self._get_fn = dll[f"{p}GetFloat64" if self._is3 else "fmi2GetReal"]
         self._step_fn = dll[f"{p}DoStep"]
@@ -293,9 +318,9 @@ class FmuSlave(Readouts):
         n_out = leading_float64(self.output_types, self.output_names, elements)
         in_vr = (c_uint * max(n_in, 1))(*self._input_refs[:n_in])
         out_vr = (c_uint * max(n_out, 1))(*self._output_refs[:n_out])
-        self._in_groups = typed_groups(self._fmu.dll, self.fmi_version, self.instance_name, self.input_names,
+        self._in_groups = typed_groups(self._lib, self.fmi_version, self.instance_name, self.input_names,
                                        self.input_types, self._input_refs, n_in, "Set", elements)
-        self._out_groups = typed_groups(self._fmu.dll, self.fmi_version, self.instance_name, self.output_names,
+        self._out_groups = typed_groups(self._lib, self.fmi_version, self.instance_name, self.output_names,
                                         self.output_types, self._output_refs, n_out, "Get", elements)
         self._c_in_groups, keep_in = c_groups(self._in_groups)
         self._c_out_groups, keep_out = c_groups(self._out_groups)
@@ -329,40 +354,39 @@ class FmuSlave(Readouts):
             tolerance if tolerance is not None else self.interface.default_tolerance)
         if self._inputs is None:
             raise FmuError(f"FMU '{self.instance_name}': bind() must be called before setup()")
-        fmu = self._fmu
+        lib, c = self._lib, self._c
         self._own_stepper = None
+        self._loaded = True
         try:
+            self._c.value = lib.instantiate(self.instance_name, self._once_message())
+            self._instantiated = True
+            start = float(start_time)
             if self._is3:
-                self._log3 = fmi3_log_callback(self.instance_name)
-                fmu.instantiate(logMessage=self._log3)
-                self._instantiated = True
-                self._c.value = fmu.component
-                apply_parameters(fmu, self.interface, self.parameters)
-                fmu.enterInitializationMode(tolerance=tol, startTime=start_time,
-                                            stopTime=stop_time)
+                set_start_values(lib, c, self.interface, self.parameters)
+                lib.enter_initialization(c, tol, start, stop_time)
             else:
-                self._callbacks = fmi2_callbacks(self.instance_name)
-                fmu.instantiate(callbacks=self._callbacks)
-                self._instantiated = True
-                self._c.value = fmu.component
-                fmu.setupExperiment(tolerance=tol, startTime=start_time, stopTime=stop_time)
-                apply_parameters(fmu, self.interface, self.parameters)
-                fmu.enterInitializationMode()
-            self._set_time(float(start_time))
+                lib.initialize(c, tol, start, stop_time)
+                set_start_values(lib, c, self.interface, self.parameters)
+                lib.enter_initialization(c, tol, start, stop_time)
+            self._set_time(start)
             if self._in_groups or self._out_groups:
                 self._single = SingleFmu(self.fast_path())
             if self.input_names:
                 self.set_inputs()
-            fmu.exitInitializationMode()
-        except FMICallException as exc:
-            status = int(getattr(exc, "status", 3))
-            self._note(status)
-            raise FmiCallError(self.instance_name, exc.function, float(start_time), status) from exc
-        except (ConfigError, FmiCallError):
+            lib.exit_initialization(c)
+        except SetupCallFailed as exc:
+            self._note(exc.status)
+            raise FmiCallError(self.instance_name, exc.function, float(start_time), exc.status) from exc
+        except (ConfigError, FmuError):
             raise
-        except Exception as exc:  # FMPy's instantiate raises bare Exception
+        except Exception as exc:  # e.g. a value ctypes cannot convert
             raise FmuError(f"FMU '{self.instance_name}': setup failed: {exc}") from exc
         self.get_outputs()
+
+    def _once_message(self) -> str:
+        return (f"FMU '{self.instance_name}' ({self.model_name}) declares canBeInstantiatedOnlyOncePerProcess "
+                f"and was already instantiated in this process; its runs need a process each "
+                f"(the ensemble path and the local executor give them one)")
 
     def _status(self, status: int, function: str, time: float) -> None:
         self._note(status)
@@ -396,13 +420,13 @@ class FmuSlave(Readouts):
         try:
             from fmpy.fmi2 import fmi2LastSuccessfulTime, fmi2Terminated
 
-            if not self._fmu.getBooleanStatus(fmi2Terminated):
+            if not self._lib.fmi2_status(self._c, fmi2Terminated, real=False):
                 return None
             try:
-                last = float(self._fmu.getRealStatus(fmi2LastSuccessfulTime))
-            except FMICallException:  # optional for the FMU; the request stands without it
+                last = float(self._lib.fmi2_status(self._c, fmi2LastSuccessfulTime, real=True))
+            except SetupCallFailed:  # optional for the FMU; the request stands without it
                 last = float("nan")
-        except FMICallException:  # fmi2GetBooleanStatus not supported: a plain Discard
+        except SetupCallFailed:  # fmi2GetBooleanStatus not supported: a plain Discard
             return None
         return FmuTerminated(self.instance_name, "fmi2DoStep Discard with fmi2Terminated", exc.time, last)
 
@@ -469,6 +493,16 @@ class FmuSlave(Readouts):
         """Time in s the FMU has reached (end of the last step, as far as this adapter knows)."""
         return self._t.value + self._h.value
 
+    def share_time_cells(self, cells: np.ndarray, row: int) -> None:
+        """Keep this adapter's record of the last step [t, t + h] in ``cells[row]`` (float64,
+        shape (rows, 2), C-contiguous), so an ensemble stepper writes every instance's record
+        into one contiguous array instead of cells scattered over the heap. Call before
+        :meth:`fast_path` (its cells are the ones the stepper writes)."""
+        t, h = self._t.value, self._h.value
+        self._t = c_double.from_buffer(cells, 16 * row)
+        self._h = c_double.from_buffer(cells, 16 * row + 8)
+        self._t.value, self._h.value = t, h
+
     def _set_time(self, t: float) -> None:
         self._t.value = t
         self._h.value = 0.0
@@ -514,11 +548,27 @@ class FmuSlave(Readouts):
             self._status(status, "fmi3FreeFMUState" if self._is3 else "fmi2FreeFMUstate", self.time)
 
     def terminate(self) -> None:
-        """Terminate, free the instance and unload the library; idempotent."""
+        """Terminate and free the instance; idempotent.
+
+        The FMI state machine is respected as in :func:`release_instance`; the library
+        stays loaded for the other instances of this process (see :mod:`cosim.fmi.library`).
+        """
         if not self._loaded:
             return
         try:
-            release_instance(self, [entry[0] for entry in self._states.values()])
+            if self._instantiated and self._failed_status < 3:
+                for handle in [entry[0] for entry in self._states.values()]:
+                    try:
+                        self.free_state(handle)
+                    except FmiCallError:
+                        pass
+                try:
+                    self._lib.terminate(self._c)
+                except SetupCallFailed as exc:  # a failed FMU may refuse; still free it
+                    log.debug("FMU '%s': terminate failed: %s", self.instance_name, exc)
+                self._lib.free_instance(self._c)
+            elif self._instantiated and self._failed_status == 3:
+                self._lib.free_instance(self._c)
         finally:
             self._own_stepper = None
             self._single = None

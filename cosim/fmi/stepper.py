@@ -107,6 +107,7 @@ def _library() -> ctypes.CDLL:
     lib.cosim_advance_members_at.restype = c_int
     lib.cosim_set_inputs.restype = c_int
     lib.cosim_get_outputs.restype = c_int
+    lib.cosim_set_log_target.restype = None
     _LIB = lib
     return lib
 
@@ -201,6 +202,10 @@ def report(fp: Any, phase: int, t: float, status: int, flags: int = 0, last_time
                        f"{value!r} at t={t:.9g} s: not finite or outside the range of {g.type} "
                        f"(values are rounded half to even)")
     check_status(fp.instance_name, function, t, status, flags, last_time)
+
+
+def _same_refs(a: Any, b: Any, n: int) -> bool:
+    return a is b or (len(a) == len(b) and a[:n] == b[:n])
 
 
 def _fill(rec: _CosimFmu, fp: Any) -> None:
@@ -328,10 +333,24 @@ class EnsembleStepper:
         if any(m is not None and len(m) != F for m in members):
             raise ValueError("every member needs the same number of FMUs")
         self._array = (_CosimFmu * max(self.n * F, 1))()
+        # every instance's [t, h] record in one array, written by the C loop member after member
+        self._times = np.zeros((max(self.n * F, 1), 2))
+        for m, slaves in enumerate(members):
+            for f, s in enumerate(slaves or ()):
+                if hasattr(s, "share_time_cells"):
+                    s.share_time_cells(self._times, m * F + f)
         self._paths = [[s.fast_path() for s in m] if m is not None else [] for m in members]
+        first = next((p for p in self._paths if p), [])
         for m, paths in enumerate(self._paths):
             for f, fp in enumerate(paths):
-                _fill(self._array[m * F + f], fp)
+                rec = self._array[m * F + f]
+                _fill(rec, fp)
+                # the members' instances of one FMU read the same variables: one copy of the
+                # value references serves them all (fewer cache lines per member-step)
+                if m and _same_refs(fp.in_vr, first[f].in_vr, fp.n_in_f64):
+                    rec.in_vr = first[f].in_vr
+                if m and _same_refs(fp.out_vr, first[f].out_vr, fp.n_out_f64):
+                    rec.out_vr = first[f].out_vr
         self.active = np.array([m is not None for m in members], dtype=np.uint8)
         self._outs = (_MemberOutcome * max(self.n, 1))()
         self._fn = _library().cosim_advance_members

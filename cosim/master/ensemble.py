@@ -408,9 +408,8 @@ class EnsembleMaster:
         rows = list(range(0, N + 1, max(1, exp.record_every)))
         if rows[-1] != N:
             rows.append(N)
-        idx = self.rec_idx
-        rec = np.empty((len(rows), self.n, idx.size))
-        values = self.values
+        rec = _Recording(self.values, self.rec_idx, len(rows))
+        record = rec.record
         out_ops = self._ops("outputs")
         upd_ops = self._ops("updates")
         self.gathers = self._gathers("advance_gathers")
@@ -440,7 +439,7 @@ class EnsembleMaster:
                     if mult == 1 or k % mult == 0:
                         call(label, calls, vec, t)
                 if k == next_rec:
-                    np.take(values, idx, axis=1, out=rec[r])
+                    record()
                     r += 1
                     next_rec = rows[r] if r < len(rows) else -1
                 if k == N:
@@ -474,21 +473,24 @@ class EnsembleMaster:
             quiet.__exit__(None, None, None)
             for m in range(self.n):
                 self._terminate_member(m)
+        table = rec.table()
         times = t0 + np.array(rows) * H
         return [MemberResult(None, self.errors[m]) if m in self.errors else
-                self._ended_result(m, rows, rec) if m in self._ended else
+                self._ended_result(m, rows, table) if m in self._ended else
                 MemberResult(SimulationResult(times.copy(), list(self.rec_names),
-                                              np.ascontiguousarray(rec[:, m, :]), list(self.events[m]),
+                                              table[m], list(self.events[m]),
                                               t0 + N * H, self._end_lists[m][0][2] if self._end_lists[m]
                                               else "stop_time", self.rec_dtypes))
                 for m in range(self.n)]
 
     def _ended_result(self, m: int, rows: list[int], rec: np.ndarray) -> MemberResult:
-        """Member m's result when it ended early: the rows up to its end point, and that point."""
+        """Member m's result when it ended early: the rows up to its end point, and that point.
+
+        ``rec`` is the member-major table, shape (N, rows, columns)."""
         end_k, reason, last = self._ended[m]
         t0, H = self.exp.start, self.exp.step
         r = sum(1 for g in rows if g <= end_k)
-        grid, table = rows[:r], rec[:r, m, :]
+        grid, table = rows[:r], rec[m, :r, :]
         if not grid or grid[-1] != end_k:
             grid = grid + [end_k]
             table = np.vstack([table, last[None, :]])
@@ -497,6 +499,54 @@ class EnsembleMaster:
                                              np.ascontiguousarray(table),
                                              [e for e in self.events[m] if e.time <= end_time],
                                              end_time, reason, self.rec_dtypes))
+
+
+class _Recording:
+    """The recorded columns of every member, row by row, stored member-major.
+
+    Each recorded row of the bus (shape (N, columns)) is copied into a small row-major
+    chunk (one contiguous copy per step); every ``CHUNK`` rows the chunk is transposed into
+    the member-major table, shape (N, rows, columns), so member m's signals are the
+    contiguous ``table[m]`` with no copy per member at the end: a transposition of a chunk
+    that fits in cache instead of one of the whole table.
+    """
+
+    CHUNK = 64
+
+    def __init__(self, values: np.ndarray, idx: np.ndarray, n_rows: int) -> None:
+        n, cols = values.shape[0], int(idx.size)
+        self._table = np.empty((n, n_rows, cols))
+        self._chunk = np.empty((self.CHUNK, n, cols))
+        self._filled = 0
+        self._start = 0
+        first = int(idx[0]) if cols else 0
+        if cols and np.array_equal(idx, np.arange(first, first + cols)):
+            self._source: np.ndarray | None = values[:, first:first + cols]  # a view: one copyto a row
+        else:
+            self._source = None
+        self._values, self._idx = values, idx
+
+    def record(self) -> None:
+        """Store the bus's recorded columns as the next row."""
+        row = self._chunk[self._filled]
+        if self._source is not None:
+            np.copyto(row, self._source)
+        else:
+            np.take(self._values, self._idx, axis=1, out=row)
+        self._filled += 1
+        if self._filled == self.CHUNK:
+            self._flush()
+
+    def _flush(self) -> None:
+        a, f = self._start, self._filled
+        self._table[:, a:a + f, :] = self._chunk[:f].transpose(1, 0, 2)
+        self._start, self._filled = a + f, 0
+
+    def table(self) -> np.ndarray:
+        """The member-major table, shape (N, rows, columns) (rows not recorded are undefined)."""
+        if self._filled:
+            self._flush()
+        return self._table
 
 
 class _EndRequests(list):

@@ -111,10 +111,11 @@ def test_parameters_of_every_type_and_errors(msd2):
     with pytest.raises(ConfigError, match="'m' .*number"):
         FmuSlave(msd2, "p", {"m": "heavy"})
     with FmuSlave(msd2, "p", {"m": 2, "seed": 7.0, "F": 1.0}) as s:
-        u, y = np.zeros(1), np.zeros(2)
+        s.add_readouts(["m", "seed"])  # read back through the FMU's getters
+        u, y = np.zeros(1), np.zeros(4)
         s.bind(u, y)
         s.setup(0.0)
-        assert s._fmu.getReal([3]) == [2.0] and s._fmu.getInteger([10]) == [7]
+        assert y[2:].tolist() == [2.0, 7.0]
 
 
 def test_bind_checks_buffers_and_accepts_views(msd2):

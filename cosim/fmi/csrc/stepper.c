@@ -27,9 +27,11 @@
  * variables the run records (locals, states, ...): output groups like any other.
  */
 #include <math.h>
+#include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
 #include <stdbool.h>
+#include <stdio.h>
 
 typedef int (*fmi2SetRealFn)(void *, const unsigned int *, size_t, const double *);
 typedef int (*fmi2GetRealFn)(void *, const unsigned int *, size_t, double *);
@@ -379,4 +381,25 @@ int cosim_advance_members_at(CosimFmu *fmus, int n_members, int per_member, cons
         }
     }
     return reported;
+}
+
+/* The FMI 2.0 logger every instance of this process shares (cosim/fmi/callbacks.py): the
+ * variadic message is formatted here and handed to one Python function with the
+ * instance's environment (which names the instance). FMPy's own proxy keeps one Python
+ * logger per process in a global that every new callback struct overwrites, so an
+ * instance whose struct was made earlier would call a logger that may be gone. */
+typedef void (*CosimLogFn)(void *env, const char *name, int status, const char *category, const char *message);
+static CosimLogFn cosim_log_target = NULL;
+
+void cosim_set_log_target(CosimLogFn fn) { cosim_log_target = fn; }
+
+void cosim_fmi2_logger(void *env, const char *name, int status, const char *category, const char *message, ...)
+{
+    char text[2048];
+    va_list ap;
+    if (!cosim_log_target) return;
+    va_start(ap, message);
+    vsnprintf(text, sizeof text, message ? message : "", ap);
+    va_end(ap);
+    cosim_log_target(env, name, status, category, text);
 }
