@@ -7,6 +7,9 @@ Part 1, the MassSpringDamper + gain loop of benchmarks/step_overhead.py, at N me
 * single   -- the one-run master (``Master``), per step
 * fmpy     -- a hand-written FMPy loop, per step
 * c loop   -- benchmarks/c_loop/c_loop_ensemble.c: N instances stepped from C (the limit)
+* set-up   -- µs per member of building the N systems and the ensemble master before
+              the run (``ensemble_setup_us_per_member``), and the ensemble's ns per
+              member-step with it spread over the run (``ensemble_total_ns_per_member_step``)
 
 Part 2: ``et-nussbaum-example1`` with SEEDS seeds x 4 rules, ``--no-ensemble`` vs the
 ensemble path (local executor, same machine, same run), wall time in s.
@@ -43,16 +46,19 @@ def _systems(fmu: Path, n: int) -> list:
             for _ in range(n)]
 
 
-def ensemble_ns(fmu: Path, n: int, steps: int, h: float) -> tuple[float, np.ndarray]:
-    """ns per member-step of the ensemble master (set-up, recording and tear-down included)."""
+def ensemble_ns(fmu: Path, n: int, steps: int, h: float) -> tuple[float, float, np.ndarray]:
+    """ns per member-step of the ensemble master's run (FMU instantiation, recording and
+    tear-down included), µs per member of building the N member systems and the master
+    (FMU loading, ports, graph, bus) before it, and the last member's final [x, v]."""
     from cosim.master import Experiment
     from cosim.master.ensemble import EnsembleMaster
 
-    master = EnsembleMaster(_systems(fmu, n), Experiment(0.0, steps * h, h, ("plant.x", "plant.v")))
     t0 = time.perf_counter_ns()
+    master = EnsembleMaster(_systems(fmu, n), Experiment(0.0, steps * h, h, ("plant.x", "plant.v")))
+    t1 = time.perf_counter_ns()
     res = master.run()
-    elapsed = time.perf_counter_ns() - t0
-    return elapsed / (steps * n), res[-1].result.values[-1].copy()
+    elapsed = time.perf_counter_ns() - t1
+    return elapsed / (steps * n), (t1 - t0) / n / 1e3, res[-1].result.values[-1].copy()
 
 
 def study_wall(seeds: int, stop: float | None, enabled: bool) -> float:
@@ -113,16 +119,19 @@ def main(argv: list[str] | None = None) -> int:
     fmu = resolve_fmu("MassSpringDamper")
     sizes = [] if args.no_members else [int(s) for s in args.sizes.split(",")]
     report: dict = {}
-    ens, cl = {}, {}
+    ens, cl, build = {}, {}, {}
     if sizes:
         single, ref = so._cosim(fmu, args.steps, args.h)
         fmpy_ns, _ = so._fmpy_loop(fmu, args.steps, args.h)
         for n in sizes:
-            ens[n], last = ensemble_ns(fmu, n, args.steps, args.h)
+            ens[n], build[n], last = ensemble_ns(fmu, n, args.steps, args.h)
             assert np.allclose(last, ref, rtol=1e-12, atol=1e-14), (n, last, ref)  # same loop, same answer
             cl[n], _ = so.c_loop_ns(fmu, n, args.steps, args.h)
         report = {
             "ensemble_ns_per_member_step": {str(n): round(ens[n], 1) for n in sizes},
+            "ensemble_setup_us_per_member": {str(n): round(build[n], 1) for n in sizes},
+            "ensemble_total_ns_per_member_step": {str(n): round(ens[n] + 1e3 * build[n] / args.steps, 1)
+                                                  for n in sizes},
             "single_ns_per_step": round(single, 1),
             "fmpy_loop_ns_per_step": round(fmpy_ns, 1),
             "c_loop_ns_per_member_step": {str(n): round(cl[n], 1) for n in sizes},
@@ -143,9 +152,12 @@ def main(argv: list[str] | None = None) -> int:
     if sizes:
         single, fmpy_ns = report["single_ns_per_step"], report["fmpy_loop_ns_per_step"]
         print(f"single run: {single:.1f} ns/step   FMPy loop: {fmpy_ns:.1f} ns/step")
-        print(f"{'N':>6}{'ensemble ns/member-step':>26}{'C loop ns/member-step':>24}{'vs FMPy':>10}")
+        total = report["ensemble_total_ns_per_member_step"]
+        print(f"{'N':>6}{'ensemble ns/member-step':>26}{'C loop ns/member-step':>24}{'vs FMPy':>10}"
+              f"{'set-up us/member':>18}{'with set-up ns':>16}")
         for n in sizes:
-            print(f"{n:>6}{ens[n]:>26.1f}{cl[n]:>24.1f}{fmpy_ns / ens[n]:>9.1f}x")
+            print(f"{n:>6}{ens[n]:>26.1f}{cl[n]:>24.1f}{fmpy_ns / ens[n]:>9.1f}x{build[n]:>18.1f}"
+                  f"{total[str(n)]:>16.1f}")
     if not args.no_study:
         a, b = report["study_no_ensemble_s"], report["study_ensemble_s"]
         print(f"et-nussbaum-example1 ({args.study_seeds} seeds x 4): --no-ensemble {a:.1f} s, "

@@ -489,6 +489,11 @@ class FmuSlave(Readouts):
                         tuple(g for g, *_ in self._out_groups), self._c_in_groups, self._c_out_groups)
 
     @property
+    def instantiated_in_process(self) -> bool:
+        """True when an instance of this FMU was made in this process already (by any slave)."""
+        return self._lib.instantiated > 0
+
+    @property
     def time(self) -> float:
         """Time in s the FMU has reached (end of the last step, as far as this adapter knows)."""
         return self._t.value + self._h.value

@@ -7,11 +7,21 @@ experiment are the members of one :class:`~cosim.master.ensemble.EnsembleMaster`
 :attr:`EnsembleOptions.memory_budget` bytes); a run alone in its group takes the
 one-run path. Each member's outcome is built exactly as
 :func:`~cosim.pipeline.execute.execute_run` builds a run's.
+
+An FMU that declares ``canBeInstantiatedOnlyOncePerProcess`` is never instantiated twice
+in one process (the FMU layer refuses, :mod:`cosim.fmi.library`): its runs are never
+batched, the first one of a process runs in it, every further one in a fresh Python
+process of its own (:func:`run_in_own_process`), said once in the log.
 """
 
 from __future__ import annotations
 
 import logging
+import os
+import pickle
+import subprocess
+import sys
+import tempfile
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -24,7 +34,7 @@ from cosim.master.bus import layout
 from cosim.master.ensemble import EnsembleMaster, MemberResult
 from cosim.metrics import MetricSpec
 from cosim.pipeline.build import build_system
-from cosim.pipeline.execute import RunOutcome, _now, execute_run, outcome_of
+from cosim.pipeline.execute import RunOutcome, _now, execute_run, failed_outcome, outcome_of
 from cosim.pipeline.model import SystemSpec
 from cosim.pipeline.runs import RunSpec
 from cosim.system import FmuComponent, System
@@ -94,7 +104,7 @@ def execute_runs(runs: Sequence[RunSpec], metrics: list[MetricSpec], verbose: bo
     ensemble together)."""
     if not options.enabled or len(runs) < 2:
         for i, run in enumerate(runs):
-            yield i, execute_run(run, metrics, verbose)
+            yield i, _alone(run, metrics, verbose)
         return
     groups: dict[Hashable, list[tuple[int, RunSpec, System]]] = {}
     for i, run in enumerate(runs):
@@ -102,6 +112,10 @@ def execute_runs(runs: Sequence[RunSpec], metrics: list[MetricSpec], verbose: bo
             system = _build(run)
         except Exception:  # the one-run path reports it as it always does
             yield i, execute_run(run, metrics, verbose)
+            continue
+        once = [f for f in system.fmus() if getattr(f.slave, "once_per_process", False)]
+        if once:
+            yield i, _once_per_process(run, metrics, verbose, system, once)
             continue
         if any(getattr(f.slave, "model_exchange", False) for f in system.fmus()):
             # cosim integrates a Model Exchange FMU in Python, one instance at a time
@@ -117,6 +131,71 @@ def execute_runs(runs: Sequence[RunSpec], metrics: list[MetricSpec], verbose: bo
                 yield i, execute_run(run, metrics, verbose, system=system)
             else:
                 yield from _ensemble(chunk, metrics, verbose)
+
+
+def _alone(run: RunSpec, metrics: list[MetricSpec], verbose: bool) -> RunOutcome:
+    """One run on the one-run path (in a process of its own where an FMU of it needs one)."""
+    try:
+        system = _build(run)
+    except Exception:  # the one-run path reports it as it always does
+        return execute_run(run, metrics, verbose)
+    once = [f for f in system.fmus() if getattr(f.slave, "once_per_process", False)]
+    if once:
+        return _once_per_process(run, metrics, verbose, system, once)
+    return execute_run(run, metrics, verbose, system=system)
+
+
+_ONCE_SAID: set[str] = set()  # FMUs whose once-per-process fallback was logged in this process
+
+
+def _once_per_process(run: RunSpec, metrics: list[MetricSpec], verbose: bool, system: System,
+                      once: list[FmuComponent]) -> RunOutcome:
+    """One run of a system with an FMU that may be instantiated only once per process: here
+    if no such FMU of it was instantiated in this process yet, else in a process of its own."""
+    for f in once:
+        if f.slave.model_name not in _ONCE_SAID:
+            _ONCE_SAID.add(f.slave.model_name)
+            log.info("FMU '%s' (%s) declares canBeInstantiatedOnlyOncePerProcess: its runs are not "
+                     "batched, each runs alone in a process of its own", f.name, f.slave.model_name)
+    if not any(f.slave.instantiated_in_process for f in once):
+        return execute_run(run, metrics, verbose, system=system)
+    for f in system.fmus():  # loaded only; the run is built again in its own process
+        f.slave.terminate()
+    return run_in_own_process(run, metrics, verbose)
+
+
+def run_in_own_process(run: RunSpec, metrics: list[MetricSpec], verbose: bool) -> RunOutcome:
+    """:func:`~cosim.pipeline.execute.execute_run` in a fresh Python process (stderr shared).
+
+    A subprocess, not multiprocessing: the local executor's workers are daemonic and may
+    not have children of their own. A child that dies fails the run with the reason.
+    """
+    fd, path = tempfile.mkstemp(prefix="cosim-run-", suffix=".pickle")
+    os.close(fd)
+    try:
+        proc = subprocess.run([sys.executable, "-c", "from cosim.pipeline.ensemble import _own_process_main;"
+                               "_own_process_main()", path],
+                              input=pickle.dumps((run, metrics, verbose), protocol=pickle.HIGHEST_PROTOCOL),
+                              stdout=subprocess.DEVNULL, check=False)
+        if proc.returncode == 0:
+            with open(path, "rb") as f:
+                return pickle.load(f)
+        from cosim.pipeline.executors.local import death_reason
+
+        return failed_outcome(run, f"its own process ended: {death_reason(proc.returncode)}")
+    finally:
+        os.unlink(path)
+
+
+def _own_process_main() -> None:
+    """Entry of :func:`run_in_own_process`'s child: a pickled run on stdin, its outcome to argv[1]."""
+    from cosim.pipeline.executors.watchdog import die_with_parent
+
+    die_with_parent()
+    run, metrics, verbose = pickle.loads(sys.stdin.buffer.read())
+    outcome = execute_run(run, metrics, verbose)
+    with open(sys.argv[1], "wb") as f:
+        pickle.dump(outcome, f, protocol=pickle.HIGHEST_PROTOCOL)
 
 
 def _ensemble(chunk: list[tuple[int, RunSpec, System]], metrics: list[MetricSpec],
