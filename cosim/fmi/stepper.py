@@ -59,7 +59,7 @@ class _CosimFmu(Structure):
         ("set_fn", c_void_p), ("step_fn", c_void_p), ("get_fn", c_void_p),
         ("in_vr", POINTER(c_uint)), ("in_values", c_void_p), ("n_in", c_uint64),
         ("out_vr", POINTER(c_uint)), ("out_values", c_void_p), ("n_out", c_uint64),
-        ("t_cell", POINTER(c_double)), ("h_cell", POINTER(c_double)),
+        ("t_cell", c_void_p), ("h_cell", c_void_p),  # double *, kept alive by the FastPath
         ("in_groups", POINTER(_CosimGroup)), ("n_in_groups", c_uint64),
         ("out_groups", POINTER(_CosimGroup)), ("n_out_groups", c_uint64),
     ]
@@ -112,8 +112,15 @@ def _library() -> ctypes.CDLL:
     return lib
 
 
+_ADDRESSES: dict[int, tuple[object, int]] = {}
+
+
 def _fn_address(fn: object) -> int:
-    return ctypes.cast(fn, c_void_p).value  # type: ignore[arg-type]
+    # the instances of one FMU share their function objects: one cast (µs) per function
+    hit = _ADDRESSES.get(id(fn))
+    if hit is None or hit[0] is not fn:
+        hit = _ADDRESSES[id(fn)] = (fn, ctypes.cast(fn, c_void_p).value)  # type: ignore[arg-type]
+    return hit[1]
 
 
 class FmuStepper:
@@ -220,8 +227,8 @@ def _fill(rec: _CosimFmu, fp: Any) -> None:
     rec.out_vr = fp.out_vr
     rec.out_values = fp.outputs.ctypes.data
     rec.n_out = fp.n_out_f64
-    rec.t_cell = ctypes.pointer(fp.t_cell)
-    rec.h_cell = ctypes.pointer(fp.h_cell)
+    rec.t_cell = ctypes.addressof(fp.t_cell)
+    rec.h_cell = ctypes.addressof(fp.h_cell)
     if fp.in_groups:
         rec.in_groups = fp.c_in_groups
         rec.n_in_groups = len(fp.in_groups)

@@ -505,10 +505,10 @@ class _Recording:
     """The recorded columns of every member, row by row, stored member-major.
 
     Each recorded row of the bus (shape (N, columns)) is copied into a small row-major
-    chunk (one contiguous copy per step); every ``CHUNK`` rows the chunk is transposed into
-    the member-major table, shape (N, rows, columns), so member m's signals are the
-    contiguous ``table[m]`` with no copy per member at the end: a transposition of a chunk
-    that fits in cache instead of one of the whole table.
+    chunk, one strided copy per column (a copy of an (N, 2) block runs N inner loops of 2);
+    every ``CHUNK`` rows the chunk is transposed into the member-major table, shape
+    (N, rows, columns), column by column, so that member m's signals are the contiguous
+    ``table[m]`` without a copy per member at the end.
     """
 
     CHUNK = 64
@@ -519,27 +519,22 @@ class _Recording:
         self._chunk = np.empty((self.CHUNK, n, cols))
         self._filled = 0
         self._start = 0
-        first = int(idx[0]) if cols else 0
-        if cols and np.array_equal(idx, np.arange(first, first + cols)):
-            self._source: np.ndarray | None = values[:, first:first + cols]  # a view: one copyto a row
-        else:
-            self._source = None
-        self._values, self._idx = values, idx
+        # (destination column of each chunk row, source column of the bus): views made once
+        self._rows = [[(row[:, j], values[:, int(i)]) for j, i in enumerate(idx)] for row in self._chunk]
+        self._cols = cols
 
     def record(self) -> None:
         """Store the bus's recorded columns as the next row."""
-        row = self._chunk[self._filled]
-        if self._source is not None:
-            np.copyto(row, self._source)
-        else:
-            np.take(self._values, self._idx, axis=1, out=row)
+        for dst, src in self._rows[self._filled]:
+            np.copyto(dst, src)
         self._filled += 1
         if self._filled == self.CHUNK:
             self._flush()
 
     def _flush(self) -> None:
         a, f = self._start, self._filled
-        self._table[:, a:a + f, :] = self._chunk[:f].transpose(1, 0, 2)
+        for j in range(self._cols):
+            self._table[:, a:a + f, j] = self._chunk[:f, :, j].T
         self._start, self._filled = a + f, 0
 
     def table(self) -> np.ndarray:
