@@ -40,7 +40,7 @@ def choose_interface(path: Path | str, instance_name: str, requested: str | None
     ConfigError
         The FMU offers neither interface cosim runs, or not the one requested.
     """
-    md = _model_description(extracted(Path(path)), instance_name, validate)
+    md = _model_description(extracted(path), instance_name, validate)
     version = str(md.fmiVersion)
     has = {"co_simulation": md.coSimulation is not None, "model_exchange": md.modelExchange is not None}
     if not (version.startswith("2.") or version.startswith("3.")) or not any(has.values()):

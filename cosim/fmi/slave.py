@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import logging
 import os
+import stat
 from collections.abc import Mapping
 from ctypes import POINTER, byref, c_double, c_size_t, c_uint, c_void_p
 from dataclasses import dataclass
@@ -111,17 +112,18 @@ _WARNED: set[str] = set()  # FMUs whose unported variables were named once alrea
 _EXTRACTED: dict[tuple[str, int, int, str | None], Path] = {}
 
 
-def extracted(path: Path) -> Path:
+def extracted(path: Path | str, st: os.stat_result | None = None) -> Path:
     """:func:`~cosim.fmi.archive.extract_fmu` once per FMU file (and cache folder) per process.
 
-    Keyed by the file's size and modification time, as the hash memo is, so a rebuilt FMU
-    is extracted anew; hashing and resolving the cache folder cost about 1 ms a call.
+    Keyed by the file's size and modification time (``st``: its ``os.stat``, if known), as
+    the hash memo is, so a rebuilt FMU is extracted anew; hashing and resolving the cache
+    folder cost about 1 ms a call.
     """
     try:
-        st = path.stat()
+        st = st or os.stat(path)
     except OSError:
         return extract_fmu(path)  # it says why the file cannot be read
-    key = (str(path), st.st_size, st.st_mtime_ns, os.environ.get("COSIM_CACHE"))
+    key = (os.fspath(path), st.st_size, st.st_mtime_ns, os.environ.get("COSIM_CACHE"))
     unzip = _EXTRACTED.get(key)
     if unzip is None:
         unzip = _EXTRACTED[key] = extract_fmu(path)
@@ -159,11 +161,15 @@ def open_interface(slave: Any, path: Path | str, instance_name: str, parameters:
     capabilities, ``default_step`` and the checked ``parameters``. Returns FMPy's model
     description.
     """
-    slave.path = Path(path)
+    slave.path = path if isinstance(path, Path) else Path(path)
     slave.instance_name = instance_name
-    if not slave.path.is_file():
+    try:
+        st: os.stat_result | None = os.stat(slave.path)
+    except OSError:
+        st = None
+    if st is None or not stat.S_ISREG(st.st_mode):
         raise FmuError(f"FMU '{instance_name}': file {slave.path} not found")
-    slave._unzip = extracted(slave.path)
+    slave._unzip = extracted(slave.path, st)
     md = _model_description(slave._unzip, instance_name, validate)
     key = (str(slave._unzip), validate, kind, instance_name)  # frozen: every instance of the FMU shares it
     itf = _INTERFACES.get(key)

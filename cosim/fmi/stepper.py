@@ -66,6 +66,13 @@ class _CosimFmu(Structure):
 
 
 
+# _CosimFmu as a numpy record (pointers as uint64), to fill many records at once
+_RECORD = np.dtype({"names": [name for name, _ in _CosimFmu._fields_],
+                    "formats": [np.int32 if ctype is c_int32 else np.uint64 for _, ctype in _CosimFmu._fields_],
+                    "offsets": [getattr(_CosimFmu, name).offset for name, _ in _CosimFmu._fields_],
+                    "itemsize": ctypes.sizeof(_CosimFmu)})
+
+
 class _Outcome(Structure):
     """``CosimOutcome`` of csrc/stepper.c: the reported call's status and doStep flags."""
 
@@ -347,17 +354,7 @@ class EnsembleStepper:
                 if hasattr(s, "share_time_cells"):
                     s.share_time_cells(self._times, m * F + f)
         self._paths = [[s.fast_path() for s in m] if m is not None else [] for m in members]
-        first = next((p for p in self._paths if p), [])
-        for m, paths in enumerate(self._paths):
-            for f, fp in enumerate(paths):
-                rec = self._array[m * F + f]
-                _fill(rec, fp)
-                # the members' instances of one FMU read the same variables: one copy of the
-                # value references serves them all (fewer cache lines per member-step)
-                if m and _same_refs(fp.in_vr, first[f].in_vr, fp.n_in_f64):
-                    rec.in_vr = first[f].in_vr
-                if m and _same_refs(fp.out_vr, first[f].out_vr, fp.n_out_f64):
-                    rec.out_vr = first[f].out_vr
+        self._fill_records(F)
         self.active = np.array([m is not None for m in members], dtype=np.uint8)
         self._outs = (_MemberOutcome * max(self.n, 1))()
         self._fn = _library().cosim_advance_members
@@ -371,6 +368,52 @@ class EnsembleStepper:
         self._at_args = (*self._args, self.select.ctypes.data_as(ctypes.POINTER(ctypes.c_uint8)),
                          self.t_at.ctypes.data_as(POINTER(c_double)),
                          self.h_at.ctypes.data_as(POINTER(c_double)), self._outs)
+
+    def _fill_records(self, F: int) -> None:
+        """Fill the C records; an instance like the first member's (same functions and value
+        references, no typed groups) is a copy of that record with its own instance, buffer
+        and time-cell addresses, set for all such instances at once."""
+        first_m = next((m for m, p in enumerate(self._paths) if p), None)
+        if first_m is None:
+            return
+        first = self._paths[first_m]
+        rows: list[int] = []
+        templates: list[int] = []
+        comps, ins, outs, t_cells, h_cells = [], [], [], [], []
+        for m, paths in enumerate(self._paths):
+            for f, fp in enumerate(paths):
+                t = first[f]
+                if m != first_m and not (fp.in_groups or fp.out_groups or t.in_groups or t.out_groups) \
+                        and fp.version == t.version and fp.set_fn is t.set_fn and fp.step_fn is t.step_fn \
+                        and fp.get_fn is t.get_fn and fp.n_in_f64 == t.n_in_f64 and fp.n_out_f64 == t.n_out_f64 \
+                        and _same_refs(fp.in_vr, t.in_vr, fp.n_in_f64) \
+                        and _same_refs(fp.out_vr, t.out_vr, fp.n_out_f64):
+                    rows.append(m * F + f)
+                    templates.append(first_m * F + f)
+                    comps.append(fp.component)
+                    ins.append(fp.inputs.__array_interface__["data"][0])
+                    outs.append(fp.outputs.__array_interface__["data"][0])
+                    t_cells.append(ctypes.addressof(fp.t_cell))
+                    h_cells.append(ctypes.addressof(fp.h_cell))
+                    continue
+                rec = self._array[m * F + f]
+                _fill(rec, fp)
+                # the members' instances of one FMU read the same variables: one copy of the
+                # value references serves them all (fewer cache lines per member-step)
+                if m != first_m and _same_refs(fp.in_vr, t.in_vr, fp.n_in_f64):
+                    rec.in_vr = t.in_vr
+                if m != first_m and _same_refs(fp.out_vr, t.out_vr, fp.n_out_f64):
+                    rec.out_vr = t.out_vr
+        if not rows:
+            return
+        view = np.frombuffer(self._array, dtype=_RECORD)
+        at = np.array(rows, dtype=np.intp)
+        view[at] = view[np.array(templates, dtype=np.intp)]
+        view["component"][at] = np.array(comps, dtype=np.uint64)
+        view["in_values"][at] = np.array(ins, dtype=np.uint64)
+        view["out_values"][at] = np.array(outs, dtype=np.uint64)
+        view["t_cell"][at] = np.array(t_cells, dtype=np.uint64)
+        view["h_cell"][at] = np.array(h_cells, dtype=np.uint64)
 
     def advance(self, t: float, h: float) -> list[tuple[int, CosimError]]:
         """Advance every active member over [t, t + h] (s).

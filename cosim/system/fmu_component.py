@@ -62,6 +62,19 @@ def group_ports(names: list[str], units: Mapping[str, str],
     return out
 
 
+_LAYOUTS: dict[tuple[int, str], tuple[Any, tuple[str, ...], list[PortLayout]]] = {}
+
+
+def _ports(interface: Any, side: str, names: list[str], units: Mapping[str, str]) -> list[PortLayout]:
+    """:func:`group_ports` of a fresh slave's inputs or outputs, once per FMU interface: the
+    members of an ensemble are many instances of one FMU (PortLayout and Port are frozen)."""
+    key = (id(interface), side)
+    hit = _LAYOUTS.get(key)
+    if hit is None or hit[0] is not interface or hit[1] != tuple(names):
+        hit = _LAYOUTS[key] = (interface, tuple(names), group_ports(names, units, interface.elements))
+    return list(hit[2])
+
+
 class FmuComponent:
     """An FMU instance inside a system.
 
@@ -96,8 +109,8 @@ class FmuComponent:
                                 interface=interface)
         self.fmu_path = fmu_path
         self._elements = self.slave.interface.elements
-        self.in_layout = group_ports(self.slave.input_names, self.slave.units, self._elements)
-        self.out_layout = group_ports(self.slave.output_names, self.slave.units, self._elements)
+        self.in_layout = _ports(self.slave.interface, "in", self.slave.input_names, self.slave.units)
+        self.out_layout = _ports(self.slave.interface, "out", self.slave.output_names, self.slave.units)
         self.inputs = tuple(p.port for p in self.in_layout)
         self.outputs = tuple(p.port for p in self.out_layout)
         self.readouts: tuple[Port, ...] = ()  # recorded variables that are no ports (add_readout)
