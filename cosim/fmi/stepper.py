@@ -358,6 +358,7 @@ class EnsembleStepper:
         self.active = np.array([m is not None for m in members], dtype=np.uint8)
         self._outs = (_MemberOutcome * max(self.n, 1))()
         self._fn = _library().cosim_advance_members
+        self._tc, self._hc = c_double(0.0), c_double(0.0)  # t and h of advance(), s (no allocation a step)
         self._args = (self._array, self.n, self.per_member,
                       self.active.ctypes.data_as(ctypes.POINTER(ctypes.c_uint8)))
         # advance_at: which members, and each one's t and h (s), preallocated
@@ -424,7 +425,9 @@ class EnsembleStepper:
             The members whose call failed (or asked to stop), with the typed error
             the one-run path raises; empty when all went on. A Warning is logged.
         """
-        reported = self._fn(*self._args, c_double(t), c_double(h), self._outs)
+        self._tc.value = t
+        self._hc.value = h
+        reported = self._fn(*self._args, self._tc, self._hc, self._outs)
         if not reported:
             return []
         failed: list[tuple[int, CosimError]] = []

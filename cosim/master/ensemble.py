@@ -41,7 +41,7 @@ from cosim.blocks.base import Block
 from cosim.errors import CosimError, SimulationError
 from cosim.fmi import EnsembleStepper, FmuStepper
 from cosim.master.bus import Bus, layout
-from cosim.master.ensemble_parts import (EnsembleProbe, EnsembleStates, StateRow, bind_member_axis,
+from cosim.master.ensemble_parts import (EnsembleProbe, EnsembleStates, Recording, StateRow, bind_member_axis,
                                          same_parameters)
 from cosim.master.ensemble_locate import GroupLocator, can_group
 from cosim.master.events import EventLocator
@@ -408,7 +408,7 @@ class EnsembleMaster:
         rows = list(range(0, N + 1, max(1, exp.record_every)))
         if rows[-1] != N:
             rows.append(N)
-        rec = _Recording(self.values, self.rec_idx, len(rows))
+        rec = Recording(self.values, self.rec_idx, len(rows))
         record = rec.record
         out_ops = self._ops("outputs")
         upd_ops = self._ops("updates")
@@ -499,49 +499,6 @@ class EnsembleMaster:
                                              np.ascontiguousarray(table),
                                              [e for e in self.events[m] if e.time <= end_time],
                                              end_time, reason, self.rec_dtypes))
-
-
-class _Recording:
-    """The recorded columns of every member, row by row, stored member-major.
-
-    Each recorded row of the bus (shape (N, columns)) is copied into a small row-major
-    chunk, one strided copy per column (a copy of an (N, 2) block runs N inner loops of 2);
-    every ``CHUNK`` rows the chunk is transposed into the member-major table, shape
-    (N, rows, columns), column by column, so that member m's signals are the contiguous
-    ``table[m]`` without a copy per member at the end.
-    """
-
-    CHUNK = 64
-
-    def __init__(self, values: np.ndarray, idx: np.ndarray, n_rows: int) -> None:
-        n, cols = values.shape[0], int(idx.size)
-        self._table = np.empty((n, n_rows, cols))
-        self._chunk = np.empty((self.CHUNK, n, cols))
-        self._filled = 0
-        self._start = 0
-        # (destination column of each chunk row, source column of the bus): views made once
-        self._rows = [[(row[:, j], values[:, int(i)]) for j, i in enumerate(idx)] for row in self._chunk]
-        self._cols = cols
-
-    def record(self) -> None:
-        """Store the bus's recorded columns as the next row."""
-        for dst, src in self._rows[self._filled]:
-            np.copyto(dst, src)
-        self._filled += 1
-        if self._filled == self.CHUNK:
-            self._flush()
-
-    def _flush(self) -> None:
-        a, f = self._start, self._filled
-        for j in range(self._cols):
-            self._table[:, a:a + f, j] = self._chunk[:f, :, j].T
-        self._start, self._filled = a + f, 0
-
-    def table(self) -> np.ndarray:
-        """The member-major table, shape (N, rows, columns) (rows not recorded are undefined)."""
-        if self._filled:
-            self._flush()
-        return self._table
 
 
 class _EndRequests(list):

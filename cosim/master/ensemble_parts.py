@@ -1,4 +1,4 @@
-"""Pieces of the ensemble master: stacked continuous states, member-axis block binding.
+"""Pieces of the ensemble master: stacked continuous states, member-axis block binding, recording.
 
 An ensemble of N members keeps one bus of shape (N, bus_size); member m's
 components are bound to row m exactly as on the one-run path. A vectorised block
@@ -300,3 +300,46 @@ def _then(first: Callable[[], None], second: Callable[[float], None]) -> Callabl
         first()
         second(t)
     return op
+
+
+class Recording:
+    """The recorded columns of every member, row by row, stored member-major.
+
+    Each recorded row of the bus (shape (N, columns)) is copied into a small row-major
+    chunk, one strided copy per column (a copy of an (N, 2) block runs N inner loops of 2);
+    every ``CHUNK`` rows the chunk is transposed into the member-major table, shape
+    (N, rows, columns), column by column, so that member m's signals are the contiguous
+    ``table[m]`` without a copy per member at the end.
+    """
+
+    CHUNK = 64
+
+    def __init__(self, values: np.ndarray, idx: np.ndarray, n_rows: int) -> None:
+        n, cols = values.shape[0], int(idx.size)
+        self._table = np.empty((n, n_rows, cols))
+        self._chunk = np.empty((self.CHUNK, n, cols))
+        self._filled = 0
+        self._start = 0
+        # (destination column of each chunk row, source column of the bus): views made once
+        self._rows = [[(row[:, j], values[:, int(i)]) for j, i in enumerate(idx)] for row in self._chunk]
+        self._cols = cols
+
+    def record(self) -> None:
+        """Store the bus's recorded columns as the next row."""
+        for dst, src in self._rows[self._filled]:
+            np.copyto(dst, src)
+        self._filled += 1
+        if self._filled == self.CHUNK:
+            self._flush()
+
+    def _flush(self) -> None:
+        a, f = self._start, self._filled
+        for j in range(self._cols):
+            self._table[:, a:a + f, j] = self._chunk[:f, :, j].T
+        self._start, self._filled = a + f, 0
+
+    def table(self) -> np.ndarray:
+        """The member-major table, shape (N, rows, columns) (rows not recorded are undefined)."""
+        if self._filled:
+            self._flush()
+        return self._table
