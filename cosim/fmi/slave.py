@@ -25,7 +25,7 @@ import numpy as np
 from cosim.errors import ConfigError, FmiCallError, FmuError, FmuTerminated
 
 from .library import FmuLibrary, SetupCallFailed, shared_library
-from .opening import (_model_description, extracted, open_interface,  # noqa: F401 (used by the other slaves)
+from .opening import (_WARNED, _model_description, extracted, open_interface,  # noqa: F401 (re-exported)
                       release_instance)
 from .parameters import set_start_values
 from .readouts import Readouts
