@@ -17,10 +17,9 @@ under it.
 
 from __future__ import annotations
 
-import ctypes
 import logging
 import threading
-from ctypes import byref, c_bool, c_char_p, c_double, c_int, c_size_t, c_uint, c_void_p
+from ctypes import byref, c_bool, c_double, c_int, c_size_t, c_void_p
 from pathlib import Path
 from typing import Any
 
@@ -82,6 +81,8 @@ class FmuLibrary:
         self._resources = ((str(unzip / "resources") + "/") if self.is3 else
                            (unzip / "resources").as_uri()).encode("utf-8")
         self._fns: dict[str, Any] = {}
+        #: what FmuSlave.bind derives from a port list (value references, typed groups), by port list
+        self.plans: dict[tuple[Any, ...], Any] = {}
         void = {"fmi2FreeInstance", "fmi3FreeInstance"}
         pointer = {"fmi2Instantiate", "fmi3InstantiateCoSimulation"}
         for name in void | pointer:
@@ -182,15 +183,3 @@ def shared_library(unzip: Path, itf: FmuInterface, once_per_process: bool, insta
                 raise FmuError(f"FMU '{instance_name}': cannot load library: {exc}") from exc
             _LIBRARIES[key] = lib
     return lib
-
-
-def value_array(ctype: Any, values: list[Any]) -> Any:
-    """A ctypes array of ``values`` (at least one element, so that a pointer is passed)."""
-    return (ctype * max(len(values), 1))(*values)
-
-
-def vr_array(refs: list[int]) -> Any:
-    return value_array(c_uint, refs)
-
-
-__all__ = ["FmuLibrary", "SetupCallFailed", "shared_library", "value_array", "vr_array", "c_char_p", "ctypes"]

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import logging
 from collections.abc import Mapping
-from ctypes import POINTER, byref, c_double, c_size_t, c_uint, c_void_p
+from ctypes import byref, c_double, c_size_t, c_uint, c_void_p
 from dataclasses import dataclass
 from pathlib import Path
 from types import TracebackType
@@ -193,19 +193,12 @@ class FmuSlave(Readouts):
         self._inputs, self._outputs = inputs, outputs
         self._own_stepper = None
         self._single = None
-        elements = self.interface.elements
-        n_in = leading_float64(self.input_types, self.input_names, elements)
-        n_out = leading_float64(self.output_types, self.output_names, elements)
-        in_vr = (c_uint * max(n_in, 1))(*self._input_refs[:n_in])
-        out_vr = (c_uint * max(n_out, 1))(*self._output_refs[:n_out])
-        self._in_groups = typed_groups(self._lib, self.fmi_version, self.instance_name, self.input_names,
-                                       self.input_types, self._input_refs, n_in, "Set", elements)
-        self._out_groups = typed_groups(self._lib, self.fmi_version, self.instance_name, self.output_names,
-                                        self.output_types, self._output_refs, n_out, "Get", elements)
+        n_in, n_out, in_vr, out_vr, self._in_groups, self._out_groups = self._plan()
         self._c_in_groups, keep_in = c_groups(self._in_groups)
         self._c_out_groups, keep_out = c_groups(self._out_groups)
-        in_ptr = inputs.ctypes.data_as(POINTER(c_double))
-        out_ptr = outputs.ctypes.data_as(POINTER(c_double))
+        # the buffers' addresses (the arrays are kept in _inputs/_outputs)
+        in_ptr = c_void_p(inputs.__array_interface__["data"][0])
+        out_ptr = c_void_p(outputs.__array_interface__["data"][0])
         self._keep = [in_vr, out_vr, in_ptr, out_ptr, keep_in, keep_out]
         self._n_f64 = (n_in, n_out)
         if self._is3:
@@ -214,6 +207,25 @@ class FmuSlave(Readouts):
         else:
             self._set_args = (self._c, in_vr, c_size_t(n_in), in_ptr)
             self._get_args = (self._c, out_vr, c_size_t(n_out), out_ptr)
+
+    def _plan(self) -> tuple[int, int, Any, Any, list[Any], list[Any]]:
+        """Float64 counts, value-reference arrays and typed groups of this slave's ports, once per
+        port list per library: the members of an ensemble share them (the FMU only reads them)."""
+        key = (tuple(self.input_names), tuple(self.input_types), tuple(self._input_refs),
+               tuple(self.output_names), tuple(self.output_types), tuple(self._output_refs))
+        plan = self._lib.plans.get(key)
+        if plan is None:
+            elements = self.interface.elements
+            n_in = leading_float64(self.input_types, self.input_names, elements)
+            n_out = leading_float64(self.output_types, self.output_names, elements)
+            in_vr = (c_uint * max(n_in, 1))(*self._input_refs[:n_in])
+            out_vr = (c_uint * max(n_out, 1))(*self._output_refs[:n_out])
+            in_groups = typed_groups(self._lib, self.fmi_version, self.instance_name, self.input_names,
+                                     self.input_types, self._input_refs, n_in, "Set", elements)
+            out_groups = typed_groups(self._lib, self.fmi_version, self.instance_name, self.output_names,
+                                      self.output_types, self._output_refs, n_out, "Get", elements)
+            plan = self._lib.plans[key] = (n_in, n_out, in_vr, out_vr, in_groups, out_groups)
+        return plan
 
     # ---- life cycle -----------------------------------------------------------------
     def setup(self, start_time: float, stop_time: float | None = None,
