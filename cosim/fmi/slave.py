@@ -1,9 +1,11 @@
 """FmuSlave: the hot-path adapter for FMI 2.0 and 3.0 Co-Simulation FMUs.
 
-FMPy reads the model description and loads the library; the per-call
-exchanges (``set_inputs``, ``get_outputs``) go straight to the C function
-pointers with arguments built once in :meth:`FmuSlave.bind`.  The function
-objects are fresh handles without ``argtypes`` (ctypes then skips per-argument
+FMPy reads the model description and loads the library, once per FMU per
+process (:mod:`cosim.fmi.library`: every instance of the FMU shares the loaded
+binary and one table of raw function objects; each has its own FMI instance).
+Set-up and the per-call exchanges (``set_inputs``, ``get_outputs``) go straight
+to the C function pointers with arguments built once in :meth:`FmuSlave.bind`.
+The function objects have no ``argtypes`` (ctypes then skips per-argument
 conversion); every argument passed is therefore already a ctypes object of
 the exact C type.  Stepping goes through the C stepper only
 (:class:`~cosim.fmi.stepper.FmuStepper`, fed by :meth:`FmuSlave.fast_path`);
