@@ -1,9 +1,11 @@
 """FmuSlave: the hot-path adapter for FMI 2.0 and 3.0 Co-Simulation FMUs.
 
-FMPy reads the model description and loads the library; the per-call
-exchanges (``set_inputs``, ``get_outputs``) go straight to the C function
-pointers with arguments built once in :meth:`FmuSlave.bind`.  The function
-objects are fresh handles without ``argtypes`` (ctypes then skips per-argument
+FMPy reads the model description and loads the library, once per FMU per
+process (:mod:`cosim.fmi.library`: every instance of the FMU shares the loaded
+binary and one table of raw function objects; each has its own FMI instance).
+Set-up and the per-call exchanges (``set_inputs``, ``get_outputs``) go straight
+to the C function pointers with arguments built once in :meth:`FmuSlave.bind`.
+The function objects have no ``argtypes`` (ctypes then skips per-argument
 conversion); every argument passed is therefore already a ctypes object of
 the exact C type.  Stepping goes through the C stepper only
 (:class:`~cosim.fmi.stepper.FmuStepper`, fed by :meth:`FmuSlave.fast_path`);
@@ -14,26 +16,21 @@ from __future__ import annotations
 
 import logging
 from collections.abc import Mapping
-from ctypes import POINTER, byref, c_double, c_size_t, c_uint, c_void_p
+from ctypes import byref, c_double, c_size_t, c_uint, c_void_p
 from dataclasses import dataclass
 from pathlib import Path
 from types import TracebackType
 from typing import Any
 
 import numpy as np
-from fmpy import platform, supported_platforms
-from fmpy.fmi1 import FMICallException
-from fmpy.fmi2 import FMU2Slave
-from fmpy.fmi3 import FMU3Slave
 
 from cosim.errors import ConfigError, FmiCallError, FmuError, FmuTerminated
 
-from .archive import extract_fmu
-from .description import FmuInterface, read_interface
-from .model_description import read_validated
-from .parameters import apply_parameters, check_parameters
+from .library import FmuLibrary, SetupCallFailed, shared_library
+from .opening import (_WARNED, _model_description, extracted, open_interface,  # noqa: F401 (re-exported)
+                      release_instance)
+from .parameters import set_start_values
 from .readouts import Readouts
-from .callbacks import fmi2_callbacks, fmi3_log_callback
 from .status import check_status
 from .stepper import FmuStepper, SingleFmu, TypedGroup, c_groups
 from .typed_groups import leading_float64, typed_groups
@@ -104,93 +101,6 @@ class FastPath:
             object.__setattr__(self, "n_out_f64", int(self.outputs.size))
 
 
-_DESCRIPTIONS: dict[tuple[str, bool], tuple[Any, tuple[str, ...]]] = {}
-_WARNED: set[str] = set()  # FMUs whose unported variables were named once already
-
-
-def _model_description(unzip: Path, instance_name: str, validate: bool) -> Any:
-    """FMPy's parsed model description, once per extracted FMU (the folder is named by its hash)."""
-    key = (str(unzip), validate)
-    if key not in _DESCRIPTIONS:
-        _DESCRIPTIONS[key] = read_validated(unzip / "modelDescription.xml", validate, instance_name)
-    return _DESCRIPTIONS[key][0]
-
-
-def _check_platform(path: Path, unzip: Path, instance_name: str, model_name: str) -> None:
-    # a missing binary is a configuration problem: say so at load time, naming what it has
-    found = supported_platforms(str(unzip))
-    if platform not in found:
-        has = ", ".join(p for p in found if p != "c-code") or "none"
-        raise ConfigError(f"FMU '{instance_name}' ({path.name}, {model_name}) has no binary for {platform}; "
-                          f"its platforms: {has}" + (" (it ships sources)" if "c-code" in found else ""))
-
-
-
-def open_interface(slave: Any, path: Path | str, instance_name: str, parameters: Mapping[str, Value] | None,
-                   tolerance: float | None, validate: bool, kind: str) -> Any:
-    """The load-time part both slave kinds share: extract, describe, check, set the common attributes.
-
-    Sets on ``slave``: ``path``, ``instance_name``, ``interface`` (of ``kind``), the port
-    names, types and value references, ``readouts``, ``units``, ``start_values``,
-    capabilities, ``default_step`` and the checked ``parameters``. Returns FMPy's model
-    description.
-    """
-    slave.path = Path(path)
-    slave.instance_name = instance_name
-    if not slave.path.is_file():
-        raise FmuError(f"FMU '{instance_name}': file {slave.path} not found")
-    slave._unzip = extract_fmu(slave.path)
-    md = _model_description(slave._unzip, instance_name, validate)
-    slave.interface = itf = read_interface(md, instance_name, kind)
-    _check_platform(slave.path, slave._unzip, instance_name, itf.model_name)
-    if itf.unported and str(slave._unzip) not in _WARNED:
-        _WARNED.add(str(slave._unzip))
-        log.warning("FMU '%s' (%s): not ports (String, Binary, Clock variables and arrays whose size is "
-                    "not known at load time are not), neither connected nor recorded: %s",
-                    instance_name, itf.model_name, ", ".join(itf.unported))
-    slave._own_tolerance = tolerance
-    slave.model_name = itf.model_name
-    slave.fmi_version = itf.fmi_version
-    slave.input_names = list(itf.input_names)
-    slave.output_names = list(itf.output_names)
-    slave.input_types = list(itf.input_types)
-    slave.output_types = list(itf.output_types)
-    slave._input_refs = list(itf.input_refs)
-    slave._output_refs = list(itf.output_refs)
-    slave.readouts = []  # variables read with the outputs that are no outputs
-    slave.units = dict(itf.units)
-    slave.start_values = dict(itf.start_values)
-    slave.can_rollback = itf.can_rollback
-    slave.output_feedthrough = itf.output_feedthrough
-    slave.default_step = itf.default_step
-    slave.parameters = dict(parameters or {})
-    check_parameters(itf, slave.parameters, instance_name)
-    return md
-
-
-def release_instance(slave: Any, state_handles: list[Any]) -> None:
-    """End an FMU instance as the FMI state machine allows, then unload it (both slave kinds).
-
-    Before Error: free the saved states, terminate (a failed FMU may refuse) and free the
-    instance; after Error only free the instance (that frees the states too); after Fatal,
-    or when never instantiated, make no FMI call at all and only unload the library.
-    """
-    fmu = slave._fmu
-    if slave._instantiated and slave._failed_status < 3:
-        for handle in state_handles:
-            try:
-                slave.free_state(handle)
-            except FmiCallError:
-                pass
-        try:
-            fmu.terminate()
-        except Exception as exc:  # a failed FMU may refuse; still free it
-            log.debug("FMU '%s': terminate failed: %s", slave.instance_name, exc)
-        fmu.freeInstance()
-    elif slave._instantiated and slave._failed_status == 3:
-        fmu.freeInstance()
-    else:
-        fmu.freeLibrary()
 
 class FmuSlave(Readouts):
     """One instance of a Co-Simulation FMU, stepped through raw ctypes calls.
@@ -227,16 +137,13 @@ class FmuSlave(Readouts):
                  validate: bool = True) -> None:
         md = open_interface(self, path, instance_name, parameters, tolerance, validate, "co_simulation")
         itf = self.interface
-        cls = FMU2Slave if self.fmi_version == "2.0" else FMU3Slave
-        try:
-            self._fmu = cls(guid=itf.token, unzipDirectory=str(self._unzip),
-                            modelIdentifier=itf.model_identifier, instanceName=instance_name)
-        except Exception as exc:  # FMPy raises bare Exception for load failures
-            raise FmuError(f"FMU '{instance_name}': cannot load library: {exc}") from exc
+        #: the FMU declares canBeInstantiatedOnlyOncePerProcess (then one instance per process)
+        self.once_per_process = bool(getattr(md.coSimulation, "canBeInstantiatedOnlyOncePerProcess", False))
+        # one loaded binary and function table per FMU per process (FMPy's wrappers cost ms)
+        self._lib: FmuLibrary = shared_library(self._unzip, itf, self.once_per_process, instance_name)
         self._is3 = self.fmi_version == "3.0"
         p = "fmi3" if self._is3 else "fmi2"
-        dll = self._fmu.dll
-        # Fresh function objects (dll[name]) so FMPy's argtypes stay untouched.
+        dll = self._lib  # raw function objects without argtypes, shared by the instances
         self._set_fn = dll[f"{p}SetFloat64" if self._is3 else "fmi2SetReal"]
         self._get_fn = dll[f"{p}GetFloat64" if self._is3 else "fmi2GetReal"]
         self._step_fn = dll[f"{p}DoStep"]
@@ -288,19 +195,12 @@ class FmuSlave(Readouts):
         self._inputs, self._outputs = inputs, outputs
         self._own_stepper = None
         self._single = None
-        elements = self.interface.elements
-        n_in = leading_float64(self.input_types, self.input_names, elements)
-        n_out = leading_float64(self.output_types, self.output_names, elements)
-        in_vr = (c_uint * max(n_in, 1))(*self._input_refs[:n_in])
-        out_vr = (c_uint * max(n_out, 1))(*self._output_refs[:n_out])
-        self._in_groups = typed_groups(self._fmu.dll, self.fmi_version, self.instance_name, self.input_names,
-                                       self.input_types, self._input_refs, n_in, "Set", elements)
-        self._out_groups = typed_groups(self._fmu.dll, self.fmi_version, self.instance_name, self.output_names,
-                                        self.output_types, self._output_refs, n_out, "Get", elements)
+        n_in, n_out, in_vr, out_vr, self._in_groups, self._out_groups = self._plan()
         self._c_in_groups, keep_in = c_groups(self._in_groups)
         self._c_out_groups, keep_out = c_groups(self._out_groups)
-        in_ptr = inputs.ctypes.data_as(POINTER(c_double))
-        out_ptr = outputs.ctypes.data_as(POINTER(c_double))
+        # the buffers' addresses (the arrays are kept in _inputs/_outputs)
+        in_ptr = c_void_p(inputs.__array_interface__["data"][0])
+        out_ptr = c_void_p(outputs.__array_interface__["data"][0])
         self._keep = [in_vr, out_vr, in_ptr, out_ptr, keep_in, keep_out]
         self._n_f64 = (n_in, n_out)
         if self._is3:
@@ -309,6 +209,25 @@ class FmuSlave(Readouts):
         else:
             self._set_args = (self._c, in_vr, c_size_t(n_in), in_ptr)
             self._get_args = (self._c, out_vr, c_size_t(n_out), out_ptr)
+
+    def _plan(self) -> tuple[int, int, Any, Any, list[Any], list[Any]]:
+        """Float64 counts, value-reference arrays and typed groups of this slave's ports, once per
+        port list per library: the members of an ensemble share them (the FMU only reads them)."""
+        key = (tuple(self.input_names), tuple(self.input_types), tuple(self._input_refs),
+               tuple(self.output_names), tuple(self.output_types), tuple(self._output_refs))
+        plan = self._lib.plans.get(key)
+        if plan is None:
+            elements = self.interface.elements
+            n_in = leading_float64(self.input_types, self.input_names, elements)
+            n_out = leading_float64(self.output_types, self.output_names, elements)
+            in_vr = (c_uint * max(n_in, 1))(*self._input_refs[:n_in])
+            out_vr = (c_uint * max(n_out, 1))(*self._output_refs[:n_out])
+            in_groups = typed_groups(self._lib, self.fmi_version, self.instance_name, self.input_names,
+                                     self.input_types, self._input_refs, n_in, "Set", elements)
+            out_groups = typed_groups(self._lib, self.fmi_version, self.instance_name, self.output_names,
+                                      self.output_types, self._output_refs, n_out, "Get", elements)
+            plan = self._lib.plans[key] = (n_in, n_out, in_vr, out_vr, in_groups, out_groups)
+        return plan
 
     # ---- life cycle -----------------------------------------------------------------
     def setup(self, start_time: float, stop_time: float | None = None,
@@ -329,40 +248,39 @@ class FmuSlave(Readouts):
             tolerance if tolerance is not None else self.interface.default_tolerance)
         if self._inputs is None:
             raise FmuError(f"FMU '{self.instance_name}': bind() must be called before setup()")
-        fmu = self._fmu
+        lib, c = self._lib, self._c
         self._own_stepper = None
+        self._loaded = True
         try:
+            self._c.value = lib.instantiate(self.instance_name, self._once_message())
+            self._instantiated = True
+            start = float(start_time)
             if self._is3:
-                self._log3 = fmi3_log_callback(self.instance_name)
-                fmu.instantiate(logMessage=self._log3)
-                self._instantiated = True
-                self._c.value = fmu.component
-                apply_parameters(fmu, self.interface, self.parameters)
-                fmu.enterInitializationMode(tolerance=tol, startTime=start_time,
-                                            stopTime=stop_time)
+                set_start_values(lib, c, self.interface, self.parameters)
+                lib.enter_initialization(c, tol, start, stop_time)
             else:
-                self._callbacks = fmi2_callbacks(self.instance_name)
-                fmu.instantiate(callbacks=self._callbacks)
-                self._instantiated = True
-                self._c.value = fmu.component
-                fmu.setupExperiment(tolerance=tol, startTime=start_time, stopTime=stop_time)
-                apply_parameters(fmu, self.interface, self.parameters)
-                fmu.enterInitializationMode()
-            self._set_time(float(start_time))
+                lib.initialize(c, tol, start, stop_time)
+                set_start_values(lib, c, self.interface, self.parameters)
+                lib.enter_initialization(c, tol, start, stop_time)
+            self._set_time(start)
             if self._in_groups or self._out_groups:
                 self._single = SingleFmu(self.fast_path())
             if self.input_names:
                 self.set_inputs()
-            fmu.exitInitializationMode()
-        except FMICallException as exc:
-            status = int(getattr(exc, "status", 3))
-            self._note(status)
-            raise FmiCallError(self.instance_name, exc.function, float(start_time), status) from exc
-        except (ConfigError, FmiCallError):
+            lib.exit_initialization(c)
+        except SetupCallFailed as exc:
+            self._note(exc.status)
+            raise FmiCallError(self.instance_name, exc.function, float(start_time), exc.status) from exc
+        except (ConfigError, FmuError):
             raise
-        except Exception as exc:  # FMPy's instantiate raises bare Exception
+        except Exception as exc:  # e.g. a value ctypes cannot convert
             raise FmuError(f"FMU '{self.instance_name}': setup failed: {exc}") from exc
         self.get_outputs()
+
+    def _once_message(self) -> str:
+        return (f"FMU '{self.instance_name}' ({self.model_name}) declares canBeInstantiatedOnlyOncePerProcess "
+                f"and was already instantiated in this process; its runs need a process each "
+                f"(the ensemble path and the local executor give them one)")
 
     def _status(self, status: int, function: str, time: float) -> None:
         self._note(status)
@@ -396,13 +314,13 @@ class FmuSlave(Readouts):
         try:
             from fmpy.fmi2 import fmi2LastSuccessfulTime, fmi2Terminated
 
-            if not self._fmu.getBooleanStatus(fmi2Terminated):
+            if not self._lib.fmi2_status(self._c, fmi2Terminated, real=False):
                 return None
             try:
-                last = float(self._fmu.getRealStatus(fmi2LastSuccessfulTime))
-            except FMICallException:  # optional for the FMU; the request stands without it
+                last = float(self._lib.fmi2_status(self._c, fmi2LastSuccessfulTime, real=True))
+            except SetupCallFailed:  # optional for the FMU; the request stands without it
                 last = float("nan")
-        except FMICallException:  # fmi2GetBooleanStatus not supported: a plain Discard
+        except SetupCallFailed:  # fmi2GetBooleanStatus not supported: a plain Discard
             return None
         return FmuTerminated(self.instance_name, "fmi2DoStep Discard with fmi2Terminated", exc.time, last)
 
@@ -465,9 +383,24 @@ class FmuSlave(Readouts):
                         tuple(g for g, *_ in self._out_groups), self._c_in_groups, self._c_out_groups)
 
     @property
+    def instantiated_in_process(self) -> bool:
+        """True when an instance of this FMU was made in this process already (by any slave)."""
+        return self._lib.instantiated > 0
+
+    @property
     def time(self) -> float:
         """Time in s the FMU has reached (end of the last step, as far as this adapter knows)."""
         return self._t.value + self._h.value
+
+    def share_time_cells(self, cells: np.ndarray, row: int) -> None:
+        """Keep this adapter's record of the last step [t, t + h] in ``cells[row]`` (float64,
+        shape (rows, 2), C-contiguous), so an ensemble stepper writes every instance's record
+        into one contiguous array instead of cells scattered over the heap. Call before
+        :meth:`fast_path` (its cells are the ones the stepper writes)."""
+        t, h = self._t.value, self._h.value
+        self._t = c_double.from_buffer(cells, 16 * row)
+        self._h = c_double.from_buffer(cells, 16 * row + 8)
+        self._t.value, self._h.value = t, h
 
     def _set_time(self, t: float) -> None:
         self._t.value = t
@@ -514,11 +447,27 @@ class FmuSlave(Readouts):
             self._status(status, "fmi3FreeFMUState" if self._is3 else "fmi2FreeFMUstate", self.time)
 
     def terminate(self) -> None:
-        """Terminate, free the instance and unload the library; idempotent."""
+        """Terminate and free the instance; idempotent.
+
+        The FMI state machine is respected as in :func:`release_instance`; the library
+        stays loaded for the other instances of this process (see :mod:`cosim.fmi.library`).
+        """
         if not self._loaded:
             return
         try:
-            release_instance(self, [entry[0] for entry in self._states.values()])
+            if self._instantiated and self._failed_status < 3:
+                for handle in [entry[0] for entry in self._states.values()]:
+                    try:
+                        self.free_state(handle)
+                    except FmiCallError:
+                        pass
+                try:
+                    self._lib.terminate(self._c)
+                except SetupCallFailed as exc:  # a failed FMU may refuse; still free it
+                    log.debug("FMU '%s': terminate failed: %s", self.instance_name, exc)
+                self._lib.free_instance(self._c)
+            elif self._instantiated and self._failed_status == 3:
+                self._lib.free_instance(self._c)
         finally:
             self._own_stepper = None
             self._single = None

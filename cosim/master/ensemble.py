@@ -41,7 +41,7 @@ from cosim.blocks.base import Block
 from cosim.errors import CosimError, SimulationError
 from cosim.fmi import EnsembleStepper, FmuStepper
 from cosim.master.bus import Bus, layout
-from cosim.master.ensemble_parts import (EnsembleProbe, EnsembleStates, StateRow, bind_member_axis,
+from cosim.master.ensemble_parts import (EnsembleProbe, EnsembleStates, Recording, StateRow, bind_member_axis,
                                          same_parameters)
 from cosim.master.ensemble_locate import GroupLocator, can_group
 from cosim.master.events import EventLocator
@@ -409,9 +409,8 @@ class EnsembleMaster:
         rows = list(range(0, N + 1, max(1, exp.record_every)))
         if rows[-1] != N:
             rows.append(N)
-        idx = self.rec_idx
-        rec = np.empty((len(rows), self.n, idx.size))
-        values = self.values
+        rec = Recording(self.values, self.rec_idx, len(rows))
+        record = rec.record
         out_ops = self._ops("outputs")
         upd_ops = self._ops("updates")
         self.gathers = self._gathers("advance_gathers")
@@ -441,7 +440,7 @@ class EnsembleMaster:
                     if mult == 1 or k % mult == 0:
                         call(label, calls, vec, t)
                 if k == next_rec:
-                    np.take(values, idx, axis=1, out=rec[r])
+                    record()
                     r += 1
                     next_rec = rows[r] if r < len(rows) else -1
                 if k == N:
@@ -475,21 +474,24 @@ class EnsembleMaster:
             quiet.__exit__(None, None, None)
             for m in range(self.n):
                 self._terminate_member(m)
+        table = rec.table()
         times = t0 + np.array(rows) * H
         return [MemberResult(None, self.errors[m]) if m in self.errors else
-                self._ended_result(m, rows, rec) if m in self._ended else
+                self._ended_result(m, rows, table) if m in self._ended else
                 MemberResult(SimulationResult(times.copy(), list(self.rec_names),
-                                              np.ascontiguousarray(rec[:, m, :]), list(self.events[m]),
+                                              table[m], list(self.events[m]),
                                               t0 + N * H, self._end_lists[m][0][2] if self._end_lists[m]
                                               else "stop_time", self.rec_dtypes))
                 for m in range(self.n)]
 
     def _ended_result(self, m: int, rows: list[int], rec: np.ndarray) -> MemberResult:
-        """Member m's result when it ended early: the rows up to its end point, and that point."""
+        """Member m's result when it ended early: the rows up to its end point, and that point.
+
+        ``rec`` is the member-major table, shape (N, rows, columns)."""
         end_k, reason, last = self._ended[m]
         t0, H = self.exp.start, self.exp.step
         r = sum(1 for g in rows if g <= end_k)
-        grid, table = rows[:r], rec[:r, m, :]
+        grid, table = rows[:r], rec[m, :r, :]
         if not grid or grid[-1] != end_k:
             grid = grid + [end_k]
             table = np.vstack([table, last[None, :]])
