@@ -10,7 +10,16 @@ all in the same run so the ratios compare like with like:
 
 Target (issue 12): the one-run ``cosim run`` within 1.5x ``fmpy simulate``.
 
-usage: python benchmarks/startup.py [--json] [--repeat N]
+Conditions: every command runs once untimed first (FMU cache, byte code), and the timed
+processes may write byte code even where ``PYTHONDONTWRITEBYTECODE`` is set here: an
+installed cosim has its ``.pyc`` files as FMPy has (pip compiles them), and compiling
+cosim's ~110 modules on every start (about 0.5 s) is not what a user waits for.
+``--keep-env`` times the processes in this shell's environment as it is.
+
+``--breakdown`` adds, for the one-run ``cosim run`` (best of ``--repeat``), the seconds
+from launch to the first step (``Master.run`` entered in the worker) and to the last.
+
+usage: python benchmarks/startup.py [--json] [--repeat N] [--imports] [--breakdown] [--repo DIR]
 """
 
 from __future__ import annotations
@@ -41,16 +50,83 @@ def _bin(name: str) -> str:
     return str(here) if here.exists() else name
 
 
-def _time(cmd: list[str], repeat: int, repo: Path = REPO) -> float:
-    best = float("inf")
+# run as `python -c`: times Master.run (entered in the forked worker) against the launch
+# time the benchmark passes, then runs the cosim CLI as `python -m cosim.cli.main` would
+_PROBE = """
+import os, sys, time, importlib.abc, importlib.machinery
+T0, OUT = float(os.environ["COSIM_BENCH_T0"]), os.environ["COSIM_BENCH_OUT"]
+
+def _patch(mod):
+    run = mod.Master.run
+    def timed(self):
+        first = time.time() - T0
+        try:
+            return run(self)
+        finally:
+            with open(OUT, "a") as fh:
+                fh.write(f"{first} {time.time() - T0}\\n")
+    mod.Master.run = timed
+
+class _Hook(importlib.abc.MetaPathFinder):
+    def find_spec(self, name, path, target=None):
+        if name != "cosim.master.algorithm":
+            return None
+        sys.meta_path.remove(self)
+        spec = importlib.machinery.PathFinder.find_spec(name, path)
+        load = spec.loader.exec_module
+        def exec_module(module):
+            load(module)
+            _patch(module)
+        spec.loader.exec_module = exec_module
+        return spec
+
+sys.meta_path.insert(0, _Hook())
+sys.argv[0] = "cosim"
+from cosim.cli.main import main
+main()
+"""
+
+
+def _env(repo: Path, keep_env: bool) -> dict[str, str]:
     env = dict(os.environ, PYTHONPATH=str(repo) + os.pathsep + os.environ.get("PYTHONPATH", ""))
-    for _ in range(repeat):
+    if not keep_env:
+        env.pop("PYTHONDONTWRITEBYTECODE", None)
+    return env
+
+
+def _time(cmd: list[str], repeat: int, repo: Path = REPO, keep_env: bool = False) -> float:
+    best = float("inf")
+    env = _env(repo, keep_env)
+    for i in range(repeat + 1):  # the first one untimed: byte code, FMU cache
         t0 = time.perf_counter()
         proc = subprocess.run(cmd, cwd=repo, capture_output=True, text=True, env=env)
         dt = time.perf_counter() - t0
         if proc.returncode != 0:
             raise SystemExit(f"{' '.join(cmd)} failed ({proc.returncode}):\n{proc.stderr[-2000:]}")
-        best = min(best, dt)
+        if i:
+            best = min(best, dt)
+    return best
+
+
+def _first_step(args: list[str], repeat: int, repo: Path, keep_env: bool) -> tuple[float, float, float]:
+    """(to the first step, to the last, to exit) in s for ``cosim ARGS``: the run with the
+    shortest whole time of ``repeat``."""
+    best = (float("inf"),) * 3
+    with tempfile.TemporaryDirectory(prefix="cosim-startup-probe-") as tmp:
+        out = os.path.join(tmp, "steps.txt")
+        for _ in range(repeat):
+            if os.path.exists(out):
+                os.unlink(out)
+            t0 = time.time()
+            env = dict(_env(repo, keep_env), COSIM_BENCH_T0=repr(t0), COSIM_BENCH_OUT=out)
+            proc = subprocess.run([sys.executable, "-c", _PROBE, *args], cwd=repo, capture_output=True,
+                                  text=True, env=env)
+            total = time.time() - t0
+            if proc.returncode != 0:
+                raise SystemExit(f"probe of cosim {' '.join(args)} failed ({proc.returncode}):\n{proc.stderr[-2000:]}")
+            first, last = (float(x) for x in open(out).read().split()[:2])
+            if total < best[2]:
+                best = (first, last, total)
     return best
 
 
@@ -60,6 +136,10 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--imports", action="store_true", help="also time `import X` of the heavy packages")
     ap.add_argument("--repo", type=Path, default=REPO, help="checkout whose cosim is timed")
+    ap.add_argument("--breakdown", action="store_true",
+                    help="also time launch -> first step -> last step of the one-run `cosim run`")
+    ap.add_argument("--keep-env", action="store_true",
+                    help="time in this environment as it is (PYTHONDONTWRITEBYTECODE included)")
     args = ap.parse_args()
     repo = args.repo.resolve()
     pipeline = repo / "pipelines" / "msd-lqr.yaml"
@@ -76,9 +156,14 @@ def main() -> None:
             "fmpy simulate": [_bin("fmpy"), "simulate", fmu, "--stop-time", str(STOP),
                               "--output-interval", str(STEP), "--output-file", os.path.join(out, "fmpy.csv")],
         }
-        times = {name: _time(cmd, args.repeat, repo) for name, cmd in cmds.items()}
+        times = {name: _time(cmd, args.repeat, repo, args.keep_env) for name, cmd in cmds.items()}
+        if args.breakdown:
+            first, last, total = _first_step(["run", str(pipeline), "--force", "--no-report", "--out", out],
+                                             args.repeat, repo, args.keep_env)
+            times.update({"  run: launch -> first step": first, "  run: launch -> last step": last,
+                          "  run: launch -> exit": total})
     if args.imports:
-        times.update({f"import {m}": _time([sys.executable, "-c", f"import {m}"], args.repeat)
+        times.update({f"import {m}": _time([sys.executable, "-c", f"import {m}"], args.repeat, repo, args.keep_env)
                       for m in IMPORTS})
     base = times["fmpy simulate"]
     result = {"seconds": times, "ratio_to_fmpy_simulate": {k: v / base for k, v in times.items()},

@@ -71,6 +71,10 @@ class StateFeedback(Block):
 
     kind = "controller.state_feedback"
     vectorised = True
+    #: what the LQR design imports (about 0.5 s), for a worker forked ahead of the run to import
+    #: beside the checks (:func:`cosim.pipeline.engine.block_imports`); not at module import,
+    #: which every block lookup does
+    preload_modules = ("scipy.linalg",)
     params = (
         Param("A", "matrix", None, "continuous-time plant matrix A (n x n), for LQR design"),
         Param("B", "matrix", None, "input matrix B (n x m)"),

@@ -69,12 +69,12 @@ def prepare(path: str | Path | PipelineSpec, sets: list[str] | Overrides | None 
 
 def _load_checked(path: str | Path | PipelineSpec, sets: list[str] | Overrides | None,
                   variants: list[str] | None, base_dir: str | Path | None,
-                  max_runs: int, on_counted: Callable[[int], None] | None = None,
+                  max_runs: int, on_counted: Callable[[int, PipelineSpec], None] | None = None,
                   ) -> tuple[PipelineSpec, list[RunSpec], tuple[int, list[str]]]:
     """:func:`prepare`, the number of distinct systems it built and the FMU inputs left unconnected.
 
-    ``on_counted(n)`` is called with the number of runs once it is known, before the FMUs
-    are built and the systems instantiated (the slow part of the checks).
+    ``on_counted(n, spec)`` is called with the number of runs once it is known, before the
+    FMUs are built and the systems instantiated (the slow part of the checks).
     """
     overrides = Overrides.parse(sets)
     pos: dict[tuple, Pos] = {}
@@ -92,7 +92,7 @@ def _load_checked(path: str | Path | PipelineSpec, sets: list[str] | Overrides |
     placer = Placer(spec, pos, file, overrides)
     check_spec(spec, placer, max_runs)
     if on_counted is not None:
-        on_counted(count_runs(spec)[0])
+        on_counted(count_runs(spec)[0], spec)
     fmus = resolve_fmus(spec, path.resolve().parent, placer)
     runs = _expand(spec, path, overrides, fmus, placer)
     systems = check_runs(spec, runs, fmus, placer)
@@ -198,14 +198,28 @@ def run_pipeline(path: str | Path | PipelineSpec, out: str | Path, sets: list[st
     Runs finished before an interruption (``KeyboardInterrupt`` or any error) are stored
     and consolidated before the exception propagates; the summary is then incomplete.
     """
+    # e.g. start worker processes while this process checks the pipeline (one run: its worker)
+    warm_up = getattr(executor, "warm_up", None)
+    try:
+        return _run(path, out, sets, force, executor, on_result, verbose, on_start, variants, base_dir,
+                    max_runs, on_notice, warm_up)
+    finally:  # e.g. a ConfigError: a worker that warm_up forked ahead gets no run
+        cancel = getattr(executor, "cancel_warm_up", None)
+        if cancel is not None:
+            cancel()
+
+
+def _run(path: str | Path | PipelineSpec, out: str | Path, sets: list[str] | Overrides | None, force: bool,
+         executor: Callable[..., Any] | None, on_result: Callable[[RunOutcome], None] | None, verbose: bool,
+         on_start: Callable[[PipelineRun, int], None] | None, variants: list[str] | None,
+         base_dir: str | Path | None, max_runs: int, on_notice: Callable[[str], None] | None,
+         warm_up: Callable[..., None] | None) -> PipelineRun:
     from cosim.pipeline.execute import execute_run, metric_specs
     from cosim.results import ResultStore, write_json
-    from cosim.results.reader import SignalsUnreadable, signals_problem
 
     t0 = time.perf_counter()
-    # e.g. start worker processes while this process checks the pipeline (or none for one run)
-    warm_up = getattr(executor, "warm_up", None)
-    spec, runs, _ = _load_checked(path, sets, variants, base_dir, max_runs, on_counted=warm_up)
+    spec, runs, _ = _load_checked(path, sets, variants, base_dir, max_runs,
+                                  on_counted=_warm_up_call(warm_up) if warm_up is not None else None)
     writable_folder(Path(out) / spec.name)
     in_memory = isinstance(path, PipelineSpec)
     folder = Path(base_dir if base_dir is not None else Path.cwd()) if in_memory else Path(path).resolve().parent
@@ -220,9 +234,13 @@ def run_pipeline(path: str | Path | PipelineSpec, out: str | Path, sets: list[st
             store.discard_run(r.run_id)
         stored = store.run_done(r.run_id)
         if stored is None and r.run_id in store.damaged:  # its signals file does not read back
+            from cosim.results.reader import signals_problem
+
             notice(f"run {r.run_id}: stored signals unreadable "
                    f"({signals_problem(store.root, r.run_id) or 'unreadable'}), recomputing")
         if stored is not None and stored.record.ok:
+            from cosim.results.reader import SignalsUnreadable
+
             try:
                 rec = _refresh_metrics(store, stored, metrics, r.variant)
             except SignalsUnreadable as exc:  # the footer read, the data did not
@@ -275,6 +293,46 @@ def run_pipeline(path: str | Path | PipelineSpec, out: str | Path, sets: list[st
         consolidate()
         summary.wall_s = time.perf_counter() - t0
     return summary
+
+
+def _warm_up_call(warm_up: Callable[..., None]) -> Callable[[int, PipelineSpec], None]:
+    """``warm_up(n)``, with the modules the blocks of ``spec`` import for an executor that
+    takes them (``preload``: a worker forked ahead of a single run imports them early)."""
+    import inspect
+
+    try:
+        takes = "preload" in inspect.signature(warm_up).parameters
+    except (TypeError, ValueError):
+        takes = False
+
+    def call(n: int, spec: PipelineSpec) -> None:
+        if takes:
+            warm_up(n, preload=block_imports(spec) if n == 1 else ())
+        else:
+            warm_up(n)
+    return call
+
+
+def block_imports(spec: PipelineSpec) -> tuple[str, ...]:
+    """Modules that building the blocks of ``spec`` imports beyond their own modules (a
+    block class's ``preload_modules``, e.g. SciPy for the LQR design): registered kinds only,
+    and nothing raised: an unknown kind is reported by the checks, in their order."""
+    from cosim.blocks import block_class
+    from cosim.pipeline.model import BlockComponentSpec
+
+    comps = list(spec.system.components.values()) if spec.system else []
+    for v in spec.variants.values():
+        comps += [c for c in v.components.values() if c is not None]
+    found: dict[str, None] = {}
+    for c in comps:
+        if not isinstance(c, BlockComponentSpec) or ":" in c.block:
+            continue
+        try:
+            cls = block_class(c.block)
+        except Exception:  # noqa: BLE001 - the checks report it, at its place
+            continue
+        found.update(dict.fromkeys(getattr(cls, "preload_modules", ())))
+    return tuple(found)
 
 
 def _to_stderr(message: str) -> None:

@@ -8,9 +8,7 @@ import traceback
 from dataclasses import dataclass
 from datetime import datetime, timezone
 from pathlib import Path
-from typing import Any, Callable
-
-import pandas as pd
+from typing import TYPE_CHECKING, Any, Callable
 
 import cosim
 from cosim.errors import CosimError
@@ -21,6 +19,9 @@ from cosim.pipeline.model import MetricConfig, SystemSpec
 from cosim.pipeline.runs import RunSpec
 from cosim.system import System
 from cosim.results import RunRecord, StoredRun, encode_signals, table_columns
+
+if TYPE_CHECKING:  # pandas loads where a run's tables are made (in the worker): the parent
+    import pandas as pd  # of a one-run pipeline dispatches the run before importing it
 
 
 @dataclass(frozen=True)

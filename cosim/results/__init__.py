@@ -1,13 +1,27 @@
 """Parquet result datasets: written atomically (:mod:`.store`), read back (:mod:`.reader`)."""
 
-from cosim.results.reader import (ResultFolder, ResultsMissing, SignalsMissing, is_result_dir, read_signals,
-                                  read_table)
+from __future__ import annotations
+
+from typing import Any
+
 from cosim.results.records import Columns, RunRecord, StoredRun
 from cosim.results.store import (EVENT_COLUMNS, METRIC_COLUMNS, RUN_COLUMNS, ResultStore, encode_signals,
-                                 table_columns,
-                                 write_json, write_parquet)
+                                 load_writer, table_columns, write_json, write_parquet)
+
+# the reader imports pandas and pyarrow (about 0.5 s): loaded on first use of its names, so
+# that writing run.json and pipeline.json before a run is dispatched needs neither
+_READER = ("ResultFolder", "ResultsMissing", "SignalsMissing", "is_result_dir", "read_signals", "read_table")
+
+
+def __getattr__(name: str) -> Any:
+    if name in _READER:
+        from cosim.results import reader
+
+        return getattr(reader, name)
+    raise AttributeError(f"module 'cosim.results' has no attribute {name!r}")
+
 
 __all__ = ["Columns", "EVENT_COLUMNS", "METRIC_COLUMNS", "RUN_COLUMNS", "ResultFolder", "ResultStore",
            "ResultsMissing", "RunRecord", "SignalsMissing", "StoredRun", "encode_signals", "is_result_dir",
-           "read_signals", "read_table", "table_columns",
+           "load_writer", "read_signals", "read_table", "table_columns",
            "write_json", "write_parquet"]

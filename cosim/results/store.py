@@ -20,13 +20,23 @@ import json
 import os
 import tempfile
 from pathlib import Path
-from typing import Any, Iterable
-
-import pandas as pd
-import pyarrow as pa
-import pyarrow.parquet as pq
+from typing import TYPE_CHECKING, Any, Iterable
 
 from cosim.results.records import RUN_COLUMNS, Columns, StoredRun
+
+if TYPE_CHECKING:
+    import pandas as pd
+
+# pandas and pyarrow (about 0.5 s to import) load where a table is written or read: a
+# one-run `cosim run` hands its run to the worker first and imports them while it runs,
+# and what the store does before (run.json, pipeline.json, discarding) needs neither.
+
+
+def load_writer() -> None:
+    """Import what writing and consolidating tables needs (pandas, pyarrow.parquet), e.g.
+    while a worker process runs, so that the first write does not wait for it."""
+    import pandas  # noqa: F401
+    import pyarrow.parquet  # noqa: F401
 
 EVENT_COLUMNS = ["run_id", "time", "component", "kind", "value", "localized"]
 METRIC_COLUMNS = ["run_id", "variant", "metric", "value"]
@@ -49,6 +59,9 @@ def _atomic(path: Path, write) -> None:
 
 def write_parquet(df: pd.DataFrame, path: Path) -> None:
     """Write ``df`` to ``path`` atomically (no index)."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
     table = pa.Table.from_pandas(df, preserve_index=False)
     _atomic(path, lambda tmp: pq.write_table(table, tmp))
 
@@ -70,6 +83,9 @@ def table_columns(df: pd.DataFrame | None) -> dict[str, list[Any]] | None:
 
 def encode_signals(df: pd.DataFrame) -> bytes:
     """The Parquet file of a signals table, as bytes (what :meth:`ResultStore.write_run` writes)."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
     sink = pa.BufferOutputStream()
     pq.write_table(pa.Table.from_pandas(df, preserve_index=False), sink)
     return sink.getvalue().to_pybytes()
@@ -92,10 +108,14 @@ _DTYPES = {"time": "float64", "value": "float64", "localized": "bool", "wall_s":
 
 
 def _frame(cols: dict[str, list[Any]]) -> pd.DataFrame:
+    import pandas as pd
+
     return pd.DataFrame({c: pd.Series(v, dtype=_DTYPES.get(c, "object")) for c, v in cols.items()})
 
 
 def _empty(columns: list[str]) -> pd.DataFrame:
+    import pandas as pd
+
     return pd.DataFrame({c: pd.Series(dtype=_DTYPES.get(c, "object")) for c in columns})
 
 
@@ -122,6 +142,8 @@ class ResultStore:
         except (OSError, ValueError, TypeError, KeyError):
             return None
         if StoredRun.is_legacy_without_tables(doc):  # its tables are Parquet parts beside it
+            import pandas as pd
+
             tables = {}
             for name in ("events", "metrics"):
                 part = self.parts / run_id / f"{name}.parquet"
@@ -136,6 +158,11 @@ class ResultStore:
         """The run's signals file is a whole Parquet file (its footer reads back); a file
         truncated by a full disk or a copy cut short fails here, at a few µs per run."""
         path = self.root / "signals" / f"{run_id}.parquet"
+        if not path.is_file():
+            return False
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+
         try:
             pq.read_metadata(path)
         except FileNotFoundError:
@@ -209,6 +236,8 @@ class ResultStore:
             if cols and "variant" in label:
                 cols = {**cols, "variant": [label["variant"]] * len(cols.get("run_id", []))}
             _extend(metrics, cols)
+        import pandas as pd
+
         ev, me = _frame(events), _frame(metrics)
         write_parquet(ev, self.root / "events.parquet")
         write_parquet(me, self.root / "metrics.parquet")

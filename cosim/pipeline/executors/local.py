@@ -23,6 +23,7 @@ The parent is the only writer of results (``on_outcome`` runs in the parent).
 
 from __future__ import annotations
 
+import importlib
 import multiprocessing as mp
 import os
 import pickle
@@ -42,13 +43,21 @@ from cosim.pipeline.execute import RunOutcome, failed_outcome
 from cosim.pipeline.executors.batching import DispatchError, batch_size, batches, picklable
 from cosim.pipeline.executors.watchdog import default_limit, die_with_parent, run_limit, timeout_error
 from cosim.pipeline.runs import RunSpec
+from cosim.results import load_writer
 
 _STOP = b""
 _PRELOAD = ["cosim.pipeline.executors.preload"]
+#: what every run's worker imports to run, tabulate and encode (the blocks come on top):
+#: a worker forked ahead of a single run imports them beside the parent's checks
+RUN_MODULES = ("pandas", "pyarrow.parquet", "cosim.pipeline.ensemble", "cosim.metrics.table")
 
 
-def _worker_main(conn: Connection, init: bytes, cell: Any) -> None:
-    """Worker loop: receive a pickled batch, send ``(index, outcome)`` per run; b"" stops."""
+def _worker_main(conn: Connection, init: bytes | None, cell: Any, preload: Sequence[str] = ()) -> None:
+    """Worker loop: receive a pickled batch, send ``(index, outcome)`` per run; b"" stops.
+
+    ``preload``: modules imported first (a worker forked ahead of its run imports them
+    while the parent checks the pipeline); ``init`` None: it is the first message.
+    """
     # Ctrl-C reaches the whole process group: the parent decides, the workers ignore it;
     # SIGTERM (from the parent) ends a worker at once, also inside an FMU call
     signal.signal(signal.SIGINT, signal.SIG_IGN)
@@ -56,6 +65,18 @@ def _worker_main(conn: Connection, init: bytes, cell: Any) -> None:
     die_with_parent()
     progress.attach(cell)
     here = progress.cell()
+    for name in preload:
+        try:
+            importlib.import_module(name)
+        except Exception:  # noqa: BLE001 - only a head start: the run imports it again and says why
+            pass
+    if init is None:
+        try:
+            init = conn.recv_bytes()
+        except (EOFError, OSError):  # the parent is gone, or had nothing for it
+            return
+        if init == _STOP:
+            return
     metrics, verbose, ensemble = pickle.loads(init)
     while True:
         try:
@@ -127,11 +148,14 @@ def _worker_environment() -> Iterator[None]:
 class _Worker:
     """One worker process and the batch it is executing."""
 
-    def __init__(self, ctx: mp.context.BaseContext, init: bytes) -> None:
+    def __init__(self, ctx: mp.context.BaseContext, init: bytes | None, preload: Sequence[str] = ()) -> None:
         parent, child = ctx.Pipe(duplex=True)
         self.cell = ctx.RawArray("d", progress.SIZE)
-        self.process = ctx.Process(target=_worker_main, args=(child, init, self.cell), daemon=True,
-                                   name="cosim-worker")
+        self.process = ctx.Process(target=_worker_main, args=(child, init, self.cell, tuple(preload)),
+                                   daemon=True, name="cosim-worker")
+        # a forked child inherits unflushed output and would write it again at its exit
+        sys.stdout.flush()
+        sys.stderr.flush()
         with _worker_environment():  # the forkserver starts with the first worker
             self.process.start()
         child.close()
@@ -219,16 +243,29 @@ class LocalExecutor:
         self.run_timeout = run_timeout
         #: CPU seconds used by the workers that exited normally (not the ones that died)
         self.worker_cpu_s = 0.0
+        self._ahead: _Worker | None = None  # the worker forked by warm_up(1), until it is used
 
-    def warm_up(self, n_runs: int | None = None) -> None:
-        """Start the fork server now: it imports numpy, FMPy, the blocks... while the
-        caller checks the pipeline, instead of when the first worker is needed.
+    def cancel_warm_up(self) -> None:
+        """End the worker that :meth:`warm_up` forked ahead, if no run has taken it."""
+        ahead, self._ahead = self._ahead, None
+        if ahead is not None:  # it has only imported: nothing to wait for
+            ahead.kill(now=True)
 
-        Not for a pipeline of ``n_runs`` <= 1: its one run is forked from this process,
-        and a fork server importing everything beside it would only take a core from
-        this process's own start-up.
+    def warm_up(self, n_runs: int | None = None, preload: Sequence[str] = ()) -> None:
+        """Start the workers' imports now, while the caller checks the pipeline, instead of
+        when the first worker is needed.
+
+        More than one run (or ``n_runs`` None): start the fork server (it imports numpy,
+        FMPy, the blocks...). One run: fork its single worker from this process now; it
+        imports :data:`RUN_MODULES` and ``preload`` (the modules the run's blocks import,
+        e.g. SciPy for an LQR design) on the other core, then waits for the run (never
+        stepped before the checks have passed: it is sent only then). :meth:`cancel_warm_up`
+        ends it if no run comes.
         """
         if n_runs is not None and n_runs <= 1:
+            self.cancel_warm_up()
+            if n_runs == 1 and sys.platform.startswith("linux"):
+                self._ahead = _Worker(_context(fork=True), None, (*RUN_MODULES, *preload))
             return
         if sys.platform.startswith("linux"):
             from multiprocessing import forkserver
@@ -247,6 +284,10 @@ class LocalExecutor:
 
     def __call__(self, runs: Sequence[RunSpec], metrics: list[MetricSpec],
                  on_outcome: Callable[[RunOutcome], None], verbose: bool = False) -> None:
+        ahead, self._ahead = self._ahead, None
+        if ahead is not None and (len(runs) != 1 or not ahead.process.is_alive()):
+            ahead.kill(now=True)
+            ahead = None
         if not runs:
             return
         n = self.workers or os.cpu_count() or 1
@@ -258,8 +299,18 @@ class LocalExecutor:
         default = default_limit(self.run_timeout, len(runs))
         pool: list[_Worker] = []
         lost = 0  # workers in a row that died before taking a batch
+        dispatched = False
         try:
-            pool = [_Worker(ctx, init) for _ in range(n)]
+            if ahead is not None:  # forked by warm_up(1): its first message is the init
+                pool = [ahead]
+                ahead = None
+                try:
+                    pool[0].conn.send_bytes(init)
+                except OSError:  # it died while it waited: a fresh one takes its place
+                    pool[0].kill()
+                    pool = [_Worker(ctx, init)]
+            else:
+                pool = [_Worker(ctx, init) for _ in range(n)]
             while True:
                 for k, w in enumerate(pool):
                     if not queue or w.busy:
@@ -282,6 +333,9 @@ class LocalExecutor:
                 busy = [w for w in pool if w.busy]
                 if not busy:
                     break
+                if not dispatched:  # what this process writes with, imported while the workers run
+                    dispatched = True
+                    load_writer()
                 deadlines = [(w.since + lim, w, lim) for w in busy
                              if (lim := self._limit(w, default)) is not None]
                 wake = min((d for d, _, _ in deadlines), default=None)
@@ -330,6 +384,8 @@ class LocalExecutor:
                     w.conn.close()
                     pool[k] = _Worker(ctx, init) if queue else _Idle()
         except BaseException as exc:
+            if ahead is not None:
+                ahead.kill(now=True)
             for w in pool:
                 w.kill(now=True)
             if isinstance(exc, KeyboardInterrupt):  # Ctrl-C / SIGTERM: end the whole tree now
