@@ -46,6 +46,8 @@ def run_command(pipeline: Path, out: Path, sets: list[str], executor: str, worke
         runner = make_executor(executor, workers, scheduler,
                                EnsembleOptions(enabled=ensemble[0], size=ensemble[1]), run_timeout,
                                scheduler_timeout=scheduler_timeout)
+        if report and hasattr(runner, "imports_while_running"):  # matplotlib, pandas: about 1 s
+            runner.imports_while_running = ("cosim.report",)
         with RunProgress() as progress:
             def on_start(summary: Any, todo: int) -> None:
                 state["summary"] = summary

@@ -204,9 +204,9 @@ def run_pipeline(path: str | Path | PipelineSpec, out: str | Path, sets: list[st
         return _run(path, out, sets, force, executor, on_result, verbose, on_start, variants, base_dir,
                     max_runs, on_notice, warm_up)
     finally:  # e.g. a ConfigError: a worker that warm_up forked ahead gets no run
-        cancel = getattr(executor, "cancel_warm_up", None)
-        if cancel is not None:
-            cancel()
+        release = getattr(executor, "release", None)
+        if release is not None:
+            release()
 
 
 def _run(path: str | Path | PipelineSpec, out: str | Path, sets: list[str] | Overrides | None, force: bool,
@@ -259,10 +259,20 @@ def _run(path: str | Path | PipelineSpec, out: str | Path, sets: list[str] | Ove
                 "units": signal_units(spec, folder)},
                store.root / "pipeline.json", sort_keys=False)
 
+    ids = [r.run_id for r in runs]
+    labels = {r.run_id: {"pipeline": r.pipeline, "variant": r.variant, "seed": r.seed,
+                         "params": r.params_json()} for r in runs}
+    # the worker of a one-run pipeline encodes the tables: it has pandas and pyarrow loaded
+    encoded = getattr(executor, "consolidated_files", None)
+    if encoded is not None:
+        executor.will_consolidate(store, ids, labels)
+
     def consolidate() -> None:
-        store.finalize([r.run_id for r in runs],
-                       {r.run_id: {"pipeline": r.pipeline, "variant": r.variant, "seed": r.seed,
-                                   "params": r.params_json()} for r in runs})
+        files = encoded(store, ids, labels) if encoded is not None else None
+        if files is not None:
+            store.write_consolidated(files)
+        else:
+            store.finalize(ids, labels)
 
     # an executor without isolation (serial) has the results consolidated after every run,
     # so that a crash of the whole process keeps runs.parquet up to date

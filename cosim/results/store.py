@@ -39,6 +39,7 @@ def load_writer() -> None:
     import pyarrow.parquet  # noqa: F401
 
 EVENT_COLUMNS = ["run_id", "time", "component", "kind", "value", "localized"]
+RUNS_FILE = "runs.parquet"
 METRIC_COLUMNS = ["run_id", "variant", "metric", "value"]
 
 
@@ -82,7 +83,8 @@ def table_columns(df: pd.DataFrame | None) -> dict[str, list[Any]] | None:
 
 
 def encode_signals(df: pd.DataFrame) -> bytes:
-    """The Parquet file of a signals table, as bytes (what :meth:`ResultStore.write_run` writes)."""
+    """The Parquet file of a signals table, as bytes (what :meth:`ResultStore.write_run` writes;
+    the same bytes as :func:`write_parquet` writes)."""
     import pyarrow as pa
     import pyarrow.parquet as pq
 
@@ -219,8 +221,18 @@ class ResultStore:
         Runs without a record (not finished) are left out of every table. ``labels``
         (run id -> record fields such as variant and params) relabel stored runs: a run
         id hashes the configuration, not the variant's name, so a renamed variant reuses
-        its stored runs under the new name.
+        its stored runs under the new name. Returns the runs table.
         """
+        tables = self.consolidated(run_ids, labels)
+        for name, df in tables.items():  # runs.parquet last
+            write_parquet(df, self.root / name)
+        return tables[RUNS_FILE]
+
+    def consolidated(self, run_ids: Iterable[str],
+                     labels: dict[str, dict[str, Any]] | None = None) -> dict[str, pd.DataFrame]:
+        """The tables :meth:`finalize` writes, by file name, in the order it writes them."""
+        import pandas as pd
+
         labels = labels or {}
         records: list[dict[str, Any]] = []
         events: Columns = {c: [] for c in EVENT_COLUMNS}
@@ -236,16 +248,23 @@ class ResultStore:
             if cols and "variant" in label:
                 cols = {**cols, "variant": [label["variant"]] * len(cols.get("run_id", []))}
             _extend(metrics, cols)
-        import pandas as pd
-
         ev, me = _frame(events), _frame(metrics)
-        write_parquet(ev, self.root / "events.parquet")
-        write_parquet(me, self.root / "metrics.parquet")
         runs = pd.DataFrame(records, columns=RUN_COLUMNS) if records else _empty(RUN_COLUMNS)
         runs["seed"] = runs["seed"].astype("Int64")
         runs["wall_s"] = runs["wall_s"].astype("float64")
-        write_parquet(runs, self.root / "runs.parquet")
-        return runs
+        return {"events.parquet": ev, "metrics.parquet": me, RUNS_FILE: runs}
+
+    def encode_consolidated(self, run_ids: Iterable[str],
+                            labels: dict[str, dict[str, Any]] | None = None) -> dict[str, bytes]:
+        """:meth:`consolidated` as the bytes of the Parquet files :meth:`finalize` writes
+        (what a worker process that has pandas and pyarrow loaded computes for the writer)."""
+        return {name: encode_signals(df) for name, df in self.consolidated(run_ids, labels).items()}
+
+    def write_consolidated(self, files: dict[str, bytes]) -> None:
+        """Write the files of :meth:`encode_consolidated` atomically, in their order (runs.parquet
+        last): the same files as :meth:`finalize`, without pandas or pyarrow in this process."""
+        for name, data in files.items():
+            _atomic(self.root / name, lambda tmp, data=data: Path(tmp).write_bytes(data))
 
     # ------------------------------------------------------------ reading
     # raw tables of the folder (also while it is being written); a finished folder is read

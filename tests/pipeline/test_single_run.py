@@ -60,6 +60,12 @@ def _wait_for(predicate, timeout: float) -> bool:
     return False
 
 
+def _in_fmu(p: psutil.Process) -> bool:
+    """Whether ``p`` has loaded the Hanger FMU's library (the worker is forked before the
+    parent loads it, and spends its first second importing pandas: not yet in the FMU)."""
+    return any("Hanger" in m.path for m in p.memory_maps())
+
+
 def _spinning_child(proc: subprocess.Popen, timeout: float = 60.0) -> list[psutil.Process]:
     """The children of ``proc`` once one of them spins in the hung FMU (a full core)."""
     me = psutil.Process(proc.pid)
@@ -68,7 +74,7 @@ def _spinning_child(proc: subprocess.Popen, timeout: float = 60.0) -> list[psuti
         kids = me.children(recursive=True)
         for k in kids:
             try:
-                if k.cpu_times().user > 0.5 and k.status() == psutil.STATUS_RUNNING:
+                if k.cpu_times().user > 0.5 and k.status() == psutil.STATUS_RUNNING and _in_fmu(k):
                     return kids
             except psutil.NoSuchProcess:
                 pass

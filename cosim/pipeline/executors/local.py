@@ -13,12 +13,18 @@ A run that overruns its wall-clock limit (:mod:`cosim.pipeline.executors.watchdo
 ``experiment.timeout``, else ``run_timeout``) has its worker killed and is recorded as
 ``failed`` with where it was (the worker's master publishes its phase and time in a
 shared cell). A pipeline of one run starts neither the pool nor the fork server: its
-single worker is forked from this process, which has imported everything by then (measured
-about 0.1 s more than running the run in a thread of this process, against seconds for a
-fork server importing it all again), and keeps the isolation and the limit. Workers ask the kernel to kill
+single worker is forked from this process (against seconds for a fork server importing it
+all again), and keeps the isolation and the limit. Workers ask the kernel to kill
 them when their parent dies, so none outlives a killed pipeline.
 
-The parent is the only writer of results (``on_outcome`` runs in the parent).
+That single worker is forked as soon as the pipeline is known to have one run (``warm_up``),
+before the FMUs are built and the systems checked, and imports pandas, pyarrow and the run's
+modules on the other core while this process checks; it is sent the run only once the checks
+have passed. After its run it also encodes the consolidated tables (``consolidated_files``),
+so that the parent of a one-run pipeline imports neither pandas nor pyarrow.
+
+The parent is the only writer of results (``on_outcome`` runs in the parent; a worker's
+tables arrive as Parquet bytes).
 """
 
 from __future__ import annotations
@@ -46,6 +52,7 @@ from cosim.pipeline.runs import RunSpec
 from cosim.results import load_writer
 
 _STOP = b""
+_READY = b"ready"
 _PRELOAD = ["cosim.pipeline.executors.preload"]
 #: what every run's worker imports to run, tabulate and encode (the blocks come on top):
 #: a worker forked ahead of a single run imports them beside the parent's checks
@@ -72,6 +79,7 @@ def _worker_main(conn: Connection, init: bytes | None, cell: Any, preload: Seque
             pass
     if init is None:
         try:
+            conn.send_bytes(_READY)  # the run's clock starts after the imports, as for any worker
             init = conn.recv_bytes()
         except (EOFError, OSError):  # the parent is gone, or had nothing for it
             return
@@ -91,6 +99,12 @@ def _worker_main(conn: Connection, init: bytes | None, cell: Any, preload: Seque
                 pass
             return
         batch = pickle.loads(data)
+        if isinstance(batch, tuple):  # ("consolidate", ...): see LocalExecutor.consolidated_files
+            try:
+                conn.send_bytes(pickle.dumps(_encode_consolidated(*batch[1:])))
+            except (BrokenPipeError, OSError):
+                return
+            continue
         here[2] = progress.IDLE  # building the systems until a master starts
         for i, outcome in execute_runs(batch, metrics, verbose, ensemble):  # encoded: the writer only writes
             run = batch[i]
@@ -104,6 +118,35 @@ def _worker_main(conn: Connection, init: bytes | None, cell: Any, preload: Seque
                 conn.send_bytes(msg)
             except (BrokenPipeError, OSError):
                 return
+
+
+def _encode_consolidated(root: str, written: dict[str, Any], run_ids: list[str],
+                         labels: dict[str, dict[str, Any]]) -> dict[str, bytes] | None:
+    """The consolidated tables' files (:meth:`ResultStore.encode_consolidated`), None if
+    they cannot be made here (the parent then makes them and reports why)."""
+    from cosim.results import ResultStore
+
+    try:
+        store = ResultStore(root)
+        store._written.update(written)  # the runs the parent has just written, as it holds them
+        return store.encode_consolidated(run_ids, labels)
+    except Exception:  # noqa: BLE001 - the parent's own consolidation raises it again, in its place
+        return None
+
+
+def _ask_consolidated(w: "_Worker", store: Any, run_ids: list[str],
+                      labels: dict[str, dict[str, Any]]) -> dict[str, bytes] | None:
+    """The consolidated tables' files, encoded by the idle worker ``w`` (None if it cannot)."""
+    written = {rid: store._written[rid] for rid in run_ids if rid in store._written}
+    try:
+        w.conn.send_bytes(pickle.dumps(("consolidate", str(store.root), written, list(run_ids), labels),
+                                       protocol=pickle.HIGHEST_PROTOCOL))
+        wait([w.conn, w.process.sentinel], 60.0)
+        if not w.conn.poll():
+            return None
+        return pickle.loads(w.conn.recv_bytes())
+    except (OSError, EOFError, pickle.PickleError):
+        return None
 
 
 def death_reason(exitcode: int | None) -> str:
@@ -244,9 +287,21 @@ class LocalExecutor:
         #: CPU seconds used by the workers that exited normally (not the ones that died)
         self.worker_cpu_s = 0.0
         self._ahead: _Worker | None = None  # the worker forked by warm_up(1), until it is used
+        self._finisher: _Worker | None = None  # a one-run pipeline's worker, after its run
+        self._consolidation: tuple[Any, list[str], dict[str, dict[str, Any]]] | None = None
+        self._fallback: dict[str, bytes] | None = None
+        #: modules this process imports once the runs are dispatched, while the workers run
+        #: (``cosim run`` names the report's when it writes one)
+        self.imports_while_running: tuple[str, ...] = ()
 
-    def cancel_warm_up(self) -> None:
-        """End the worker that :meth:`warm_up` forked ahead, if no run has taken it."""
+    def release(self) -> None:
+        """End the worker that :meth:`warm_up` forked ahead if no run has taken it, and the
+        one kept after a single run for :meth:`consolidated_files`."""
+        self._drop_ahead()
+        self.release_finisher()
+        self._consolidation = self._fallback = None
+
+    def _drop_ahead(self) -> None:
         ahead, self._ahead = self._ahead, None
         if ahead is not None:  # it has only imported: nothing to wait for
             ahead.kill(now=True)
@@ -256,16 +311,22 @@ class LocalExecutor:
         when the first worker is needed.
 
         More than one run (or ``n_runs`` None): start the fork server (it imports numpy,
-        FMPy, the blocks...). One run: fork its single worker from this process now; it
-        imports :data:`RUN_MODULES` and ``preload`` (the modules the run's blocks import,
-        e.g. SciPy for an LQR design) on the other core, then waits for the run (never
-        stepped before the checks have passed: it is sent only then). :meth:`cancel_warm_up`
-        ends it if no run comes.
+        FMPy, the blocks...). One run: import ``preload`` here (the modules the run's blocks
+        import, e.g. SciPy for an LQR design: this process's checks build the blocks too,
+        and the worker inherits them), then fork the single worker, which imports
+        :data:`RUN_MODULES` on the other core while this process checks the pipeline and
+        then waits for the run (never stepped before the checks have passed: it is sent
+        only then). :meth:`release` ends it if no run comes.
         """
         if n_runs is not None and n_runs <= 1:
-            self.cancel_warm_up()
+            self.release()
             if n_runs == 1 and sys.platform.startswith("linux"):
-                self._ahead = _Worker(_context(fork=True), None, (*RUN_MODULES, *preload))
+                for name in preload:
+                    try:
+                        importlib.import_module(name)
+                    except Exception:  # noqa: BLE001 - only a head start: the checks import it and say why
+                        pass
+                self._ahead = _Worker(_context(fork=True), None, RUN_MODULES)
             return
         if sys.platform.startswith("linux"):
             from multiprocessing import forkserver
@@ -284,9 +345,10 @@ class LocalExecutor:
 
     def __call__(self, runs: Sequence[RunSpec], metrics: list[MetricSpec],
                  on_outcome: Callable[[RunOutcome], None], verbose: bool = False) -> None:
-        ahead, self._ahead = self._ahead, None
+        self.release_finisher()
+        ahead = self._ahead  # release() ends it until it is taken, whatever raises first
         if ahead is not None and (len(runs) != 1 or not ahead.process.is_alive()):
-            ahead.kill(now=True)
+            self._drop_ahead()
             ahead = None
         if not runs:
             return
@@ -300,13 +362,23 @@ class LocalExecutor:
         pool: list[_Worker] = []
         lost = 0  # workers in a row that died before taking a batch
         dispatched = False
+        keep = ahead is not None  # warm_up(1) was called (run_pipeline): keep it to consolidate
         try:
-            if ahead is not None:  # forked by warm_up(1): its first message is the init
+            if ahead is not None:  # forked by warm_up(1): ready once imported, then takes the init
                 pool = [ahead]
-                ahead = None
+                ahead = self._ahead = None
                 try:
+                    wait([pool[0].conn, pool[0].process.sentinel])
+                    if pool[0].conn.recv_bytes() != _READY:
+                        raise OSError("worker not ready")
                     pool[0].conn.send_bytes(init)
-                except OSError:  # it died while it waited: a fresh one takes its place
+                    self._fallback = None
+                    if self._consolidation is not None:
+                        # the tables as they are without this run, for an interrupted or crashed
+                        # run: this process then writes them without importing pandas (seconds)
+                        store, ids, labels = self._consolidation
+                        self._fallback = _ask_consolidated(pool[0], store, ids, labels)
+                except (OSError, EOFError):  # it died while it imported: a fresh one takes its place
                     pool[0].kill()
                     pool = [_Worker(ctx, init)]
             else:
@@ -333,9 +405,9 @@ class LocalExecutor:
                 busy = [w for w in pool if w.busy]
                 if not busy:
                     break
-                if not dispatched:  # what this process writes with, imported while the workers run
+                if not dispatched:  # what this process needs next, imported while the workers run
                     dispatched = True
-                    load_writer()
+                    self._import_while_running(len(runs))
                 deadlines = [(w.since + lim, w, lim) for w in busy
                              if (lim := self._limit(w, default)) is not None]
                 wake = min((d for d, _, _ in deadlines), default=None)
@@ -384,16 +456,55 @@ class LocalExecutor:
                     w.conn.close()
                     pool[k] = _Worker(ctx, init) if queue else _Idle()
         except BaseException as exc:
-            if ahead is not None:
-                ahead.kill(now=True)
+            self._drop_ahead()
             for w in pool:
                 w.kill(now=True)
             if isinstance(exc, KeyboardInterrupt):  # Ctrl-C / SIGTERM: end the whole tree now
                 _stop_forkserver()
             raise
+        if keep and len(pool) == 1 and isinstance(pool[0], _Worker) and pool[0].process.is_alive():
+            # it has pandas and pyarrow loaded: it encodes the consolidated tables, so that
+            # this process needs neither (consolidated_files); release() ends it
+            self._finisher = pool[0]
+            return
         self.worker_cpu_s += sum(w.stop(timeout=5.0) for w in pool)
         for w in pool:
             w.kill()
+
+    def _import_while_running(self, n_runs: int) -> None:
+        """Import :attr:`imports_while_running`, and the results writer's pandas and pyarrow
+        unless a single run's worker encodes the consolidated tables (consolidated_files)."""
+        if n_runs > 1:
+            load_writer()
+        for name in self.imports_while_running:
+            try:
+                importlib.import_module(name)
+            except Exception:  # noqa: BLE001 - only a head start: its user imports it and says why
+                pass
+
+    def release_finisher(self) -> None:
+        """End the worker kept after a one-run call (a second call does not use it)."""
+        done, self._finisher = self._finisher, None
+        if done is not None:
+            self.worker_cpu_s += done.stop(timeout=5.0)
+            done.kill()
+
+    def consolidated_files(self, store: Any, run_ids: list[str],
+                           labels: dict[str, dict[str, Any]]) -> dict[str, bytes] | None:
+        """The files :meth:`ResultStore.finalize` would write, encoded by the worker of a
+        one-run pipeline (kept for this after its run); None: the caller consolidates."""
+        w = self._finisher
+        if w is not None and w.process.is_alive():
+            return _ask_consolidated(w, store, run_ids, labels)
+        if self._fallback is not None and not any(rid in store._written for rid in run_ids):
+            return self._fallback  # no run finished since it was made: still the tables
+        return None
+
+    def will_consolidate(self, store: Any, run_ids: list[str], labels: dict[str, dict[str, Any]]) -> None:
+        """What :meth:`consolidated_files` will be asked for (a one-run call's worker encodes
+        the tables without its run first, in case the run never reports)."""
+        self._consolidation = (store, list(run_ids), labels)
+        self._fallback = None
 
 
 def _stop_forkserver() -> None:

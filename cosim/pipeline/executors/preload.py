@@ -7,6 +7,7 @@ second per worker start, many seconds on a loaded machine, paid again after each
 
 from __future__ import annotations
 
+import pandas  # noqa: F401 - the run's tables (cosim.pipeline.execute imports it where they are made)
 import pyarrow.parquet  # noqa: F401
 
 import cosim.fmi  # noqa: F401 - FMPy's FMI 2.0 / 3.0 wrappers come with it (FMPy stays in cosim.fmi)

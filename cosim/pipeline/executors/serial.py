@@ -32,6 +32,7 @@ from cosim.pipeline.execute import RunOutcome, failed_outcome
 from cosim.pipeline.executors.batching import batches
 from cosim.pipeline.executors.watchdog import default_limit, run_limit, timeout_error
 from cosim.pipeline.runs import RunSpec
+from cosim.results import load_writer
 
 _POLL_S = 0.1  # how often the waiting thread looks at the clock (and takes Ctrl-C)
 
@@ -57,6 +58,8 @@ class SerialExecutor:
 
     def __call__(self, runs: Sequence[RunSpec], metrics: list[MetricSpec],
                  on_outcome: Callable[[RunOutcome], None], verbose: bool = False) -> None:
+        if runs:  # the tables' modules, imported before any run's clock starts (as a worker has them)
+            load_writer()
         default = default_limit(self.run_timeout, len(runs))
         size = 1000 if self.ensemble.enabled else 1  # a chunk bounds the systems built at once
         cell = bytearray(8 * progress.SIZE)
