@@ -59,11 +59,18 @@ class _CosimFmu(Structure):
         ("set_fn", c_void_p), ("step_fn", c_void_p), ("get_fn", c_void_p),
         ("in_vr", POINTER(c_uint)), ("in_values", c_void_p), ("n_in", c_uint64),
         ("out_vr", POINTER(c_uint)), ("out_values", c_void_p), ("n_out", c_uint64),
-        ("t_cell", POINTER(c_double)), ("h_cell", POINTER(c_double)),
+        ("t_cell", c_void_p), ("h_cell", c_void_p),  # double *, kept alive by the FastPath
         ("in_groups", POINTER(_CosimGroup)), ("n_in_groups", c_uint64),
         ("out_groups", POINTER(_CosimGroup)), ("n_out_groups", c_uint64),
     ]
 
+
+
+# _CosimFmu as a numpy record (pointers as uint64), to fill many records at once
+_RECORD = np.dtype({"names": [name for name, _ in _CosimFmu._fields_],
+                    "formats": [np.int32 if ctype is c_int32 else np.uint64 for _, ctype in _CosimFmu._fields_],
+                    "offsets": [getattr(_CosimFmu, name).offset for name, _ in _CosimFmu._fields_],
+                    "itemsize": ctypes.sizeof(_CosimFmu)})
 
 
 class _Outcome(Structure):
@@ -107,12 +114,20 @@ def _library() -> ctypes.CDLL:
     lib.cosim_advance_members_at.restype = c_int
     lib.cosim_set_inputs.restype = c_int
     lib.cosim_get_outputs.restype = c_int
+    lib.cosim_set_log_target.restype = None
     _LIB = lib
     return lib
 
 
+_ADDRESSES: dict[int, tuple[object, int]] = {}
+
+
 def _fn_address(fn: object) -> int:
-    return ctypes.cast(fn, c_void_p).value  # type: ignore[arg-type]
+    # the instances of one FMU share their function objects: one cast (µs) per function
+    hit = _ADDRESSES.get(id(fn))
+    if hit is None or hit[0] is not fn:
+        hit = _ADDRESSES[id(fn)] = (fn, ctypes.cast(fn, c_void_p).value)  # type: ignore[arg-type]
+    return hit[1]
 
 
 class FmuStepper:
@@ -203,6 +218,10 @@ def report(fp: Any, phase: int, t: float, status: int, flags: int = 0, last_time
     check_status(fp.instance_name, function, t, status, flags, last_time)
 
 
+def _same_refs(a: Any, b: Any, n: int) -> bool:
+    return a is b or (len(a) == len(b) and a[:n] == b[:n])
+
+
 def _fill(rec: _CosimFmu, fp: Any) -> None:
     rec.version = fp.version
     rec.component = fp.component
@@ -215,8 +234,8 @@ def _fill(rec: _CosimFmu, fp: Any) -> None:
     rec.out_vr = fp.out_vr
     rec.out_values = fp.outputs.ctypes.data
     rec.n_out = fp.n_out_f64
-    rec.t_cell = ctypes.pointer(fp.t_cell)
-    rec.h_cell = ctypes.pointer(fp.h_cell)
+    rec.t_cell = ctypes.addressof(fp.t_cell)
+    rec.h_cell = ctypes.addressof(fp.h_cell)
     if fp.in_groups:
         rec.in_groups = fp.c_in_groups
         rec.n_in_groups = len(fp.in_groups)
@@ -328,13 +347,18 @@ class EnsembleStepper:
         if any(m is not None and len(m) != F for m in members):
             raise ValueError("every member needs the same number of FMUs")
         self._array = (_CosimFmu * max(self.n * F, 1))()
+        # every instance's [t, h] record in one array, written by the C loop member after member
+        self._times = np.zeros((max(self.n * F, 1), 2))
+        for m, slaves in enumerate(members):
+            for f, s in enumerate(slaves or ()):
+                if hasattr(s, "share_time_cells"):
+                    s.share_time_cells(self._times, m * F + f)
         self._paths = [[s.fast_path() for s in m] if m is not None else [] for m in members]
-        for m, paths in enumerate(self._paths):
-            for f, fp in enumerate(paths):
-                _fill(self._array[m * F + f], fp)
+        self._fill_records(F)
         self.active = np.array([m is not None for m in members], dtype=np.uint8)
         self._outs = (_MemberOutcome * max(self.n, 1))()
         self._fn = _library().cosim_advance_members
+        self._tc, self._hc = c_double(0.0), c_double(0.0)  # t and h of advance(), s (no allocation a step)
         self._args = (self._array, self.n, self.per_member,
                       self.active.ctypes.data_as(ctypes.POINTER(ctypes.c_uint8)))
         # advance_at: which members, and each one's t and h (s), preallocated
@@ -346,6 +370,52 @@ class EnsembleStepper:
                          self.t_at.ctypes.data_as(POINTER(c_double)),
                          self.h_at.ctypes.data_as(POINTER(c_double)), self._outs)
 
+    def _fill_records(self, F: int) -> None:
+        """Fill the C records; an instance like the first member's (same functions and value
+        references, no typed groups) is a copy of that record with its own instance, buffer
+        and time-cell addresses, set for all such instances at once."""
+        first_m = next((m for m, p in enumerate(self._paths) if p), None)
+        if first_m is None:
+            return
+        first = self._paths[first_m]
+        rows: list[int] = []
+        templates: list[int] = []
+        comps, ins, outs, t_cells, h_cells = [], [], [], [], []
+        for m, paths in enumerate(self._paths):
+            for f, fp in enumerate(paths):
+                t = first[f]
+                if m != first_m and not (fp.in_groups or fp.out_groups or t.in_groups or t.out_groups) \
+                        and fp.version == t.version and fp.set_fn is t.set_fn and fp.step_fn is t.step_fn \
+                        and fp.get_fn is t.get_fn and fp.n_in_f64 == t.n_in_f64 and fp.n_out_f64 == t.n_out_f64 \
+                        and _same_refs(fp.in_vr, t.in_vr, fp.n_in_f64) \
+                        and _same_refs(fp.out_vr, t.out_vr, fp.n_out_f64):
+                    rows.append(m * F + f)
+                    templates.append(first_m * F + f)
+                    comps.append(fp.component)
+                    ins.append(fp.inputs.__array_interface__["data"][0])
+                    outs.append(fp.outputs.__array_interface__["data"][0])
+                    t_cells.append(ctypes.addressof(fp.t_cell))
+                    h_cells.append(ctypes.addressof(fp.h_cell))
+                    continue
+                rec = self._array[m * F + f]
+                _fill(rec, fp)
+                # the members' instances of one FMU read the same variables: one copy of the
+                # value references serves them all (fewer cache lines per member-step)
+                if m != first_m and _same_refs(fp.in_vr, t.in_vr, fp.n_in_f64):
+                    rec.in_vr = t.in_vr
+                if m != first_m and _same_refs(fp.out_vr, t.out_vr, fp.n_out_f64):
+                    rec.out_vr = t.out_vr
+        if not rows:
+            return
+        view = np.frombuffer(self._array, dtype=_RECORD)
+        at = np.array(rows, dtype=np.intp)
+        view[at] = view[np.array(templates, dtype=np.intp)]
+        view["component"][at] = np.array(comps, dtype=np.uint64)
+        view["in_values"][at] = np.array(ins, dtype=np.uint64)
+        view["out_values"][at] = np.array(outs, dtype=np.uint64)
+        view["t_cell"][at] = np.array(t_cells, dtype=np.uint64)
+        view["h_cell"][at] = np.array(h_cells, dtype=np.uint64)
+
     def advance(self, t: float, h: float) -> list[tuple[int, CosimError]]:
         """Advance every active member over [t, t + h] (s).
 
@@ -355,7 +425,9 @@ class EnsembleStepper:
             The members whose call failed (or asked to stop), with the typed error
             the one-run path raises; empty when all went on. A Warning is logged.
         """
-        reported = self._fn(*self._args, c_double(t), c_double(h), self._outs)
+        self._tc.value = t
+        self._hc.value = h
+        reported = self._fn(*self._args, self._tc, self._hc, self._outs)
         if not reported:
             return []
         failed: list[tuple[int, CosimError]] = []
