@@ -13,187 +13,44 @@ A run that overruns its wall-clock limit (:mod:`cosim.pipeline.executors.watchdo
 ``experiment.timeout``, else ``run_timeout``) has its worker killed and is recorded as
 ``failed`` with where it was (the worker's master publishes its phase and time in a
 shared cell). A pipeline of one run starts neither the pool nor the fork server: its
-single worker is forked from this process, which has imported everything by then (measured
-about 0.1 s more than running the run in a thread of this process, against seconds for a
-fork server importing it all again), and keeps the isolation and the limit. Workers ask the kernel to kill
+single worker is forked from this process (against seconds for a fork server importing it
+all again), and keeps the isolation and the limit. Workers ask the kernel to kill
 them when their parent dies, so none outlives a killed pipeline.
 
-The parent is the only writer of results (``on_outcome`` runs in the parent).
+That single worker is forked as soon as the pipeline is known to have one run (``warm_up``),
+before the FMUs are built and the systems checked, and imports pandas, pyarrow and the run's
+modules on the other core while this process checks; it is sent the run only once the checks
+have passed. After its run it also encodes the consolidated tables (``consolidated_files``),
+so that the parent of a one-run pipeline imports neither pandas nor pyarrow.
+
+The parent is the only writer of results (``on_outcome`` runs in the parent; a worker's
+tables arrive as Parquet bytes).
 """
 
 from __future__ import annotations
 
-import multiprocessing as mp
+import importlib
 import os
 import pickle
 import signal
 import sys
 import time
 from collections import deque
-from contextlib import contextmanager
-from multiprocessing.connection import Connection, wait
-from typing import Any, Callable, Iterator, Sequence
+from multiprocessing.connection import wait
+from typing import Any, Callable, Sequence
 
 from cosim.errors import CosimError
-from cosim.master import progress
 from cosim.metrics import MetricSpec
-from cosim.pipeline.ensemble import EnsembleOptions, execute_runs, split_after_crash
+from cosim.pipeline.ensemble import EnsembleOptions, split_after_crash
 from cosim.pipeline.execute import RunOutcome, failed_outcome
 from cosim.pipeline.executors.batching import DispatchError, batch_size, batches, picklable
-from cosim.pipeline.executors.watchdog import default_limit, die_with_parent, run_limit, timeout_error
+from cosim.pipeline.executors.watchdog import default_limit, run_limit, timeout_error
+from cosim.pipeline.executors.worker import (_READY, RUN_MODULES, _ask_consolidated, _context, _Idle, _Worker,
+                                             _worker_environment, death_reason)
 from cosim.pipeline.runs import RunSpec
+from cosim.results import load_writer
 
-_STOP = b""
-_PRELOAD = ["cosim.pipeline.executors.preload"]
-
-
-def _worker_main(conn: Connection, init: bytes, cell: Any) -> None:
-    """Worker loop: receive a pickled batch, send ``(index, outcome)`` per run; b"" stops."""
-    # Ctrl-C reaches the whole process group: the parent decides, the workers ignore it;
-    # SIGTERM (from the parent) ends a worker at once, also inside an FMU call
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.signal(signal.SIGTERM, signal.SIG_DFL)
-    die_with_parent()
-    progress.attach(cell)
-    here = progress.cell()
-    metrics, verbose, ensemble = pickle.loads(init)
-    while True:
-        try:
-            data = conn.recv_bytes()
-        except (EOFError, OSError):  # the parent is gone
-            return
-        if data == _STOP:  # report the CPU time this worker used (for benchmarks), then exit
-            t = os.times()
-            try:
-                conn.send_bytes(pickle.dumps(("cpu_s", t.user + t.system)))
-            except OSError:
-                pass
-            return
-        batch = pickle.loads(data)
-        here[2] = progress.IDLE  # building the systems until a master starts
-        for i, outcome in execute_runs(batch, metrics, verbose, ensemble):  # encoded: the writer only writes
-            run = batch[i]
-            here[2] = progress.IDLE
-            try:
-                msg = pickle.dumps((i, outcome), protocol=pickle.HIGHEST_PROTOCOL)
-            except Exception as exc:  # e.g. a metric value pickle cannot take
-                msg = pickle.dumps((i, failed_outcome(run, f"result cannot be sent back: "
-                                                           f"{type(exc).__name__}: {exc}")))
-            try:
-                conn.send_bytes(msg)
-            except (BrokenPipeError, OSError):
-                return
-
-
-def death_reason(exitcode: int | None) -> str:
-    """Why a worker process ended, e.g. ``worker died with signal SIGSEGV``."""
-    if exitcode is not None and exitcode < 0:
-        try:
-            name = signal.Signals(-exitcode).name
-        except ValueError:
-            name = str(-exitcode)
-        return f"worker died with signal {name}"
-    return f"worker exited with code {exitcode}"
-
-
-# One worker per core: a multi-threaded BLAS in every worker oversubscribes the cores and
-# makes the many tiny solves of a run (LQR design, ...) several times slower.
-_SINGLE_THREADED = {v: "1" for v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")}
-
-
-def _context(fork: bool = False) -> mp.context.BaseContext:
-    if sys.platform.startswith("linux") and fork:  # one worker: a copy of this process
-        return mp.get_context("fork")
-    if sys.platform.startswith("linux"):
-        ctx = mp.get_context("forkserver")
-        # workers fork from a server that has already imported numpy, pandas, fmpy...
-        ctx.set_forkserver_preload(_PRELOAD)
-        return ctx
-    return mp.get_context("spawn")
-
-
-@contextmanager
-def _worker_environment() -> Iterator[None]:
-    """Single-threaded BLAS for processes started inside (unless the user chose a value)."""
-    added = {k: v for k, v in _SINGLE_THREADED.items() if k not in os.environ}
-    os.environ.update(added)
-    try:
-        yield
-    finally:
-        for k in added:
-            os.environ.pop(k, None)
-
-
-class _Worker:
-    """One worker process and the batch it is executing."""
-
-    def __init__(self, ctx: mp.context.BaseContext, init: bytes) -> None:
-        parent, child = ctx.Pipe(duplex=True)
-        self.cell = ctx.RawArray("d", progress.SIZE)
-        self.process = ctx.Process(target=_worker_main, args=(child, init, self.cell), daemon=True,
-                                   name="cosim-worker")
-        with _worker_environment():  # the forkserver starts with the first worker
-            self.process.start()
-        child.close()
-        self.conn = parent
-        self.batch: list[RunSpec] = []
-        self.done: set[int] = set()
-        self.since = 0.0  # time.monotonic() at which the current run started
-
-    @property
-    def current(self) -> RunSpec:
-        """The run the worker is executing (runs of a batch execute in order)."""
-        return self.batch[len(self.done)]
-
-    @property
-    def busy(self) -> bool:
-        return bool(self.batch)
-
-    def send(self, batch: list[RunSpec], data: bytes) -> None:
-        self.conn.send_bytes(data)
-        self.batch, self.done = batch, set()
-        self.since = time.monotonic()
-
-    def receive(self) -> list[tuple[int, RunOutcome]]:
-        """Every outcome the worker has sent so far (without blocking on a dead worker)."""
-        got = []
-        try:
-            while self.conn.poll():
-                got.append(pickle.loads(self.conn.recv_bytes()))
-        except (EOFError, OSError):
-            pass
-        for i, _ in got:
-            self.done.add(i)
-        if got:
-            self.since = time.monotonic()
-        if len(self.done) == len(self.batch):
-            self.batch, self.done = [], set()
-        return got
-
-    def stop(self, timeout: float) -> float:
-        """Ask the worker to exit; returns the CPU seconds it reports (0 if none)."""
-        cpu = 0.0
-        if self.process.is_alive():
-            try:
-                self.conn.send_bytes(_STOP)
-                if self.conn.poll(timeout):
-                    cpu = float(pickle.loads(self.conn.recv_bytes())[1])
-            except (OSError, EOFError):
-                pass
-            self.process.join(timeout)
-        return cpu
-
-    def kill(self, now: bool = False) -> None:
-        if now and self.process.is_alive():
-            self.process.kill()
-            self.process.join(2.0)
-        if self.process.is_alive():
-            self.process.terminate()
-            self.process.join(2.0)
-        if self.process.is_alive():
-            self.process.kill()
-            self.process.join(2.0)
-        self.conn.close()
+__all__ = ["LocalExecutor", "death_reason"]
 
 
 class LocalExecutor:
@@ -219,16 +76,47 @@ class LocalExecutor:
         self.run_timeout = run_timeout
         #: CPU seconds used by the workers that exited normally (not the ones that died)
         self.worker_cpu_s = 0.0
+        self._ahead: _Worker | None = None  # the worker forked by warm_up(1), until it is used
+        self._finisher: _Worker | None = None  # a one-run pipeline's worker, after its run
+        self._consolidation: tuple[Any, list[str], dict[str, dict[str, Any]]] | None = None
+        self._fallback: dict[str, bytes] | None = None
+        #: modules this process imports once the runs are dispatched, while the workers run
+        #: (``cosim run`` names the report's when it writes one)
+        self.imports_while_running: tuple[str, ...] = ()
 
-    def warm_up(self, n_runs: int | None = None) -> None:
-        """Start the fork server now: it imports numpy, FMPy, the blocks... while the
-        caller checks the pipeline, instead of when the first worker is needed.
+    def release(self) -> None:
+        """End the worker that :meth:`warm_up` forked ahead if no run has taken it, and the
+        one kept after a single run for :meth:`consolidated_files`."""
+        self._drop_ahead()
+        self.release_finisher()
+        self._consolidation = self._fallback = None
 
-        Not for a pipeline of ``n_runs`` <= 1: its one run is forked from this process,
-        and a fork server importing everything beside it would only take a core from
-        this process's own start-up.
+    def _drop_ahead(self) -> None:
+        ahead, self._ahead = self._ahead, None
+        if ahead is not None:  # it has only imported: nothing to wait for
+            ahead.kill(now=True)
+
+    def warm_up(self, n_runs: int | None = None, preload: Sequence[str] = ()) -> None:
+        """Start the workers' imports now, while the caller checks the pipeline, instead of
+        when the first worker is needed.
+
+        More than one run (or ``n_runs`` None): start the fork server (it imports numpy,
+        FMPy, the blocks...). One run: import ``preload`` here (the modules the run's blocks
+        import, e.g. SciPy for an LQR design: this process's checks build the blocks too,
+        and the worker inherits them), then fork the single worker, which imports
+        :data:`RUN_MODULES` on the other core while this process checks the pipeline and
+        then waits for the run (never stepped before the checks have passed: it is sent
+        only then). :meth:`release` ends it if no run comes.
         """
         if n_runs is not None and n_runs <= 1:
+            self.release()
+            if n_runs == 1 and sys.platform.startswith("linux"):
+                for name in preload:
+                    try:
+                        importlib.import_module(name)
+                    except Exception:  # noqa: BLE001 - only a head start: the checks import it and say why
+                        pass
+                self._ahead = _Worker(_context(fork=True), None, RUN_MODULES)
             return
         if sys.platform.startswith("linux"):
             from multiprocessing import forkserver
@@ -247,6 +135,11 @@ class LocalExecutor:
 
     def __call__(self, runs: Sequence[RunSpec], metrics: list[MetricSpec],
                  on_outcome: Callable[[RunOutcome], None], verbose: bool = False) -> None:
+        self.release_finisher()
+        ahead = self._ahead  # release() ends it until it is taken, whatever raises first
+        if ahead is not None and (len(runs) != 1 or not ahead.process.is_alive()):
+            self._drop_ahead()
+            ahead = None
         if not runs:
             return
         n = self.workers or os.cpu_count() or 1
@@ -258,8 +151,28 @@ class LocalExecutor:
         default = default_limit(self.run_timeout, len(runs))
         pool: list[_Worker] = []
         lost = 0  # workers in a row that died before taking a batch
+        dispatched = False
+        keep = ahead is not None  # warm_up(1) was called (run_pipeline): keep it to consolidate
         try:
-            pool = [_Worker(ctx, init) for _ in range(n)]
+            if ahead is not None:  # forked by warm_up(1): ready once imported, then takes the init
+                pool = [ahead]
+                ahead = self._ahead = None
+                try:
+                    wait([pool[0].conn, pool[0].process.sentinel])
+                    if pool[0].conn.recv_bytes() != _READY:
+                        raise OSError("worker not ready")
+                    pool[0].conn.send_bytes(init)
+                    self._fallback = None
+                    if self._consolidation is not None:
+                        # the tables as they are without this run, for an interrupted or crashed
+                        # run: this process then writes them without importing pandas (seconds)
+                        store, ids, labels = self._consolidation
+                        self._fallback = _ask_consolidated(pool[0], store, ids, labels)
+                except (OSError, EOFError):  # it died while it imported: a fresh one takes its place
+                    pool[0].kill()
+                    pool = [_Worker(ctx, init)]
+            else:
+                pool = [_Worker(ctx, init) for _ in range(n)]
             while True:
                 for k, w in enumerate(pool):
                     if not queue or w.busy:
@@ -282,6 +195,9 @@ class LocalExecutor:
                 busy = [w for w in pool if w.busy]
                 if not busy:
                     break
+                if not dispatched:  # what this process needs next, imported while the workers run
+                    dispatched = True
+                    self._import_while_running(len(runs))
                 deadlines = [(w.since + lim, w, lim) for w in busy
                              if (lim := self._limit(w, default)) is not None]
                 wake = min((d for d, _, _ in deadlines), default=None)
@@ -330,14 +246,55 @@ class LocalExecutor:
                     w.conn.close()
                     pool[k] = _Worker(ctx, init) if queue else _Idle()
         except BaseException as exc:
+            self._drop_ahead()
             for w in pool:
                 w.kill(now=True)
             if isinstance(exc, KeyboardInterrupt):  # Ctrl-C / SIGTERM: end the whole tree now
                 _stop_forkserver()
             raise
+        if keep and len(pool) == 1 and isinstance(pool[0], _Worker) and pool[0].process.is_alive():
+            # it has pandas and pyarrow loaded: it encodes the consolidated tables, so that
+            # this process needs neither (consolidated_files); release() ends it
+            self._finisher = pool[0]
+            return
         self.worker_cpu_s += sum(w.stop(timeout=5.0) for w in pool)
         for w in pool:
             w.kill()
+
+    def _import_while_running(self, n_runs: int) -> None:
+        """Import :attr:`imports_while_running`, and the results writer's pandas and pyarrow
+        unless a single run's worker encodes the consolidated tables (consolidated_files)."""
+        if n_runs > 1:
+            load_writer()
+        for name in self.imports_while_running:
+            try:
+                importlib.import_module(name)
+            except Exception:  # noqa: BLE001 - only a head start: its user imports it and says why
+                pass
+
+    def release_finisher(self) -> None:
+        """End the worker kept after a one-run call (a second call does not use it)."""
+        done, self._finisher = self._finisher, None
+        if done is not None:
+            self.worker_cpu_s += done.stop(timeout=5.0)
+            done.kill()
+
+    def consolidated_files(self, store: Any, run_ids: list[str],
+                           labels: dict[str, dict[str, Any]]) -> dict[str, bytes] | None:
+        """The files :meth:`ResultStore.finalize` would write, encoded by the worker of a
+        one-run pipeline (kept for this after its run); None: the caller consolidates."""
+        w = self._finisher
+        if w is not None and w.process.is_alive():
+            return _ask_consolidated(w, store, run_ids, labels)
+        if self._fallback is not None and not any(rid in store._written for rid in run_ids):
+            return self._fallback  # no run finished since it was made: still the tables
+        return None
+
+    def will_consolidate(self, store: Any, run_ids: list[str], labels: dict[str, dict[str, Any]]) -> None:
+        """What :meth:`consolidated_files` will be asked for (a one-run call's worker encodes
+        the tables without its run first, in case the run never reports)."""
+        self._consolidation = (store, list(run_ids), labels)
+        self._fallback = None
 
 
 def _stop_forkserver() -> None:
@@ -368,21 +325,6 @@ def _kill_helper(helper: object, pid_attr: str) -> None:
         helper._stop()  # type: ignore[attr-defined]  # reaps and forgets it (private, since 3.8)
     except (OSError, AttributeError, ChildProcessError):
         pass
-
-
-class _Idle:
-    """Placeholder for a worker slot that has nothing left to do."""
-
-    busy = False
-
-    def stop(self, timeout: float) -> float:
-        return 0.0
-
-    def kill(self) -> None:
-        pass
-
-    def send(self, batch: Any, data: bytes) -> None:  # pragma: no cover - never busy
-        raise AssertionError("idle slot")
 
 
 def _pickle_batch(batch: list[RunSpec]) -> bytes:
