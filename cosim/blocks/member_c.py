@@ -3,10 +3,9 @@
 A small CPython extension module (a call costs well under a microsecond; ctypes
 costs several, which on (N,) arrays of a hundred members is the whole saving).
 
-Built with ``$CC`` (default gcc) the way :mod:`cosim.fmi.stepper` builds its stepper,
-into the same cache folder (``COSIM_CACHE``, else ``<repo>/.fmu-cache``), keyed by the
-hash of the source, the compiler and the flags, written atomically. cosim.blocks may
-not import cosim.fmi (layering), hence this small copy of the build step.
+Built by :func:`cosim.native.cached_library` as the stepper is, into the same cache
+folder (``COSIM_CACHE``, else ``<repo>/.fmu-cache``), keyed by the hash of the source,
+the compiler, the flags and the interpreter's extension suffix, written atomically.
 
 The flags matter: ``-std=c99 -ffp-contract=off`` and no ``-ffast-math``, so that each
 ``+ - * /`` of the C source is the IEEE 754 operation Python performs on floats, and
@@ -16,24 +15,20 @@ the transcendental functions are the libm ones Python's :mod:`math` calls.
 from __future__ import annotations
 
 import ctypes
-import hashlib
 import importlib.machinery
 import importlib.util
-import os
-import shlex
-import subprocess
 import sysconfig
-import tempfile
 from ctypes import c_double, c_int, c_void_p
 from pathlib import Path
 from types import ModuleType
 
 import numpy as np
 
-from cosim.errors import CosimError
+from cosim import native
+from cosim.native import cached_library
 
 _SOURCE = Path(__file__).with_name("csrc") / "member_math.c"
-CFLAGS = ["-O2", "-shared", "-fPIC", "-std=c99", "-Wall", "-ffp-contract=off", "-fno-fast-math"]
+CFLAGS = (*native.CFLAGS, "-ffp-contract=off", "-fno-fast-math")
 _LIB: ModuleType | None = None
 # function codes of cm_apply
 ELEMENTWISE = {"exp": 0, "cos": 1, "sin": 2, "tanh": 3, "sinh": 4}
@@ -54,48 +49,14 @@ class NbConst(ctypes.Structure):
 NB_MAX = 16  # NB_MAX of csrc/member_math.c: more stages than this use the numpy law
 
 
-def _cache_dir() -> Path:
-    env = os.environ.get("COSIM_CACHE")
-    if env:
-        return Path(env).resolve()
-    for parent in Path(__file__).resolve().parents:
-        if (parent / "fmus").is_dir():
-            return parent / ".fmu-cache"
-    return Path.home() / ".cache" / "cosim"
-
-
-def _compile(target: Path) -> None:
-    compiler = os.environ.get("CC", "gcc")
-    fd, tmp = tempfile.mkstemp(prefix=".member_math-", suffix=".so", dir=target.parent)
-    os.close(fd)
-    try:
-        include = sysconfig.get_paths()["include"]
-        cmd = [*shlex.split(compiler), *CFLAGS, f"-I{include}", "-o", tmp, str(_SOURCE), "-lm"]
-        try:
-            proc = subprocess.run(cmd, capture_output=True, text=True, check=False)
-        except FileNotFoundError as exc:
-            raise CosimError(f"cannot build the member-axis kernels: C compiler '{compiler}' not found") from exc
-        if proc.returncode != 0:
-            raise CosimError(f"cannot build the member-axis kernels: compiler failed:\n{proc.stderr.strip()[-3000:]}")
-        os.replace(tmp, target)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-
-
 def library() -> ModuleType:
     """The compiled kernels, the extension module ``_member_math`` (built once per source hash)."""
     global _LIB
     if _LIB is not None:
         return _LIB
-    code = _SOURCE.read_bytes()
-    key = b"\0".join([code, os.environ.get("CC", "gcc").encode(), " ".join(CFLAGS).encode(),
-                      str(sysconfig.get_config_var("EXT_SUFFIX")).encode()])
-    out_dir = _cache_dir() / "builds"
-    out_dir.mkdir(parents=True, exist_ok=True)
-    target = out_dir / f"member_math-{hashlib.sha256(key).hexdigest()[:16]}.so"
-    if not target.is_file():
-        _compile(target)
+    target = cached_library(_SOURCE, "member_math", "member-axis kernels", CFLAGS,
+                            [Path(sysconfig.get_paths()["include"])],
+                            str(sysconfig.get_config_var("EXT_SUFFIX")).encode())
     loader = importlib.machinery.ExtensionFileLoader("_member_math", str(target))
     spec = importlib.util.spec_from_file_location("_member_math", str(target), loader=loader)
     assert spec is not None

@@ -24,8 +24,6 @@ from __future__ import annotations
 
 import hashlib
 import os
-import shlex
-import subprocess
 import sys
 import tempfile
 import xml.etree.ElementTree as ET
@@ -33,12 +31,13 @@ import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
+from cosim import native
 from cosim.errors import FmuError
 
 from .locations import cache_dir, fmus_dir
 
 BUILDER_VERSION = "2"
-CFLAGS = ["-O2", "-shared", "-fPIC", "-std=c99", "-Wall"]
+CFLAGS = native.CFLAGS
 _RUNTIME = ["plant.h", "plant.c"]
 _GLUE = {"2": ["fmi2_instance.h", "fmi2_plant.c", "fmi2_model_exchange.c"],
          "3": ["fmi3_instance.h", "fmi3_plant.c", "fmi3_model_exchange.c"]}
@@ -160,22 +159,14 @@ def _zip_add(zf: zipfile.ZipFile, name: str, data: bytes) -> None:
 
 
 def compile_shared(sources: list[Path], includes: list[Path], library: Path, what: str) -> None:
-    """Compile C sources into the shared library ``library`` with ``$CC`` (default gcc).
+    """Compile C sources into the shared library ``library`` (:func:`cosim.native.compile_shared`).
 
     Raises
     ------
     FmuError
         Compiler missing or failed (with the end of its output), naming ``what``.
     """
-    compiler = os.environ.get("CC", "gcc")
-    cmd = [*shlex.split(compiler), *CFLAGS, *(f"-I{i}" for i in includes), "-o", str(library)]
-    cmd += [str(s) for s in sources] + ["-lm"]
-    try:
-        proc = subprocess.run(cmd, capture_output=True, text=True, check=False)
-    except FileNotFoundError as exc:
-        raise FmuError(f"cannot build '{what}': C compiler '{compiler}' not found") from exc
-    if proc.returncode != 0:
-        raise FmuError(f"cannot build '{what}': compiler failed:\n{proc.stderr.strip()[-3000:]}")
+    native.compile_shared(sources, includes, library, what, CFLAGS, FmuError)
 
 
 def build_fmu(model: str, force: bool = False) -> Path:
@@ -199,7 +190,7 @@ def build_fmu(model: str, force: bool = False) -> Path:
         Unknown model, bad modelDescription.xml or a compiler error (with its output).
     """
     xml, sources, major, identifier = _collect(model)
-    compiler = os.environ.get("CC", "gcc")
+    compiler = native.compiler()
     out_dir = cache_dir() / "builds"
     out_dir.mkdir(parents=True, exist_ok=True)
     target = out_dir / f"{model}-{_source_hash(xml, sources, compiler)}.fmu"

@@ -11,13 +11,9 @@ import os
 from pathlib import Path
 
 from cosim.errors import FmuError
+from cosim.native import cache_dir, repo_root
 
-
-def _repo_root() -> Path | None:
-    for parent in Path(__file__).resolve().parents:
-        if (parent / "fmus").is_dir():
-            return parent
-    return None
+__all__ = ["cache_dir", "fmus_dir"]
 
 
 def fmus_dir() -> Path:
@@ -25,19 +21,7 @@ def fmus_dir() -> Path:
     env = os.environ.get("COSIM_FMUS")
     if env:
         return Path(env).resolve()
-    root = _repo_root()
+    root = repo_root()
     if root is None:
         raise FmuError("no fmus/ folder found above the cosim package; set COSIM_FMUS")
     return root / "fmus"
-
-
-def cache_dir() -> Path:
-    """The folder for built FMUs and extracted archives (created on demand)."""
-    env = os.environ.get("COSIM_CACHE")
-    if env:
-        path = Path(env).resolve()
-    else:
-        root = _repo_root()
-        path = (root / ".fmu-cache") if root is not None else Path.home() / ".cache" / "cosim"
-    path.mkdir(parents=True, exist_ok=True)
-    return path

@@ -18,9 +18,6 @@ between the float64 port buffers and a typed scratch buffer at the FMU boundary
 from __future__ import annotations
 
 import ctypes
-import hashlib
-import os
-import tempfile
 from ctypes import POINTER, Structure, byref, c_double, c_int, c_int32, c_uint, c_uint64, c_void_p
 from dataclasses import dataclass
 from pathlib import Path
@@ -29,8 +26,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from cosim.errors import CosimError, FmuError
-from cosim.fmi.build import compile_shared
-from cosim.fmi.locations import cache_dir
+from cosim.native import cached_library
 from cosim.fmi.status import check_status
 
 if TYPE_CHECKING:
@@ -93,20 +89,7 @@ def _library() -> ctypes.CDLL:
     global _LIB
     if _LIB is not None:
         return _LIB
-    code = _SOURCE.read_bytes()
-    digest = hashlib.sha256(code + os.environ.get("CC", "gcc").encode()).hexdigest()[:16]
-    out_dir = cache_dir() / "builds"
-    out_dir.mkdir(parents=True, exist_ok=True)
-    target = out_dir / f"stepper-{digest}.so"
-    if not target.is_file():
-        fd, tmp = tempfile.mkstemp(prefix=".stepper-", suffix=".so", dir=out_dir)
-        os.close(fd)
-        try:
-            compile_shared([_SOURCE], [], Path(tmp), "cosim stepper")
-            os.replace(tmp, target)
-        finally:
-            if os.path.exists(tmp):
-                os.unlink(tmp)
+    target = cached_library(_SOURCE, "stepper", "cosim stepper", error=FmuError)
     lib = ctypes.CDLL(str(target))
     lib.cosim_advance.restype = c_int
     lib.cosim_advance_grid.restype = c_int
