@@ -128,6 +128,17 @@ class FmuDescription:
 
 _CACHE: dict[tuple[str, ...], FmuDescription] = {}
 _WARNED: set[tuple[str, tuple[str, ...]]] = set()  # (GUID, problems) of FMUs warned about
+_QUIET = [False]  # True in a worker whose parent has given the warnings already
+
+
+def quiet_validation_warnings() -> None:
+    """Give no more modelDescription warnings in this process.
+
+    A pipeline's worker processes call it: their parent describes every FMU with its
+    component's ``validate`` flag before any run is dispatched and warns there, once;
+    a worker forked before that would otherwise repeat each warning for its instances.
+    """
+    _QUIET[0] = True
 
 
 def _key(path: Path) -> tuple[str, ...]:
@@ -202,7 +213,7 @@ def read_validated(path: Path, validate: bool, where: str) -> tuple[Any, tuple[s
     except Exception as exc:
         raise FmuError(f"FMU '{where}': cannot read its model description: {exc}") from exc
     warned = (str(md.guid), problems)
-    if warned not in _WARNED:  # once per FMU, however often (describe, each instance) it is read
+    if warned not in _WARNED and not _QUIET[0]:  # once per FMU, however often it is read
         _WARNED.add(warned)
         log.warning("FMU '%s': modelDescription breaks the standard: %s%s; running it with validate: false",
                     where, problems[0], _more(problems))

@@ -28,12 +28,23 @@ MSD_LQR = REPO / "pipelines" / "msd-lqr.yaml"
 SHORT = ["experiment.stop=1.0"]
 
 
+_BEFORE: set[int] = set()
+
+
+@pytest.fixture(autouse=True)
+def _children_before() -> None:
+    """Child processes alive before the test (earlier tests of this session may leave a
+    fork server or a resource tracker to the test process); they are not the test's."""
+    _BEFORE.clear()
+    _BEFORE.update(p.pid for p in psutil.Process().children(recursive=True))
+
+
 def _workers() -> list[psutil.Process]:
-    """Live child processes of this test process (a worker left behind shows here)."""
+    """Live child processes this test started (a worker left behind shows here)."""
     out = []
     for p in psutil.Process().children(recursive=True):
         try:
-            if p.status() != psutil.STATUS_ZOMBIE:
+            if p.pid not in _BEFORE and p.status() != psutil.STATUS_ZOMBIE:
                 out.append(p)
         except psutil.NoSuchProcess:
             pass

@@ -46,6 +46,9 @@ def _worker_main(conn: Connection, init: bytes | None, cell: Any, preload: Seque
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
     die_with_parent()
+    from cosim.fmi.model_description import quiet_validation_warnings
+
+    quiet_validation_warnings()  # the parent warned about each FMU while checking
     progress.attach(cell)
     here = progress.cell()
     for name in preload:
