@@ -263,6 +263,22 @@ class FaultInject(FaultBlock):
         super().start(t0)
         self._stuck = np.zeros(self.member_shape(self.profile.size))
 
+    def _apply(self, u: np.ndarray, f: np.ndarray, y: np.ndarray, capture: Any) -> None:
+        """y = u under the fault of this mode, f the fault's value now (one run or (N, n) rows).
+
+        ``capture``: the rows (a member list, or ``slice(None)`` for one run) whose stuck
+        value is taken now, at their onset; None when no onset is due.
+        """
+        if self.mode == "additive":
+            np.add(u, f, out=y)
+        elif self.mode == "loss_of_effectiveness":
+            np.subtract(1.0, f, out=y)
+            y *= u
+        else:
+            if capture is not None:
+                self._stuck[capture] = u[capture] if self._value is None else self._value
+            y[:] = self._stuck
+
     def _output_members(self, t: float) -> None:
         u, y, f, phase = self.u.u, self.y.y, self._f, self._phase
         if not self.profile.evaluate(t, f):
@@ -278,15 +294,7 @@ class FaultInject(FaultBlock):
         if onset:
             phase[onset] = self._ACTIVE
         stuck = self.mode == "stuck"
-        if self.mode == "additive":
-            np.add(u, f, out=y)
-        elif self.mode == "loss_of_effectiveness":
-            np.subtract(1.0, f, out=y)
-            y *= u
-        else:
-            if onset:
-                self._stuck[onset] = u[onset] if self._value is None else self._value
-            y[:] = self._stuck
+        self._apply(u, f, y, onset if onset else None)
         for m in onset:
             self.emit_member(m, t, "fault_onset", float(np.linalg.norm(self._stuck[m] if stuck else f)))
 
@@ -300,15 +308,7 @@ class FaultInject(FaultBlock):
         if not active:
             y[:] = u
             return
-        if self.mode == "additive":
-            np.add(u, f, out=y)
-        elif self.mode == "loss_of_effectiveness":
-            np.subtract(1.0, f, out=y)
-            y *= u
-        else:
-            if onset:
-                self._stuck[:] = u if self._value is None else self._value
-            y[:] = self._stuck
+        self._apply(u, f, y, slice(None) if onset else None)
         if onset:
             # The event value is the size of the fault: f, or the stuck output.
             self.emit(t, "fault_onset", float(np.linalg.norm(self._stuck if self.mode == "stuck" else f)))

@@ -402,7 +402,9 @@ class ModelExchangeSlave(Readouts):
         try:
             if self._solver is not None:
                 self._solver.free()
-            release_instance(self, [entry[0] for entry in self._states.values()])
+            fmu = self._fmu
+            release_instance(self, [entry[0] for entry in self._states.values()], fmu.terminate,
+                             fmu.freeInstance, fmu.freeLibrary)
         finally:
             self._solver = None
             self._ports.stop()

@@ -11,7 +11,7 @@ from __future__ import annotations
 import logging
 import os
 import stat
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -127,14 +127,16 @@ def open_interface(slave: Any, path: Path | str, instance_name: str, parameters:
     return md
 
 
-def release_instance(slave: Any, state_handles: list[Any]) -> None:
-    """End an FMU instance as the FMI state machine allows, then unload it (both slave kinds).
+def release_instance(slave: Any, state_handles: list[Any], terminate: Callable[[], Any],
+                     free_instance: Callable[[], Any], unload: Callable[[], Any] | None = None) -> None:
+    """End an FMU instance as the FMI state machine allows (both slave kinds).
 
-    Before Error: free the saved states, terminate (a failed FMU may refuse) and free the
-    instance; after Error only free the instance (that frees the states too); after Fatal,
-    or when never instantiated, make no FMI call at all and only unload the library.
+    Before Error: free the saved states, ``terminate`` (a failed FMU may refuse) and
+    ``free_instance``; after Error only ``free_instance`` (that frees the states too);
+    after Fatal, or when never instantiated, make no FMI call at all, only ``unload``
+    (the Model Exchange slave's own FMPy object; a Co-Simulation instance shares its
+    process-wide library and passes None).
     """
-    fmu = slave._fmu
     if slave._instantiated and slave._failed_status < 3:
         for handle in state_handles:
             try:
@@ -142,11 +144,11 @@ def release_instance(slave: Any, state_handles: list[Any]) -> None:
             except FmiCallError:
                 pass
         try:
-            fmu.terminate()
+            terminate()
         except Exception as exc:  # a failed FMU may refuse; still free it
             log.debug("FMU '%s': terminate failed: %s", slave.instance_name, exc)
-        fmu.freeInstance()
+        free_instance()
     elif slave._instantiated and slave._failed_status == 3:
-        fmu.freeInstance()
-    else:
-        fmu.freeLibrary()
+        free_instance()
+    elif unload is not None:
+        unload()

@@ -455,19 +455,9 @@ class FmuSlave(Readouts):
         if not self._loaded:
             return
         try:
-            if self._instantiated and self._failed_status < 3:
-                for handle in [entry[0] for entry in self._states.values()]:
-                    try:
-                        self.free_state(handle)
-                    except FmiCallError:
-                        pass
-                try:
-                    self._lib.terminate(self._c)
-                except SetupCallFailed as exc:  # a failed FMU may refuse; still free it
-                    log.debug("FMU '%s': terminate failed: %s", self.instance_name, exc)
-                self._lib.free_instance(self._c)
-            elif self._instantiated and self._failed_status == 3:
-                self._lib.free_instance(self._c)
+            lib, c = self._lib, self._c
+            release_instance(self, [entry[0] for entry in self._states.values()],
+                             lambda: lib.terminate(c), lambda: lib.free_instance(c))
         finally:
             self._own_stepper = None
             self._single = None

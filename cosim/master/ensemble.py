@@ -199,6 +199,10 @@ class EnsembleMaster:
         else:
             text = f"{self._label} failed at t={self._t:.9g} s: {type(exc).__name__}: {exc}"
         self.errors[m] = text
+        self._retire(m)
+
+    def _retire(self, m: int) -> None:
+        """Member m steps no more: out of the live set, its instances off in the stepper, ended."""
         self.live = tuple(i for i in self.live if i != m)
         self.cont.live = self.live
         if self.stepper is not None:
@@ -377,11 +381,7 @@ class EnsembleMaster:
                 self._fail(m, exc)
                 continue
             self._ended[m] = (k, self._end_lists[m][0][2], self.values[m, self.rec_idx].copy())
-            self.live = tuple(i for i in self.live if i != m)
-            self.cont.live = self.live
-            if self.stepper is not None:
-                self.stepper.active[m] = 0
-            self._terminate_member(m)
+            self._retire(m)
 
     def _check_rows(self, t: float) -> None:
         """Fail the members whose row of a row-by-row block raised since the last check."""

@@ -12,7 +12,6 @@ import pandas as pd
 import pyarrow.parquet as pq
 import pytest
 
-from cosim.errors import FmuError
 from cosim.fmi import build_fmu
 from cosim.fmi.model_exchange import ModelExchangeSlave
 from cosim.pipeline import run_pipeline
@@ -71,18 +70,6 @@ def test_model_exchange_typed_ports_ensemble_equals_no_ensemble(tmp_path, fmu):
     one = _run(tmp_path, "model_exchange", ensemble=False, out="one", fmu=fmu)
     ens = _run(tmp_path, "model_exchange", ensemble=True, out="ens", fmu=fmu)
     pd.testing.assert_frame_equal(one, ens, check_exact=True)
-
-
-def test_model_exchange_out_of_range_input_names_fmu_variable_and_time():
-    with ModelExchangeSlave(build_fmu("ModeCounter"), "mc") as s:
-        u = np.array([0.0, 1.0])
-        s.bind(u, np.zeros(len(s.output_names)))
-        s.setup(0.0, 1.0)
-        s.do_step(0.0, H)
-        u[0] = 3.0e9  # Integer is 32 bits
-        with pytest.raises(FmuError, match=r"FMU 'mc': input 'offset' \(Integer\) cannot take 3000000000.0 at "
-                                           r"t=0.01 s: not finite or outside the range of Integer"):
-            s.do_step(H, H)
 
 
 def test_model_exchange_boolean_input_rounds_half_to_even():

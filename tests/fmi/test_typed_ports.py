@@ -21,6 +21,7 @@ from cosim.cli.main import main
 from cosim.errors import FmuError
 from cosim.fmi import FmuSlave, build_fmu, extract_fmu
 from cosim.fmi.callbacks import fmi2_callbacks
+from cosim.fmi.model_exchange import ModelExchangeSlave
 from cosim.pipeline import run_pipeline
 from cosim.pipeline.ensemble import EnsembleOptions
 from cosim.pipeline.executors import SerialExecutor
@@ -152,8 +153,9 @@ def test_ensemble_and_no_ensemble_agree_bitwise_for_a_typed_fmu(tmp_path):
     assert sorted(finals) == sorted(_reference(i)["count"][-1] for i in (1, 2, 3))
 
 
-def test_out_of_range_input_fails_the_run_naming_fmu_variable_and_time():
-    with FmuSlave(build_fmu("ModeCounter"), "mc") as s:
+@pytest.mark.parametrize("slave_class", [FmuSlave, ModelExchangeSlave])  # the same conversion in C
+def test_out_of_range_input_fails_the_run_naming_fmu_variable_and_time(slave_class):
+    with slave_class(build_fmu("ModeCounter"), "mc") as s:
         u = np.array([0.0, 1.0])
         s.bind(u, np.zeros(len(s.output_names)))
         s.setup(0.0, 1.0)
