@@ -29,7 +29,6 @@ tables arrive as Parquet bytes).
 
 from __future__ import annotations
 
-import importlib
 import os
 import pickle
 import signal
@@ -46,7 +45,7 @@ from cosim.pipeline.execute import RunOutcome, failed_outcome
 from cosim.pipeline.executors.batching import DispatchError, batch_size, batches, picklable
 from cosim.pipeline.executors.watchdog import default_limit, run_limit, timeout_error
 from cosim.pipeline.executors.worker import (_READY, RUN_MODULES, _ask_consolidated, _context, _Idle, _Worker,
-                                             _worker_environment, death_reason)
+                                             _worker_environment, death_reason, import_ahead)
 from cosim.pipeline.runs import RunSpec
 from cosim.results import load_writer
 
@@ -111,11 +110,7 @@ class LocalExecutor:
         if n_runs is not None and n_runs <= 1:
             self.release()
             if n_runs == 1 and sys.platform.startswith("linux"):
-                for name in preload:
-                    try:
-                        importlib.import_module(name)
-                    except Exception:  # noqa: BLE001 - only a head start: the checks import it and say why
-                        pass
+                import_ahead(preload)
                 self._ahead = _Worker(_context(fork=True), None, RUN_MODULES)
             return
         if sys.platform.startswith("linux"):
@@ -266,11 +261,7 @@ class LocalExecutor:
         unless a single run's worker encodes the consolidated tables (consolidated_files)."""
         if n_runs > 1:
             load_writer()
-        for name in self.imports_while_running:
-            try:
-                importlib.import_module(name)
-            except Exception:  # noqa: BLE001 - only a head start: its user imports it and says why
-                pass
+        import_ahead(self.imports_while_running)
 
     def release_finisher(self) -> None:
         """End the worker kept after a one-run call (a second call does not use it)."""

@@ -35,6 +35,16 @@ _PRELOAD = ["cosim.pipeline.executors.preload"]
 RUN_MODULES = ("pandas", "pyarrow.parquet", "cosim.pipeline.ensemble", "cosim.metrics.table")
 
 
+def import_ahead(names: Sequence[str]) -> None:
+    """Import ``names`` now, as a head start; a module that fails is left to its user, who
+    imports it again where it is needed and says why."""
+    for name in names:
+        try:
+            importlib.import_module(name)
+        except Exception:  # noqa: BLE001 - only a head start
+            pass
+
+
 def _worker_main(conn: Connection, init: bytes | None, cell: Any, preload: Sequence[str] = ()) -> None:
     """Worker loop: receive a pickled batch, send ``(index, outcome)`` per run; b"" stops.
 
@@ -51,11 +61,7 @@ def _worker_main(conn: Connection, init: bytes | None, cell: Any, preload: Seque
     quiet_validation_warnings()  # the parent warned about each FMU while checking
     progress.attach(cell)
     here = progress.cell()
-    for name in preload:
-        try:
-            importlib.import_module(name)
-        except Exception:  # noqa: BLE001 - only a head start: the run imports it again and says why
-            pass
+    import_ahead(preload)
     if init is None:
         try:
             conn.send_bytes(_READY)  # the run's clock starts after the imports, as for any worker
