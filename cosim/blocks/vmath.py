@@ -21,13 +21,11 @@ import numpy as np
 from cosim.blocks.member_c import ELEMENTWISE, library
 
 
-_CODE = ELEMENTWISE
-
 
 def _apply(name: str, a: np.ndarray) -> np.ndarray:
     arr = np.ascontiguousarray(a, dtype=np.float64)
     out = np.empty_like(arr)
-    library().apply(_CODE[name], arr, out)  # built on first use, not at import
+    library().apply(ELEMENTWISE[name], arr, out)  # built on first use, not at import
     return out if out.ndim == np.ndim(a) else out.reshape(np.shape(a))
 
 

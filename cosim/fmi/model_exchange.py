@@ -47,7 +47,7 @@ from cosim.errors import ConfigError, FmiCallError, FmuError, FmuTerminated
 from .callbacks import fmi2_callbacks, fmi3_log_callback
 from .cvode import CV_ROOT_RETURN, Cvode, CvodeError
 from .me_calls import OdeCalls
-from .parameters import apply_parameters
+from .parameters import set_start_values
 from .readouts import Readouts
 from .me_ports import MePorts
 from .slave import open_interface, release_instance
@@ -139,6 +139,14 @@ class ModelExchangeSlave(Readouts):
         self._ports.bind(inputs, outputs, self.output_names, self.output_types, self._output_refs)
 
     # ---- life cycle -----------------------------------------------------------------
+    def _fmi_call(self, function: str, *args: object) -> int:
+        """The FMI function ``function`` of this FMU; FMICallException above Warning (as FMPy's
+        own wrappers raise)."""
+        status = getattr(self._fmu.dll, function)(*args)
+        if status > 1:
+            raise FMICallException(function, status)
+        return status
+
     def setup(self, start_time: float, stop_time: float | None = None,
               tolerance: float | None = None) -> None:
         """Instantiate, initialize, settle the initial event and read the initial outputs.
@@ -160,7 +168,7 @@ class ModelExchangeSlave(Readouts):
                 fmu.instantiate(logMessage=self._log3)
                 self._instantiated = True
                 o.c.value = fmu.component
-                apply_parameters(fmu, self.interface, self.parameters)
+                set_start_values(self._fmi_call, o.c, self.interface, self.parameters)
                 fmu.enterInitializationMode(tolerance=tol, startTime=t0, stopTime=stop_time)
             else:
                 self._callbacks = fmi2_callbacks(self.instance_name)
@@ -168,7 +176,7 @@ class ModelExchangeSlave(Readouts):
                 self._instantiated = True
                 o.c.value = fmu.component
                 fmu.setupExperiment(tolerance=tol, startTime=t0, stopTime=stop_time)
-                apply_parameters(fmu, self.interface, self.parameters)
+                set_start_values(self._fmi_call, o.c, self.interface, self.parameters)
                 fmu.enterInitializationMode()
             self._ports.start()
             if self.input_names:

@@ -1,13 +1,13 @@
 """Checking and applying start and parameter values of any FMI type.
 
 :func:`check_values` is the load-time check (every problem of every value, with the
-variable's name, so that the pipeline can point at the key); :func:`apply_parameters`
-sets the converted values through FMPy's typed setters before initialisation.
+variable's name, so that the pipeline can point at the key); :func:`set_start_values`
+sets the converted values through the FMU's typed setters before initialisation.
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -174,28 +174,6 @@ def _check_range(var: Any, value: Any) -> None:
         raise _Invalid(f"{value!r} is outside the declared range {span}")
 
 
-def apply_parameters(fmu: Any, itf: FmuInterface, values: Mapping[str, Any]) -> None:
-    """Set parameters through FMPy's typed setters (not on the hot path).
-
-    Parameters
-    ----------
-    fmu : fmpy.fmi2.FMU2Slave or fmpy.fmi3.FMU3Slave
-        Instantiated, not yet initialized.
-    """
-    is3 = itf.fmi_version == "3.0"
-    for name, value in values.items():
-        var = itf.settable[name]
-        v = _elements(itf, var, value)  # FMPy passes nValues = len(values)
-        vr = [var.valueReference]
-        kind = var.type
-        if not is3:
-            setter = {"Real": fmu.setReal, "Integer": fmu.setInteger, "Enumeration": fmu.setInteger,
-                      "Boolean": fmu.setBoolean, "String": fmu.setString}[kind]
-        else:
-            setter = getattr(fmu, "set" + ("Int64" if kind == "Enumeration" else kind))
-        setter(vr, v)
-
-
 # FMI type -> (ctypes element type, setter suffix); Enumerations go as Integer (2.0) / Int64 (3.0)
 _C2 = {"Real": ("c_double", "Real"), "Integer": ("c_int", "Integer"), "Enumeration": ("c_int", "Integer"),
        "Boolean": ("c_int", "Boolean"), "String": ("c_char_p", "String")}
@@ -206,14 +184,14 @@ _C3 = {"Float64": ("c_double", "Float64"), "Float32": ("c_float", "Float32"), "I
        "String": ("c_char_p", "String")}
 
 
-def set_start_values(lib: Any, component: Any, itf: FmuInterface, values: Mapping[str, Any]) -> None:
-    """:func:`apply_parameters` through a shared :class:`~cosim.fmi.library.FmuLibrary`'s raw
-    functions: the same calls with the same values, for the instance ``component``.
+def set_start_values(call: Callable[..., int], component: Any, itf: FmuInterface,
+                     values: Mapping[str, Any]) -> None:
+    """Set parameters and start values of the instance ``component`` (instantiated, not yet
+    initialized; not on the hot path): one typed setter call per variable, ``nValues`` its
+    number of elements, strings UTF-8.
 
-    Raises
-    ------
-    cosim.fmi.library.SetupCallFailed
-        A setter returned a status above Warning.
+    ``call(function, *args)`` calls the FMI function of that name and raises above Warning
+    (:meth:`cosim.fmi.library.FmuLibrary.call`; the Model Exchange slave's own).
     """
     import ctypes
 
@@ -228,6 +206,6 @@ def set_start_values(lib: Any, component: Any, itf: FmuInterface, values: Mappin
         arr = (getattr(ctypes, ctype_name) * len(v))(*v)
         vr = (ctypes.c_uint * 1)(var.valueReference)
         if is3:
-            lib.call(prefix + suffix, component, vr, ctypes.c_size_t(1), arr, ctypes.c_size_t(len(v)))
+            call(prefix + suffix, component, vr, ctypes.c_size_t(1), arr, ctypes.c_size_t(len(v)))
         else:
-            lib.call(prefix + suffix, component, vr, ctypes.c_size_t(1), arr)
+            call(prefix + suffix, component, vr, ctypes.c_size_t(1), arr)

@@ -256,11 +256,11 @@ class FmuSlave(Readouts):
             self._instantiated = True
             start = float(start_time)
             if self._is3:
-                set_start_values(lib, c, self.interface, self.parameters)
+                set_start_values(lib.call, c, self.interface, self.parameters)
                 lib.enter_initialization(c, tol, start, stop_time)
             else:
                 lib.initialize(c, tol, start, stop_time)
-                set_start_values(lib, c, self.interface, self.parameters)
+                set_start_values(lib.call, c, self.interface, self.parameters)
                 lib.enter_initialization(c, tol, start, stop_time)
             self._set_time(start)
             if self._in_groups or self._out_groups:
