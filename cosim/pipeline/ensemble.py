@@ -113,7 +113,7 @@ def execute_runs(runs: Sequence[RunSpec], metrics: list[MetricSpec], verbose: bo
         except Exception:  # the one-run path reports it as it always does
             yield i, execute_run(run, metrics, verbose)
             continue
-        once = [f for f in system.fmus() if getattr(f.slave, "once_per_process", False)]
+        once = _once_fmus(system)
         if once:
             yield i, _once_per_process(run, metrics, verbose, system, once)
             continue
@@ -139,10 +139,15 @@ def _alone(run: RunSpec, metrics: list[MetricSpec], verbose: bool) -> RunOutcome
         system = _build(run)
     except Exception:  # the one-run path reports it as it always does
         return execute_run(run, metrics, verbose)
-    once = [f for f in system.fmus() if getattr(f.slave, "once_per_process", False)]
+    once = _once_fmus(system)
     if once:
         return _once_per_process(run, metrics, verbose, system, once)
     return execute_run(run, metrics, verbose, system=system)
+
+
+def _once_fmus(system: System) -> list[FmuComponent]:
+    """The FMUs of ``system`` that may be instantiated only once per process."""
+    return [f for f in system.fmus() if getattr(f.slave, "once_per_process", False)]
 
 
 _ONCE_SAID: set[str] = set()  # FMUs whose once-per-process fallback was logged in this process
@@ -180,7 +185,7 @@ def run_in_own_process(run: RunSpec, metrics: list[MetricSpec], verbose: bool) -
         if proc.returncode == 0:
             with open(path, "rb") as f:
                 return pickle.load(f)
-        from cosim.pipeline.executors.local import death_reason
+        from cosim.pipeline.executors.worker import death_reason
 
         return failed_outcome(run, f"its own process ended: {death_reason(proc.returncode)}")
     finally:
