@@ -19,10 +19,9 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from cosim.errors import ConfigError
-from cosim.results.store import EVENT_COLUMNS, METRIC_COLUMNS
+from cosim.results.store import (EVENT_COLUMNS, EVENTS_FILE, METRIC_COLUMNS, METRICS_FILE, PIPELINE_FILE,
+                                 RUNS_FILE, SIGNALS_DIR)
 
-RUNS_FILE, EVENTS_FILE, METRICS_FILE = "runs.parquet", "events.parquet", "metrics.parquet"
-PIPELINE_FILE, SIGNALS_DIR = "pipeline.json", "signals"
 _SIGNAL_KEYS = ("run_id", "time")
 
 _DTYPES = {"time": "float64", "value": "float64", "localized": "bool", "wall_s": "float64"}

@@ -39,7 +39,9 @@ def load_writer() -> None:
     import pyarrow.parquet  # noqa: F401
 
 EVENT_COLUMNS = ["run_id", "time", "component", "kind", "value", "localized"]
-RUNS_FILE = "runs.parquet"
+# the files of a result folder (the reader opens them by these names)
+RUNS_FILE, EVENTS_FILE, METRICS_FILE = "runs.parquet", "events.parquet", "metrics.parquet"
+PIPELINE_FILE, SIGNALS_DIR = "pipeline.json", "signals"
 METRIC_COLUMNS = ["run_id", "variant", "metric", "value"]
 
 
@@ -159,7 +161,7 @@ class ResultStore:
     def _signals_readable(self, run_id: str) -> bool:
         """The run's signals file is a whole Parquet file (its footer reads back); a file
         truncated by a full disk or a copy cut short fails here, at a few µs per run."""
-        path = self.root / "signals" / f"{run_id}.parquet"
+        path = self.root / SIGNALS_DIR / f"{run_id}.parquet"
         if not path.is_file():
             return False
         import pyarrow as pa
@@ -184,7 +186,7 @@ class ResultStore:
         rid = run.record.run_id
         if signals is not None:
             data = bytes(signals)
-            _atomic(self.root / "signals" / f"{rid}.parquet", lambda tmp: Path(tmp).write_bytes(data))
+            _atomic(self.root / SIGNALS_DIR / f"{rid}.parquet", lambda tmp: Path(tmp).write_bytes(data))
         write_json(run.to_json(), self.parts / rid / "run.json")
         self._written[rid] = run
 
@@ -207,7 +209,7 @@ class ResultStore:
         """Forget a stored run (``--force``)."""
         self._written.pop(run_id, None)
         for p in [self.parts / run_id / n for n in ("run.json", "events.parquet", "metrics.parquet")] + \
-                 [self.root / "signals" / f"{run_id}.parquet"]:
+                 [self.root / SIGNALS_DIR / f"{run_id}.parquet"]:
             try:
                 p.unlink()
             except FileNotFoundError:
@@ -252,7 +254,7 @@ class ResultStore:
         runs = pd.DataFrame(records, columns=RUN_COLUMNS) if records else _empty(RUN_COLUMNS)
         runs["seed"] = runs["seed"].astype("Int64")
         runs["wall_s"] = runs["wall_s"].astype("float64")
-        return {"events.parquet": ev, "metrics.parquet": me, RUNS_FILE: runs}
+        return {EVENTS_FILE: ev, METRICS_FILE: me, RUNS_FILE: runs}
 
     def encode_consolidated(self, run_ids: Iterable[str],
                             labels: dict[str, dict[str, Any]] | None = None) -> dict[str, bytes]:
@@ -271,19 +273,19 @@ class ResultStore:
     # through cosim.results.reader.ResultFolder, which keeps to the runs of pipeline.json
     def runs(self) -> pd.DataFrame:
         """runs.parquet as stored (every run ever consolidated into this folder)."""
-        from cosim.results.reader import RUNS_FILE, read_table  # the reader imports this module
+        from cosim.results.reader import read_table  # the reader imports this module
 
         return read_table(self.root / RUNS_FILE)
 
     def events(self) -> pd.DataFrame:
         """events.parquet as stored (empty table when missing)."""
-        from cosim.results.reader import EVENTS_FILE, read_table
+        from cosim.results.reader import read_table
 
         return read_table(self.root / EVENTS_FILE, EVENT_COLUMNS)
 
     def metrics(self) -> pd.DataFrame:
         """metrics.parquet as stored (empty table when missing)."""
-        from cosim.results.reader import METRICS_FILE, read_table
+        from cosim.results.reader import read_table
 
         return read_table(self.root / METRICS_FILE, METRIC_COLUMNS)
 
