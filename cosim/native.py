@@ -1,10 +1,11 @@
 """The C code cosim compiles itself: where it is cached and how it is built.
 
-Three things are compiled with ``$CC`` (default gcc) on first use: our plants' FMUs
-(:mod:`cosim.fmi.build`), the stepper (:mod:`cosim.fmi.stepper`) and the member-axis
-kernels (:mod:`cosim.blocks.member_c`). They share one cache folder and one compile
-step, here, below every layer (``cosim.blocks`` and ``cosim.fmi`` may not import each
-other).
+These are compiled with ``$CC`` (default gcc) on first use: our plants' FMUs
+(:mod:`cosim.fmi.build`), the stepper (:mod:`cosim.fmi.stepper`), the member-axis
+kernels (:mod:`cosim.blocks.member_c`), the gain kernel (:mod:`cosim.blocks.linear_c`)
+and the ensemble's recording copy (:mod:`cosim.master.recording_c`). They share one
+cache folder and one compile step, here, below every layer (``cosim.blocks`` and
+``cosim.fmi`` may not import each other).
 
 ``COSIM_CACHE`` overrides the cache folder (default: ``<repo>/.fmu-cache/`` where the
 package sits in a checkout with ``fmus/``, else ``~/.cache/cosim``).
@@ -13,11 +14,15 @@ package sits in a checkout with ``fmus/``, else ``~/.cache/cosim``).
 from __future__ import annotations
 
 import hashlib
+import importlib.machinery
+import importlib.util
 import os
 import shlex
 import subprocess
+import sysconfig
 import tempfile
 from pathlib import Path
+from types import ModuleType
 from typing import Sequence
 
 from cosim.errors import CosimError
@@ -96,3 +101,21 @@ def cached_library(source: Path, stem: str, what: str, flags: Sequence[str] = CF
         if os.path.exists(tmp):
             os.unlink(tmp)
     return target
+
+
+def extension_module(source: Path, name: str, what: str, flags: Sequence[str] = CFLAGS,
+                     error: type[CosimError] = CosimError) -> ModuleType:
+    """Build (once per source hash) and import the CPython extension module ``name`` of one C file.
+
+    A call into such a module costs a fraction of a microsecond (ctypes costs several),
+    which matters for kernels called once per communication step. The build is keyed by
+    the interpreter's extension suffix too.
+    """
+    target = cached_library(source, name, what, flags, [Path(sysconfig.get_paths()["include"])],
+                            str(sysconfig.get_config_var("EXT_SUFFIX")).encode(), error)
+    loader = importlib.machinery.ExtensionFileLoader(name, str(target))
+    spec = importlib.util.spec_from_file_location(name, str(target), loader=loader)
+    assert spec is not None
+    module = importlib.util.module_from_spec(spec)
+    loader.exec_module(module)
+    return module

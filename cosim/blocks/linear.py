@@ -2,18 +2,27 @@
 
 from __future__ import annotations
 
-from typing import ClassVar
+from typing import Callable, ClassVar
 
 import numpy as np
 
+from cosim.blocks import linear_c
 from cosim.blocks.base import Block, Param, Port
 from cosim.blocks.registry import register
 from cosim.blocks.params import is_sample_hit, param_error
 
 
+_GAIN: Callable[[np.ndarray, np.ndarray, np.ndarray], None] | None = None
+
+
 @register
 class Gain(Block):
-    """Matrix gain y = K u; u has K's columns, y its rows."""
+    """Matrix gain y = K u; u has K's columns, y its rows.
+
+    Computed by one compiled kernel for one run and for the member axis
+    (:mod:`cosim.blocks.linear_c`): ``y[i]`` is the left-to-right sum of ``K[i, j] u[j]``,
+    without fused multiply-adds, so every member equals its one-run output bitwise.
+    """
 
     kind = "gain"
     vectorised = True
@@ -23,7 +32,7 @@ class Gain(Block):
         K = self.p["K"]
         if K.size == 0:
             raise param_error(self, "K", "is empty")
-        self._K = np.ascontiguousarray(K)
+        self._K = np.ascontiguousarray(K, dtype=float)
         self.inputs = (Port("u", K.shape[1], "", "input, shape (m,)"),)
         self.outputs = (Port("y", K.shape[0], "", "K u, shape (p,)"),)
         self.feedthrough = True
@@ -31,14 +40,13 @@ class Gain(Block):
     def bind(self, inputs, outputs, emit=None) -> None:  # noqa: D102 - cache the views
         super().bind(inputs, outputs, emit)
         self._uv, self._yv = self.u.u, self.y.y
-        self._KT = np.ascontiguousarray(self._K.T)
+        global _GAIN
+        if _GAIN is None:  # built on first use; a module global keeps the block picklable
+            _GAIN = linear_c.library().gain
 
     def output(self, t: float) -> None:
-        if self._yv.ndim == 1:
-            self._K.dot(self._uv, out=self._yv)
-        else:  # an ensemble: K u_m per member as a stack of matrix-vector products, which
-            # equals the one-run K.dot(u) bitwise ((N, m) @ K.T is a matrix product that does not)
-            np.matmul(self._K, self._uv[:, :, None], out=self._yv[:, :, None])
+        # u (m,) and y (p,), or (N, m) and (N, p) in an ensemble: the same kernel either way
+        _GAIN(self._K, self._uv, self._yv)  # type: ignore[misc]
 
 
 @register

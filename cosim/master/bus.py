@@ -48,6 +48,16 @@ def layout(system: System) -> tuple[dict[tuple[str, str], np.ndarray], int]:
     return out_index, size
 
 
+@dataclass(frozen=True)
+class _InputPlan:
+    """How one component's input vector is drawn from the bus: the same in every member."""
+
+    src: np.ndarray               # bus index of each element, -1 unconnected
+    ports: list[tuple[str, int, int]]  # (port, offset in the vector, size)
+    alias: bool                   # one contiguous connected range: a view of the bus
+    connected: np.ndarray | None  # positions gathered when some are unconnected, else None
+
+
 class Bus:
     """Lay out the bus of a checked :class:`System` and bind every component to it.
 
@@ -56,13 +66,27 @@ class Bus:
     system : System
     emit : callable, optional
         Event sink ``emit(component, kind, time, value)`` handed to every block.
+    values : ndarray, optional
+        The bus array to bind to, shape (size,) (an ensemble's member row); default a new one.
+    like : Bus, optional
+        A bus of a system of the same structure (an ensemble's first member): its layout
+        and input plans are taken as they are instead of being worked out again.
     """
 
     def __init__(self, system: System, emit: Callable[[str, str, float, float], None] | None = None,
-                 values: np.ndarray | None = None) -> None:
+                 values: np.ndarray | None = None, like: Bus | None = None) -> None:
         self.system = system
         self._emit = emit  # the event sink handed to every block
-        self.out_index, size = layout(system)
+        if like is None:
+            self.out_index, size = layout(system)
+            self._plans = {name: self._plan(name, comp) for name, comp in system.components.items()}
+            self._fmu_first = {name: self._first_output(name, comp) for name, comp in system.components.items()
+                               if isinstance(comp, FmuComponent)}
+        else:
+            if list(system.components) != list(like.system.components):
+                raise ValueError("a bus like another needs the same components in the same order")
+            self.out_index, size = like.out_index, like.values.shape[0]
+            self._plans, self._fmu_first = like._plans, like._fmu_first
         if values is not None and values.shape != (size,):
             raise ValueError(f"bus values must have shape ({size},), got {values.shape}")
         # an ensemble hands each member one row of its (N, size) bus
@@ -91,43 +115,61 @@ class Bus:
             ports.append((pname, positions[0] if positions else 0, len(positions)))
         return src, ports
 
-    def _bind_inputs(self, name: str, comp) -> InputBinding:
+    def _plan(self, name: str, comp) -> _InputPlan:
         src, ports = self._source_indices(name, comp)
+        connected = np.flatnonzero(src >= 0)
+        alias = src.size > 0 and connected.size == src.size and _contiguous(src)
+        return _InputPlan(src, ports, alias, None if connected.size == src.size else connected)
+
+    def input_sources(self, name: str) -> tuple[np.ndarray, list[tuple[str, int, int]]]:
+        """Component ``name``'s input vector: the bus index of each element (-1 unconnected)
+        and ``(port, offset, size)`` of each input port in it."""
+        plan = self._plans[name]
+        return plan.src, plan.ports
+
+    def _bind_inputs(self, name: str, comp) -> InputBinding:
+        plan = self._plans[name]
+        src, ports = plan.src, plan.ports
         bus = self.values
         if src.size == 0:
             binding = InputBinding(np.zeros(0), None)
-        elif np.all(src >= 0) and _contiguous(src):
+        elif plan.alias:
             binding = InputBinding(bus[src[0]:src[-1] + 1], None)
         else:
             buf = np.zeros(src.size)
             if isinstance(comp, FmuComponent):
                 for pos in range(src.size):
                     buf[pos] = comp.input_start(pos)
-            connected = np.flatnonzero(src >= 0)
-            if connected.size == src.size:
+            if plan.connected is None:
                 def gather(buf=buf, src=src, bus=bus) -> None:
                     np.take(bus, src, out=buf)
             else:
-                sel = src[connected]
+                sel = src[plan.connected]
 
-                def gather(buf=buf, pos=connected, sel=sel, bus=bus) -> None:
+                def gather(buf=buf, pos=plan.connected, sel=sel, bus=bus) -> None:
                     buf[pos] = bus[sel]
             binding = InputBinding(buf, gather)
         if isinstance(comp, Block):
             views = {p: binding.buffer[off:off + size] for p, off, size in ports}
-            outs = {p.name: bus[self.out_index[(name, p.name)][0]:self.out_index[(name, p.name)][-1] + 1]
-                    for p in comp.outputs}
+            outs = {}
+            for p in comp.outputs:
+                ix = self.out_index[(name, p.name)]
+                outs[p.name] = bus[ix[0]:ix[-1] + 1]
             comp.bind(views, outs, emit=self._emit)
         else:
             comp.slave.bind(binding.buffer, self.fmu_output_view(name, len(comp.slave.output_names)))
         return binding
 
+    def _first_output(self, name: str, comp: FmuComponent) -> int:
+        if not comp.out_layout:
+            return -1
+        return min(int(self.out_index[(name, lay.port.name)].min()) for lay in comp.out_layout)
+
     def fmu_output_view(self, name: str, n: int) -> np.ndarray:
         """The contiguous bus slice holding all outputs of FMU ``name``."""
-        comp = self.system.components[name]
-        if not comp.out_layout:
+        first = self._fmu_first[name]
+        if first < 0:
             return np.zeros(0)
-        first = min(int(self.out_index[(name, lay.port.name)].min()) for lay in comp.out_layout)
         return self.values[first:first + n]
 
     # ------------------------------------------------------------------ recording

@@ -101,10 +101,15 @@ class EnsembleMaster:
         ct_names = [b.name for b in self.blocks[0] if b.has_event_indicator and b.period is None]
         can_locate = all(f.can_rollback for f in self.fmus[0])
         self._grid_only = set(ct_names) if not can_locate else set()
-        self.buses = [Bus(s, emit=self._emitter(m), values=self.values[m]) for m, s in enumerate(systems)]
+        # one layout and one set of input plans for every member: member 0's
+        first = Bus(systems[0], emit=self._emitter(0), values=self.values[0])
+        self.buses = [first] + [Bus(s, emit=self._emitter(m), values=self.values[m], like=first)
+                                for m, s in enumerate(systems) if m]
         self.rec_idx, self.rec_names = self.buses[0].record_indices(tuple(experiment.record))
         self.rec_dtypes = column_dtypes(systems[0], self.rec_names)
-        self.schedules = [Schedule(s, bus, experiment.step) for s, bus in zip(systems, self.buses)]
+        plan = Schedule(systems[0], self.buses[0], experiment.step)
+        self.schedules = [plan] + [Schedule(s, bus, experiment.step, like=plan)
+                                   for s, bus in zip(systems[1:], self.buses[1:])]
         self.live: tuple[int, ...] = tuple(range(n))
         self.cont = EnsembleStates(self.blocks, experiment.integrator, experiment.substeps, self._fail)
         self.locate = bool(ct_names) and can_locate
@@ -476,9 +481,10 @@ class EnsembleMaster:
                 self._terminate_member(m)
         table = rec.table()
         times = t0 + np.array(rows) * H
+        times.flags.writeable = False  # one grid for every member that ran to the end (no copy each)
         return [MemberResult(None, self.errors[m]) if m in self.errors else
                 self._ended_result(m, rows, table) if m in self._ended else
-                MemberResult(SimulationResult(times.copy(), list(self.rec_names),
+                MemberResult(SimulationResult(times, list(self.rec_names),
                                               table[m], list(self.events[m]),
                                               t0 + N * H, self._end_lists[m][0][2] if self._end_lists[m]
                                               else "stop_time", self.rec_dtypes))

@@ -15,6 +15,7 @@ import numpy as np
 from cosim.blocks.base import Block
 from cosim.errors import ConfigError
 from cosim.master.bus import Bus
+from cosim.master import recording_c
 from cosim.master.integrate import SCHEMES, integrate
 
 OnError = Callable[[int, BaseException], None]
@@ -144,7 +145,7 @@ def bind_member_axis(block: Block, bus: Bus, values: np.ndarray) -> Callable[[],
     (None when every input is a slice). ``bus`` is member 0's layout.
     """
     n = values.shape[0]
-    src, ports = bus._source_indices(block.name, block)
+    src, ports = bus.input_sources(block.name)
     gather: Callable[[], None] | None = None
     if src.size == 0:
         buf = np.zeros((n, 0))
@@ -171,8 +172,8 @@ def bind_member_axis(block: Block, bus: Bus, values: np.ndarray) -> Callable[[],
 
 
 def same_parameters(blocks: list[Block], ignore: tuple[str, ...] = ()) -> bool:
-    """Whether every block of the list has equal parameters (arrays compared by value),
-    those named in ``ignore`` apart."""
+    """Whether every block of the list has equal parameters (numeric arrays compared bitwise,
+    other values by ``==``), those named in ``ignore`` apart."""
     first = {k: v for k, v in blocks[0].p.items() if k not in ignore}
     return all(_equal(first, {k: v for k, v in b.p.items() if k not in ignore}) for b in blocks[1:])
 
@@ -180,7 +181,11 @@ def same_parameters(blocks: list[Block], ignore: tuple[str, ...] = ()) -> bool:
 def _equal(a: Any, b: Any) -> bool:
     if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
         a, b = np.asarray(a), np.asarray(b)
-        return a.shape == b.shape and a.dtype == b.dtype and bool(np.array_equal(a, b))
+        if a.shape != b.shape or a.dtype != b.dtype:
+            return False
+        if a.dtype.kind in "biufc":  # numbers: bitwise (-0.0 is not 0.0, a NaN is itself), one compare
+            return a.tobytes() == b.tobytes()
+        return bool(np.array_equal(a, b))
     if isinstance(a, dict) and isinstance(b, dict):
         return a.keys() == b.keys() and all(_equal(a[k], b[k]) for k in a)
     if isinstance(a, (list, tuple)) and isinstance(b, (list, tuple)):
@@ -305,41 +310,24 @@ def _then(first: Callable[[], None], second: Callable[[float], None]) -> Callabl
 class Recording:
     """The recorded columns of every member, row by row, stored member-major.
 
-    Each recorded row of the bus (shape (N, columns)) is copied into a small row-major
-    chunk, one strided copy per column (a copy of an (N, 2) block runs N inner loops of 2);
-    every ``CHUNK`` rows the chunk is transposed into the member-major table, shape
-    (N, rows, columns), column by column, so that member m's signals are the contiguous
+    Each recorded row of the bus (shape (N, columns)) is copied straight into row r of
+    the member-major table, shape (N, rows, columns), by one compiled loop
+    (:mod:`cosim.master.recording_c`), so that member m's signals are the contiguous
     ``table[m]`` without a copy per member at the end.
     """
 
-    CHUNK = 64
-
     def __init__(self, values: np.ndarray, idx: np.ndarray, n_rows: int) -> None:
-        n, cols = values.shape[0], int(idx.size)
-        self._table = np.empty((n, n_rows, cols))
-        self._chunk = np.empty((self.CHUNK, n, cols))
-        self._filled = 0
-        self._start = 0
-        # (destination column of each chunk row, source column of the bus): views made once
-        self._rows = [[(row[:, j], values[:, int(i)]) for j, i in enumerate(idx)] for row in self._chunk]
-        self._cols = cols
+        self._table = np.empty((values.shape[0], n_rows, int(idx.size)))
+        self._values = values
+        self._idx = np.ascontiguousarray(idx, dtype=np.int64)
+        self._row = 0
+        self._copy = recording_c.library().record
 
     def record(self) -> None:
         """Store the bus's recorded columns as the next row."""
-        for dst, src in self._rows[self._filled]:
-            np.copyto(dst, src)
-        self._filled += 1
-        if self._filled == self.CHUNK:
-            self._flush()
-
-    def _flush(self) -> None:
-        a, f = self._start, self._filled
-        for j in range(self._cols):
-            self._table[:, a:a + f, j] = self._chunk[:f, :, j].T
-        self._start, self._filled = a + f, 0
+        self._copy(self._values, self._idx, self._table, self._row)
+        self._row += 1
 
     def table(self) -> np.ndarray:
         """The member-major table, shape (N, rows, columns) (rows not recorded are undefined)."""
-        if self._filled:
-            self._flush()
         return self._table

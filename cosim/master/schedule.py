@@ -70,6 +70,9 @@ def period_multiple(name: str, period: float | None, step: float) -> int:
 class Schedule:
     """All operations of a communication step of ``system`` on ``bus``, step H in s.
 
+    ``like``: the schedule of a system of the same structure (an ensemble's first member),
+    whose plan (which ops, at which multiples) is taken as it is.
+
     Attributes
     ----------
     outputs : tuple of ScheduleOp
@@ -84,41 +87,78 @@ class Schedule:
         Input refreshes before an advance, for FMUs and blocks with continuous states.
     """
 
-    def __init__(self, system: System, bus: Bus, step: float) -> None:
+    def __init__(self, system: System, bus: Bus, step: float, like: Schedule | None = None) -> None:
         comps = system.components
+        if like is None:
+            plan = _plan(system, step)
+        else:  # an ensemble member: the same ops as its first member's, bound to this member
+            plan = like._plan
+            if _signature(system) != plan.signature:
+                raise SimulationError("an ensemble member differs from the first in its components' order, "
+                                      "periods, feedthrough or continuous states")
+        self._plan = plan
         outputs: list[ScheduleOp] = []
-        for name in system.order:
+        for name, action, multiple, sampled in plan.outputs:
             comp = comps[name]
             gather = bus.inputs[name].gather
-            if isinstance(comp, FmuComponent):
-                if comp.feedthrough:
-                    outputs.append(ScheduleOp(name, "set/get", 1, _fmu_feedthrough_op(comp, gather),
-                                              False, gather))
-                continue
-            call: Call = comp.output if gather is None else _chain(gather, comp.output)
-            outputs.append(ScheduleOp(name, "output", period_multiple(name, comp.period, step), call,
-                                      comp.period is not None, gather))
+            if action == "set/get":
+                call: Call = _fmu_feedthrough_op(comp, gather)
+            else:
+                call = comp.output if gather is None else _chain(gather, comp.output)
+            outputs.append(ScheduleOp(name, action, multiple, call, sampled, gather))
         self.outputs = tuple(outputs)
         self.every_step = tuple(op for op in outputs if not op.sampled)
-        blocks = system.blocks()
-        updating = [b for b in blocks if type(b).update is not Block.update]
-        self.updates = tuple(ScheduleOp(b.name, "update", period_multiple(b.name, b.period, step), b.update,
-                                        b.period is not None, bus.inputs[b.name].gather) for b in updating)
-        # a block without feedthrough runs before its sources: refresh its gathered
-        # inputs after the output pass so that update() sees this step's values
-        self.late_gathers = tuple(g for g in (bus.inputs[b.name].gather for b in updating
-                                              if not b.feedthrough) if g is not None)
-        # FMU advance: refresh gathered inputs, then one C call sets, steps and reads all.
-        # Blocks with continuous states are refreshed too: a gathered input buffer otherwise
-        # still holds the values of that block's last output call (one step stale when the
-        # block precedes its sources in the output order), unlike an aliased one.
-        advancing = (*system.fmus(), *(b for b in blocks if b.n_continuous))
-        self.advance_gathers = tuple(g for g in (bus.inputs[c.name].gather for c in advancing)
+        self.updates = tuple(ScheduleOp(name, "update", multiple, comps[name].update, sampled,
+                                        bus.inputs[name].gather) for name, multiple, sampled in plan.updates)
+        self.late_gathers = tuple(g for g in (bus.inputs[name].gather for name in plan.late) if g is not None)
+        self.advance_gathers = tuple(g for g in (bus.inputs[name].gather for name in plan.advancing)
                                      if g is not None)
 
     def loop(self, ops: tuple[ScheduleOp, ...]) -> list[tuple[int, Call, str]]:
         """``(multiple, call, label)`` per op: what the run loop unpacks each step."""
         return [(op.multiple, op.call, op.label) for op in ops]
+
+
+@dataclass(frozen=True)
+class _Plan:
+    """Which components act where in the step: the same for every member of an ensemble."""
+
+    outputs: tuple[tuple[str, str, int, bool], ...]   # (component, action, multiple, sampled)
+    updates: tuple[tuple[str, int, bool], ...]        # (block, multiple, sampled)
+    late: tuple[str, ...]                             # blocks whose inputs are refreshed late
+    advancing: tuple[str, ...]                        # components refreshed before an advance
+    signature: tuple                                  # what the plan depends on (_signature)
+
+
+def _signature(system: System) -> tuple:
+    """What a schedule's plan depends on, besides the step: order, periods, feedthrough, states."""
+    return (tuple(system.order),
+            tuple((c.period, c.feedthrough, getattr(c, "n_continuous", 0)) for c in system.components.values()))
+
+
+def _plan(system: System, step: float) -> _Plan:
+    comps = system.components
+    outputs: list[tuple[str, str, int, bool]] = []
+    for name in system.order:
+        comp = comps[name]
+        if isinstance(comp, FmuComponent):
+            if comp.feedthrough:
+                outputs.append((name, "set/get", 1, False))
+            continue
+        outputs.append((name, "output", period_multiple(name, comp.period, step), comp.period is not None))
+    blocks = system.blocks()
+    updating = [b for b in blocks if type(b).update is not Block.update]
+    # a block without feedthrough runs before its sources: refresh its gathered
+    # inputs after the output pass so that update() sees this step's values
+    late = tuple(b.name for b in updating if not b.feedthrough)
+    # FMU advance: refresh gathered inputs, then one C call sets, steps and reads all.
+    # Blocks with continuous states are refreshed too: a gathered input buffer otherwise
+    # still holds the values of that block's last output call (one step stale when the
+    # block precedes its sources in the output order), unlike an aliased one.
+    advancing = tuple(c.name for c in (*system.fmus(), *(b for b in blocks if b.n_continuous)))
+    return _Plan(tuple(outputs),
+                 tuple((b.name, period_multiple(b.name, b.period, step), b.period is not None) for b in updating),
+                 late, advancing, _signature(system))
 
 
 def _fmu_feedthrough_op(comp: FmuComponent, gather: Gather | None) -> Call:
