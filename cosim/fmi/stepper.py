@@ -201,6 +201,14 @@ def report(fp: Any, phase: int, t: float, status: int, flags: int = 0, last_time
     check_status(fp.instance_name, function, t, status, flags, last_time)
 
 
+def _address(a: np.ndarray) -> int:
+    """The address of a float64 buffer's first element (a third of ``__array_interface__``'s cost)."""
+    try:
+        return ctypes.addressof(ctypes.c_char.from_buffer(a))
+    except (TypeError, ValueError, BufferError):  # read-only or not contiguous: the general way
+        return a.__array_interface__["data"][0]
+
+
 def _same_refs(a: Any, b: Any, n: int) -> bool:
     return a is b or (len(a) == len(b) and a[:n] == b[:n])
 
@@ -375,8 +383,8 @@ class EnsembleStepper:
                     rows.append(m * F + f)
                     templates.append(first_m * F + f)
                     comps.append(fp.component)
-                    ins.append(fp.inputs.__array_interface__["data"][0])
-                    outs.append(fp.outputs.__array_interface__["data"][0])
+                    ins.append(_address(fp.inputs))
+                    outs.append(_address(fp.outputs))
                     t_cells.append(ctypes.addressof(fp.t_cell))
                     h_cells.append(ctypes.addressof(fp.h_cell))
                     continue
