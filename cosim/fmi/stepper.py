@@ -348,6 +348,8 @@ class EnsembleStepper:
         self._fill_records(F)
         self.active = np.array([m is not None for m in members], dtype=np.uint8)
         self._outs = (_MemberOutcome * max(self.n, 1))()
+        for out in self._outs:  # the C loop writes a member's record only when it reports
+            out.where = -1
         self._fn = _library().cosim_advance_members
         self._tc, self._hc = c_double(0.0), c_double(0.0)  # t and h of advance(), s (no allocation a step)
         self._args = (self._array, self.n, self.per_member,

@@ -323,9 +323,12 @@ int cosim_advance_grid(CosimFmu *fmus, int n, const double *t0, const double *H,
  * by member (record m * per_member + f). Every active member is advanced exactly as
  * cosim_advance() advances one system, so each instance sees the same calls in the
  * same order as on the one-run path; a member whose call failed is reported in
- * outs[m] and the others go on. Returns the number of members reported (0: all OK). */
+ * outs[m] and the others go on. Returns the number of members reported (0: all OK).
+ * outs[m] is written only for a reported member (a member that went on leaves its
+ * record as it was: -1, which the caller puts back after reading a report), so that a
+ * step of N members writes no N records. */
 typedef struct {
-    int32_t where;            /* -1 OK, else 4 * fmu_index (within the member) + phase */
+    int32_t where;            /* -1 OK (set by the caller), else 4 * fmu_index (within the member) + phase */
     int32_t status;
     int32_t flags;
     int32_t group;            /* as in CosimOutcome */
@@ -343,8 +346,8 @@ int cosim_advance_members(CosimFmu *fmus, int n_members, int per_member, const u
         int where;
         if (!active[m]) continue;
         where = cosim_advance(fmus + (size_t)m * per_member, per_member, t, h, &o);
-        outs[m].where = where;
         if (where >= 0) {
+            outs[m].where = where;
             outs[m].status = o.status;
             outs[m].flags = o.flags;
             outs[m].last_time = o.last_time;
@@ -370,8 +373,8 @@ int cosim_advance_members_at(CosimFmu *fmus, int n_members, int per_member, cons
         int where;
         if (!active[m] || !select[m]) continue;
         where = cosim_advance(fmus + (size_t)m * per_member, per_member, t[m], h[m], &o);
-        outs[m].where = where;
         if (where >= 0) {
+            outs[m].where = where;
             outs[m].status = o.status;
             outs[m].flags = o.flags;
             outs[m].last_time = o.last_time;
