@@ -8,8 +8,10 @@ Part 1, the MassSpringDamper + gain loop of benchmarks/step_overhead.py, at N me
 * fmpy     -- a hand-written FMPy loop, per step
 * c loop   -- benchmarks/c_loop/c_loop_ensemble.c: N instances stepped from C (the limit)
 * set-up   -- µs per member of building the N systems and the ensemble master before
-              the run (``ensemble_setup_us_per_member``), and the ensemble's ns per
-              member-step with it spread over the run (``ensemble_total_ns_per_member_step``)
+              the run (``ensemble_setup_us_per_member``; its parts
+              ``ensemble_setup_systems_us_per_member`` and ``ensemble_setup_master_us_per_member``),
+              and the ensemble's ns per member-step with it spread over the run
+              (``ensemble_total_ns_per_member_step``)
 
 Part 2: ``et-nussbaum-example1`` with SEEDS seeds x 4 rules, ``--no-ensemble`` vs the
 ensemble path (local executor, same machine, same run), wall time in s.
@@ -46,19 +48,22 @@ def _systems(fmu: Path, n: int) -> list:
             for _ in range(n)]
 
 
-def ensemble_ns(fmu: Path, n: int, steps: int, h: float) -> tuple[float, float, np.ndarray]:
+def ensemble_ns(fmu: Path, n: int, steps: int, h: float) -> tuple[float, float, float, np.ndarray]:
     """ns per member-step of the ensemble master's run (FMU instantiation, recording and
-    tear-down included), µs per member of building the N member systems and the master
-    (FMU loading, ports, graph, bus) before it, and the last member's final [x, v]."""
+    tear-down included); µs per member of building the N member systems (FMU loading,
+    ports, graph) and of building the master on them (bus, schedule) before it; and the
+    last member's final [x, v]."""
     from cosim.master import Experiment
     from cosim.master.ensemble import EnsembleMaster
 
     t0 = time.perf_counter_ns()
-    master = EnsembleMaster(_systems(fmu, n), Experiment(0.0, steps * h, h, ("plant.x", "plant.v")))
+    systems = _systems(fmu, n)
+    ts = time.perf_counter_ns()
+    master = EnsembleMaster(systems, Experiment(0.0, steps * h, h, ("plant.x", "plant.v")))
     t1 = time.perf_counter_ns()
     res = master.run()
     elapsed = time.perf_counter_ns() - t1
-    return elapsed / (steps * n), (t1 - t0) / n / 1e3, res[-1].result.values[-1].copy()
+    return elapsed / (steps * n), (ts - t0) / n / 1e3, (t1 - ts) / n / 1e3, res[-1].result.values[-1].copy()
 
 
 def study_wall(seeds: int, stop: float | None, enabled: bool) -> float:
@@ -119,17 +124,21 @@ def main(argv: list[str] | None = None) -> int:
     fmu = resolve_fmu("MassSpringDamper")
     sizes = [] if args.no_members else [int(s) for s in args.sizes.split(",")]
     report: dict = {}
-    ens, cl, build = {}, {}, {}
+    ens, cl, build, systems_us, master_us = {}, {}, {}, {}, {}
     if sizes:
         single, ref = so._cosim(fmu, args.steps, args.h)
         fmpy_ns, _ = so._fmpy_loop(fmu, args.steps, args.h)
         for n in sizes:
-            ens[n], build[n], last = ensemble_ns(fmu, n, args.steps, args.h)
+            ens[n], systems_us[n], master_us[n], last = ensemble_ns(fmu, n, args.steps, args.h)
+            build[n] = systems_us[n] + master_us[n]
             assert np.allclose(last, ref, rtol=1e-12, atol=1e-14), (n, last, ref)  # same loop, same answer
             cl[n], _ = so.c_loop_ns(fmu, n, args.steps, args.h)
         report = {
             "ensemble_ns_per_member_step": {str(n): round(ens[n], 1) for n in sizes},
             "ensemble_setup_us_per_member": {str(n): round(build[n], 1) for n in sizes},
+            # the set-up's two parts: the member systems, then the ensemble master on them
+            "ensemble_setup_systems_us_per_member": {str(n): round(systems_us[n], 1) for n in sizes},
+            "ensemble_setup_master_us_per_member": {str(n): round(master_us[n], 1) for n in sizes},
             "ensemble_total_ns_per_member_step": {str(n): round(ens[n] + 1e3 * build[n] / args.steps, 1)
                                                   for n in sizes},
             "single_ns_per_step": round(single, 1),
