@@ -14,8 +14,8 @@ import numpy as np
 
 from cosim.blocks.base import Block
 from cosim.errors import ConfigError
-from cosim.master.bus import Bus
 from cosim.master import recording_c
+from cosim.master.bus import Bus
 from cosim.master.integrate import SCHEMES, integrate
 
 OnError = Callable[[int, BaseException], None]
