@@ -1,9 +1,10 @@
 """The C code cosim compiles itself: where it is cached and how it is built.
 
 These are compiled with ``$CC`` (default gcc) on first use: our plants' FMUs
-(:mod:`cosim.fmi.build`), the stepper (:mod:`cosim.fmi.stepper`), the member-axis
-kernels (:mod:`cosim.blocks.member_c`), the gain kernel (:mod:`cosim.blocks.linear_c`)
-and the ensemble's recording copy (:mod:`cosim.master.recording_c`). They share one
+(:mod:`cosim.fmi.build`), the stepper and its call module (:mod:`cosim.fmi.stepper`),
+the member-axis kernels (:mod:`cosim.blocks.member_c`), the gain kernel
+(:mod:`cosim.blocks.linear_c`) and the ensemble's recording copy
+(:mod:`cosim.master.recording_c`). They share one
 cache folder and one compile step, here, below every layer (``cosim.blocks`` and
 ``cosim.fmi`` may not import each other).
 

@@ -1,4 +1,4 @@
-"""Advance every FMU of a system by one communication step with one ctypes call.
+"""Advance every FMU of a system by one communication step with one call into C.
 
 Each Python-to-C crossing costs about 0.3–0.5 µs, far more than the FMI calls
 themselves; a communication step of N FMUs needs 3N of them (SetReal, DoStep,
@@ -8,6 +8,9 @@ value references and bound buffers of all FMUs to a small C routine
 its source hash) that makes all 3N calls in one crossing: set every FMU's inputs,
 step every FMU, read every FMU's outputs. It is the only path in cosim that
 calls doStep; its outcome is interpreted by :func:`cosim.fmi.status.check_status`.
+The stepping entry points of every communication step are called through
+``csrc/stepper_call.c``, a CPython extension that takes a plan of addresses made once
+(a call costs about 0.1 µs instead of ctypes' 1.5-2 µs); the rest goes through ctypes.
 
 Ports of other types than Float64 (and recorded variables that are no ports) are
 *typed groups* of the FMU's record (:class:`TypedGroup`): the C code converts
@@ -21,12 +24,13 @@ import ctypes
 from ctypes import POINTER, Structure, byref, c_double, c_int, c_int32, c_uint, c_uint64, c_void_p
 from dataclasses import dataclass
 from pathlib import Path
+from types import ModuleType
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from cosim.errors import CosimError, FmuError
-from cosim.native import cached_library
+from cosim.native import cached_library, extension_module
 from cosim.fmi.status import check_status
 
 if TYPE_CHECKING:
@@ -102,6 +106,32 @@ def _library() -> ctypes.CDLL:
     return lib
 
 
+_CALL_SOURCE = Path(__file__).with_name("csrc") / "stepper_call.c"
+_CALL: ModuleType | None = None
+
+
+def _caller() -> ModuleType:
+    """``csrc/stepper_call.c``: the stepper's entry points called through a plan of addresses
+    (a CPython extension call costs about 0.1 µs; a ctypes call of five to seven arguments
+    1.5-2 µs, more than the doStep of ten small FMUs)."""
+    global _CALL
+    if _CALL is None:
+        _CALL = extension_module(_CALL_SOURCE, "_stepper_call", "cosim stepper call", error=FmuError)
+    return _CALL
+
+
+def _plan(*addresses: int) -> bytes:
+    """The plan of a stepper_call function: its addresses and counts as uint64, in order.
+
+    Every address must stay valid while the plan is used: the stepper that makes a plan
+    keeps the objects behind it."""
+    return np.array(addresses, dtype=np.uint64).tobytes()
+
+
+def _address_of(fn: Any) -> int:
+    return ctypes.cast(fn, c_void_p).value  # type: ignore[return-value]
+
+
 _ADDRESSES: dict[int, tuple[object, int]] = {}
 
 
@@ -133,22 +163,25 @@ class FmuStepper:
         self._paths = [s.fast_path() for s in cs]
         for rec, fp in zip(self._array, self._paths):
             _fill(rec, fp)
-        self._fn = _library().cosim_advance
         self._outcome = _Outcome()
-        self._status_ref = byref(self._outcome)
-        self._t = c_double(0.0)
-        self._h = c_double(0.0)
+        # cosim_advance(array, n, t, h, &outcome), called through stepper_call
+        self._call_plan = _plan(_address_of(_library().cosim_advance), ctypes.addressof(self._array), self._n,
+                                ctypes.addressof(self._outcome))
+        self._system = _caller().system
 
     def start_grid(self, t0: float, step: float) -> None:
         """Fix the grid used by :meth:`advance_grid`: t_k = t0 + k * step (s)."""
         self._t0 = c_double(t0)
         self._H = c_double(step)
-        self._grid_args = (self._array, self._n, byref(self._t0), byref(self._H))
-        self._grid_fn = _library().cosim_advance_grid
+        # cosim_advance_grid(array, n, &t0, &H, k, &outcome), called through stepper_call
+        self._grid_plan = _plan(_address_of(_library().cosim_advance_grid), ctypes.addressof(self._array),
+                                self._n, ctypes.addressof(self._t0), ctypes.addressof(self._H),
+                                ctypes.addressof(self._outcome))
+        self._grid = _caller().grid
 
     def advance_grid(self, k: int) -> None:
         """Advance every FMU over grid step k, [t0 + k H, t0 + (k + 1) H]."""
-        where = self._grid_fn(*self._grid_args, k, self._status_ref) if self._n else -1
+        where = self._grid(self._grid_plan, k) if self._n else -1
         if where >= 0:
             self._raise(where, self._t0.value + k * self._H.value)
         for s in self._me:
@@ -156,9 +189,7 @@ class FmuStepper:
 
     def advance(self, t: float, h: float) -> None:
         """Set inputs of, step and read outputs of every FMU over [t, t + h] (s)."""
-        self._t.value = t
-        self._h.value = h
-        where = self._fn(self._array, self._n, self._t, self._h, self._status_ref) if self._n else -1
+        where = self._system(self._call_plan, t, h) if self._n else -1
         if where >= 0:
             self._raise(where, t)
         for s in self._me:
@@ -350,10 +381,12 @@ class EnsembleStepper:
         self._outs = (_MemberOutcome * max(self.n, 1))()
         for out in self._outs:  # the C loop writes a member's record only when it reports
             out.where = -1
-        self._fn = _library().cosim_advance_members
-        self._tc, self._hc = c_double(0.0), c_double(0.0)  # t and h of advance(), s (no allocation a step)
         self._args = (self._array, self.n, self.per_member,
                       self.active.ctypes.data_as(ctypes.POINTER(ctypes.c_uint8)))
+        # cosim_advance_members(array, n, per_member, active, t, h, outs), called through stepper_call
+        self._call_plan = _plan(_address_of(_library().cosim_advance_members), ctypes.addressof(self._array),
+                                self.n, self.per_member, self.active.ctypes.data, ctypes.addressof(self._outs))
+        self._members = _caller().members
         # advance_at: which members, and each one's t and h (s), preallocated
         self.select = np.zeros(self.n, dtype=np.uint8)
         self.t_at = np.zeros(self.n)
@@ -418,9 +451,7 @@ class EnsembleStepper:
             The members whose call failed (or asked to stop), with the typed error
             the one-run path raises; empty when all went on. A Warning is logged.
         """
-        self._tc.value = t
-        self._hc.value = h
-        reported = self._fn(*self._args, self._tc, self._hc, self._outs)
+        reported = self._members(self._call_plan, t, h)
         if not reported:
             return []
         failed: list[tuple[int, CosimError]] = []
