@@ -3,7 +3,7 @@
 Array level (``t`` shape (n,) in s, signals shape (n,) or (n, m)):
 :mod:`~cosim.metrics.tracking`, :mod:`~cosim.metrics.effort`,
 :mod:`~cosim.metrics.constraints`, :mod:`~cosim.metrics.events`.
-Table level: :func:`compute_metrics` with :class:`MetricSpec` and the
+Run level: :func:`metrics_of_run` (one run's arrays). Table level: :func:`compute_metrics` with :class:`MetricSpec` and the
 :data:`METRIC_KINDS` registry. Ensembles: :func:`aggregate`, :func:`format_mean_std`.
 
 This layer imports numpy, scipy, pandas, control and :mod:`cosim.errors` only.
@@ -26,7 +26,7 @@ from cosim.metrics.events import (
     trigger_count,
 )
 from cosim.metrics.kinds import METRIC_KINDS, REQUIRED, MetricKind, MetricSpec, RunWindow
-from cosim.metrics.table import compute_metrics
+from cosim.metrics.table import RunEvents, compute_metrics, metrics_of_run
 from cosim.metrics.timeseries import MetricInputError
 from cosim.metrics.tracking import (
     iae,
@@ -49,6 +49,7 @@ __all__ = [
     "MetricInputError",
     "MetricKind",
     "MetricSpec",
+    "RunEvents",
     "RunWindow",
     "aggregate",
     "communication_saving",
@@ -63,6 +64,7 @@ __all__ = [
     "inter_event_times",
     "itae",
     "max_abs_error",
+    "metrics_of_run",
     "overshoot",
     "periodic_transmission_count",
     "rise_time",

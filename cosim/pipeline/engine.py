@@ -262,10 +262,8 @@ def _run(path: str | Path | PipelineSpec, out: str | Path, sets: list[str] | Ove
     ids = [r.run_id for r in runs]
     labels = {r.run_id: {"pipeline": r.pipeline, "variant": r.variant, "seed": r.seed,
                          "params": r.params_json()} for r in runs}
-    # the worker of a one-run pipeline encodes the tables: it has pandas and pyarrow loaded
+    # the worker of a one-run pipeline encodes the tables: it has pyarrow loaded
     encoded = getattr(executor, "consolidated_files", None)
-    if encoded is not None:
-        executor.will_consolidate(store, ids, labels)
 
     def consolidate() -> None:
         files = encoded(store, ids, labels) if encoded is not None else None

@@ -10,18 +10,21 @@ from datetime import datetime, timezone
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Callable
 
+import numpy as np
+
 import cosim
 from cosim.errors import CosimError
 from cosim.master import Master, NonFiniteValue, SimulationResult
-from cosim.metrics import MetricSpec, compute_metrics
+from cosim.metrics import MetricSpec, RunEvents, compute_metrics, metrics_of_run
 from cosim.pipeline.build import build_system
 from cosim.pipeline.model import MetricConfig, SystemSpec
 from cosim.pipeline.runs import RunSpec
 from cosim.system import System
-from cosim.results import RunRecord, StoredRun, encode_signals, table_columns
+from cosim.results import Columns, RunRecord, StoredRun, encode_signals, signals_table, table_bytes
+from cosim.results.encode import Table, Unencodable
 
-if TYPE_CHECKING:  # pandas loads where a run's tables are made (in the worker): the parent
-    import pandas as pd  # of a one-run pipeline dispatches the run before importing it
+if TYPE_CHECKING:  # a run's tables are made with pyarrow alone: pandas loads only where a
+    import pandas as pd  # stored run's metrics are recomputed from its DataFrames (run_metrics)
 
 
 @dataclass(frozen=True)
@@ -125,22 +128,27 @@ def outcome_of(run: RunSpec, metrics: list[MetricSpec], verbose: bool, started: 
                simulate: Callable[[], SimulationResult], wall: Callable[[], float]) -> RunOutcome:
     """The stored outcome of ``simulate()`` for ``run``: signals, events, metrics or the error.
 
-    ``wall()`` gives the run's wall time in s once simulated and evaluated.
+    ``wall()`` gives the run's wall time in s once simulated and evaluated. The tables are
+    made from the result's arrays, with pyarrow alone (no pandas: a one-run pipeline's
+    worker imports none), as the DataFrames of :meth:`SimulationResult.signals_frame` and
+    :func:`run_metrics` would be stored.
     """
     error = trace = ""
+    result: SimulationResult | None = None
     signals = events = table = None
     end: tuple[float | None, str] = (None, "")
     try:
         result = simulate()
         end = (result.end_time, result.end_reason)
-        signals = result.signals_frame(run.run_id)
-        events = result.events_frame(run.run_id)
-        table = run_metrics(signals, events, metrics, run.variant)
+        signals = signals_table(run.run_id, result.time, result.names, result.values, result.dtypes)
+        events = _event_columns(result, run.run_id)
+        table = _metric_columns(run, signals, events, metrics)
     except NonFiniteValue as exc:  # the signals before the first non-finite value are kept
         error = str(exc)
         trace = traceback.format_exc() if verbose else ""
-        signals = exc.partial.signals_frame(run.run_id)
-        events = exc.partial.events_frame(run.run_id)
+        result = exc.partial
+        signals = signals_table(run.run_id, result.time, result.names, result.values, result.dtypes)
+        events = _event_columns(result, run.run_id)
     except CosimError as exc:
         error = str(exc)
         trace = traceback.format_exc() if verbose else ""
@@ -148,11 +156,49 @@ def outcome_of(run: RunSpec, metrics: list[MetricSpec], verbose: bool, started: 
         error, trace = f"{type(exc).__name__}: {exc}", traceback.format_exc()
     wall_s = wall()
     try:  # what was computed is kept, also when a later stage failed (e.g. a metric)
-        data = encode_signals(signals) if signals is not None else None
-        ev, me = table_columns(events), table_columns(table)
+        data = _signals_bytes(signals, result, run.run_id) if signals is not None else None
     except Exception as exc:  # e.g. a block put something unstorable in a table
-        data = ev = me = None
+        data = events = table = None
         error = error or f"result cannot be stored: {type(exc).__name__}: {exc}"
     record = _record(run, started, "failed" if error else "ok", error, wall_s, trace,
                      end if not error else (None, ""))
-    return RunOutcome(StoredRun(record, ev, me), data)
+    return RunOutcome(StoredRun(record, events, table), data)
+
+
+def _signals_bytes(signals: Table, result: SimulationResult | None, run_id: str) -> bytes:
+    """The signals table's Parquet file (from its DataFrame where pyarrow alone cannot
+    make pandas' file, :class:`~cosim.results.encode.Unencodable`)."""
+    try:
+        return table_bytes(signals)
+    except Unencodable:
+        assert result is not None
+        return encode_signals(result.signals_frame(run_id))
+
+
+def _event_columns(result: SimulationResult, run_id: str) -> Columns | None:
+    """The run's rows of the events table as columns (None without events): those of
+    :meth:`SimulationResult.events_frame` (``table_columns`` of it)."""
+    ev = result.events
+    if not ev:
+        return None
+    return {"run_id": [run_id] * len(ev),
+            "time": np.array([e.time for e in ev], dtype=np.float64).tolist(),
+            "component": [e.component for e in ev],
+            "kind": [e.kind for e in ev],
+            "value": np.array([e.value for e in ev], dtype=np.float64).tolist(),
+            "localized": np.array([e.localized for e in ev], dtype=bool).tolist()}
+
+
+def _metric_columns(run: RunSpec, signals: Table, events: Columns | None,
+                    metrics: list[MetricSpec]) -> Columns | None:
+    """The run's rows of the metrics table (run_id, variant, metric, value) as columns, from
+    its arrays (:func:`~cosim.metrics.metrics_of_run`: what :func:`run_metrics` gives for
+    its tables); None without metrics or without samples."""
+    t = signals["time"][1]
+    if not metrics or not len(t):
+        return None
+    columns = {n: v for n, (_, v) in signals.items() if n not in ("run_id", "time")}
+    ev = events or {"time": [], "component": [], "kind": []}
+    values = metrics_of_run(run.run_id, t, columns, RunEvents.of(ev), metrics)
+    return {"run_id": [run.run_id] * len(metrics), "variant": [run.variant] * len(metrics),
+            "metric": [m.name for m in metrics], "value": [float(v) for v in values]}

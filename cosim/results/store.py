@@ -22,21 +22,25 @@ import tempfile
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Iterable
 
+from cosim.results.encode import INT_NA, OBJECT, STR, Table, Unencodable, pandas_version, table_bytes
 from cosim.results.records import RUN_COLUMNS, Columns, StoredRun
 
 if TYPE_CHECKING:
     import pandas as pd
 
-# pandas and pyarrow (about 0.5 s to import) load where a table is written or read: a
-# one-run `cosim run` hands its run to the worker first and imports them while it runs,
-# and what the store does before (run.json, pipeline.json, discarding) needs neither.
+# pyarrow (about 0.2 s to import) loads where a table is written, pandas (about 0.6 s)
+# only where one is read back as a DataFrame: the tables are written by pyarrow alone
+# (cosim.results.encode), and what the store does before a run (run.json, pipeline.json,
+# discarding) needs neither.
 
 
 def load_writer() -> None:
-    """Import what writing and consolidating tables needs (pandas, pyarrow.parquet), e.g.
-    while a worker process runs, so that the first write does not wait for it."""
-    import pandas  # noqa: F401
+    """Import what encoding and consolidating tables needs (pyarrow.parquet; pandas is not
+    needed, :mod:`cosim.results.encode`), e.g. while a worker process runs, so that the
+    first write does not wait for it."""
     import pyarrow.parquet  # noqa: F401
+
+    pandas_version()
 
 EVENT_COLUMNS = ["run_id", "time", "component", "kind", "value", "localized"]
 # the files of a result folder (the reader opens them by these names)
@@ -121,6 +125,33 @@ def _empty(columns: list[str]) -> pd.DataFrame:
     import pandas as pd
 
     return pd.DataFrame({c: pd.Series(dtype=_DTYPES.get(c, "object")) for c in columns})
+
+
+def _kinds(cols: Columns) -> Table:
+    """:func:`_frame`'s columns for :func:`~cosim.results.encode.table_bytes`."""
+    return {c: (_DTYPES.get(c, OBJECT), v) for c, v in cols.items()}
+
+
+def _runs_table(records: list[dict[str, Any]]) -> Table:
+    """The runs table :meth:`ResultStore.consolidated` builds (``pd.DataFrame(records)``,
+    seed as Int64, wall_s as float64), for :func:`~cosim.results.encode.table_bytes`."""
+    if not records:
+        return {c: (INT_NA if c == "seed" else _DTYPES.get(c, OBJECT), []) for c in RUN_COLUMNS}
+    table: Table = {}
+    for c in RUN_COLUMNS:
+        values = [r[c] for r in records]
+        if c == "seed":
+            kind = INT_NA
+        elif c == "wall_s":
+            kind = "float64"
+        elif c == "end_time":  # None where failed: pandas makes floats NaN, or objects if all None
+            if not all(v is None or isinstance(v, float) for v in values):
+                raise Unencodable("end_time holds values other than float")
+            kind = OBJECT if all(v is None for v in values) else "float64"
+        else:
+            kind = STR
+        table[c] = (kind, values)
+    return table
 
 
 class ResultStore:
@@ -216,25 +247,20 @@ class ResultStore:
                 pass
 
     # ------------------------------------------------------------ consolidation
-    def finalize(self, run_ids: Iterable[str],
-                 labels: dict[str, dict[str, Any]] | None = None) -> pd.DataFrame:
+    def finalize(self, run_ids: Iterable[str], labels: dict[str, dict[str, Any]] | None = None) -> None:
         """Write events.parquet, metrics.parquet and finally runs.parquet for ``run_ids``.
 
         Runs without a record (not finished) are left out of every table. ``labels``
         (run id -> record fields such as variant and params) relabel stored runs: a run
         id hashes the configuration, not the variant's name, so a renamed variant reuses
-        its stored runs under the new name. Returns the runs table.
+        its stored runs under the new name. The files are :meth:`encode_consolidated`'s
+        (pyarrow alone: this process imports no pandas for them).
         """
-        tables = self.consolidated(run_ids, labels)
-        for name, df in tables.items():  # runs.parquet last
-            write_parquet(df, self.root / name)
-        return tables[RUNS_FILE]
+        self.write_consolidated(self.encode_consolidated(run_ids, labels))
 
-    def consolidated(self, run_ids: Iterable[str],
-                     labels: dict[str, dict[str, Any]] | None = None) -> dict[str, pd.DataFrame]:
-        """The tables :meth:`finalize` writes, by file name, in the order it writes them."""
-        import pandas as pd
-
+    def _gathered(self, run_ids: Iterable[str], labels: dict[str, dict[str, Any]] | None
+                  ) -> tuple[list[dict[str, Any]], Columns, Columns]:
+        """The runs table's rows and the events and metrics tables' columns of ``run_ids``."""
         labels = labels or {}
         records: list[dict[str, Any]] = []
         events: Columns = {c: [] for c in EVENT_COLUMNS}
@@ -250,6 +276,15 @@ class ResultStore:
             if cols and "variant" in label:
                 cols = {**cols, "variant": [label["variant"]] * len(cols.get("run_id", []))}
             _extend(metrics, cols)
+        return records, events, metrics
+
+    def consolidated(self, run_ids: Iterable[str],
+                     labels: dict[str, dict[str, Any]] | None = None) -> dict[str, pd.DataFrame]:
+        """The tables :meth:`finalize` writes, as DataFrames by file name, in the order it
+        writes them (the files hold these frames: ``pd.read_parquet`` gives them back)."""
+        import pandas as pd
+
+        records, events, metrics = self._gathered(run_ids, labels)
         ev, me = _frame(events), _frame(metrics)
         runs = pd.DataFrame(records, columns=RUN_COLUMNS) if records else _empty(RUN_COLUMNS)
         runs["seed"] = runs["seed"].astype("Int64")
@@ -258,9 +293,22 @@ class ResultStore:
 
     def encode_consolidated(self, run_ids: Iterable[str],
                             labels: dict[str, dict[str, Any]] | None = None) -> dict[str, bytes]:
-        """:meth:`consolidated` as the bytes of the Parquet files :meth:`finalize` writes
-        (what a worker process that has pandas and pyarrow loaded computes for the writer)."""
-        return {name: encode_signals(df) for name, df in self.consolidated(run_ids, labels).items()}
+        """The Parquet files :meth:`finalize` writes, as bytes by file name (runs.parquet
+        last): those of :meth:`consolidated`'s frames, made by pyarrow alone
+        (:mod:`cosim.results.encode`; a table of values it does not mirror pandas for is
+        encoded from its frame)."""
+        run_ids = list(run_ids)
+        records, events, metrics = self._gathered(run_ids, labels)
+        tables = {EVENTS_FILE: _kinds(events), METRICS_FILE: _kinds(metrics), RUNS_FILE: _runs_table(records)}
+        out: dict[str, bytes] = {}
+        frames: dict[str, pd.DataFrame] | None = None
+        for name, table in tables.items():
+            try:
+                out[name] = table_bytes(table)
+            except Unencodable:
+                frames = frames or self.consolidated(run_ids, labels)
+                out[name] = encode_signals(frames[name])
+        return out
 
     def write_consolidated(self, files: dict[str, bytes]) -> None:
         """Write the files of :meth:`encode_consolidated` atomically, in their order (runs.parquet

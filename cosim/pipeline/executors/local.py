@@ -18,10 +18,11 @@ all again), and keeps the isolation and the limit. Workers ask the kernel to kil
 them when their parent dies, so none outlives a killed pipeline.
 
 That single worker is forked as soon as the pipeline is known to have one run (``warm_up``),
-before the FMUs are built and the systems checked, and imports pandas, pyarrow and the run's
-modules on the other core while this process checks; it is sent the run only once the checks
-have passed. After its run it also encodes the consolidated tables (``consolidated_files``),
-so that the parent of a one-run pipeline imports neither pandas nor pyarrow.
+before the FMUs are built and the systems checked, and imports pyarrow and the run's modules
+on the other core while this process checks; it is sent the run only once the checks have
+passed. After its run it also encodes the consolidated tables (``consolidated_files``), so
+that the parent of a one-run pipeline imports no pyarrow (no process of it imports pandas:
+the tables are made with pyarrow alone, :mod:`cosim.results.encode`).
 
 The parent is the only writer of results (``on_outcome`` runs in the parent; a worker's
 tables arrive as Parquet bytes).
@@ -77,8 +78,6 @@ class LocalExecutor:
         self.worker_cpu_s = 0.0
         self._ahead: _Worker | None = None  # the worker forked by warm_up(1), until it is used
         self._finisher: _Worker | None = None  # a one-run pipeline's worker, after its run
-        self._consolidation: tuple[Any, list[str], dict[str, dict[str, Any]]] | None = None
-        self._fallback: dict[str, bytes] | None = None
         #: modules this process imports once the runs are dispatched, while the workers run
         #: (``cosim run`` names the report's when it writes one)
         self.imports_while_running: tuple[str, ...] = ()
@@ -88,7 +87,6 @@ class LocalExecutor:
         one kept after a single run for :meth:`consolidated_files`."""
         self._drop_ahead()
         self.release_finisher()
-        self._consolidation = self._fallback = None
 
     def _drop_ahead(self) -> None:
         ahead, self._ahead = self._ahead, None
@@ -157,12 +155,6 @@ class LocalExecutor:
                     if pool[0].conn.recv_bytes() != _READY:
                         raise OSError("worker not ready")
                     pool[0].conn.send_bytes(init)
-                    self._fallback = None
-                    if self._consolidation is not None:
-                        # the tables as they are without this run, for an interrupted or crashed
-                        # run: this process then writes them without importing pandas (seconds)
-                        store, ids, labels = self._consolidation
-                        self._fallback = _ask_consolidated(pool[0], store, ids, labels)
                 except (OSError, EOFError):  # it died while it imported: a fresh one takes its place
                     pool[0].kill()
                     pool = [_Worker(ctx, init)]
@@ -248,8 +240,8 @@ class LocalExecutor:
                 _stop_forkserver()
             raise
         if keep and len(pool) == 1 and isinstance(pool[0], _Worker) and pool[0].process.is_alive():
-            # it has pandas and pyarrow loaded: it encodes the consolidated tables, so that
-            # this process needs neither (consolidated_files); release() ends it
+            # it has pyarrow loaded: it encodes the consolidated tables, so that this process
+            # needs none (consolidated_files); release() ends it
             self._finisher = pool[0]
             return
         self.worker_cpu_s += sum(w.stop(timeout=5.0) for w in pool)
@@ -257,8 +249,8 @@ class LocalExecutor:
             w.kill()
 
     def _import_while_running(self, n_runs: int) -> None:
-        """Import :attr:`imports_while_running`, and the results writer's pandas and pyarrow
-        unless a single run's worker encodes the consolidated tables (consolidated_files)."""
+        """Import :attr:`imports_while_running`, and the results writer's pyarrow unless a
+        single run's worker encodes the consolidated tables (consolidated_files)."""
         if n_runs > 1:
             load_writer()
         import_ahead(self.imports_while_running)
@@ -273,19 +265,12 @@ class LocalExecutor:
     def consolidated_files(self, store: Any, run_ids: list[str],
                            labels: dict[str, dict[str, Any]]) -> dict[str, bytes] | None:
         """The files :meth:`ResultStore.finalize` would write, encoded by the worker of a
-        one-run pipeline (kept for this after its run); None: the caller consolidates."""
+        one-run pipeline (kept for this after its run); None: the caller consolidates (an
+        interrupted or crashed run: with pyarrow, about 0.2 s to import)."""
         w = self._finisher
         if w is not None and w.process.is_alive():
             return _ask_consolidated(w, store, run_ids, labels)
-        if self._fallback is not None and not any(rid in store._written for rid in run_ids):
-            return self._fallback  # no run finished since it was made: still the tables
         return None
-
-    def will_consolidate(self, store: Any, run_ids: list[str], labels: dict[str, dict[str, Any]]) -> None:
-        """What :meth:`consolidated_files` will be asked for (a one-run call's worker encodes
-        the tables without its run first, in case the run never reports)."""
-        self._consolidation = (store, list(run_ids), labels)
-        self._fallback = None
 
 
 def _stop_forkserver() -> None:

@@ -7,11 +7,12 @@ second per worker start, many seconds on a loaded machine, paid again after each
 
 from __future__ import annotations
 
-import pandas  # noqa: F401 - the run's tables (cosim.pipeline.execute imports it where they are made)
-import pyarrow.parquet  # noqa: F401
+import pyarrow.parquet  # noqa: F401 - the run's tables (made without pandas: cosim.results.encode)
 
 import cosim.fmi  # noqa: F401 - FMPy's FMI 2.0 / 3.0 wrappers come with it (FMPy stays in cosim.fmi)
 import cosim.pipeline.execute  # noqa: F401
 from cosim.blocks import all_blocks
+from cosim.results.encode import pandas_version
 
+pandas_version()  # looked up once, for the tables' metadata
 all_blocks()  # imports every built-in block module (and what they import: control, scipy)

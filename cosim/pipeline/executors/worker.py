@@ -3,9 +3,10 @@
 A worker receives its init (metrics, verbose, ensemble options), then pickled batches of
 runs, and sends one ``(index, outcome)`` per run as soon as it has it; ``("consolidate",
 ...)`` asks it for the Parquet bytes of the consolidated tables (the worker of a one-run
-pipeline has pandas and pyarrow loaded, its parent has neither); ``b""`` stops it. A
-worker forked ahead of its run (``init`` None) first imports its modules, says it is
-ready, and takes the init as its first message.
+pipeline has pyarrow loaded, its parent has not); ``b""`` stops it. A worker forked ahead
+of its run (``init`` None) first imports its modules, says it is ready, and takes the init
+as its first message. No worker imports pandas: a run's tables are made from its arrays
+with pyarrow alone (:mod:`cosim.results.encode`).
 """
 
 from __future__ import annotations
@@ -26,13 +27,14 @@ from cosim.pipeline.ensemble import execute_runs
 from cosim.pipeline.execute import RunOutcome, failed_outcome
 from cosim.pipeline.executors.watchdog import die_with_parent
 from cosim.pipeline.runs import RunSpec
+from cosim.results.encode import pandas_version
 
 _STOP = b""
 _READY = b"ready"
 _PRELOAD = ["cosim.pipeline.executors.preload"]
 #: what every run's worker imports to run, tabulate and encode (the blocks come on top):
 #: a worker forked ahead of a single run imports them beside the parent's checks
-RUN_MODULES = ("pandas", "pyarrow.parquet", "cosim.pipeline.ensemble", "cosim.metrics.table")
+RUN_MODULES = ("pyarrow.parquet", "cosim.pipeline.ensemble", "cosim.metrics.table", "cosim.results.encode")
 
 
 def import_ahead(names: Sequence[str]) -> None:
@@ -62,6 +64,8 @@ def _worker_main(conn: Connection, init: bytes | None, cell: Any, preload: Seque
     progress.attach(cell)
     here = progress.cell()
     import_ahead(preload)
+    if preload:
+        pandas_version()  # what the encoder looks up once (for the files' metadata), ahead too
     if init is None:
         try:
             conn.send_bytes(_READY)  # the run's clock starts after the imports, as for any worker
@@ -155,7 +159,7 @@ def _context(fork: bool = False) -> mp.context.BaseContext:
         return mp.get_context("fork")
     if sys.platform.startswith("linux"):
         ctx = mp.get_context("forkserver")
-        # workers fork from a server that has already imported numpy, pandas, fmpy...
+        # workers fork from a server that has already imported numpy, pyarrow, fmpy...
         ctx.set_forkserver_preload(_PRELOAD)
         return ctx
     return mp.get_context("spawn")
