@@ -65,25 +65,59 @@ def _column(kind: str, values: Any) -> tuple[Any, str, str]:
     if kind == STR:
         if not all(isinstance(v, str) for v in values):
             raise Unencodable("a str column holds other values")
-        return pa.array(list(values), type=pa.large_string()), "object", "str"
+        return _strings(values, pa.large_string(), np.int64), "object", "str"
     if kind == OBJECT:
         if all(v is None for v in values):
             return pa.nulls(len(values)), "empty", "object"
         if not all(isinstance(v, str) for v in values):
             raise Unencodable("an object column holds values other than str")
-        return pa.array(list(values), type=pa.string()), "unicode", "object"
+        return _strings(values, pa.string(), np.int32), "unicode", "object"
     if kind == INT_NA:
         if not all(v is None or (isinstance(v, int) and not isinstance(v, bool)) for v in values):
             raise Unencodable("an Int64 column holds values other than int")
-        return pa.array(list(values), type=pa.int64()), "int64", "Int64"
+        valid = np.array([v is not None for v in values], dtype=bool)
+        data = np.array([0 if v is None else v for v in values], dtype=np.int64)
+        return _numbers(pa.int64(), data, valid), "int64", "Int64"
     dtype = np.dtype(kind)
     if dtype.kind not in "biuf":
         raise Unencodable(f"dtype {kind}")
     try:
-        arr = np.asarray(values, dtype=dtype)
+        arr = np.ascontiguousarray(np.asarray(values, dtype=dtype))
     except (TypeError, ValueError) as exc:
         raise Unencodable(str(exc)) from None
-    return pa.array(arr, from_pandas=True), dtype.name, dtype.name
+    if dtype.kind == "b":
+        return (pa.Array.from_buffers(pa.bool_(), len(arr), [None, pa.py_buffer(np.packbits(arr, bitorder="little"))]),
+                dtype.name, dtype.name)
+    return _numbers(pa.from_numpy_dtype(dtype), arr, ~np.isnan(arr) if dtype.kind == "f" else None), \
+        dtype.name, dtype.name
+
+
+# Arrays are built from their buffers: pa.array() imports pandas (to ask whether the values are
+# pandas objects), which this module exists to avoid.
+
+def _bitmap(valid: np.ndarray | None) -> Any:
+    import pyarrow as pa
+
+    if valid is None or bool(valid.all()):
+        return None
+    return pa.py_buffer(np.packbits(valid, bitorder="little"))
+
+
+def _numbers(kind: Any, data: np.ndarray, valid: np.ndarray | None) -> Any:
+    """A numeric arrow array of ``data``, null where ``valid`` is False (NaN, as pandas stores it)."""
+    import pyarrow as pa
+
+    return pa.Array.from_buffers(kind, len(data), [_bitmap(valid), pa.py_buffer(data)])
+
+
+def _strings(values: Any, kind: Any, offset: type) -> Any:
+    """A (large) string arrow array of the ``str`` values."""
+    import pyarrow as pa
+
+    encoded = [v.encode("utf-8") for v in values]
+    offsets = np.zeros(len(encoded) + 1, dtype=offset)
+    np.cumsum([len(e) for e in encoded], out=offsets[1:])
+    return pa.Array.from_buffers(kind, len(encoded), [None, pa.py_buffer(offsets), pa.py_buffer(b"".join(encoded))])
 
 
 def table_bytes(table: Table) -> bytes:

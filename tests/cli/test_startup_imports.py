@@ -46,3 +46,33 @@ def test_one_run_without_report_imports_no_control_matplotlib_or_rich(tmp_path: 
     # tables, and this process only writes their bytes
     assert loaded == []
     assert (tmp_path / "msd-lqr" / "runs.parquet").is_file()
+
+
+_WORKER_PROBE = """
+import json, os, sys
+import cosim.results.store as store
+encode = store.ResultStore.encode_consolidated
+def probed(self, *a, **k):
+    with open(os.environ["PROBE_OUT"], "a") as fh:
+        fh.write(json.dumps([os.getpid(), sorted(m for m in {heavy} if m in sys.modules)]) + "\\n")
+    return encode(self, *a, **k)
+store.ResultStore.encode_consolidated = probed
+from cosim.cli.main import main
+print(os.getpid())
+main(sys.argv[1:], standalone_mode=False)
+"""
+
+
+def test_the_worker_of_one_run_imports_no_pandas(tmp_path: Path) -> None:
+    out = tmp_path / "probe.jsonl"
+    env = dict(os.environ, PYTHONPATH=str(REPO) + os.pathsep + os.environ.get("PYTHONPATH", ""),
+               PROBE_OUT=str(out))
+    proc = subprocess.run([sys.executable, "-c", _WORKER_PROBE.format(heavy=HEAVY), "run",
+                           str(REPO / "pipelines" / "msd-lqr.yaml"), "--set", "experiment.stop=1.0", "--no-report",
+                           "--out", str(tmp_path)], cwd=tmp_path, env=env, capture_output=True, text=True, timeout=300)
+    assert "1 ran, 0 already stored, 0 failed" in proc.stdout, proc.stderr
+    parent = int(proc.stdout.split()[0])
+    calls = [json.loads(line) for line in out.read_text().splitlines()]
+    # the worker encoded the tables (this process only wrote their bytes), with pyarrow alone
+    assert [pid for pid, _ in calls if pid != parent] and all(pid != parent for pid, _ in calls)
+    assert all(loaded == ["pyarrow"] for _, loaded in calls), calls

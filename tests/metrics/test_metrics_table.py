@@ -290,3 +290,31 @@ def test_first_event_is_the_earliest_event_of_the_kind_in_the_window(signals, ev
     assert np.isnan(got["b", "first_fault"])  # b has no fault event
     # events of a are not sorted in the table (4.5 before 3.0); the earliest transmit from t = 1 is 2.0
     assert got["a", "first_tx_late"] == 2.0 and got["b", "first_tx_late"] == 1.0
+
+
+def _arrays(frame: pd.DataFrame) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    return frame["time"].to_numpy(), {c: frame[c].to_numpy() for c in frame.columns if c not in ("run_id", "time")}
+
+
+def test_metrics_of_run_from_arrays_equals_compute_metrics_bit_for_bit(signals, events):
+    table = compute_metrics(signals, events, ALL_SPECS)
+    for rid, frame in signals.groupby("run_id", sort=False):
+        # rows shuffled: the arrays are sorted by time, stably, as the frame is
+        frame = frame.sample(frac=1.0, random_state=5)
+        t, cols = _arrays(frame)
+        got = cm.metrics_of_run(str(rid), t, cols, cm.RunEvents.of(events[events["run_id"] == rid]), ALL_SPECS)
+        want = table.loc[table["run_id"] == rid, "value"].to_numpy()
+        assert np.array_equal(np.array(got), want, equal_nan=True), rid  # the same code: bitwise
+        assert not np.all(np.isnan(want))
+
+
+def test_metrics_of_run_reads_typed_columns_as_float_and_says_what_is_missing():
+    t = np.linspace(0.0, 1.0, 11)
+    spec = MetricSpec("umax", "effort_max", "c.n[0]")
+    assert cm.metrics_of_run("r", t, {"c.n[0]": np.arange(11, dtype=np.int32)}, None, [spec]) == [10.0]
+    with pytest.raises(ConfigError, match=r"column 'c.n\[0\]' is not in the signals table; signals recorded: c.m\[0\]"):
+        cm.metrics_of_run("r", t, {"c.m[0]": t}, None, [spec])
+    with pytest.raises(ConfigError, match="needs the events table, but none was given"):
+        cm.metrics_of_run("r", t, {}, None, [MetricSpec("n", "trigger_count", options={"component": "x"})])
+    none = cm.RunEvents.of({"time": [], "component": [], "kind": []})
+    assert cm.metrics_of_run("r", t, {}, none, [MetricSpec("n", "trigger_count", options={"component": "x"})]) == [0.0]
