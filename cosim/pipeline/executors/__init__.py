@@ -7,8 +7,8 @@ order); an optional ``warm_up(n_runs)`` method is called as soon as the number o
 is known, before the FMUs are built and the systems checked (with ``preload=``, the
 modules the blocks import, when it takes that keyword), and an optional ``release()``
 when the pipeline ends. An executor with ``consolidated_files(store, run_ids, labels)``
-(and ``will_consolidate`` with the same arguments, called before it runs) may hand back
-the consolidated tables as Parquet bytes (the local executor's one-run worker does).
+may hand back the consolidated tables as Parquet bytes (the local executor's one-run
+worker does).
 It never raises for a failed run: a run that raised, or whose worker died,
 arrives as a ``failed`` record. ``KeyboardInterrupt`` stops it after shutting its
 workers down; outcomes already delivered stay delivered.
