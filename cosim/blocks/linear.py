@@ -235,6 +235,9 @@ class TransferFunction(StateSpace):
     """SISO transfer function num(s)/den(s) (num(z)/den(z) with dt), realised by control.tf2ss."""
 
     kind = "transfer_function"
+    #: what matrices() imports (python-control, for tf2ss): imported ahead of the workers' fork
+    #: (:func:`cosim.pipeline.engine.block_imports`), not at module import
+    preload_modules = ("control",)
     params = (
         Param("num", "vector", doc="numerator coefficients, highest power first", unit=""),
         Param("den", "vector", doc="denominator coefficients, highest power first", unit=""),

@@ -305,7 +305,8 @@ def _run(path: str | Path | PipelineSpec, out: str | Path, sets: list[str] | Ove
 
 def _warm_up_call(warm_up: Callable[..., None]) -> Callable[[int, PipelineSpec], None]:
     """``warm_up(n)``, with the modules the blocks of ``spec`` import for an executor that
-    takes them (``preload``: a worker forked ahead of a single run imports them early)."""
+    takes them (``preload``: a worker forked ahead of a single run, or a fork server,
+    imports them early)."""
     import inspect
 
     try:
@@ -315,7 +316,7 @@ def _warm_up_call(warm_up: Callable[..., None]) -> Callable[[int, PipelineSpec],
 
     def call(n: int, spec: PipelineSpec) -> None:
         if takes:
-            warm_up(n, preload=block_imports(spec) if n == 1 else ())
+            warm_up(n, preload=block_imports(spec))
         else:
             warm_up(n)
     return call

@@ -98,7 +98,7 @@ class LocalExecutor:
         when the first worker is needed.
 
         More than one run (or ``n_runs`` None): start the fork server (it imports numpy,
-        FMPy, the blocks...). One run: import ``preload`` here (the modules the run's blocks
+        FMPy, the blocks... and ``preload``). One run: import ``preload`` here (the modules the run's blocks
         import, e.g. SciPy for an LQR design: this process's checks build the blocks too,
         and the worker inherits them), then fork the single worker, which imports
         :data:`RUN_MODULES` on the other core while this process checks the pipeline and
@@ -114,7 +114,7 @@ class LocalExecutor:
         if sys.platform.startswith("linux"):
             from multiprocessing import forkserver
 
-            _context()
+            _context(preload=preload)
             with _worker_environment():
                 forkserver.ensure_running()
 

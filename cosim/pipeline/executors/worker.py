@@ -154,13 +154,15 @@ def death_reason(exitcode: int | None) -> str:
 _SINGLE_THREADED = {v: "1" for v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")}
 
 
-def _context(fork: bool = False) -> mp.context.BaseContext:
+def _context(fork: bool = False, preload: Sequence[str] = ()) -> mp.context.BaseContext:
+    """The start method of workers; ``preload``: modules a fork server started from here
+    imports too (the blocks' ``preload_modules``)."""
     if sys.platform.startswith("linux") and fork:  # one worker: a copy of this process
         return mp.get_context("fork")
     if sys.platform.startswith("linux"):
         ctx = mp.get_context("forkserver")
         # workers fork from a server that has already imported numpy, pyarrow, fmpy...
-        ctx.set_forkserver_preload(_PRELOAD)
+        ctx.set_forkserver_preload(_PRELOAD + [m for m in preload if m not in _PRELOAD])
         return ctx
     return mp.get_context("spawn")
 

@@ -24,6 +24,9 @@ class DiscountedLqr(Block):
 
     kind = "controller.discounted_lqr"
     member_params = ("Q", "R", "discount", "model_params")  # per member: each row copies its own
+    #: what setup() imports (python-control, seconds): imported ahead of the workers' fork
+    #: (:func:`cosim.pipeline.engine.block_imports`), not at module import
+    preload_modules = ("control",)
     params = (
         Param("model", "str", "affine2", "nominal model f, g (cosim.blocks.models.affine)", "", choices=MODEL_NAMES),
         Param("model_params", "any", None, "coefficient overrides of the model"),
