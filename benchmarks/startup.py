@@ -6,8 +6,9 @@ all in the same run so the ratios compare like with like:
 - ``cosim --help``
 - ``cosim check pipelines/msd-lqr.yaml``
 - ``cosim run pipelines/msd-lqr.yaml --force`` (one run: one worker, no pool, forked as soon
-  as the run count is known; it imports pandas/pyarrow while the parent checks, and encodes
-  the tables so that the parent imports neither), without and with the report
+  as the run count is known; it imports pyarrow while the parent checks, makes the run's
+  tables from its arrays without pandas, and encodes the consolidated tables so that the
+  parent imports neither), without and with the report
 - ``fmpy simulate`` of the MassSpringDamper FMU with the same stop time and step
 
 Target (issue 12): the one-run ``cosim run`` within 1.5x ``fmpy simulate``.
@@ -40,9 +41,9 @@ STOP, STEP = 10.0, 1e-3  # as in pipelines/msd-lqr.yaml
 
 
 #: what a one-run `cosim run` of msd-lqr imports, heaviest first (python -X importtime):
-#: pandas and pyarrow (results: in the worker only, without the report; `cosim check`
-#: imports neither), scipy.linalg (the LQR gain: the parent's checks, inherited by the worker),
-#: matplotlib's Agg figure (the report), FMPy, pydantic; python-control, scipy.signal and
+#: pyarrow (results: in the worker only, without the report; `cosim check` imports none),
+#: scipy.linalg (the LQR gain: the parent's checks, inherited by the worker), matplotlib's
+#: Agg figure and pandas (the report only), FMPy, pydantic; python-control, scipy.signal and
 #: matplotlib.pyplot for scale (cosim imported them before round 2 of issue 12's item 13)
 IMPORTS = ("sys", "control", "scipy.signal", "matplotlib.pyplot", "pandas", "matplotlib.figure",
            "scipy.linalg", "fmpy", "pyarrow.parquet", "pydantic", "numpy", "cosim.pipeline")

@@ -42,8 +42,8 @@ def test_one_run_without_report_imports_no_control_matplotlib_or_rich(tmp_path: 
     loaded, proc = _loaded_after("run", str(REPO / "pipelines" / "msd-lqr.yaml"), "--set", "experiment.stop=1.0",
                                  "--no-report", "--out", str(tmp_path), cwd=tmp_path)
     assert "1 ran, 0 already stored, 0 failed" in proc.stdout, proc.stderr
-    # the run's worker has pandas and pyarrow: it encodes the signals and the consolidated
-    # tables, and this process only writes their bytes
+    # the run's worker has pyarrow (and no pandas): it encodes the signals and the
+    # consolidated tables, and this process only writes their bytes
     assert loaded == []
     assert (tmp_path / "msd-lqr" / "runs.parquet").is_file()
 

@@ -62,7 +62,7 @@ def _wait_for(predicate, timeout: float) -> bool:
 
 def _in_fmu(p: psutil.Process) -> bool:
     """Whether ``p`` has loaded the Hanger FMU's library (the worker is forked before the
-    parent loads it, and spends its first second importing pandas: not yet in the FMU)."""
+    parent loads it, and spends its first moments importing pyarrow: not yet in the FMU)."""
     return any("Hanger" in m.path for m in p.memory_maps())
 
 

@@ -1,9 +1,9 @@
 """A one-run pipeline's worker is forked ahead of its run and encodes the consolidated tables.
 
 The local executor forks the single worker as soon as the pipeline is known to have one run
-(before the FMUs are built and the systems checked); the worker imports pandas and pyarrow
-meanwhile, gets the run only after the checks have passed, and afterwards encodes
-events/metrics/runs.parquet for the parent. These tests hold that to the in-process path:
+(before the FMUs are built and the systems checked); the worker imports pyarrow meanwhile
+(no pandas: the tables are made from the run's arrays), gets the run only after the checks
+have passed, and afterwards encodes events/metrics/runs.parquet for the parent. These tests hold that to the in-process path:
 the same files, byte for byte, and no worker left behind when the checks fail or when
 every run is already stored.
 """
