@@ -33,6 +33,39 @@ def run_command(pipeline: Path, out: Path, sets: list[str], executor: str, worke
     """Run the pipeline; return the exit code (``max_runs``: see ``--max-runs``; ``ensemble``:
     whether runs of one structure are simulated together, and the cap on members per batch;
     ``run_timeout``: see ``--run-timeout``)."""
+    from cosim.cli.reporter import Reporter
+
+    # the report's modules (about a second) load in a process of their own from now on
+    reporter = Reporter() if report else None
+    try:
+        code, summary = _run(pipeline, out, sets, executor, workers, scheduler, force, verbose, max_runs,
+                             ensemble, run_timeout, scheduler_timeout, reporter)
+        if summary is None:
+            return code
+        if reporter is not None:
+            reporter.write(summary.out_dir)
+    finally:
+        if reporter is not None:
+            reporter.close()
+    info = summary.summary()
+    if as_json:
+        click.echo(json.dumps(info))
+    else:
+        click.echo(f"{info['pipeline']}: {info['runs']} run(s), {info['ran']} ran, "
+                   f"{info['skipped']} already stored, {info['failed']} failed "
+                   f"in {info['wall_s']:.1f} s -> {info['out']}")
+    for f in summary.failed:
+        click.echo(f"  failed {f.run_id} ({f.variant}): {f.error}", err=True)
+        if verbose and f.traceback:
+            click.echo(f.traceback.rstrip(), err=True)
+    return summary.exit_code
+
+
+def _run(pipeline: Path, out: Path, sets: list[str], executor: str, workers: int | None,
+         scheduler: str | None, force: bool, verbose: bool, max_runs: int, ensemble: tuple[bool, int | None],
+         run_timeout: float | None, scheduler_timeout: float, reporter: Any) -> tuple[int, Any]:
+    """Run the pipeline with progress: (exit code, summary), the summary None when it did not
+    finish (interrupted, a configuration error...: the code says which, one line said why)."""
     from cosim.cli.progress import RunProgress
     from cosim.pipeline import run_pipeline
     from cosim.pipeline.executors import make_executor
@@ -46,8 +79,8 @@ def run_command(pipeline: Path, out: Path, sets: list[str], executor: str, worke
         runner = make_executor(executor, workers, scheduler,
                                EnsembleOptions(enabled=ensemble[0], size=ensemble[1]), run_timeout,
                                scheduler_timeout=scheduler_timeout)
-        if report and hasattr(runner, "imports_while_running"):  # matplotlib, pandas: about 1 s
-            runner.imports_while_running = ("cosim.report",)
+        if reporter is not None and hasattr(runner, "imports_while_running"):
+            runner.imports_while_running = reporter.imports_here
         with RunProgress() as progress:
             def on_start(summary: Any, todo: int) -> None:
                 state["summary"] = summary
@@ -61,33 +94,15 @@ def run_command(pipeline: Path, out: Path, sets: list[str], executor: str, worke
         done = f"{s.ran} run(s) finished and stored, " if s is not None else ""
         what = "terminated (SIGTERM)" if isinstance(exc, Terminated) else "interrupted"
         click.echo(f"{what}: {done}rerun the same command to complete the rest", err=True)
-        return 143 if isinstance(exc, Terminated) else 130
+        return (143 if isinstance(exc, Terminated) else 130), None
     except CosimError as exc:
         if verbose:
             traceback.print_exc()
         click.echo(f"error: {exc}", err=True)
-        return exc.exit_code
+        return exc.exit_code, None
     except Exception as exc:  # a bug: one line, the traceback with --verbose
         if verbose:
             traceback.print_exc()
         click.echo(f"error: {type(exc).__name__}: {exc} (--verbose for the traceback)", err=True)
-        return 1
-    if report:
-        try:
-            from cosim.report import write_report
-        except ImportError:
-            write_report = None
-        if write_report is not None:
-            write_report(summary.out_dir)
-    info = summary.summary()
-    if as_json:
-        click.echo(json.dumps(info))
-    else:
-        click.echo(f"{info['pipeline']}: {info['runs']} run(s), {info['ran']} ran, "
-                   f"{info['skipped']} already stored, {info['failed']} failed "
-                   f"in {info['wall_s']:.1f} s -> {info['out']}")
-    for f in summary.failed:
-        click.echo(f"  failed {f.run_id} ({f.variant}): {f.error}", err=True)
-        if verbose and f.traceback:
-            click.echo(f.traceback.rstrip(), err=True)
-    return summary.exit_code
+        return 1, None
+    return 0, summary
