@@ -1,18 +1,17 @@
-"""The process that writes ``cosim run``'s report, forked when the command starts.
+"""The process that writes ``cosim run``'s report, forked before the pipeline is loaded.
 
-The report's modules (pandas, matplotlib and the pipeline models: about a second to import)
-load in that process, on the other core, while this one checks and executes the pipeline;
-once the results are consolidated it is sent the result folder and renders report.md there
-(the same files as :func:`cosim.report.write_report` in this process). It is forked before
-this process has imported anything heavy (no threads, nothing of an FMU yet), ignores Ctrl-C
-(this process decides) and dies with this process. When it cannot render (it died, or
-rendering raised), :meth:`Reporter.write` renders here instead, so that an error is raised
-where and as it always was.
+The report's modules (pandas, matplotlib: about a second to import) load in that process, on
+the other core, while this one checks and executes the pipeline; once the results are
+consolidated it is sent the result folder and renders report.md there (the same files as
+:func:`cosim.report.write_report` in this process). It is forked once this process has
+imported the pipeline package (inherited, not imported twice) and before it has started a
+thread or loaded an FMU; it ignores Ctrl-C (this process decides) and dies with this
+process. When it cannot render (it died, or rendering raised), :meth:`Reporter.write`
+renders here instead, so that an error is raised where and as it always was.
 """
 
 from __future__ import annotations
 
-import ctypes
 import multiprocessing as mp
 import os
 import signal
@@ -23,20 +22,13 @@ from pathlib import Path
 _DONE = b"done"
 
 
-def _die_with_parent() -> None:
-    # cosim.pipeline.executors.watchdog.die_with_parent, without importing the pipeline
-    # package before the report does
-    try:
-        ctypes.CDLL(None, use_errno=True).prctl(1, int(signal.SIGKILL), 0, 0, 0)  # PR_SET_PDEATHSIG
-    except (OSError, AttributeError):  # pragma: no cover - not glibc
-        pass
-
-
 def _main(conn: Connection) -> None:
     """Import the report's modules, then render the folder sent (b"" or EOF: exit)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
-    _die_with_parent()
+    from cosim.pipeline.executors.watchdog import die_with_parent
+
+    die_with_parent()
     try:
         from cosim.report import write_report
     except Exception:  # noqa: BLE001 - the parent imports it itself and says why
@@ -60,16 +52,20 @@ def _main(conn: Connection) -> None:
 
 
 class Reporter:
-    """A forked process that imports the report's modules now and renders a report later.
+    """A forked process that imports the report's modules from :meth:`start` on and renders
+    a report later.
 
-    Only where ``fork`` is the start method to have (Linux); elsewhere :meth:`write`
-    renders in this process.
+    Only where ``fork`` is the start method to have (Linux); elsewhere, or not started,
+    :meth:`write` renders in this process.
     """
 
     def __init__(self) -> None:
         self._conn: Connection | None = None
         self._process: mp.process.BaseProcess | None = None
-        if not sys.platform.startswith("linux"):
+
+    def start(self) -> None:
+        """Fork the process (call before this process starts threads or loads an FMU)."""
+        if self._process is not None or not sys.platform.startswith("linux") or os.environ.get("AB_NO_REPORTER"):
             return
         ctx = mp.get_context("fork")
         parent, child = ctx.Pipe(duplex=True)

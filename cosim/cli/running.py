@@ -35,7 +35,7 @@ def run_command(pipeline: Path, out: Path, sets: list[str], executor: str, worke
     ``run_timeout``: see ``--run-timeout``)."""
     from cosim.cli.reporter import Reporter
 
-    # the report's modules (about a second) load in a process of their own from now on
+    # the report's modules (about a second) load in a process of their own (from _run on)
     reporter = Reporter() if report else None
     try:
         code, summary = _run(pipeline, out, sets, executor, workers, scheduler, force, verbose, max_runs,
@@ -73,6 +73,8 @@ def _run(pipeline: Path, out: Path, sets: list[str], executor: str, workers: int
     state: dict[str, Any] = {}
     signal.signal(signal.SIGTERM, _on_sigterm)  # the CLI process ends after this command
 
+    if reporter is not None:  # forked with the pipeline package loaded, before any thread starts
+        reporter.start()
     try:
         from cosim.pipeline.ensemble import EnsembleOptions
 

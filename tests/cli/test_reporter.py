@@ -1,6 +1,6 @@
-"""``cosim run``'s report process: forked at the start, it renders what this process would.
+"""``cosim run``'s report process: forked early, it renders what this process would.
 
-The report's modules load in a process forked when the command starts; it renders the
+The report's modules load in a process forked before the pipeline is loaded; it renders the
 result folder it is sent. These tests hold it to rendering in this process: the same
 report, the same error where rendering fails, a fallback when the process is gone, and no
 process left behind.
@@ -52,6 +52,7 @@ def test_the_report_process_renders_what_this_process_renders(results: Path) -> 
     here = write_report(results).read_text()
     (results / "report.md").unlink()
     r = Reporter()
+    r.start()
     pid = r._process.pid
     assert r.imports_here == ()
     r.write(results)
@@ -62,6 +63,7 @@ def test_the_report_process_renders_what_this_process_renders(results: Path) -> 
 def test_a_report_process_that_died_is_replaced_by_this_process(results: Path) -> None:
     (results / "report.md").unlink()
     r = Reporter()
+    r.start()
     r._process.kill()
     r._process.join(5.0)
     r.write(results)  # rendered here
@@ -74,12 +76,14 @@ def test_a_failing_render_raises_here_as_it_would(tmp_path: Path) -> None:
     with pytest.raises(Exception) as here:
         write_report(tmp_path)
     r = Reporter()
+    r.start()
     with pytest.raises(type(here.value), match=str(here.value)[:40] or None):
         r.write(tmp_path)
 
 
 def test_closed_unused_it_leaves_no_process() -> None:
     r = Reporter()
+    r.start()
     pid = r._process.pid
     r.close()
     assert _gone(pid)
@@ -103,3 +107,11 @@ def test_with_the_report_this_process_imports_neither_pandas_nor_matplotlib(tmp_
     assert json.loads(proc.stdout.strip().splitlines()[-1]) == []
     assert "## " in (tmp_path / "msd-lqr" / "report.md").read_text()
     assert list((tmp_path / "msd-lqr" / "figures").iterdir())
+
+
+def test_not_started_it_renders_here(results: Path) -> None:
+    (results / "report.md").unlink()
+    r = Reporter()
+    assert r.imports_here == ("cosim.report",)
+    r.write(results)
+    assert (results / "report.md").is_file()
