@@ -8,7 +8,8 @@ all in the same run so the ratios compare like with like:
 - ``cosim run pipelines/msd-lqr.yaml --force`` (one run: one worker, no pool, forked as soon
   as the run count is known; it imports pyarrow while the parent checks, makes the run's
   tables from its arrays without pandas, and encodes the consolidated tables so that the
-  parent imports neither), without and with the report
+  parent imports neither), without and with the report (rendered by a process forked
+  before the pipeline is loaded, which imports pandas and matplotlib meanwhile)
 - ``fmpy simulate`` of the MassSpringDamper FMU with the same stop time and step
 
 Target (issue 12): the one-run ``cosim run`` within 1.5x ``fmpy simulate``.

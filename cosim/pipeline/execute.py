@@ -89,7 +89,7 @@ def execute_batch(runs: list[RunSpec], metrics: list[MetricSpec], verbose: bool 
     from cosim.pipeline.ensemble import EnsembleOptions, execute_runs
     from cosim.results import load_writer
 
-    load_writer()  # pandas, pyarrow: imported before the runs, not inside a run's time limit
+    load_writer()  # pyarrow: imported before the runs, not inside a run's time limit
     options = ensemble if ensemble is not None else EnsembleOptions()
     done = dict(execute_runs(runs, metrics, verbose, options))
     return [done[i] for i in range(len(runs))]
