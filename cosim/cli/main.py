@@ -6,10 +6,14 @@ Exit codes: 0 ok, 1 runtime failure, 2 usage or configuration error,
 
 from __future__ import annotations
 
+import atexit
 import json
+import os
 import sys
+import threading
 import traceback
 from pathlib import Path
+from typing import Any
 
 import click
 
@@ -21,6 +25,14 @@ from cosim.errors import CosimError
 class CosimGroup(click.Group):
     """Maps CosimError to a one-line message and its exit code (traceback with --verbose)."""
 
+    def main(self, *args: Any, **kwargs: Any) -> Any:  # noqa: D102
+        try:
+            return super().main(*args, **kwargs)
+        except SystemExit as exc:
+            if _is_the_process():
+                _exit_now(exc.code)  # returns only where the interpreter must finish itself
+            raise
+
     def invoke(self, ctx: click.Context):  # noqa: D102
         try:
             return super().invoke(ctx)
@@ -29,6 +41,34 @@ class CosimGroup(click.Group):
                 traceback.print_exc()
             click.echo(f"error: {exc}", err=True)
             sys.exit(exc.exit_code)
+
+
+def _is_the_process() -> bool:
+    """Whether this command is the process (the ``cosim`` script, ``python -m cosim.cli.main``),
+    not a call from other Python code (tests, ``CliRunner``) that goes on after it."""
+    spec = getattr(sys.modules.get("__main__"), "__spec__", None)
+    return os.path.basename(sys.argv[0]) == "cosim" or getattr(spec, "name", None) == __name__
+
+
+def _exit_now(code: object) -> None:
+    """End the process with ``code`` once its output is flushed and its ``atexit`` functions
+    have run (multiprocessing's among them: no child is left), without the interpreter's
+    teardown of every module (0.1-0.3 s with numpy, SciPy and pydantic loaded: a quarter of
+    a one-run ``cosim run``). Returns, changing nothing, where that is not safe: another
+    thread still runs, or the code is not an exit status."""
+    if code is None:
+        code = 0
+    if not isinstance(code, int) or threading.active_count() > 1:
+        return
+    try:
+        sys.stdout.flush()
+        sys.stderr.flush()
+        atexit._run_exitfuncs()
+        sys.stdout.flush()
+        sys.stderr.flush()
+    except Exception:  # noqa: BLE001 - e.g. a closed pipe: the interpreter's own exit reports it
+        return
+    os._exit(code & 0xFF)
 
 
 @click.group(cls=CosimGroup)
