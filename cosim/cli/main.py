@@ -47,7 +47,7 @@ def _is_the_process() -> bool:
     """Whether this command is the process (the ``cosim`` script, ``python -m cosim.cli.main``),
     not a call from other Python code (tests, ``CliRunner``) that goes on after it."""
     spec = getattr(sys.modules.get("__main__"), "__spec__", None)
-    return os.path.basename(sys.argv[0]) == "cosim" or getattr(spec, "name", None) == __name__
+    return os.path.basename(sys.argv[0]) == "cosim" or getattr(spec, "name", None) == "cosim.cli.main"
 
 
 def _exit_now(code: object) -> None:

@@ -25,8 +25,10 @@ import atexit, sys
 OUT = sys.argv.pop(1)
 atexit.register(lambda: open(OUT + ".atexit", "w").write("ran"))
 class Teardown:
+    def __init__(self):
+        self.path, self.open = OUT + ".teardown", open
     def __del__(self):
-        open(OUT + ".teardown", "w").write("ran")
+        self.open(self.path, "w").write("ran")
 keep = Teardown()  # deleted by the interpreter's teardown only
 sys.argv[0] = "cosim"
 from cosim.cli.main import main
@@ -55,3 +57,21 @@ def test_called_from_python_it_raises_system_exit_as_click_does() -> None:
     with pytest.raises(SystemExit) as exc:
         main(["--version"])
     assert exc.value.code == 0
+
+
+def test_python_m_cosim_cli_main_is_the_process_too(tmp_path: Path) -> None:
+    env = dict(os.environ, PYTHONPATH=str(REPO) + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    probe = ("import atexit, runpy, sys\n"
+             "out = sys.argv.pop(1)\nsys.argv[0] = 'x'\n"
+             "class T:\n    def __init__(self):\n        self.path, self.open = out + '.teardown', open\n"
+             "    def __del__(self):\n        self.open(self.path, 'w').write('ran')\n"
+             "keep = T()\n"
+             "atexit.register(lambda: open(out + '.atexit', 'w').write('ran'))\n"
+             "runpy.run_module(sys.argv.pop(1), run_name='__main__', alter_sys=True)\n")
+    for module, torn_down in (("cosim.cli.main", False), ("click.testing", True)):  # click.testing: a control
+        out = tmp_path / module
+        proc = subprocess.run([sys.executable, "-c", probe, str(out), module, "--version"], env=env,
+                              capture_output=True, text=True, timeout=120)
+        assert proc.returncode == 0, proc.stderr
+        assert (tmp_path / f"{module}.atexit").is_file()
+        assert (tmp_path / f"{module}.teardown").exists() == torn_down, module
