@@ -122,3 +122,27 @@ def test_warm_up_of_one_run_forks_one_worker_that_waits(tmp_path: Path) -> None:
     finally:
         local.release()
     assert _no_workers_within(5.0)
+
+
+def test_a_one_run_worker_that_dies_leaves_the_parent_to_consolidate(crasher_fmu, tmp_path: Path) -> None:
+    from .test_crash import CRASH
+
+    one = CRASH.split("variants:")[0] + "metrics:" + CRASH.split("metrics:")[1]
+    one = one.replace("plant: {{fmu: {fmu}, parameters: {{k: 2.0}}}}",
+                      "plant: {{fmu: {fmu}, parameters: {{k: 2.0, crash_at: 0.05}}}}")
+    pipe = write_pipeline(tmp_path, "crash", one.format(fmu=crasher_fmu))
+    local = LocalExecutor()
+    summary = run_pipeline(pipe, tmp_path / "out", executor=local)
+    assert (summary.total, summary.ran, len(summary.failed)) == (1, 1, 1)
+    assert summary.failed[0].error == "worker died with signal SIGSEGV"
+    root = summary.out_dir
+    # no worker is left to encode the tables: this process wrote them (pyarrow alone), the
+    # files finalize writes from what is stored
+    runs = pd.read_parquet(root / "runs.parquet")
+    assert runs["status"].tolist() == ["failed"] and runs["error"].tolist() == ["worker died with signal SIGSEGV"]
+    assert len(pd.read_parquet(root / "metrics.parquet")) == 0
+    ids = runs["run_id"].tolist()
+    for name, data in ResultStore(root).encode_consolidated(ids, {r: {"pipeline": "crash", "variant": "base"}
+                                                                   for r in ids}).items():
+        assert (root / name).read_bytes() == data, name
+    assert _no_workers_within(5.0)
