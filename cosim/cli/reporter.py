@@ -65,7 +65,7 @@ class Reporter:
 
     def start(self) -> None:
         """Fork the process (call before this process starts threads or loads an FMU)."""
-        if self._process is not None or not sys.platform.startswith("linux") or os.environ.get("AB_NO_REPORTER"):
+        if self._process is not None or not sys.platform.startswith("linux"):
             return
         ctx = mp.get_context("fork")
         parent, child = ctx.Pipe(duplex=True)
