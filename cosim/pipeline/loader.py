@@ -259,11 +259,15 @@ def load_pipeline(path: str | Path, overrides: Overrides | list[str] | None = No
         Parsed overrides, or ``path=value`` strings (parsed here; the value is YAML 1.2,
         ``1e-3`` is a number).
     """
-    from cosim.pipeline.ssp import expand_ssp  # it builds on this module's merge
-
     path = Path(path)
     data, pos = load_document(path)
-    expand_ssp(data, pos)
+    system = data.get("system")
+    if isinstance(system, dict) and "ssp" in system:
+        # imported only for an SSP system (it reads XML with lxml: ~35 ms of every start-up);
+        # it builds on this module's merge
+        from cosim.pipeline.ssp import expand_ssp
+
+        expand_ssp(data, pos)
     Overrides.parse(overrides).apply(data)
     return validate(data, pos, str(path)), pos
 
