@@ -44,6 +44,7 @@ from cosim.master.bus import Bus, layout
 from cosim.master.ensemble_parts import (EnsembleProbe, EnsembleStates, Recording, StateRow, bind_member_axis,
                                          same_parameters)
 from cosim.master.ensemble_locate import GroupLocator, can_group
+from cosim.master.ensemble_rounds import group_locator
 from cosim.master.events import EventLocator
 from cosim.master.experiment import Event, Experiment, SimulationResult
 from cosim.master.schedule import Schedule
@@ -255,7 +256,7 @@ class EnsembleMaster:
                 self.locators[m] = self._locator(m)
             self._probe_ops = self._vec_probe_ops()
             if self.group_events and can_group(self):
-                self._group = GroupLocator(self)
+                self._group = group_locator(self)
 
     def _locator(self, m: int) -> EventLocator:
         exp = self.exp

@@ -1,0 +1,87 @@
+/* member_jobs.c -- many "restore, advance, save" jobs on the FMU instances of an ensemble, one call.
+ *
+ * Event location probes a member again and again from the same snapshot: roll the FMU
+ * back, advance it over [t, t + h], read its outputs. Speculative bisection probes
+ * several times of one member in one round, each from the same snapshot, on the same
+ * instance, one after the other. Here every job of a round is made in one crossing:
+ *
+ *   for each job j (member m = job_m[j]):
+ *     put each FMU's output buffer back to its values in row job_src[j] of src (the member's
+ *       snapshot bus row: an input that is a view of another FMU's outputs reads those)
+ *     SetFMUState(each FMU of m, *snap[j][f])
+ *     cosim_advance(m's F records, t[j], h[j])      (stepper.c's step: set, doStep, get)
+ *     copy each FMU's output buffer into row j of dst (at dst_off[f])
+ *     GetFMUState(each FMU of m, save[j][f])        (save[j][f] NULL: not saved)
+ *
+ * cosim_advance is called through its address (the stepper library owns it), so each
+ * instance sees exactly the calls the one-run path makes. The jobs of one member run in
+ * job order: the last one leaves the instance in its state. Nothing here allocates
+ * (a state handle given non-NULL is overwritten in place by the FMU).
+ *
+ * Outcome per job: where[j] = -1 all went well; >= 0 as cosim_advance reports (its
+ * outcome in outs[j]); -2 SetFMUState, -3 GetFMUState failed (FMU index in fmu[j],
+ * status in outs[j].status). A job that failed does not copy or save; the member's later
+ * jobs still run (each starts from its snapshot). Returns the number of jobs reported.
+ */
+#include <stddef.h>
+#include <stdint.h>
+#include <string.h>
+
+typedef struct {
+    int32_t status;
+    int32_t flags;
+    double last_time;
+    int32_t group;
+    int32_t element;
+} CosimOutcome;   /* as in stepper.c */
+
+typedef int (*AdvanceFn)(void *fmus, int n, double t, double h, CosimOutcome *out);
+typedef int (*SetStateFn)(void *component, void *state);
+typedef int (*GetStateFn)(void *component, void **state);
+
+int cosim_member_jobs(int n_jobs, int per_member, const int64_t *job_m, const double *t, const double *h,
+                      char *records, int64_t stride, void *advance,
+                      void *const *comps, void *const *set_fn, void *const *get_fn,
+                      void **const *snap, void **const *save,
+                      double *const *outp, const int64_t *out_n,
+                      double *dst, int64_t dst_stride, const int64_t *dst_off,
+                      const double *src, const int64_t *job_src,
+                      int32_t *where, int32_t *fmu, CosimOutcome *outs)
+{
+    int j, f, reported = 0;
+    const int F = per_member;
+    for (j = 0; j < n_jobs; j++) {
+        const int64_t m = job_m[j];
+        const int64_t base = m * F;
+        int w = -1, st;
+        where[j] = -1;
+        fmu[j] = -1;
+        for (f = 0; f < F; f++)
+            memcpy(outp[base + f], src + job_src[j] * dst_stride + dst_off[f], (size_t)out_n[base + f] * sizeof(double));
+        for (f = 0; f < F; f++) {
+            st = ((SetStateFn)set_fn[base + f])(comps[base + f], *snap[(int64_t)j * F + f]);
+            if (st > 1) { w = -2; fmu[j] = f; outs[j].status = st; break; }
+        }
+        if (w == -1) {
+            w = ((AdvanceFn)advance)(records + base * stride, F, t[j], h[j], &outs[j]);
+            if (w >= 0 && outs[j].status <= 1 && !outs[j].flags) {
+                where[j] = w;   /* a Warning: reported, the job goes on */
+                reported++;
+                w = -1;
+            }
+        }
+        if (w != -1) {
+            where[j] = w;
+            reported++;
+            continue;
+        }
+        for (f = 0; f < F; f++) {
+            memcpy(dst + (int64_t)j * dst_stride + dst_off[f], outp[base + f], (size_t)out_n[base + f] * sizeof(double));
+            if (save[(int64_t)j * F + f]) {
+                st = ((GetStateFn)get_fn[base + f])(comps[base + f], save[(int64_t)j * F + f]);
+                if (st > 1) { where[j] = -3; fmu[j] = f; outs[j].status = st; reported++; break; }
+            }
+        }
+    }
+    return reported;
+}

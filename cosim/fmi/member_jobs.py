@@ -1,0 +1,183 @@
+"""Rounds of "restore, advance, save" jobs on an ensemble's FMU instances, one C call each.
+
+Speculative event location (:mod:`cosim.master.ensemble_rounds`) probes several times
+of one member in one round, each from the member's snapshot and on the member's own
+instances, one after the other. :class:`MemberJobs` hands all the jobs of a round to
+``csrc/member_jobs.c``: per job, SetFMUState of every FMU of the member, the stepper's
+own ``cosim_advance`` (the calls :class:`~cosim.fmi.EnsembleStepper` makes for that
+member), a copy of the outputs into the job's row of a (jobs, bus size) array, and
+GetFMUState into a handle of the job's slot.
+
+State handles: each member has ``slots`` handles per FMU, allocated on the member's
+first use by its slave (so the slave frees them when it terminates). Jobs name handles
+by the address of their storage (a ``c_void_p``), so the caller can hand a handle from
+one role to another by swapping addresses (:attr:`pool`).
+"""
+
+from __future__ import annotations
+
+import ctypes
+from ctypes import c_int, c_int64, c_void_p
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from cosim.errors import CosimError, FmuError
+from cosim.fmi.status import check_status
+from cosim.fmi.stepper import EnsembleStepper, report
+from cosim.fmi import stepper as _stepper
+from cosim.native import cached_library
+
+_SOURCE = Path(__file__).with_name("csrc") / "member_jobs.c"
+_LIB: ctypes.CDLL | None = None
+
+
+def _library() -> ctypes.CDLL:
+    global _LIB
+    if _LIB is None:
+        lib = ctypes.CDLL(str(cached_library(_SOURCE, "member_jobs", "cosim member jobs", error=FmuError)))
+        lib.cosim_member_jobs.restype = c_int
+        _LIB = lib
+    return _LIB
+
+
+class MemberJobs:
+    """The FMU side of speculative event location for the members of one ensemble.
+
+    Parameters
+    ----------
+    stepper : EnsembleStepper
+        The ensemble's stepper (its C records are advanced).
+    slaves : list of (list of FmuSlave or None)
+        Member m's F FMUs, as given to the stepper.
+    bus : ndarray, shape (N, size)
+        The ensemble's bus; every FMU's output buffer is a slice of its member's row.
+    slots : int
+        State handles per member and FMU.
+    """
+
+    def __init__(self, stepper: EnsembleStepper, slaves: list[list[Any] | None], bus: np.ndarray,
+                 slots: int) -> None:
+        self.n, self.F, self.slots = len(slaves), stepper.per_member, slots
+        n, F = self.n, self.F
+        self._stepper = stepper
+        self._slaves = slaves
+        self.comps = np.zeros(max(n * F, 1), dtype=np.uint64)
+        self.set_fn = np.zeros(max(n * F, 1), dtype=np.uint64)
+        self.get_fn = np.zeros(max(n * F, 1), dtype=np.uint64)
+        self.outp = np.zeros(max(n * F, 1), dtype=np.uint64)
+        self.out_n = np.zeros(max(n * F, 1), dtype=np.int64)
+        self.dst_off = np.zeros(max(F, 1), dtype=np.int64)
+        row_bytes = bus.strides[0]
+        for m, members in enumerate(slaves):
+            for f, s in enumerate(members or ()):
+                i = m * F + f
+                self.comps[i] = s._c.value or 0
+                self.set_fn[i] = ctypes.cast(s._setst_fn, c_void_p).value
+                self.get_fn[i] = ctypes.cast(s._getst_fn, c_void_p).value
+                out = s._outputs
+                self.outp[i] = out.ctypes.data
+                self.out_n[i] = out.size
+                off = out.ctypes.data - bus[m].ctypes.data
+                if not (0 <= off and off + 8 * out.size <= row_bytes) or off % 8:
+                    raise ValueError("an FMU's outputs are not a slice of its member's bus row")
+                self.dst_off[f] = off // 8
+        #: per member, FMU and slot: the address of a handle's storage (0: not allocated yet)
+        self.pool = np.zeros((n, max(F, 1), slots), dtype=np.uint64)
+        self._handles: list[list[c_void_p]] = [[] for _ in range(n)]
+        lib = _library()
+        self._fn = lib.cosim_member_jobs
+        self._fn.argtypes = [c_int, c_int] + [c_void_p] * 3 + [c_void_p, c_int64, c_void_p] + [c_void_p] * 7 \
+            + [c_void_p, c_int64, c_void_p, c_void_p, c_void_p] + [c_void_p] * 3
+        self._advance = ctypes.cast(_stepper._library().cosim_advance, c_void_p).value
+        self._records = ctypes.addressof(stepper._array)
+        self._stride = ctypes.sizeof(_stepper._CosimFmu)
+        self._cap = 0
+        self._grow(64)
+
+    def handle_addresses(self, m: int, handles: list[c_void_p]) -> np.ndarray:
+        """Addresses of the storage of member m's handles (one per FMU), e.g. its snapshot's."""
+        return np.array([ctypes.addressof(h) for h in handles], dtype=np.uint64)
+
+    def ensure(self, members: np.ndarray) -> None:
+        """Allocate the slot handles of these members (master indices) where not done yet."""
+        for m in members.tolist():
+            if self.pool[m, 0, 0]:
+                continue
+            slaves = self._slaves[m] or ()
+            for f, s in enumerate(slaves):
+                for k in range(self.slots):
+                    h = s.get_state()  # allocated and tracked by the slave (freed at terminate)
+                    self._handles[m].append(h)
+                    self.pool[m, f, k] = ctypes.addressof(h)
+
+    def _grow(self, jobs: int) -> None:
+        cap = max(jobs, 2 * self._cap, 64)
+        F = max(self.F, 1)
+        self.job_m = np.zeros(cap, dtype=np.int64)
+        self.t = np.zeros(cap)
+        self.h = np.zeros(cap)
+        self.snap = np.zeros((cap, F), dtype=np.uint64)
+        self.save = np.zeros((cap, F), dtype=np.uint64)
+        self.job_src = np.zeros(cap, dtype=np.int64)
+        self._where = np.zeros(cap, dtype=np.int32)
+        self._fmu = np.zeros(cap, dtype=np.int32)
+        self._outs = (_stepper._Outcome * cap)()
+        self._cap = cap
+        self._head = (self.job_m.ctypes.data, self.t.ctypes.data, self.h.ctypes.data,
+                      self._records, self._stride, self._advance,
+                      self.comps.ctypes.data, self.set_fn.ctypes.data, self.get_fn.ctypes.data,
+                      self.snap.ctypes.data, self.save.ctypes.data,
+                      self.outp.ctypes.data, self.out_n.ctypes.data)
+        self._dst_off = self.dst_off.ctypes.data
+        self._job_src = self.job_src.ctypes.data
+        self._tail = (self._where.ctypes.data, self._fmu.ctypes.data, ctypes.addressof(self._outs))
+
+    def buffers(self, jobs: int) -> None:
+        """Make room for this many jobs in :attr:`job_m`, :attr:`t`, :attr:`h`, :attr:`snap`,
+        :attr:`save` and :attr:`job_src` (filled by the caller before :meth:`run`)."""
+        if jobs > self._cap:
+            self._grow(jobs)
+
+    def run(self, jobs: int, dst: np.ndarray, src: np.ndarray) -> list[tuple[int, CosimError]]:
+        """Run the first ``jobs`` jobs of the buffers; return (job index, error) of those that failed.
+
+        The caller fills, per job j: :attr:`job_m` (member, master index; a member's jobs run
+        in this order), :attr:`t` and :attr:`h` (start and length of its advance, s),
+        :attr:`snap` and :attr:`save` (per FMU the storage address of the handle to restore
+        from and to save into, 0: not saved), :attr:`job_src`.
+
+        Parameters
+        ----------
+        dst : ndarray, shape (>= jobs, size), C-contiguous
+            Row j receives job j's FMU outputs at their bus positions.
+        src : ndarray (rows, size), C-contiguous like ``dst``
+            Before job j, each FMU's output buffer (a slice of the member's bus row, which
+            inputs may view) is put back to row ``job_src[j]`` of ``src``.
+        """
+        if not jobs or not self.F:
+            return []
+        if src.strides != dst.strides or not (src.flags.c_contiguous and dst.flags.c_contiguous):
+            raise ValueError("src and dst need the same C-contiguous layout")
+        n_rep = self._fn(jobs, self.F, *self._head, dst.ctypes.data, dst.strides[0] // 8, self._dst_off,
+                         src.ctypes.data, self._job_src, *self._tail)
+        if not n_rep:
+            return []
+        failed: list[tuple[int, CosimError]] = []
+        for j in np.flatnonzero(self._where[:jobs] != -1).tolist():
+            m, w = int(self.job_m[j]), int(self._where[j])
+            out = self._outs[j]
+            try:
+                if w >= 0:
+                    paths = self._stepper._paths[m]
+                    report(paths[w // 4], w % 4, float(self.t[j]), int(out.status), int(out.flags),
+                           float(out.last_time), int(out.group), int(out.element))
+                else:
+                    s = self._slaves[m][int(self._fmu[j])]  # type: ignore[index]
+                    name = ("fmi3SetFMUState" if s._is3 else "fmi2SetFMUstate") if w == -2 else \
+                        ("fmi3GetFMUState" if s._is3 else "fmi2GetFMUstate")
+                    check_status(s.instance_name, name, float(self.t[j]), int(out.status))
+            except CosimError as exc:
+                failed.append((j, exc))
+        return failed

@@ -1,0 +1,386 @@
+"""Speculative grouped event location: several bisection levels of every fired member per round.
+
+:class:`~cosim.master.ensemble_locate.GroupLocator` takes one bisection halving of every
+fired member per round; a round costs mostly fixed Python work, so a step costs what its
+slowest member's ~12 rounds per event cost. Bisection's probe times are deterministic
+given the bracket: level 1 probes mid = 0.5 * (lo + hi), level 2 either 0.5 * (lo + mid)
+or 0.5 * (mid + hi), and so on. Here a round probes, for each member, every node of the
+next ``depth`` levels of its bisection tree (2^depth - 1 probes, each "restore the
+snapshot, advance from ta to the node's time, probe there"), then follows the path the
+results choose: the member's bracket after the round is, bit for bit, the one the
+one-run bisection reaches after those levels (same floating-point midpoints, same
+``hi - lo > tol`` test, per node).
+
+Each probe is a *job*: a row of a job sub-ensemble (its bus row, continuous state and
+block state start as the member's snapshot; vectorised blocks run once over all jobs,
+with per-row times) and, on the FMU side, one SetFMUState / advance / GetFMUState
+sequence on the member's own instances, all jobs of a round in one C call
+(:class:`~cosim.fmi.member_jobs.MemberJobs`). A job's arithmetic is that of the
+one-run probe at that time, so every member's events and signals stay bitwise.
+
+The state a probe reached is kept (FMU state saved into a handle of its slot, bus and
+continuous state after the advance), so the one-run COMMIT (roll back, advance to hi,
+every-step outputs at hi) needs no advance of its own: the saved state at hi *is* the
+state "advance from ta to hi" gives; the every-step outputs act on it and it becomes
+the snapshot of the next part of the step. The one-run RECHECK (snapshot, advance to
+t_{k+1}, probe at the grid point) is a job of the next round, beside the first levels
+of the bisection that follows if it fires. A member's grid-point job is its last job of
+a round, so a member that is done leaves its FMU instances in the state the one-run
+path leaves them in (advanced from its last ta to t_{k+1}).
+
+A job of a member that fails on the FMU side fails the member (it is then simulated
+again alone, as every failed member is), also where the job was off the member's path:
+the one-run path would not have made it, so the rerun decides.
+"""
+
+from __future__ import annotations
+
+import ctypes
+from ctypes import c_double, c_int, c_void_p
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, Callable
+
+import numpy as np
+
+from cosim.errors import SimulationError
+from cosim.fmi.member_jobs import MemberJobs
+from cosim.master.ensemble_locate import GroupLocator, _Sub
+from cosim.master.ensemble_parts import same_parameters
+from cosim.master.integrate import integrate
+from cosim.native import CFLAGS as _NATIVE_FLAGS, cached_library
+
+if TYPE_CHECKING:
+    from cosim.master.ensemble import EnsembleMaster
+
+BISECT, FINAL, COMMIT, RECHECK, DONE = 0, 1, 2, 3, 4
+#: bisection levels probed per round (2^DEPTH - 1 probes per member, plus the grid job)
+DEPTH = 3
+_PAD = 16  # job rows: padded to one of a few sizes (fewer job sub-ensembles to build)
+CFLAGS = (*_NATIVE_FLAGS, "-ffp-contract=off", "-fno-fast-math")  # midpoints as Python computes them
+
+
+_LIB: ctypes.CDLL | None = None
+
+
+def _library() -> ctypes.CDLL:
+    """The compiled round bookkeeping (``csrc/rounds.c``), built once per source hash."""
+    global _LIB
+    if _LIB is None:
+        path = cached_library(Path(__file__).with_name("csrc") / "rounds.c", "rounds", "cosim event rounds",
+                              CFLAGS)
+        lib = ctypes.CDLL(str(path))
+        for name, arg_types in (("sr_jobs", [c_int, c_int, c_double, c_double] + [c_void_p] * 7),
+                                ("sr_walk", [c_int, c_int, c_double, c_double] + [c_void_p] * 8)):
+            fn = getattr(lib, name)
+            fn.restype = c_int
+            fn.argtypes = arg_types
+        _LIB = lib
+    return _LIB
+
+
+def _padded(n: int) -> int:
+    """Rows of the job sub-ensemble for n jobs: a few sizes only (each is built once)."""
+    size = _PAD
+    while size < n:
+        size = size * 3 // 2 if size >= 4 * _PAD else size + _PAD
+    return size
+
+
+def _discard(component: str, kind: str, time: float, value: float) -> None:
+    """Event sink of the job rows: a probe's events are undone anyway."""
+
+
+class SpeculativeLocator:
+    """Locate the events of every fired member of an :class:`EnsembleMaster` together,
+    ``depth`` bisection levels per round.
+
+    Parameters
+    ----------
+    master : EnsembleMaster
+        Set up (locators made); :func:`~cosim.master.ensemble_locate.can_group` holds.
+    depth : int
+        Bisection levels per round (1: one halving a round, as the one-run path).
+    """
+
+    def __init__(self, master: EnsembleMaster, depth: int = DEPTH) -> None:
+        self.ms = ms = master
+        exp = master.exp
+        self.H, self.t0, self.tol, self.max_events = exp.step, exp.start, exp.event_tolerance, \
+            exp.max_events_per_step
+        self.depth = depth
+        self.P = 1 << depth  # job columns: heap nodes 0 .. P-2, column P-1 the grid-point job
+        skip = {id(ms.buses[m].inputs[name].gather) for name in ms.vectorised for m in range(ms.n)}
+        self.member_gathers = [[g for g in s.advance_gathers if id(g) not in skip] for s in ms.schedules]
+        self.any_member_gathers = any(self.member_gathers)
+        self.jobs: MemberJobs | None = None
+        if ms.stepper is not None:
+            self.jobs = MemberJobs(ms.stepper, [[f.slave for f in fmus] for fmus in ms.fmus], ms.values,
+                                   self.P + 2)
+        # vectorised blocks whose member-axis instance holds per-member parameters
+        self.per_member = [j for j, b in enumerate(ms.blocks[0])
+                           if b.member_params and not same_parameters([blocks[j] for blocks in ms.blocks])]
+        self._states: dict[int, _Sub] = {}
+        self._job_subs: dict[int, _Sub] = {}
+        self._mixed: bool | None = None
+
+    # ------------------------------------------------------------------ sub-ensembles
+    def _state_sub(self, k: int) -> _Sub:
+        sub = self._states.get(k)
+        if sub is None:
+            sub = self._states[k] = _Sub(self.ms, k)
+        return sub
+
+    def _job_sub(self, rows: int) -> _Sub:
+        sub = self._job_subs.get(rows)
+        if sub is None:
+            sub = self._job_subs[rows] = _Sub(self.ms, rows)
+            for b in sub.order:
+                b._member_emits = [_discard] * rows
+            sub.jk = np.zeros(rows, dtype=np.int64)  # type: ignore[attr-defined]
+            sub.te = np.zeros(rows)  # type: ignore[attr-defined]
+            sub.bus_adv = np.zeros_like(sub.values)  # type: ignore[attr-defined]
+            sub.x_adv = np.zeros_like(sub.x)  # type: ignore[attr-defined]
+        if self._mixed is None:
+            self._mixed = any(sampled or mult != 1 for mult, sampled, *_ in sub.probe_ops)
+        return sub
+
+    def _load(self, S: _Sub, J: _Sub, jk: np.ndarray, rows: np.ndarray) -> None:
+        """Job rows start as their members' snapshot: bus, continuous state, block state."""
+        ms = self.ms
+        members = rows[jk] if self.per_member else rows
+        np.take(S.values, jk, axis=0, out=J.values)
+        np.take(S.x, jk, axis=0, out=J.x)
+        for sb, jb in zip(S.order, J.order):
+            for f in sb.state_fields:
+                setattr(jb, f, getattr(sb, f)[jk])
+        for j in self.per_member:
+            b = ms.blocks[0][j]
+            J.blocks[b.name].bind_member_parameters([ms.blocks[m][j] for m in members.tolist()])
+
+    # ------------------------------------------------------------------ location
+    def resolve(self, k: int, rows: np.ndarray, bus: np.ndarray, x: np.ndarray, n_ev: list[int]) -> None:
+        """Locate the events of step k of the members ``rows``, as GroupLocator.resolve."""
+        ms = self.ms
+        S = self._state_sub(rows.size)
+        S.bind(ms, rows)
+        S.values[:] = bus[rows]
+        S.x[:] = x[rows]
+        for m in rows.tolist():
+            del ms.events[m][n_ev[m]:]
+        try:
+            self._locate(S, k, rows)
+        finally:
+            S.unbind(ms, rows)
+
+    def _locate(self, S: _Sub, k: int, rows: np.ndarray) -> None:
+        ms, jobs, lib = self.ms, self.jobs, _library()
+        K, H, tol, d, P = rows.size, self.H, self.tol, self.depth, self.P
+        ta0 = self.t0 + k * H
+        tb = self.t0 + (k + 1) * H
+        ta = np.full(K, ta0)
+        lo = np.full(K, ta0)
+        hi = np.full(K, tb)
+        commits = np.zeros(K, dtype=np.int64)
+        phase = np.full(K, BISECT, dtype=np.int8)
+        bus_hi = np.zeros_like(S.values)
+        x_hi = np.zeros_like(S.x)
+        # per round: the job table and the walk's outcome (filled in C)
+        cap = K * P
+        jk = np.empty(cap, dtype=np.int64)
+        jc = np.empty(cap, dtype=np.int64)
+        te = np.empty(cap)
+        ji = np.empty(cap, dtype=np.int64)
+        hit_job = np.empty(K, dtype=np.int64)
+        hit_col = np.empty(K, dtype=np.int64)
+        ended = np.empty(K, dtype=np.int8)
+        fired8 = np.empty(cap, dtype=np.uint8)
+        p_phase, p_lo, p_hi = phase.ctypes.data, lo.ctypes.data, hi.ctypes.data
+        job_args = (K, d, tol, tb, p_phase, p_lo, p_hi, jk.ctypes.data, jc.ctypes.data, te.ctypes.data,
+                    ji.ctypes.data)
+        walk_args = (K, d, tol, tb, p_phase, p_lo, p_hi, fired8.ctypes.data, ji.ctypes.data,
+                     hit_job.ctypes.data, hit_col.ctypes.data, ended.ctypes.data)
+        if jobs is not None:
+            jobs.ensure(rows)
+            pool = jobs.pool[rows]  # (K, F, P + 2): slots 0..P-1 the job columns', P and P+1 roles
+            snap_loc = np.array([[ctypes.addressof(h) for h in ms.locators[m]._fmu_states]  # type: ignore[union-attr]
+                                 for m in rows.tolist()], dtype=np.uint64).reshape(K, -1)
+            snap_slot = np.full(K, -1)
+            hi_slot = np.full(K, P)
+            snap_cur = snap_loc.copy()  # (K, F): the handles of each member's current snapshot
+        ms._label = "event location"
+        try:
+            while True:
+                if ms.errors:
+                    phase[[m in ms.errors for m in rows.tolist()]] = DONE
+                c = np.flatnonzero(phase == COMMIT)
+                if c.size:
+                    S.values[c] = bus_hi[c]
+                    S.x[c] = x_hi[c]
+                    if jobs is not None:
+                        new_hi = np.where(snap_slot[c] < 0, 2 * P + 1 - hi_slot[c], snap_slot[c])
+                        snap_slot[c] = hi_slot[c]
+                        hi_slot[c] = new_hi
+                        snap_cur[c] = pool[c, :, snap_slot[c]]
+                    self._every_step(S, rows, c, hi)
+                    ta[c] = hi[c]
+                    commits[c] += 1
+                    for j in c[commits[c] > self.max_events].tolist():
+                        ms._fail(int(rows[j]), SimulationError(
+                            f"more than {self.max_events} events inside the step "
+                            f"starting at t={ta0:.9g} s (Zeno behaviour?)"))
+                        phase[j] = DONE
+                    c = c[phase[c] == COMMIT]
+                    phase[c] = RECHECK
+                    lo[c] = ta[c]
+                    hi[c] = tb
+                nj = lib.sr_jobs(*job_args)
+                if not nj:
+                    return
+                n_rows = _padded(nj)
+                J = self._job_sub(n_rows)
+                jk_p = J.jk  # type: ignore[attr-defined]
+                jk_p[:nj] = jk[:nj]
+                jk_p[nj:] = jk[0]
+                te_p = J.te  # type: ignore[attr-defined]
+                te_p[:nj] = te[:nj]
+                te_p[nj:] = te[0]
+                self._load(S, J, jk_p, rows)
+                fired = self._run_jobs(S, J, rows, jk_p, jc[:nj], te_p, nj, ta, tb, k,
+                                       None if jobs is None else (pool, snap_cur))
+                fired8[:nj] = fired[:nj]
+                # ---- follow the paths (C), then move the states they chose
+                hits = lib.sr_walk(*walk_args)
+                if ended.any():
+                    e = np.flatnonzero(ended)
+                    src = ji.reshape(K, P)[e, P - 1]
+                    probed = (ended[e] == 1)[:, None]
+                    S.values[e] = np.where(probed, J.values[src], J.bus_adv[src])  # type: ignore[attr-defined]
+                    S.x[e] = np.where(probed, J.x[src], J.x_adv[src])  # type: ignore[attr-defined]
+                if hits:
+                    h = np.flatnonzero(hit_job >= 0)
+                    src = hit_job[h]
+                    bus_hi[h] = J.bus_adv[src]  # type: ignore[attr-defined]
+                    x_hi[h] = J.x_adv[src]  # type: ignore[attr-defined]
+                    if jobs is not None:
+                        a, b = hit_col[h], hi_slot[h]
+                        keep = pool[h, :, a]
+                        pool[h, :, a] = pool[h, :, b]
+                        pool[h, :, b] = keep
+        finally:
+            if jobs is not None:
+                jobs.pool[rows] = pool
+
+    def _run_jobs(self, S: _Sub, J: _Sub, rows: np.ndarray, jk: np.ndarray, jc: np.ndarray, te: np.ndarray,
+                  nj: int, ta: np.ndarray, tb: float, k: int, fmu: Any) -> np.ndarray:
+        """Advance every job row from its member's ta to its te and probe it there."""
+        ms = self.ms
+        t_col, h_col = J.t_col, J.h_col
+        t_col[:, 0] = ta[jk]
+        h_col[:, 0] = te - t_col[:, 0]
+        # the FMUs' inputs are (views of, or gathered from) the members' snapshot bus rows
+        ms.values[rows] = S.values
+        if self.any_member_gathers:
+            for m in np.unique(rows[jk[:nj]]).tolist():
+                for g in self.member_gathers[m]:
+                    g()
+        for g in J.adv_gathers:
+            g()
+        if J.cont:
+            try:
+                integrate(J.x, J.rhs, t_col, h_col, ms.cont.substeps, ms.cont.scheme)  # type: ignore[arg-type]
+            except Exception as exc:  # one call serves every member: all fail
+                for m in rows.tolist():
+                    ms._fail(m, exc)
+        if fmu is not None:
+            pool, snap_cur = fmu
+            jobs = self.jobs
+            jobs.buffers(nj)  # type: ignore[union-attr]
+            jkn = jk[:nj]
+            np.take(rows, jkn, out=jobs.job_m[:nj])  # type: ignore[union-attr]
+            jobs.t[:nj] = t_col[:nj, 0]  # type: ignore[union-attr]
+            jobs.h[:nj] = h_col[:nj, 0]  # type: ignore[union-attr]
+            jobs.snap[:nj] = snap_cur[jkn]  # type: ignore[union-attr]
+            jobs.save[:nj] = pool[jkn, :, jc]  # type: ignore[union-attr]
+            jobs.job_src[:nj] = jkn  # type: ignore[union-attr]
+            for j, exc in jobs.run(nj, J.values, S.values):  # type: ignore[union-attr]
+                ms._fail(int(rows[jkn[j]]), exc)
+        J.bus_adv[:] = J.values  # type: ignore[attr-defined]
+        J.x_adv[:] = J.x  # type: ignore[attr-defined]
+        t_col[:, 0] = te
+        grid_rows = jc[:nj] == self.P - 1
+        if not self._mixed or not grid_rows.any():
+            return self._probe(J, rows, t_col, None)
+        saved = [b.snapshot() for b in J.order]
+        fired = self._probe(J, rows, t_col, None)
+        for b, s in zip(J.order, saved):
+            b.restore(s)
+        g = np.flatnonzero(grid_rows)
+        J.values[g] = J.bus_adv[g]  # type: ignore[attr-defined]
+        J.x[g] = J.x_adv[g]  # type: ignore[attr-defined]
+        fired[g] = self._probe(J, rows, t_col, k + 1)[g]
+        return fired
+
+    def _probe(self, J: _Sub, rows: np.ndarray, t: Any, grid_k: int | None) -> np.ndarray:
+        """Which job rows fire at their times ``t`` ((rows, 1), s); block state is reloaded
+        every round, events go nowhere, so nothing needs putting back."""
+        fired = np.zeros(J.values.shape[0], dtype=bool)
+        last = J.probe_last
+        try:
+            for i, (mult, sampled, block, gather, is_ct) in enumerate(J.probe_ops):
+                if grid_k is None:
+                    if sampled:
+                        continue
+                elif grid_k % mult:
+                    continue
+                if gather is not None:
+                    gather()
+                if is_ct:
+                    ind = block.event_indicator(t)
+                    if ind is not None:
+                        fired |= np.asarray(ind) >= 0
+                if i != last:
+                    block.output(t)
+        except Exception as exc:  # one call serves every member: all fail (re-run alone)
+            for m in rows.tolist():
+                self.ms._fail(m, exc)
+        return fired
+
+    def _every_step(self, S: _Sub, rows: np.ndarray, local: np.ndarray, t: np.ndarray) -> None:
+        """The every-step outputs of the members ``local``, each at its own t (s)."""
+        ms = self.ms
+        others = np.ones(rows.size, dtype=bool)
+        others[local] = False
+        idx = np.flatnonzero(others)
+        put_back: Callable[[], None] | None = None
+        if idx.size:
+            bus = S.values[idx]
+            vec = [b.snapshot() for b in S.order]
+            n_ev = [len(ms.events[m]) for m in rows[idx].tolist()]
+
+            def put_back() -> None:
+                S.values[idx] = bus
+                for b, s in zip(S.order, vec):
+                    b.restore_members(s, idx)
+                for m, n in zip(rows[idx].tolist(), n_ev):
+                    del ms.events[m][n:]
+        col = S.t_col
+        col[:, 0] = t
+        try:
+            for block, gather in S.every:
+                if gather is not None:
+                    gather()
+                block.output(col)
+        except Exception as exc:  # one call serves every member: all fail
+            for m in rows.tolist():
+                ms._fail(m, exc)
+        if put_back is not None:
+            put_back()
+
+
+def group_locator(master: EnsembleMaster) -> Any:
+    """The grouped locator for ``master``: speculative where the FMU jobs can serve it (every
+    FMU's outputs a slice of its member's bus row), else one halving per round."""
+    try:
+        return SpeculativeLocator(master)
+    except ValueError:
+        return GroupLocator(master)
