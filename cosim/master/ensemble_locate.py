@@ -104,6 +104,18 @@ class _Sub:
             out[:, sl] = b.derivatives(ti, x[:, sl])
         return out
 
+    def integrate(self, t: np.ndarray, h: np.ndarray, substeps: int, scheme: str) -> None:
+        """Advance the K members' continuous states over their own [t, t + h] ((K, 1), s),
+        inputs held: in one call of the block where a single block holds them all and
+        integrates its members itself (``integrate_members``), else by :func:`integrate`."""
+        if len(self.cont) == 1:
+            b, sl = self.cont[0]
+            fused = getattr(b, "integrate_members", None)
+            if fused is not None and sl.start == 0 and sl.stop == self.x.shape[1] and \
+                    fused(self.x, h, substeps, scheme):
+                return
+        integrate(self.x, self.rhs, t, h, substeps, scheme)  # type: ignore[arg-type]
+
     def bind(self, master: EnsembleMaster, rows: np.ndarray) -> None:
         """Serve the members ``rows``: parameters, event sinks, state and bus rows moved in."""
         rl = rows.tolist()

@@ -46,7 +46,6 @@ from cosim.errors import SimulationError
 from cosim.fmi.member_jobs import MemberJobs
 from cosim.master.ensemble_locate import GroupLocator, _Sub
 from cosim.master.ensemble_parts import same_parameters
-from cosim.master.integrate import integrate
 from cosim.native import CFLAGS as _NATIVE_FLAGS, cached_library
 
 if TYPE_CHECKING:
@@ -287,7 +286,7 @@ class SpeculativeLocator:
             g()
         if J.cont:
             try:
-                integrate(J.x, J.rhs, t_col, h_col, ms.cont.substeps, ms.cont.scheme)  # type: ignore[arg-type]
+                J.integrate(t_col, h_col, ms.cont.substeps, ms.cont.scheme)
             except Exception as exc:  # one call serves every member: all fail
                 for m in rows.tolist():
                     ms._fail(m, exc)

@@ -137,37 +137,72 @@ static void nb_output(const NbConst *C, long N, const double *xp, long sxp, cons
     }
 }
 
-/* dx/dt of N members into d (N, 3n) contiguous. */
-static void nb_derivatives(const NbConst *C, long N, const double *xp, long sxp, const double *s, long ss,
-                    const double *yd, long syd, double *d) {
+/* dx/dt of member m (row s, inputs xp and yd) into o (3n). */
+static void nb_deriv_row(const NbConst *C, long N, long m, const double *xp, const double *s, double yd, double *o) {
     int n = C->n, nf = n - 1;
     long w = 3L * n;
     NbLaw L;
+    nb_law(C, N, m, xp, s, yd, &L);
+    for (long j = 0; j < w; j++) o[j] = 0.0;
+    for (int i = 0; i < nf; i++) o[i] = (L.alpha[i] - L.xc[i]) / C->tau[i];
+    if (C->comp) {
+        for (int i = 0; i < n; i++) {
+            long g = (long)i * N + m;
+            double aq = fabs(L.q[i]);
+            double pw = (C->beta == 0.0) ? 1.0 : pow(aq, C->beta);
+            double dq = -C->kappa[g] * L.q[i] - C->l[g] * copysign(pw, L.q[i]);
+            if (i < nf) dq = dq + ((L.xc[i] - L.alpha[i]) + L.q[i + 1]);
+            o[nf + i] = dq;
+        }
+    }
+    /* Python's sum() starts from the integer 0 */
+    double th = 0.0;
+    for (int i = 0; i < n; i++) {
+        long g = (long)i * N + m;
+        th = th + C->lam * C->inv2a2[g] * L.v3[i] * L.v3[i] * L.s2[i];
+    }
+    o[nf + n] = th - C->sigma * L.theta;
+    for (int i = 0; i < n; i++) {
+        long g = (long)i * N + m;
+        o[nf + n + 1 + i] = C->gamma[g] * L.v3[i] * L.drive[i];
+    }
+}
+
+/* dx/dt of N members into d (N, 3n) contiguous. */
+static void nb_derivatives(const NbConst *C, long N, const double *xp, long sxp, const double *s, long ss,
+                    const double *yd, long syd, double *d) {
+    long w = 3L * C->n;
+    for (long m = 0; m < N; m++) nb_deriv_row(C, N, m, xp + m * sxp, s + m * ss, yd[m * syd], d + m * w);
+}
+
+/* cosim.master.integrate.integrate of the N members' states x (rows, in place) over h[m] s
+ * with `substeps` steps, the inputs held: the same operations in the same order per element
+ * (dt = h / substeps; RK4: x + (0.5 * dt) * k1, ..., x + (dt / 6.0) * (((k1 + 2.0 * k2) + 2.0 * k3) + k4);
+ * Euler: x + dt * f(x)). The law does not depend on t. */
+static void nb_integrate(const NbConst *C, long N, const double *xp, long sxp, double *x, long sx,
+                         const double *yd, long syd, const double *h, long sh, long substeps, int euler) {
+    long w = 3L * C->n;
+    double k1[3 * NB_MAX], k2[3 * NB_MAX], k3[3 * NB_MAX], k4[3 * NB_MAX], y[3 * NB_MAX];
     for (long m = 0; m < N; m++) {
-        nb_law(C, N, m, xp + m * sxp, s + m * ss, yd[m * syd], &L);
-        double *o = d + m * w;
-        for (long j = 0; j < w; j++) o[j] = 0.0;
-        for (int i = 0; i < nf; i++) o[i] = (L.alpha[i] - L.xc[i]) / C->tau[i];
-        if (C->comp) {
-            for (int i = 0; i < n; i++) {
-                long g = (long)i * N + m;
-                double aq = fabs(L.q[i]);
-                double pw = (C->beta == 0.0) ? 1.0 : pow(aq, C->beta);
-                double dq = -C->kappa[g] * L.q[i] - C->l[g] * copysign(pw, L.q[i]);
-                if (i < nf) dq = dq + ((L.xc[i] - L.alpha[i]) + L.q[i + 1]);
-                o[nf + i] = dq;
+        double *xm = x + m * sx;
+        const double *xpm = xp + m * sxp;
+        double ydm = yd[m * syd];
+        double dt = h[m * sh] / (double)substeps;
+        for (long i = 0; i < substeps; i++) {
+            if (euler) {
+                nb_deriv_row(C, N, m, xpm, xm, ydm, k1);
+                for (long j = 0; j < w; j++) xm[j] = xm[j] + dt * k1[j];
+                continue;
             }
-        }
-        /* Python's sum() starts from the integer 0 */
-        double th = 0.0;
-        for (int i = 0; i < n; i++) {
-            long g = (long)i * N + m;
-            th = th + C->lam * C->inv2a2[g] * L.v3[i] * L.v3[i] * L.s2[i];
-        }
-        o[nf + n] = th - C->sigma * L.theta;
-        for (int i = 0; i < n; i++) {
-            long g = (long)i * N + m;
-            o[nf + n + 1 + i] = C->gamma[g] * L.v3[i] * L.drive[i];
+            double half = 0.5 * dt, sixth = dt / 6.0;
+            nb_deriv_row(C, N, m, xpm, xm, ydm, k1);
+            for (long j = 0; j < w; j++) y[j] = xm[j] + half * k1[j];
+            nb_deriv_row(C, N, m, xpm, y, ydm, k2);
+            for (long j = 0; j < w; j++) y[j] = xm[j] + half * k2[j];
+            nb_deriv_row(C, N, m, xpm, y, ydm, k3);
+            for (long j = 0; j < w; j++) y[j] = xm[j] + dt * k3[j];
+            nb_deriv_row(C, N, m, xpm, y, ydm, k4);
+            for (long j = 0; j < w; j++) xm[j] = xm[j] + sixth * (((k1[j] + 2.0 * k2[j]) + 2.0 * k3[j]) + k4[j]);
         }
     }
 }
@@ -258,10 +293,46 @@ static PyObject *py_nb_law(PyObject *self, PyObject *args) {
     Py_RETURN_NONE;
 }
 
+/* nb_integrate(consts, N, xp, x, yd, h, substeps, euler): x (N, 3n) advanced in place. */
+static PyObject *py_nb_integrate(PyObject *self, PyObject *args) {
+    long N, substeps, sxp, sx, syd, sh;
+    int euler;
+    Py_buffer cst, bxp, bx, byd, bh;
+    PyObject *oxp, *ox, *oyd, *oh;
+    const double *xp, *x, *yd, *h;
+    if (!PyArg_ParseTuple(args, "y*lOOOOli", &cst, &N, &oxp, &ox, &oyd, &oh, &substeps, &euler)) return NULL;
+    if (cst.len != (Py_ssize_t)sizeof(NbConst) || ((const NbConst *)cst.buf)->n < 1
+        || ((const NbConst *)cst.buf)->n > NB_MAX || substeps < 1) {
+        PyBuffer_Release(&cst);
+        PyErr_SetString(PyExc_ValueError, "member_math.nb_integrate: bad constants or substeps");
+        return NULL;
+    }
+    const NbConst *C = (const NbConst *)cst.buf;
+    if (get_rows(oxp, &bxp, &xp, &sxp, N, 0) < 0) { PyBuffer_Release(&cst); return NULL; }
+    if (get_rows(ox, &bx, &x, &sx, N, 1) < 0) { PyBuffer_Release(&cst); PyBuffer_Release(&bxp); return NULL; }
+    if (get_rows(oyd, &byd, &yd, &syd, N, 0) < 0) {
+        PyBuffer_Release(&cst); PyBuffer_Release(&bxp); PyBuffer_Release(&bx); return NULL;
+    }
+    if (get_rows(oh, &bh, &h, &sh, N, 0) < 0) {
+        PyBuffer_Release(&cst); PyBuffer_Release(&bxp); PyBuffer_Release(&bx); PyBuffer_Release(&byd); return NULL;
+    }
+    if (bx.ndim != 2 || bx.shape[1] != 3L * C->n) {
+        PyErr_SetString(PyExc_ValueError, "member_math.nb_integrate: x must be (N, 3n)");
+    } else {
+        nb_integrate(C, N, xp, sxp, (double *)x, sx, yd, syd, h, sh, substeps, euler);
+    }
+    PyBuffer_Release(&cst); PyBuffer_Release(&bxp); PyBuffer_Release(&bx); PyBuffer_Release(&byd);
+    PyBuffer_Release(&bh);
+    if (PyErr_Occurred()) return NULL;
+    Py_RETURN_NONE;
+}
+
 static PyMethodDef methods[] = {
     {"apply", py_apply, METH_VARARGS, "apply(code, a, out): libm function `code` of every element"},
     {"power", py_power, METH_VARARGS, "power(a, p, out): a ** p of every element (a >= 0)"},
     {"nb_law", py_nb_law, METH_VARARGS, "nb_law(which, consts, N, xp, s, yd, out): paper-000 law"},
+    {"nb_integrate", py_nb_integrate, METH_VARARGS,
+     "nb_integrate(consts, N, xp, x, yd, h, substeps, euler): the law's states advanced in place"},
     {NULL, NULL, 0, NULL}};
 
 static struct PyModuleDef module = {PyModuleDef_HEAD_INIT, "_member_math", NULL, -1, methods};

@@ -203,6 +203,17 @@ def derivatives(b: "NussbaumDSC", x: Array) -> Array:
     return d
 
 
+def integrate(b: "NussbaumDSC", x: Array, h: Array, substeps: int, scheme: str) -> bool:
+    """Advance every member's state ``x`` (N, 3n) in place over ``h`` ((N, 1), s) as
+    :func:`cosim.master.integrate.integrate` does with :func:`derivatives` (inputs held),
+    in one C call; False (nothing done) where the C law does not serve."""
+    const = _constants(b, x.shape[0])
+    if const is None or scheme not in ("rk4", "euler") or not x.flags.c_contiguous:
+        return False
+    library().nb_integrate(const, x.shape[0], b.u.x, x, b.u.yd, h, substeps, int(scheme == "euler"))
+    return True
+
+
 def _output_numpy(b: "NussbaumDSC") -> None:
     """``output`` of every member with the numpy law."""
     yd = b.u.yd[:, 0]
