@@ -69,9 +69,10 @@ def _library() -> ctypes.CDLL:
                               CFLAGS)
         lib = ctypes.CDLL(str(path))
         for name, arg_types in (("sr_jobs", [c_int, c_int, c_double, c_double] + [c_void_p] * 7),
-                                ("sr_walk", [c_int, c_int, c_double, c_double] + [c_void_p] * 8)):
+                                ("sr_walk", [c_int, c_int, c_double, c_double] + [c_void_p] * 8),
+                                ("sr_move", [c_int] * 4 + [c_void_p] * 6 + [c_int] * 2 + [c_void_p] * 8)):
             fn = getattr(lib, name)
-            fn.restype = c_int
+            fn.restype = None if name == "sr_move" else c_int
             fn.argtypes = arg_types
         _LIB = lib
     return _LIB
@@ -139,6 +140,9 @@ class SpeculativeLocator:
             sub.te = np.zeros(rows)  # type: ignore[attr-defined]
             sub.bus_adv = np.zeros_like(sub.values)  # type: ignore[attr-defined]
             sub.x_adv = np.zeros_like(sub.x)  # type: ignore[attr-defined]
+            # for sr_move: the bus and continuous states after the advance and after the probe
+            sub.addresses = (sub.bus_adv.ctypes.data, sub.values.ctypes.data,  # type: ignore[attr-defined]
+                             sub.x_adv.ctypes.data, sub.x.ctypes.data)
         if self._mixed is None:
             self._mixed = any(sampled or mult != 1 for mult, sampled, *_ in sub.probe_ops)
         return sub
@@ -206,6 +210,11 @@ class SpeculativeLocator:
             snap_slot = np.full(K, -1)
             hi_slot = np.full(K, P)
             snap_cur = snap_loc.copy()  # (K, F): the handles of each member's current snapshot
+        F = pool.shape[1] if jobs is not None else 0
+        move_head = (K, P, F, P + 2, ended.ctypes.data, hit_job.ctypes.data, hit_col.ctypes.data, ji.ctypes.data,
+                     hi_slot.ctypes.data if jobs is not None else None,
+                     pool.ctypes.data if jobs is not None else None, S.values.shape[1], S.x.shape[1])
+        move_tail = (S.values.ctypes.data, S.x.ctypes.data, bus_hi.ctypes.data, x_hi.ctypes.data)
         ms._label = "event location"
         try:
             while True:
@@ -248,23 +257,8 @@ class SpeculativeLocator:
                                        None if jobs is None else (pool, snap_cur))
                 fired8[:nj] = fired[:nj]
                 # ---- follow the paths (C), then move the states they chose
-                hits = lib.sr_walk(*walk_args)
-                if ended.any():
-                    e = np.flatnonzero(ended)
-                    src = ji.reshape(K, P)[e, P - 1]
-                    probed = (ended[e] == 1)[:, None]
-                    S.values[e] = np.where(probed, J.values[src], J.bus_adv[src])  # type: ignore[attr-defined]
-                    S.x[e] = np.where(probed, J.x[src], J.x_adv[src])  # type: ignore[attr-defined]
-                if hits:
-                    h = np.flatnonzero(hit_job >= 0)
-                    src = hit_job[h]
-                    bus_hi[h] = J.bus_adv[src]  # type: ignore[attr-defined]
-                    x_hi[h] = J.x_adv[src]  # type: ignore[attr-defined]
-                    if jobs is not None:
-                        a, b = hit_col[h], hi_slot[h]
-                        keep = pool[h, :, a]
-                        pool[h, :, a] = pool[h, :, b]
-                        pool[h, :, b] = keep
+                lib.sr_walk(*walk_args)
+                lib.sr_move(*move_head, *J.addresses, *move_tail)  # type: ignore[attr-defined]
         finally:
             if jobs is not None:
                 jobs.pool[rows] = pool

@@ -89,3 +89,39 @@ int sr_walk(int K, int d, double tol, double tb, int8_t *phase, double *lo, doub
     }
     return hits;
 }
+
+/* After the walk, move the states the paths chose (rows of `size` / `nx` doubles):
+ * a member that ended takes its grid job's bus and state (ended 1: after the probe, bus_post
+ * and x_post; 2: after the advance, bus_adv and x_adv) into its snapshot rows S_bus, S_x;
+ * a member whose node hit_job fired takes that job's advanced state as its hi state (bus_hi,
+ * x_hi) and, where pool is not NULL, that job's FMU state handles: the entries of slot
+ * hit_col and slot hi_slot[j] of pool (K, F, slots) change places. */
+void sr_move(int K, int P, int F, int slots, const int8_t *ended, const int64_t *hit_job, const int64_t *hit_col,
+             const int64_t *ji, const int64_t *hi_slot, uint64_t *pool, int size, int nx,
+             const double *bus_adv, const double *bus_post, const double *x_adv, const double *x_post,
+             double *S_bus, double *S_x, double *bus_hi, double *x_hi)
+{
+    int j, f, i;
+    for (j = 0; j < K; j++) {
+        if (ended[j]) {
+            int64_t src = ji[(int64_t)j * P + P - 1];
+            const double *b = (ended[j] == 1 ? bus_post : bus_adv) + src * size;
+            const double *x = (ended[j] == 1 ? x_post : x_adv) + src * nx;
+            for (i = 0; i < size; i++) S_bus[(int64_t)j * size + i] = b[i];
+            for (i = 0; i < nx; i++) S_x[(int64_t)j * nx + i] = x[i];
+        }
+        if (hit_job[j] >= 0) {
+            int64_t src = hit_job[j];
+            for (i = 0; i < size; i++) bus_hi[(int64_t)j * size + i] = bus_adv[src * size + i];
+            for (i = 0; i < nx; i++) x_hi[(int64_t)j * nx + i] = x_adv[src * nx + i];
+            if (pool) {
+                for (f = 0; f < F; f++) {
+                    uint64_t *row = pool + ((int64_t)j * F + f) * slots;
+                    uint64_t keep = row[hit_col[j]];
+                    row[hit_col[j]] = row[hi_slot[j]];
+                    row[hi_slot[j]] = keep;
+                }
+            }
+        }
+    }
+}
