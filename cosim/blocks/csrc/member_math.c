@@ -116,14 +116,29 @@ static void nb_law(const NbConst *C, long N, long m, const double *xp, const dou
 
 /* The outputs of N members into out (N, 1 + 6n + 1), columns
  * [varpi, z(n), v(n), xi(n), N(n), alpha(n), q(n), theta]. Row strides in doubles. */
+/* Outputs of N members, row m at out + m * so: which 0 [varpi, z, v, xi, N, alpha, q, theta];
+ * which 2 the block's port order [varpi, z, vc, xi, N, theta, alpha, q] (its bus columns). */
 static void nb_output(const NbConst *C, long N, const double *xp, long sxp, const double *s, long ss,
-               const double *yd, long syd, double *out) {
+               const double *yd, long syd, double *out, long so, int ports) {
     int n = C->n;
     long w = 6L * n + 2;
     NbLaw L;
     for (long m = 0; m < N; m++) {
         nb_law(C, N, m, xp + m * sxp, s + m * ss, yd[m * syd], &L);
-        double *o = out + m * w;
+        double *o = out + m * so;
+        if (ports) {
+            o[0] = L.varpi;
+            for (int i = 0; i < n; i++) {
+                o[1 + i] = L.z[i];
+                o[1 + n + i] = L.v[i];
+                o[1 + 2 * n + i] = L.xi[i];
+                o[1 + 3 * n + i] = L.nx[i];
+                o[2 + 4 * n + i] = L.alpha[i];
+                o[2 + 5 * n + i] = L.q[i];
+            }
+            o[1 + 4 * n] = L.theta;
+            continue;
+        }
         o[0] = L.varpi;
         for (int i = 0; i < n; i++) {
             o[1 + i] = L.z[i];
@@ -252,7 +267,8 @@ static PyObject *py_power(PyObject *self, PyObject *args) {
     Py_RETURN_NONE;
 }
 
-/* nb_law(which, consts, N, xp, s, yd, out): which 0 = outputs, 1 = derivatives. */
+/* nb_law(which, consts, N, xp, s, yd, out): which 0 = outputs, 1 = derivatives, 2 = outputs in
+ * port order into rows of any stride (the block's columns of the bus). */
 static PyObject *py_nb_law(PyObject *self, PyObject *args) {
     int which;
     long N, sxp, ss, syd, sout;
@@ -279,11 +295,11 @@ static PyObject *py_nb_law(PyObject *self, PyObject *args) {
     if (get_rows(oout, &bout, &out, &sout, N, 1) < 0) {
         PyBuffer_Release(&cst); PyBuffer_Release(&bxp); PyBuffer_Release(&bs); PyBuffer_Release(&byd); return NULL;
     }
-    long want = which == 0 ? 6L * C->n + 2 : 3L * C->n;
-    if (bout.ndim != 2 || bout.shape[1] != want || sout != want) {
-        PyErr_SetString(PyExc_ValueError, "member_math.nb_law: output must be C-contiguous (N, width)");
-    } else if (which == 0) {
-        nb_output(C, N, xp, sxp, s, ss, yd, syd, (double *)out);
+    long want = which == 1 ? 3L * C->n : 6L * C->n + 2;
+    if (bout.ndim != 2 || bout.shape[1] != want || (which != 2 && sout != want)) {
+        PyErr_SetString(PyExc_ValueError, "member_math.nb_law: output must be (N, width), C-contiguous rows");
+    } else if (which != 1) {
+        nb_output(C, N, xp, sxp, s, ss, yd, syd, (double *)out, sout, which == 2);
     } else {
         nb_derivatives(C, N, xp, sxp, s, ss, yd, syd, (double *)out);
     }

@@ -181,6 +181,10 @@ def output(b: "NussbaumDSC") -> None:
             alpha = _c_outputs(b, const, b.x, yd)[:, 1 + 4 * n + i - 1]
             b.x[pending, i - 1] = alpha[pending]
         b._filters_set[pending] = True  # type: ignore[index]
+    cols = _port_columns(b)
+    if cols is not None:  # every output port at once, straight into the bus
+        library().nb_law(2, const, b.x.shape[0], b.u.x, b.x, yd, cols)
+        return
     out = _c_outputs(b, const, b.x, yd)
     y = b.y
     y.varpi[:, 0] = out[:, 0]
@@ -191,6 +195,36 @@ def output(b: "NussbaumDSC") -> None:
     y.alpha[:] = out[:, 1 + 4 * n:1 + 5 * n]
     y.q[:] = out[:, 1 + 5 * n:1 + 6 * n]
     y.theta[:, 0] = out[:, -1]
+
+
+_PORTS = ("varpi", "z", "vc", "xi", "N", "theta", "alpha", "q")
+
+
+def _port_columns(b: "NussbaumDSC") -> Array | None:
+    """The (N, 6n + 2) view of the bus that holds every output port in port order, where the
+    ports are consecutive columns of one array (as the bus lays them out); else None.
+    Cached on the block for its current port arrays."""
+    y = b.y
+    first = y.varpi
+    cached = b.__dict__.get("_member_cols")
+    if cached is not None and cached[0] is first:
+        return cached[1]
+    view = None
+    base = first.base
+    if isinstance(base, np.ndarray) and base.ndim == 2 and base.dtype == np.float64 and \
+            base.flags.c_contiguous and first.strides == base.strides:
+        start = (first.__array_interface__["data"][0] - base.__array_interface__["data"][0]) // 8
+        width = 6 * b.n + 2
+        off, ok = start, 0 <= start and start + width <= base.shape[1]
+        for name in _PORTS:
+            port = getattr(y, name)
+            ok = ok and port.base is base and port.strides == base.strides and port.shape[0] == base.shape[0] \
+                and port.__array_interface__["data"][0] == base.__array_interface__["data"][0] + 8 * off
+            off += port.shape[1]
+        if ok and off == start + width:
+            view = base[:, start:start + width]
+    b.__dict__["_member_cols"] = (first, view)
+    return view
 
 
 def derivatives(b: "NussbaumDSC", x: Array) -> Array:
