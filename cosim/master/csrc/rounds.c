@@ -13,6 +13,20 @@
 enum { BISECT = 0, FINAL = 1, COMMIT = 2, RECHECK = 3, DONE = 4 };
 #define MAX_P 64
 
+/* Levels of member j's tree this round: its bisection has about L levels left (halvings of
+ * hi - lo until <= tol); they are spread evenly over the fewest rounds of at most d levels
+ * (10 levels, d = 4: 4, 3, 3), so that fewer probes are wasted. Only the count of probes
+ * depends on it, never a probe's time or outcome. */
+static int levels(int d, double tol, double lo, double hi)
+{
+    int L = 0, rounds;
+    double w = hi - lo;
+    while (w > tol && L < 64) { w *= 0.5; L++; }
+    if (L <= d) return L < 1 ? 1 : L;
+    rounds = (L + d - 1) / d;
+    return (L + rounds - 1) / rounds;
+}
+
 /* The round's jobs, member-major, the grid job last: member jk, column jc, time te; ji[j * P + c]
  * the job of member j's column c, -1 none. Returns the number of jobs. */
 int sr_jobs(int K, int d, double tol, double tb, const int8_t *phase, const double *lo, const double *hi,
@@ -26,11 +40,12 @@ int sr_jobs(int K, int d, double tol, double tb, const int8_t *phase, const doub
         const int8_t ph = phase[j];
         for (n = 0; n < P; n++) ji[(int64_t)j * P + n] = -1;
         if (ph == BISECT || ph == RECHECK) {
+            const int last = (1 << levels(d, tol, lo[j], hi[j])) - 1;  /* nodes of those levels */
             for (n = 0; n < P; n++) ok[n] = 0;
             A[0] = lo[j];
             B[0] = hi[j];
             ok[0] = B[0] - A[0] > tol;
-            for (n = 0; n < P - 1; n++) {
+            for (n = 0; n < last; n++) {
                 double mid;
                 if (!ok[n]) continue;
                 mid = 0.5 * (A[n] + B[n]);
