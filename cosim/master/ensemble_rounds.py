@@ -38,7 +38,7 @@ from __future__ import annotations
 import ctypes
 from ctypes import c_double, c_int, c_void_p
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Callable
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -121,6 +121,7 @@ class SpeculativeLocator:
                            if b.member_params and not same_parameters([blocks[j] for blocks in ms.blocks])]
         self._states: dict[int, _Sub] = {}
         self._job_subs: dict[int, _Sub] = {}
+        self._commit_subs: dict[int, _Sub] = {}
         self._mixed: bool | None = None
 
     # ------------------------------------------------------------------ sub-ensembles
@@ -222,14 +223,12 @@ class SpeculativeLocator:
                     phase[[m in ms.errors for m in rows.tolist()]] = DONE
                 c = np.flatnonzero(phase == COMMIT)
                 if c.size:
-                    S.values[c] = bus_hi[c]
-                    S.x[c] = x_hi[c]
                     if jobs is not None:
                         new_hi = np.where(snap_slot[c] < 0, 2 * P + 1 - hi_slot[c], snap_slot[c])
                         snap_slot[c] = hi_slot[c]
                         hi_slot[c] = new_hi
                         snap_cur[c] = pool[c, :, snap_slot[c]]
-                    self._every_step(S, rows, c, hi)
+                    self._commit(S, rows, c, hi, bus_hi, x_hi)
                     ta[c] = hi[c]
                     commits[c] += 1
                     for j in c[commits[c] > self.max_events].tolist():
@@ -338,36 +337,49 @@ class SpeculativeLocator:
                 self.ms._fail(m, exc)
         return fired
 
-    def _every_step(self, S: _Sub, rows: np.ndarray, local: np.ndarray, t: np.ndarray) -> None:
-        """The every-step outputs of the members ``local``, each at its own t (s)."""
+    def _commit(self, S: _Sub, rows: np.ndarray, c: np.ndarray, hi: np.ndarray, bus_hi: np.ndarray,
+                x_hi: np.ndarray) -> None:
+        """COMMIT of the members ``c`` (S rows): from their hi state (bus and continuous state
+        as the advance to hi left them, block state of the snapshot), the every-step outputs
+        act at hi, each member at its own hi, in a compact sub-ensemble of those rows; what
+        they leave is the members' new snapshot in S (events go to the members' lists)."""
         ms = self.ms
-        others = np.ones(rows.size, dtype=bool)
-        others[local] = False
-        idx = np.flatnonzero(others)
-        put_back: Callable[[], None] | None = None
-        if idx.size:
-            bus = S.values[idx]
-            vec = [b.snapshot() for b in S.order]
-            n_ev = [len(ms.events[m]) for m in rows[idx].tolist()]
-
-            def put_back() -> None:
-                S.values[idx] = bus
-                for b, s in zip(S.order, vec):
-                    b.restore_members(s, idx)
-                for m, n in zip(rows[idx].tolist(), n_ev):
-                    del ms.events[m][n:]
-        col = S.t_col
-        col[:, 0] = t
+        n = c.size
+        n_rows = _padded(n)
+        C = self._commit_subs.get(n_rows)
+        if C is None:
+            C = self._commit_subs[n_rows] = _Sub(ms, n_rows)
+            C.jk = np.zeros(n_rows, dtype=np.int64)  # type: ignore[attr-defined]
+        idx = C.jk  # type: ignore[attr-defined]
+        idx[:n] = c
+        idx[n:] = c[0]  # padding rows: copies of the first, whose results and events go nowhere
+        np.take(bus_hi, idx, axis=0, out=C.values)
+        np.take(x_hi, idx, axis=0, out=C.x)
+        pad = [_discard] * (n_rows - n)
+        cl = c.tolist()
+        for sb, cb in zip(S.order, C.order):
+            for f in sb.state_fields:
+                setattr(cb, f, getattr(sb, f)[idx])
+            emits = sb._member_emits
+            cb._member_emits = [emits[j] for j in cl] + pad
+        for j in self.per_member:
+            b = ms.blocks[0][j]
+            C.blocks[b.name].bind_member_parameters([ms.blocks[m][j] for m in rows[idx].tolist()])
+        col = C.t_col
+        np.take(hi, idx, out=col[:, 0])
         try:
-            for block, gather in S.every:
+            for block, gather in C.every:
                 if gather is not None:
                     gather()
                 block.output(col)
         except Exception as exc:  # one call serves every member: all fail
             for m in rows.tolist():
                 ms._fail(m, exc)
-        if put_back is not None:
-            put_back()
+        S.values[c] = C.values[:n]
+        S.x[c] = C.x[:n]
+        for sb, cb in zip(S.order, C.order):
+            for f in sb.state_fields:
+                getattr(sb, f)[c] = getattr(cb, f)[:n]
 
 
 def group_locator(master: EnsembleMaster) -> Any:
