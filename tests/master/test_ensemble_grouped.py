@@ -15,7 +15,9 @@ import pytest
 
 from cosim.master import Experiment, Master
 from cosim.master.ensemble import EnsembleMaster
+from cosim.master import ensemble as ensemble_module
 from cosim.master.ensemble_locate import GroupLocator
+from cosim.master.ensemble_rounds import SpeculativeLocator
 from cosim.system import FmuComponent, System
 
 from .helpers import block
@@ -37,16 +39,27 @@ def _events(result):
     return [(e.time, e.component, e.kind, e.value) for e in result.events]
 
 
-@pytest.fixture
-def group_sizes(monkeypatch):
-    """The number of members of every grouped location call."""
+# the grouped locators: speculative with 1 to 4 bisection levels a round (3 is the default),
+# and GroupLocator (one halving a round, the fallback)
+LOCATORS = ["speculative-1", "speculative-2", "speculative-3", "speculative-4", "halving"]
+
+
+@pytest.fixture(params=LOCATORS)
+def group_sizes(request, monkeypatch):
+    """The number of members of every grouped location call, for each grouped locator."""
     sizes: list[int] = []
-    original = GroupLocator.resolve
+    cls = GroupLocator if request.param == "halving" else SpeculativeLocator
+    original = cls.resolve
 
     def resolve(self, k, rows, *args):
         sizes.append(int(rows.size))
         return original(self, k, rows, *args)
-    monkeypatch.setattr(GroupLocator, "resolve", resolve)
+    monkeypatch.setattr(cls, "resolve", resolve)
+    if request.param == "halving":
+        monkeypatch.setattr(ensemble_module, "group_locator", GroupLocator)
+    else:
+        depth = int(request.param.split("-")[1])
+        monkeypatch.setattr(ensemble_module, "group_locator", lambda ms: SpeculativeLocator(ms, depth))
     return sizes
 
 
