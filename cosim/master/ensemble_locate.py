@@ -131,13 +131,15 @@ class _Sub:
         self.x[:] = master.cont.x[rows]
 
     def unbind(self, master: EnsembleMaster, rows: np.ndarray) -> None:
-        """Move the members' state and bus rows back into the master."""
+        """Move the members' state and bus rows back into the master (the first rows.size
+        rows of this sub-ensemble serve ``rows``; any further rows were padding)."""
+        n = rows.size
         for name, sub in self.blocks.items():
             vec = master.vectorised[name][0]
             for f in sub.state_fields:
-                getattr(vec, f)[rows] = getattr(sub, f)
-        master.values[rows] = self.values
-        master.cont.x[rows] = self.x
+                getattr(vec, f)[rows] = getattr(sub, f)[:n]
+        master.values[rows] = self.values[:n]
+        master.cont.x[rows] = self.x[:n]
 
 
 class GroupLocator:

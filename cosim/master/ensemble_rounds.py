@@ -165,10 +165,14 @@ class SpeculativeLocator:
     def resolve(self, k: int, rows: np.ndarray, bus: np.ndarray, x: np.ndarray, n_ev: list[int]) -> None:
         """Locate the events of step k of the members ``rows``, as GroupLocator.resolve."""
         ms = self.ms
-        S = self._state_sub(rows.size)
-        S.bind(ms, rows)
-        S.values[:] = bus[rows]
-        S.x[:] = x[rows]
+        K = rows.size
+        n_rows = _padded(K)
+        S = self._state_sub(n_rows)
+        # rows past K are padding (copies of the first member's): never probed, never unbound
+        padded = rows if n_rows == K else np.concatenate([rows, np.full(n_rows - K, rows[0], dtype=rows.dtype)])
+        S.bind(ms, padded)
+        S.values[:] = bus[padded]
+        S.x[:] = x[padded]
         for m in rows.tolist():
             del ms.events[m][n_ev[m]:]
         try:
@@ -186,8 +190,8 @@ class SpeculativeLocator:
         hi = np.full(K, tb)
         commits = np.zeros(K, dtype=np.int64)
         phase = np.full(K, BISECT, dtype=np.int8)
-        bus_hi = np.zeros_like(S.values)
-        x_hi = np.zeros_like(S.x)
+        bus_hi = np.zeros((K, S.values.shape[1]))
+        x_hi = np.zeros((K, S.x.shape[1]))
         # per round: the job table and the walk's outcome (filled in C)
         cap = K * P
         jk = np.empty(cap, dtype=np.int64)
@@ -270,7 +274,7 @@ class SpeculativeLocator:
         t_col[:, 0] = ta[jk]
         h_col[:, 0] = te - t_col[:, 0]
         # the FMUs' inputs are (views of, or gathered from) the members' snapshot bus rows
-        ms.values[rows] = S.values
+        ms.values[rows] = S.values[:rows.size]
         if self.any_member_gathers:
             for m in np.unique(rows[jk[:nj]]).tolist():
                 for g in self.member_gathers[m]:
