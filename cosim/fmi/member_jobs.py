@@ -100,17 +100,23 @@ class MemberJobs:
         """Addresses of the storage of member m's handles (one per FMU), e.g. its snapshot's."""
         return np.array([ctypes.addressof(h) for h in handles], dtype=np.uint64)
 
-    def ensure(self, members: np.ndarray) -> None:
-        """Allocate the slot handles of these members (master indices) where not done yet."""
+    def ensure(self, members: np.ndarray) -> list[tuple[int, Exception]]:
+        """Allocate the slot handles of these members (master indices) where not done yet;
+        return (member, error) of those whose FMU could not give a state handle."""
+        failed: list[tuple[int, Exception]] = []
         for m in members.tolist():
             if self.pool[m, 0, 0]:
                 continue
-            slaves = self._slaves[m] or ()
-            for f, s in enumerate(slaves):
-                for k in range(self.slots):
-                    h = s.get_state()  # allocated and tracked by the slave (freed at terminate)
-                    self._handles[m].append(h)
-                    self.pool[m, f, k] = ctypes.addressof(h)
+            try:
+                for f, s in enumerate(self._slaves[m] or ()):
+                    for k in range(self.slots):
+                        h = s.get_state()  # allocated and tracked by the slave (freed at terminate)
+                        self._handles[m].append(h)
+                        self.pool[m, f, k] = ctypes.addressof(h)
+            except Exception as exc:
+                self.pool[m] = 0
+                failed.append((m, exc))
+        return failed
 
     def _grow(self, jobs: int) -> None:
         cap = max(jobs, 2 * self._cap, 64)

@@ -208,9 +208,11 @@ class SpeculativeLocator:
         walk_args = (K, d, tol, tb, p_phase, p_lo, p_hi, fired8.ctypes.data, ji.ctypes.data,
                      hit_job.ctypes.data, hit_col.ctypes.data, ended.ctypes.data)
         if jobs is not None:
-            jobs.ensure(rows)
+            for m, exc in jobs.ensure(rows):
+                ms._fail(m, exc)
             pool = jobs.pool[rows]  # (K, F, P + 2): slots 0..P-1 the job columns', P and P+1 roles
-            snap_loc = np.array([[ctypes.addressof(h) for h in ms.locators[m]._fmu_states]  # type: ignore[union-attr]
+            snap_loc = np.array([[ctypes.addressof(h) if h is not None else 0  # None: failed, never probed
+                                  for h in ms.locators[m]._fmu_states]  # type: ignore[union-attr]
                                  for m in rows.tolist()], dtype=np.uint64).reshape(K, -1)
             snap_slot = np.full(K, -1)
             hi_slot = np.full(K, P)
