@@ -29,7 +29,11 @@ members cost, not N. Inside it every masked operation leaves the rows of the mem
 it does not serve as they were (bus, continuous state, block state, event list).
 Used where every block of the system is vectorised and takes member times and every
 output op is a block's (no FMU feedthrough exchange): otherwise the master locates
-member by member.
+member by member. Where every FMU's outputs are a slice of its member's bus row (always,
+with cosim's bus), :class:`~cosim.master.ensemble_rounds.SpeculativeLocator` serves
+instead: the same arithmetic, several bisection levels per round (``GroupLocator`` stays
+the fallback and the reference the tests compare it with). Its sub-ensembles are this
+module's :class:`_Sub`.
 """
 
 from __future__ import annotations
