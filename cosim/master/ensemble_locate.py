@@ -29,7 +29,11 @@ members cost, not N. Inside it every masked operation leaves the rows of the mem
 it does not serve as they were (bus, continuous state, block state, event list).
 Used where every block of the system is vectorised and takes member times and every
 output op is a block's (no FMU feedthrough exchange): otherwise the master locates
-member by member.
+member by member. Where every FMU's outputs are a slice of its member's bus row (always,
+with cosim's bus), :class:`~cosim.master.ensemble_rounds.SpeculativeLocator` serves
+instead: the same arithmetic, several bisection levels per round (``GroupLocator`` stays
+the fallback and the reference the tests compare it with). Its sub-ensembles are this
+module's :class:`_Sub`.
 """
 
 from __future__ import annotations
@@ -104,6 +108,18 @@ class _Sub:
             out[:, sl] = b.derivatives(ti, x[:, sl])
         return out
 
+    def integrate(self, t: np.ndarray, h: np.ndarray, substeps: int, scheme: str) -> None:
+        """Advance the K members' continuous states over their own [t, t + h] ((K, 1), s),
+        inputs held: in one call of the block where a single block holds them all and
+        integrates its members itself (``integrate_members``), else by :func:`integrate`."""
+        if len(self.cont) == 1:
+            b, sl = self.cont[0]
+            fused = getattr(b, "integrate_members", None)
+            if fused is not None and sl.start == 0 and sl.stop == self.x.shape[1] and \
+                    fused(self.x, h, substeps, scheme):
+                return
+        integrate(self.x, self.rhs, t, h, substeps, scheme)  # type: ignore[arg-type]
+
     def bind(self, master: EnsembleMaster, rows: np.ndarray) -> None:
         """Serve the members ``rows``: parameters, event sinks, state and bus rows moved in."""
         rl = rows.tolist()
@@ -119,13 +135,15 @@ class _Sub:
         self.x[:] = master.cont.x[rows]
 
     def unbind(self, master: EnsembleMaster, rows: np.ndarray) -> None:
-        """Move the members' state and bus rows back into the master."""
+        """Move the members' state and bus rows back into the master (the first rows.size
+        rows of this sub-ensemble serve ``rows``; any further rows were padding)."""
+        n = rows.size
         for name, sub in self.blocks.items():
             vec = master.vectorised[name][0]
             for f in sub.state_fields:
-                getattr(vec, f)[rows] = getattr(sub, f)
-        master.values[rows] = self.values
-        master.cont.x[rows] = self.x
+                getattr(vec, f)[rows] = getattr(sub, f)[:n]
+        master.values[rows] = self.values[:n]
+        master.cont.x[rows] = self.x[:n]
 
 
 class GroupLocator:

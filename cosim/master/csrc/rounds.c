@@ -1,0 +1,142 @@
+/* rounds.c -- the bookkeeping of speculative bisection rounds (cosim/master/ensemble_rounds.py).
+ *
+ * Each fired member has a phase, a bracket [lo, hi] and the grid point tb. A round probes,
+ * per member, the nodes of the next d levels of its bisection tree (heap order: node n has
+ * the children 2n + 1, bracket [lo_n, mid_n], and 2n + 2, [mid_n, hi_n]), a node existing
+ * where its bracket is wider than tol, as the one-run loop `while hi - lo > tol` decides,
+ * plus a grid-point job (column P - 1, P = 2^d) for a member that re-checks the rest of the
+ * step or ends at the grid point. The midpoints are 0.5 * (lo + hi), the one-run path's
+ * expression (compiled with -ffp-contract=off: no fused multiply-add).
+ */
+#include <stdint.h>
+
+enum { BISECT = 0, FINAL = 1, COMMIT = 2, RECHECK = 3, DONE = 4 };
+#define MAX_P 64
+
+/* Levels of member j's tree this round: its bisection has about L levels left (halvings of
+ * hi - lo until <= tol); they are spread evenly over the fewest rounds of at most d levels
+ * (10 levels, d = 4: 4, 3, 3), so that fewer probes are wasted. Only the count of probes
+ * depends on it, never a probe's time or outcome. */
+static int levels(int d, double tol, double lo, double hi)
+{
+    int L = 0, rounds;
+    double w = hi - lo;
+    while (w > tol && L < 64) { w *= 0.5; L++; }
+    if (L <= d) return L < 1 ? 1 : L;
+    rounds = (L + d - 1) / d;
+    return (L + rounds - 1) / rounds;
+}
+
+/* The round's jobs, member-major, the grid job last: member jk, column jc, time te; ji[j * P + c]
+ * the job of member j's column c, -1 none. Returns the number of jobs. */
+int sr_jobs(int K, int d, double tol, double tb, const int8_t *phase, const double *lo, const double *hi,
+            int64_t *jk, int64_t *jc, double *te, int64_t *ji)
+{
+    const int P = 1 << d;
+    int j, n, nj = 0;
+    double A[MAX_P], B[MAX_P];
+    int ok[MAX_P];
+    for (j = 0; j < K; j++) {
+        const int8_t ph = phase[j];
+        for (n = 0; n < P; n++) ji[(int64_t)j * P + n] = -1;
+        if (ph == BISECT || ph == RECHECK) {
+            const int last = (1 << levels(d, tol, lo[j], hi[j])) - 1;  /* nodes of those levels */
+            for (n = 0; n < P; n++) ok[n] = 0;
+            A[0] = lo[j];
+            B[0] = hi[j];
+            ok[0] = B[0] - A[0] > tol;
+            for (n = 0; n < last; n++) {
+                double mid;
+                if (!ok[n]) continue;
+                mid = 0.5 * (A[n] + B[n]);
+                jk[nj] = j; jc[nj] = n; te[nj] = mid;
+                ji[(int64_t)j * P + n] = nj++;
+                if (2 * n + 2 < P - 1) {
+                    A[2 * n + 1] = A[n]; B[2 * n + 1] = mid; ok[2 * n + 1] = mid - A[n] > tol;
+                    A[2 * n + 2] = mid; B[2 * n + 2] = B[n]; ok[2 * n + 2] = B[n] - mid > tol;
+                }
+            }
+        }
+        if (ph == RECHECK || ph == FINAL) {
+            jk[nj] = j; jc[nj] = P - 1; te[nj] = tb;
+            ji[(int64_t)j * P + P - 1] = nj++;
+        }
+    }
+    return nj;
+}
+
+/* Follow every member's path through its probed nodes (fired[job] != 0: the trigger fired
+ * there). A member at the grid point ends (ended 1: after its re-check probe, 2: FINAL), or
+ * re-bisects when the re-check fired. hit_job / hit_col: the member's last node that fired
+ * (its state is the new hi state), -1 none. A member whose bracket is done goes on to FINAL
+ * (tb - hi <= tol) or COMMIT. Returns the number of members with a hit. */
+int sr_walk(int K, int d, double tol, double tb, int8_t *phase, double *lo, double *hi,
+            const uint8_t *fired, const int64_t *ji, int64_t *hit_job, int64_t *hit_col, int8_t *ended)
+{
+    const int P = 1 << d;
+    int j, i, hits = 0;
+    for (j = 0; j < K; j++) {
+        const int64_t *row = ji + (int64_t)j * P;
+        hit_job[j] = -1;
+        hit_col[j] = -1;
+        ended[j] = 0;
+        if (phase[j] == FINAL) { ended[j] = 2; phase[j] = DONE; continue; }
+        if (phase[j] == RECHECK) {
+            if (!fired[row[P - 1]]) { ended[j] = 1; phase[j] = DONE; continue; }
+            phase[j] = BISECT;
+        }
+        if (phase[j] != BISECT) continue;
+        {
+            int n = 0;
+            double l = lo[j], h = hi[j];
+            for (i = 0; i < d; i++) {
+                double mid;
+                if (!(h - l > tol) || row[n] < 0) break;
+                mid = 0.5 * (l + h);
+                if (fired[row[n]]) { h = mid; hit_job[j] = row[n]; hit_col[j] = n; n = 2 * n + 1; }
+                else { l = mid; n = 2 * n + 2; }
+            }
+            lo[j] = l;
+            hi[j] = h;
+            if (hit_job[j] >= 0) hits++;
+            if (!(h - l > tol)) phase[j] = (tb - h <= tol) ? FINAL : COMMIT;
+        }
+    }
+    return hits;
+}
+
+/* After the walk, move the states the paths chose (rows of `size` / `nx` doubles):
+ * a member that ended takes its grid job's bus and state (ended 1: after the probe, bus_post
+ * and x_post; 2: after the advance, bus_adv and x_adv) into its snapshot rows S_bus, S_x;
+ * a member whose node hit_job fired takes that job's advanced state as its hi state (bus_hi,
+ * x_hi) and, where pool is not NULL, that job's FMU state handles: the entries of slot
+ * hit_col and slot hi_slot[j] of pool (K, F, slots) change places. */
+void sr_move(int K, int P, int F, int slots, const int8_t *ended, const int64_t *hit_job, const int64_t *hit_col,
+             const int64_t *ji, const int64_t *hi_slot, uint64_t *pool, int size, int nx,
+             const double *bus_adv, const double *bus_post, const double *x_adv, const double *x_post,
+             double *S_bus, double *S_x, double *bus_hi, double *x_hi)
+{
+    int j, f, i;
+    for (j = 0; j < K; j++) {
+        if (ended[j]) {
+            int64_t src = ji[(int64_t)j * P + P - 1];
+            const double *b = (ended[j] == 1 ? bus_post : bus_adv) + src * size;
+            const double *x = (ended[j] == 1 ? x_post : x_adv) + src * nx;
+            for (i = 0; i < size; i++) S_bus[(int64_t)j * size + i] = b[i];
+            for (i = 0; i < nx; i++) S_x[(int64_t)j * nx + i] = x[i];
+        }
+        if (hit_job[j] >= 0) {
+            int64_t src = hit_job[j];
+            for (i = 0; i < size; i++) bus_hi[(int64_t)j * size + i] = bus_adv[src * size + i];
+            for (i = 0; i < nx; i++) x_hi[(int64_t)j * nx + i] = x_adv[src * nx + i];
+            if (pool) {
+                for (f = 0; f < F; f++) {
+                    uint64_t *row = pool + ((int64_t)j * F + f) * slots;
+                    uint64_t keep = row[hit_col[j]];
+                    row[hit_col[j]] = row[hi_slot[j]];
+                    row[hi_slot[j]] = keep;
+                }
+            }
+        }
+    }
+}
