@@ -22,15 +22,25 @@ def _where(pos: dict[tuple, Pos] | None, file: str, path: tuple) -> dict[str, An
 
 
 def build_system(system: SystemSpec, base_dir: Path, file: str = "",
-                 pos: dict[tuple, Pos] | None = None) -> System:
-    """Instantiate every component and check the graph; all problems reported at once."""
+                 pos: dict[tuple, Pos] | None = None,
+                 fmu_paths: dict[tuple[str, Path], Path] | None = None) -> System:
+    """Instantiate every component and check the graph; all problems reported at once.
+
+    ``fmu_paths`` memoises :func:`~cosim.fmi.resolve_fmu` over the systems of one batch
+    ((reference, base folder) -> FMU file): a plant's build check reads and hashes its
+    sources, about 2 ms that N members of one ensemble need only once.
+    """
     comps: dict[str, Component] = {}
     errors: list[ConfigError] = []
     for name, spec in system.components.items():
         path = ("system", "components", name)
         try:
             if isinstance(spec, FmuComponentSpec):
-                fmu = resolve_fmu(spec.fmu, base_dir)
+                fmu = fmu_paths.get((spec.fmu, base_dir)) if fmu_paths is not None else None
+                if fmu is None:
+                    fmu = resolve_fmu(spec.fmu, base_dir)
+                    if fmu_paths is not None:
+                        fmu_paths[(spec.fmu, base_dir)] = fmu
                 comps[name] = FmuComponent(name, fmu, {**spec.parameters, **spec.start}, fmu_ref=spec.fmu,
                                            tolerance=spec.tolerance, validate=spec.validate_,
                                            interface=spec.interface)

@@ -94,8 +94,9 @@ def structure_key(system: System, experiment: Experiment) -> Hashable:
     return (tuple(comps), tuple(system.order), sources, repr(experiment))
 
 
-def _build(run: RunSpec) -> System:
-    return build_system(SystemSpec.model_validate(run.system), Path(run.base_dir))
+def _build(run: RunSpec, fmu_paths: dict[tuple[str, Path], Path] | None = None) -> System:
+    """The run's system; ``fmu_paths`` shares FMU resolution among the runs of one batch."""
+    return build_system(SystemSpec.model_validate(run.system), Path(run.base_dir), fmu_paths=fmu_paths)
 
 
 def execute_runs(runs: Sequence[RunSpec], metrics: list[MetricSpec], verbose: bool,
@@ -107,9 +108,10 @@ def execute_runs(runs: Sequence[RunSpec], metrics: list[MetricSpec], verbose: bo
             yield i, _alone(run, metrics, verbose)
         return
     groups: dict[Hashable, list[tuple[int, RunSpec, System]]] = {}
+    fmu_paths: dict[tuple[str, Path], Path] = {}
     for i, run in enumerate(runs):
         try:
-            system = _build(run)
+            system = _build(run, fmu_paths)
         except Exception:  # the one-run path reports it as it always does
             yield i, execute_run(run, metrics, verbose)
             continue
