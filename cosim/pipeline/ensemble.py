@@ -70,6 +70,12 @@ class EnsembleOptions:
             return one_run
         return max(1, min(self.size, MAX_MEMBERS)) if self.size else MAX_MEMBERS
 
+    def batches_per_worker(self) -> int:
+        """Executor batches per worker: 2 with ensembles (a batch of event-located members costs
+        per round of location about what half as many cost: 53 against 93 us per member-step
+        at 100 and 50 members of et-nussbaum-example1), else 4 (finer load balance)."""
+        return 2 if self.enabled else 4
+
     def members(self, system: System, experiment: Experiment) -> int:
         """Members per ensemble for runs of this structure."""
         rows = experiment.n_steps // max(1, experiment.record_every) + 2

@@ -167,7 +167,23 @@ def test_ensemble_batches_are_not_capped_at_the_one_run_batch_size():
     from cosim.pipeline.ensemble import EnsembleOptions
     from cosim.pipeline.executors.batching import batch_size
 
-    # 400 runs on 2 workers: about 4 batches per worker, 50 runs each (was at most 25)
-    assert batch_size(400, 2, max_batch=EnsembleOptions().batch_cap()) == 50
-    assert batch_size(400, 2, max_batch=EnsembleOptions(enabled=False).batch_cap()) == 25
-    assert batch_size(400, 2, max_batch=EnsembleOptions(size=10).batch_cap()) == 10
+    # 400 runs on 2 workers: about 2 batches per worker with ensembles, 100 runs each
+    # (4 per worker and at most 25 without)
+    on, off, ten = EnsembleOptions(), EnsembleOptions(enabled=False), EnsembleOptions(size=10)
+    assert batch_size(400, 2, max_batch=on.batch_cap(), per_worker=on.batches_per_worker()) == 100
+    assert batch_size(400, 2, max_batch=off.batch_cap(), per_worker=off.batches_per_worker()) == 25
+    assert batch_size(400, 2, max_batch=ten.batch_cap(), per_worker=ten.batches_per_worker()) == 10
+
+
+def test_batches_end_at_every_change_of_variant():
+    from cosim.pipeline.executors.batching import batches
+    from cosim.pipeline.runs import RunSpec
+
+    def run(variant: str, seed: int) -> RunSpec:
+        return RunSpec(run_id=f"{variant}{seed}", pipeline="p", variant=variant, point={}, seed=seed,
+                       system={}, experiment=None, base_dir=".")  # type: ignore[arg-type]
+
+    runs = [run("a", s) for s in range(5)] + [run("b", s) for s in range(3)] + [run("a", 9)]
+    got = [[r.run_id for r in b] for b in batches(runs, 2)]
+    assert got == [["a0", "a1"], ["a2", "a3"], ["a4"], ["b0", "b1"], ["b2"], ["a9"]]
+    assert sum(len(b) for b in batches(runs, 100)) == len(runs) and len(batches(runs, 100)) == 3

@@ -85,7 +85,8 @@ class DaskExecutor:
         client, cluster = self._client()
         try:
             n = max(1, len(client.scheduler_info().get("workers", {})) or (self.workers or 1))
-            size = self.batch or batch_size(len(runs), n)
+            size = self.batch or batch_size(len(runs), n, max_batch=self.ensemble.batch_cap(),
+                                            per_worker=self.ensemble.batches_per_worker())
             futures = {client.submit(execute_batch, b, metrics, verbose, self.ensemble, pure=False): b
                        for b in batches(runs, size)}
             pending = as_completed(list(futures))

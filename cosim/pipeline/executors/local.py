@@ -136,7 +136,8 @@ class LocalExecutor:
         if not runs:
             return
         n = self.workers or os.cpu_count() or 1
-        size = self.batch or batch_size(len(runs), n, max_batch=self.ensemble.batch_cap())
+        size = self.batch or batch_size(len(runs), n, max_batch=self.ensemble.batch_cap(),
+                                        per_worker=self.ensemble.batches_per_worker())
         queue: deque[list[RunSpec]] = deque(batches(runs, size))
         n = min(n, len(queue))
         init = picklable((metrics, verbose, self.ensemble), "the pipeline's metric list")
