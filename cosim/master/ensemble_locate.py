@@ -54,6 +54,37 @@ if TYPE_CHECKING:
 BISECT, FINAL, COMMIT, RECHECK, DONE = 0, 1, 2, 3, 4
 
 
+def probe_pass(master: EnsembleMaster, sub: _Sub, rows: np.ndarray, t: Any, grid_k: int | None) -> np.ndarray:
+    """The output pass of the sub-ensemble ``sub`` (serving members ``rows``) up to its last
+    continuous-time trigger at times ``t`` (float or (K, 1), s): which of its rows fire.
+
+    ``grid_k`` is the grid index when t is a grid point, None between grid points (sampled
+    components hold). The last trigger's output is not evaluated: its indicator is all a
+    probe needs. An exception fails every member of ``rows`` (each is then run alone).
+    """
+    fired = np.zeros(sub.values.shape[0], dtype=bool)
+    last = sub.probe_last
+    try:
+        for i, (mult, sampled, block, gather, is_ct) in enumerate(sub.probe_ops):
+            if grid_k is None:
+                if sampled:
+                    continue
+            elif grid_k % mult:
+                continue
+            if gather is not None:
+                gather()
+            if is_ct:
+                ind = block.event_indicator(t)
+                if ind is not None:
+                    fired |= np.asarray(ind) >= 0
+            if i != last:
+                block.output(t)
+    except Exception as exc:  # one call serves every member: all fail (re-run alone)
+        for m in rows.tolist():
+            master._fail(m, exc)
+    return fired
+
+
 def can_group(master: EnsembleMaster) -> bool:
     """Whether :class:`GroupLocator` serves ``master`` (see the module docstring)."""
     vec = master.vectorised
@@ -261,26 +292,7 @@ class GroupLocator:
         bus_others = sub.values[others]
         saved = [b.snapshot() for b in sub.order]
         n_ev = [len(ms.events[m]) for m in rows.tolist()]
-        fired = np.zeros(rows.size, dtype=bool)
-        last = sub.probe_last
-        try:
-            for i, (mult, sampled, block, gather, is_ct) in enumerate(sub.probe_ops):
-                if grid_k is None:
-                    if sampled:
-                        continue
-                elif grid_k % mult:
-                    continue
-                if gather is not None:
-                    gather()
-                if is_ct:
-                    ind = block.event_indicator(t)
-                    if ind is not None:
-                        fired |= np.asarray(ind) >= 0
-                if i != last:
-                    block.output(t)
-        except Exception as exc:  # one call serves every member: all fail (re-run alone)
-            for m in rows.tolist():
-                ms._fail(m, exc)
+        fired = probe_pass(ms, sub, rows, t, grid_k)
         for b, s in zip(sub.order, saved):
             b.restore(s)
         for m, k in zip(rows.tolist(), n_ev):

@@ -44,7 +44,7 @@ import numpy as np
 
 from cosim.errors import SimulationError
 from cosim.fmi.member_jobs import MemberJobs
-from cosim.master.ensemble_locate import GroupLocator, _Sub
+from cosim.master.ensemble_locate import GroupLocator, _Sub, probe_pass
 from cosim.master.ensemble_parts import same_parameters
 from cosim.native import CFLAGS as _NATIVE_FLAGS, cached_library
 
@@ -321,27 +321,7 @@ class SpeculativeLocator:
     def _probe(self, J: _Sub, rows: np.ndarray, t: Any, grid_k: int | None) -> np.ndarray:
         """Which job rows fire at their times ``t`` ((rows, 1), s); block state is reloaded
         every round, events go nowhere, so nothing needs putting back."""
-        fired = np.zeros(J.values.shape[0], dtype=bool)
-        last = J.probe_last
-        try:
-            for i, (mult, sampled, block, gather, is_ct) in enumerate(J.probe_ops):
-                if grid_k is None:
-                    if sampled:
-                        continue
-                elif grid_k % mult:
-                    continue
-                if gather is not None:
-                    gather()
-                if is_ct:
-                    ind = block.event_indicator(t)
-                    if ind is not None:
-                        fired |= np.asarray(ind) >= 0
-                if i != last:
-                    block.output(t)
-        except Exception as exc:  # one call serves every member: all fail (re-run alone)
-            for m in rows.tolist():
-                self.ms._fail(m, exc)
-        return fired
+        return probe_pass(self.ms, J, rows, t, grid_k)
 
     def _commit(self, S: _Sub, rows: np.ndarray, c: np.ndarray, hi: np.ndarray, bus_hi: np.ndarray,
                 x_hi: np.ndarray) -> None:

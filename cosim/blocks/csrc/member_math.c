@@ -114,10 +114,9 @@ static void nb_law(const NbConst *C, long N, long m, const double *xp, const dou
     }
 }
 
-/* The outputs of N members into out (N, 1 + 6n + 1), columns
- * [varpi, z(n), v(n), xi(n), N(n), alpha(n), q(n), theta]. Row strides in doubles. */
-/* Outputs of N members, row m at out + m * so: which 0 [varpi, z, v, xi, N, alpha, q, theta];
- * which 2 the block's port order [varpi, z, vc, xi, N, theta, alpha, q] (its bus columns). */
+/* Outputs of N members, row m at out + m * so (row strides in doubles), 6n + 2 columns:
+ * ports 0 [varpi, z(n), v(n), xi(n), N(n), alpha(n), q(n), theta];
+ * ports 1 the block's port order [varpi, z, vc, xi, N, theta, alpha, q] (its bus columns). */
 static void nb_output(const NbConst *C, long N, const double *xp, long sxp, const double *s, long ss,
                const double *yd, long syd, double *out, long so, int ports) {
     int n = C->n;
@@ -126,29 +125,17 @@ static void nb_output(const NbConst *C, long N, const double *xp, long sxp, cons
     for (long m = 0; m < N; m++) {
         nb_law(C, N, m, xp + m * sxp, s + m * ss, yd[m * syd], &L);
         double *o = out + m * so;
-        if (ports) {
-            o[0] = L.varpi;
-            for (int i = 0; i < n; i++) {
-                o[1 + i] = L.z[i];
-                o[1 + n + i] = L.v[i];
-                o[1 + 2 * n + i] = L.xi[i];
-                o[1 + 3 * n + i] = L.nx[i];
-                o[2 + 4 * n + i] = L.alpha[i];
-                o[2 + 5 * n + i] = L.q[i];
-            }
-            o[1 + 4 * n] = L.theta;
-            continue;
-        }
+        const int shift = ports ? 1 : 0;  /* the ports' order has theta before alpha and q */
         o[0] = L.varpi;
         for (int i = 0; i < n; i++) {
             o[1 + i] = L.z[i];
             o[1 + n + i] = L.v[i];
             o[1 + 2 * n + i] = L.xi[i];
             o[1 + 3 * n + i] = L.nx[i];
-            o[1 + 4 * n + i] = L.alpha[i];
-            o[1 + 5 * n + i] = L.q[i];
+            o[1 + 4 * n + shift + i] = L.alpha[i];
+            o[1 + 5 * n + shift + i] = L.q[i];
         }
-        o[w - 1] = L.theta;
+        o[ports ? 1 + 4 * n : w - 1] = L.theta;
     }
 }
 
