@@ -85,6 +85,19 @@ def probe_pass(master: EnsembleMaster, sub: _Sub, rows: np.ndarray, t: Any, grid
     return fired
 
 
+def every_pass(master: EnsembleMaster, sub: _Sub, rows: np.ndarray, t: np.ndarray) -> None:
+    """The every-step outputs of the sub-ensemble ``sub`` (serving members ``rows``), each
+    row at its own time ``t`` ((K, 1), s). An exception fails every member of ``rows``."""
+    try:
+        for block, gather in sub.every:
+            if gather is not None:
+                gather()
+            block.output(t)
+    except Exception as exc:  # one call serves every member: all fail (re-run alone)
+        for m in rows.tolist():
+            master._fail(m, exc)
+
+
 def can_group(master: EnsembleMaster) -> bool:
     """Whether :class:`GroupLocator` serves ``master`` (see the module docstring)."""
     vec = master.vectorised
@@ -306,14 +319,7 @@ class GroupLocator:
         put_back = self._keep_others(sub, rows, local)
         col = sub.t_col
         col[:, 0] = t
-        try:
-            for block, gather in sub.every:
-                if gather is not None:
-                    gather()
-                block.output(col)
-        except Exception as exc:  # one call serves every member: all fail
-            for m in rows.tolist():
-                ms._fail(m, exc)
+        every_pass(ms, sub, rows, col)
         put_back()
 
     # ------------------------------------------------------------------ location

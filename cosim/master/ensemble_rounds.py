@@ -44,7 +44,7 @@ import numpy as np
 
 from cosim.errors import SimulationError
 from cosim.fmi.member_jobs import MemberJobs
-from cosim.master.ensemble_locate import GroupLocator, _Sub, probe_pass
+from cosim.master.ensemble_locate import GroupLocator, _Sub, every_pass, probe_pass
 from cosim.master.ensemble_parts import same_parameters
 from cosim.native import CFLAGS as _NATIVE_FLAGS, cached_library
 
@@ -148,18 +148,24 @@ class SpeculativeLocator:
             self._mixed = any(sampled or mult != 1 for mult, sampled, *_ in sub.probe_ops)
         return sub
 
+    def _rows_into(self, S: _Sub, D: _Sub, idx: np.ndarray, rows: np.ndarray) -> None:
+        """Block state of S's rows ``idx`` into the rows of ``D``, and the per-member
+        parameters of those rows' members (``rows``: S's members)."""
+        ms = self.ms
+        for sb, db in zip(S.order, D.order):
+            for f in sb.state_fields:
+                setattr(db, f, getattr(sb, f)[idx])
+        if self.per_member:
+            members = rows[idx].tolist()
+            for j in self.per_member:
+                b = ms.blocks[0][j]
+                D.blocks[b.name].bind_member_parameters([ms.blocks[m][j] for m in members])
+
     def _load(self, S: _Sub, J: _Sub, jk: np.ndarray, rows: np.ndarray) -> None:
         """Job rows start as their members' snapshot: bus, continuous state, block state."""
-        ms = self.ms
-        members = rows[jk] if self.per_member else rows
         np.take(S.values, jk, axis=0, out=J.values)
         np.take(S.x, jk, axis=0, out=J.x)
-        for sb, jb in zip(S.order, J.order):
-            for f in sb.state_fields:
-                setattr(jb, f, getattr(sb, f)[jk])
-        for j in self.per_member:
-            b = ms.blocks[0][j]
-            J.blocks[b.name].bind_member_parameters([ms.blocks[m][j] for m in members.tolist()])
+        self._rows_into(S, J, jk, rows)
 
     # ------------------------------------------------------------------ location
     def resolve(self, k: int, rows: np.ndarray, bus: np.ndarray, x: np.ndarray, n_ev: list[int]) -> None:
@@ -306,22 +312,18 @@ class SpeculativeLocator:
         J.x_adv[:] = J.x  # type: ignore[attr-defined]
         t_col[:, 0] = te
         grid_rows = jc[:nj] == self.P - 1
+        # block state is reloaded every round and a probe's events go nowhere: nothing to put back
         if not self._mixed or not grid_rows.any():
-            return self._probe(J, rows, t_col, None)
+            return probe_pass(ms, J, rows, t_col, None)
         saved = [b.snapshot() for b in J.order]
-        fired = self._probe(J, rows, t_col, None)
+        fired = probe_pass(ms, J, rows, t_col, None)
         for b, s in zip(J.order, saved):
             b.restore(s)
         g = np.flatnonzero(grid_rows)
         J.values[g] = J.bus_adv[g]  # type: ignore[attr-defined]
         J.x[g] = J.x_adv[g]  # type: ignore[attr-defined]
-        fired[g] = self._probe(J, rows, t_col, k + 1)[g]
+        fired[g] = probe_pass(ms, J, rows, t_col, k + 1)[g]
         return fired
-
-    def _probe(self, J: _Sub, rows: np.ndarray, t: Any, grid_k: int | None) -> np.ndarray:
-        """Which job rows fire at their times ``t`` ((rows, 1), s); block state is reloaded
-        every round, events go nowhere, so nothing needs putting back."""
-        return probe_pass(self.ms, J, rows, t, grid_k)
 
     def _commit(self, S: _Sub, rows: np.ndarray, c: np.ndarray, hi: np.ndarray, bus_hi: np.ndarray,
                 x_hi: np.ndarray) -> None:
@@ -343,24 +345,13 @@ class SpeculativeLocator:
         np.take(x_hi, idx, axis=0, out=C.x)
         pad = [_discard] * (n_rows - n)
         cl = c.tolist()
+        self._rows_into(S, C, idx, rows)
         for sb, cb in zip(S.order, C.order):
-            for f in sb.state_fields:
-                setattr(cb, f, getattr(sb, f)[idx])
             emits = sb._member_emits
             cb._member_emits = [emits[j] for j in cl] + pad
-        for j in self.per_member:
-            b = ms.blocks[0][j]
-            C.blocks[b.name].bind_member_parameters([ms.blocks[m][j] for m in rows[idx].tolist()])
         col = C.t_col
         np.take(hi, idx, out=col[:, 0])
-        try:
-            for block, gather in C.every:
-                if gather is not None:
-                    gather()
-                block.output(col)
-        except Exception as exc:  # one call serves every member: all fail
-            for m in rows.tolist():
-                ms._fail(m, exc)
+        every_pass(ms, C, rows, col)
         S.values[c] = C.values[:n]
         S.x[c] = C.x[:n]
         for sb, cb in zip(S.order, C.order):
