@@ -38,6 +38,8 @@ def _library() -> ctypes.CDLL:
     if _LIB is None:
         lib = ctypes.CDLL(str(cached_library(_SOURCE, "member_jobs", "cosim member jobs", error=FmuError)))
         lib.cosim_member_jobs.restype = c_int
+        lib.cosim_member_jobs.argtypes = [c_int, c_int] + [c_void_p] * 3 + [c_void_p, c_int64, c_void_p] \
+            + [c_void_p] * 7 + [c_void_p, c_int64, c_void_p, c_void_p, c_void_p] + [c_void_p] * 3
         _LIB = lib
     return _LIB
 
@@ -74,8 +76,8 @@ class MemberJobs:
             for f, s in enumerate(members or ()):
                 i = m * F + f
                 self.comps[i] = s._c.value or 0
-                self.set_fn[i] = ctypes.cast(s._setst_fn, c_void_p).value
-                self.get_fn[i] = ctypes.cast(s._getst_fn, c_void_p).value
+                self.set_fn[i] = _stepper._fn_address(s._setst_fn)
+                self.get_fn[i] = _stepper._fn_address(s._getst_fn)
                 out = s._outputs
                 self.outp[i] = out.ctypes.data
                 self.out_n[i] = out.size
@@ -86,19 +88,12 @@ class MemberJobs:
         #: per member, FMU and slot: the address of a handle's storage (0: not allocated yet)
         self.pool = np.zeros((n, max(F, 1), slots), dtype=np.uint64)
         self._handles: list[list[c_void_p]] = [[] for _ in range(n)]
-        lib = _library()
-        self._fn = lib.cosim_member_jobs
-        self._fn.argtypes = [c_int, c_int] + [c_void_p] * 3 + [c_void_p, c_int64, c_void_p] + [c_void_p] * 7 \
-            + [c_void_p, c_int64, c_void_p, c_void_p, c_void_p] + [c_void_p] * 3
-        self._advance = ctypes.cast(_stepper._library().cosim_advance, c_void_p).value
+        self._fn = _library().cosim_member_jobs
+        self._advance = _stepper._fn_address(_stepper._library().cosim_advance)
         self._records = ctypes.addressof(stepper._array)
         self._stride = ctypes.sizeof(_stepper._CosimFmu)
         self._cap = 0
         self._grow(64)
-
-    def handle_addresses(self, m: int, handles: list[c_void_p]) -> np.ndarray:
-        """Addresses of the storage of member m's handles (one per FMU), e.g. its snapshot's."""
-        return np.array([ctypes.addressof(h) for h in handles], dtype=np.uint64)
 
     def ensure(self, members: np.ndarray) -> list[tuple[int, Exception]]:
         """Allocate the slot handles of these members (master indices) where not done yet;

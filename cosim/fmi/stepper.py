@@ -128,10 +128,6 @@ def _plan(*addresses: int) -> bytes:
     return np.array(addresses, dtype=np.uint64).tobytes()
 
 
-def _address_of(fn: Any) -> int:
-    return ctypes.cast(fn, c_void_p).value  # type: ignore[return-value]
-
-
 _ADDRESSES: dict[int, tuple[object, int]] = {}
 
 
@@ -165,7 +161,7 @@ class FmuStepper:
             _fill(rec, fp)
         self._outcome = _Outcome()
         # cosim_advance(array, n, t, h, &outcome), called through stepper_call
-        self._call_plan = _plan(_address_of(_library().cosim_advance), ctypes.addressof(self._array), self._n,
+        self._call_plan = _plan(_fn_address(_library().cosim_advance), ctypes.addressof(self._array), self._n,
                                 ctypes.addressof(self._outcome))
         self._system = _caller().system
 
@@ -174,7 +170,7 @@ class FmuStepper:
         self._t0 = c_double(t0)
         self._H = c_double(step)
         # cosim_advance_grid(array, n, &t0, &H, k, &outcome), called through stepper_call
-        self._grid_plan = _plan(_address_of(_library().cosim_advance_grid), ctypes.addressof(self._array),
+        self._grid_plan = _plan(_fn_address(_library().cosim_advance_grid), ctypes.addressof(self._array),
                                 self._n, ctypes.addressof(self._t0), ctypes.addressof(self._H),
                                 ctypes.addressof(self._outcome))
         self._grid = _caller().grid
@@ -384,7 +380,7 @@ class EnsembleStepper:
         self._args = (self._array, self.n, self.per_member,
                       self.active.ctypes.data_as(ctypes.POINTER(ctypes.c_uint8)))
         # cosim_advance_members(array, n, per_member, active, t, h, outs), called through stepper_call
-        self._call_plan = _plan(_address_of(_library().cosim_advance_members), ctypes.addressof(self._array),
+        self._call_plan = _plan(_fn_address(_library().cosim_advance_members), ctypes.addressof(self._array),
                                 self.n, self.per_member, self.active.ctypes.data, ctypes.addressof(self._outs))
         self._members = _caller().members
         # advance_at: which members, and each one's t and h (s), preallocated
