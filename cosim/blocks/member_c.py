@@ -3,7 +3,7 @@
 A small CPython extension module (a call costs well under a microsecond; ctypes
 costs several, which on (N,) arrays of a hundred members is the whole saving).
 
-Built by :func:`cosim.native.cached_library` as the stepper is, into the same cache
+Built by :func:`cosim.native.extension_module` as the stepper's call module is, into the same cache
 folder (``COSIM_CACHE``, else ``<repo>/.fmu-cache``), keyed by the hash of the source,
 the compiler, the flags and the interpreter's extension suffix, written atomically.
 
@@ -15,9 +15,6 @@ the transcendental functions are the libm ones Python's :mod:`math` calls.
 from __future__ import annotations
 
 import ctypes
-import importlib.machinery
-import importlib.util
-import sysconfig
 from ctypes import c_double, c_int, c_void_p
 from pathlib import Path
 from types import ModuleType
@@ -25,7 +22,6 @@ from types import ModuleType
 import numpy as np
 
 from cosim import native
-from cosim.native import cached_library
 
 _SOURCE = Path(__file__).with_name("csrc") / "member_math.c"
 CFLAGS = (*native.CFLAGS, "-ffp-contract=off", "-fno-fast-math")
@@ -52,18 +48,9 @@ NB_MAX = 16  # NB_MAX of csrc/member_math.c: more stages than this use the numpy
 def library() -> ModuleType:
     """The compiled kernels, the extension module ``_member_math`` (built once per source hash)."""
     global _LIB
-    if _LIB is not None:
-        return _LIB
-    target = cached_library(_SOURCE, "member_math", "member-axis kernels", CFLAGS,
-                            [Path(sysconfig.get_paths()["include"])],
-                            str(sysconfig.get_config_var("EXT_SUFFIX")).encode())
-    loader = importlib.machinery.ExtensionFileLoader("_member_math", str(target))
-    spec = importlib.util.spec_from_file_location("_member_math", str(target), loader=loader)
-    assert spec is not None
-    module = importlib.util.module_from_spec(spec)
-    loader.exec_module(module)
-    _LIB = module
-    return module
+    if _LIB is None:
+        _LIB = native.extension_module(_SOURCE, "_member_math", "member-axis kernels", CFLAGS)
+    return _LIB
 
 
 def rows(a: np.ndarray) -> tuple[int, int]:
