@@ -138,19 +138,24 @@ class SimulationResult:
             data[n] = self.values[:, j] if kind is None else self.values[:, j].astype(kind)
         return pd.DataFrame(data)
 
+    def event_columns(self, run_id: str = "") -> dict[str, list[Any]]:
+        """The events table's columns as lists (what a run's run.json stores): run_id, time
+        (s), component, kind, value (float, NaN where None), localized (bool)."""
+        ev = self.events
+        return {"run_id": [run_id] * len(ev),
+                "time": np.array([e.time for e in ev], dtype=np.float64).tolist(),
+                "component": [e.component for e in ev],
+                "kind": [e.kind for e in ev],
+                "value": np.array([e.value for e in ev], dtype=np.float64).tolist(),
+                "localized": np.array([e.localized for e in ev], dtype=bool).tolist()}
+
     def events_frame(self, run_id: str = "") -> pd.DataFrame:
         """The events table: run_id, time, component, kind, value, localized."""
         import pandas as pd
 
-        ev = self.events
-        return pd.DataFrame({
-            "run_id": pd.Series([run_id] * len(ev), dtype=object),
-            "time": pd.Series([e.time for e in ev], dtype="float64"),
-            "component": pd.Series([e.component for e in ev], dtype=object),
-            "kind": pd.Series([e.kind for e in ev], dtype=object),
-            "value": pd.Series([e.value for e in ev], dtype="float64"),
-            "localized": pd.Series([e.localized for e in ev], dtype=bool),
-        })
+        dtypes = {"run_id": object, "time": "float64", "component": object, "kind": object,
+                  "value": "float64", "localized": bool}
+        return pd.DataFrame({c: pd.Series(v, dtype=dtypes[c]) for c, v in self.event_columns(run_id).items()})
 
     def event_times(self, component: str | None = None, kind: str | None = None) -> np.ndarray:
         """Times (s) of the events matching component and kind."""

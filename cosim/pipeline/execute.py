@@ -10,8 +10,6 @@ from datetime import datetime, timezone
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Callable
 
-import numpy as np
-
 import cosim
 from cosim.errors import CosimError
 from cosim.master import Master, NonFiniteValue, SimulationResult
@@ -176,17 +174,8 @@ def _signals_bytes(signals: Table, result: SimulationResult | None, run_id: str)
 
 
 def _event_columns(result: SimulationResult, run_id: str) -> Columns | None:
-    """The run's rows of the events table as columns (None without events): those of
-    :meth:`SimulationResult.events_frame` (``table_columns`` of it)."""
-    ev = result.events
-    if not ev:
-        return None
-    return {"run_id": [run_id] * len(ev),
-            "time": np.array([e.time for e in ev], dtype=np.float64).tolist(),
-            "component": [e.component for e in ev],
-            "kind": [e.kind for e in ev],
-            "value": np.array([e.value for e in ev], dtype=np.float64).tolist(),
-            "localized": np.array([e.localized for e in ev], dtype=bool).tolist()}
+    """The run's rows of the events table as columns (None without events)."""
+    return result.event_columns(run_id) if result.events else None
 
 
 def _metric_columns(run: RunSpec, signals: Table, events: Columns | None,
