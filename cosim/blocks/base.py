@@ -287,9 +287,28 @@ class Block:
         """dx/dt at time t for continuous state x (inputs held), shape (n_continuous,)."""
         return np.zeros(self.n_continuous)
 
+    def derivatives_into(self, t: float, x: np.ndarray, out: np.ndarray) -> None:
+        """Write ``derivatives(t, x)`` into ``out`` (shape (n_continuous,)), as the one-run
+        integrator asks for it; a block may override it to skip the allocation of the result
+        (with the same arithmetic, so the values stay bitwise the same)."""
+        out[...] = self.derivatives(t, x)
+
     def event_indicator(self, t: float) -> float | None:
         """Continuous-time event condition: < 0 idle, >= 0 fire. None: no such condition."""
         return None
+
+    def one_run_call(self, name: str) -> Callable[..., Any]:
+        """The bound method ``name`` (``output``, ``update``, ``derivatives_into``, ...) as the
+        one-run master calls it, looked up once before the run.
+
+        The default is the method itself; a mixin that dispatches each call on ``members``
+        (:class:`~cosim.blocks.member_rows.MemberRows`) returns the one-run law directly.
+        """
+        return getattr(self, name)
+
+    def defines_update(self) -> bool:
+        """Whether the one-run ``update`` of this block does anything (is not Block's no-op)."""
+        return getattr(self.one_run_call("update"), "__func__", None) is not Block.update
 
     has_event_indicator: ClassVar[bool] = False
     """Set True by blocks that override ``event_indicator`` (the master checks it once)."""

@@ -84,6 +84,12 @@ class MemberRows(Block):
             self._x_bound = self.x
 
     # ----------------------------------------------------------- master calls
+    def one_run_call(self, name: str) -> Any:
+        """One run (``members`` None): the block's own method, without this mixin's dispatch."""
+        if self.members is None:
+            return getattr(super(), name)
+        return getattr(self, name)
+
     def start(self, t0: float) -> None:
         if self.members is None:
             super().start(t0)

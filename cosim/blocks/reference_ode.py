@@ -93,15 +93,30 @@ class ReferenceODE(Block):
         self.feedthrough = False
         self.n_continuous = n
 
+        # one run, family linear: phi = S d written straight into its target by the BLAS
+        # call (dgemv) that S @ d makes for a C-contiguous S, bitwise the same
+        S = self.dyn.jacobian
+        self._S = S if self.dyn.family == "linear" and S.flags.c_contiguous else None
+
     def initial_state(self) -> np.ndarray:
         return self.p["d0"].copy()
 
     def derivatives(self, t: float, x: np.ndarray) -> np.ndarray:
         return self._phi(x, t)
 
+    def derivatives_into(self, t: float, x: np.ndarray, out: np.ndarray) -> None:
+        if self._S is not None and x.ndim == 1:
+            self._S.dot(x, out)
+        else:
+            out[...] = self._phi(x, t)
+
     def output(self, t: float) -> None:
-        self.y.d[:] = self.x
-        self.y.phi[:] = self._phi(self.x, t)
+        x = self.x
+        self.y.d[:] = x
+        if self._S is not None and x.ndim == 1:
+            self._S.dot(x, self.y.phi)
+        else:
+            self.y.phi[:] = self._phi(x, t)
 
     def _phi(self, d: np.ndarray, t: float) -> np.ndarray:
         if d.ndim == 1:

@@ -10,6 +10,7 @@ and the event sink, FMUs their input and output buffers.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import partial
 from typing import Callable
 
 import numpy as np
@@ -24,7 +25,7 @@ class InputBinding:
     """The input vector of one component and how it is refreshed from the bus."""
 
     buffer: np.ndarray            # contiguous input vector (view of the bus when aliased)
-    gather: Callable[[], None] | None  # refresh from the bus, None when aliased or no inputs
+    gather: Callable[[], object] | None  # refresh from the bus, None when aliased or no inputs
 
 
 def _contiguous(idx: np.ndarray) -> bool:
@@ -141,8 +142,8 @@ class Bus:
                 for pos in range(src.size):
                     buf[pos] = comp.input_start(pos)
             if plan.connected is None:
-                def gather(buf=buf, src=src, bus=bus) -> None:
-                    np.take(bus, src, out=buf)
+                # np.take(bus, src, out=buf) as one C call, without a Python frame
+                gather: Callable[[], object] = partial(bus.take, src, None, buf)
             else:
                 sel = src[plan.connected]
 

@@ -42,6 +42,7 @@ class ContinuousStates:
         self.x = np.zeros(off)
         for b, sl in self.members:
             b.x = self.x[sl]
+        self._stages: _Stages | None = None  # built at the first advance
 
     def initialize(self) -> None:
         """Take every block's ``initial_state()``."""
@@ -60,8 +61,72 @@ class ContinuousStates:
         return out
 
     def advance(self, t: float, h: float) -> None:
-        """Integrate from t over h seconds, in place."""
-        integrate(self.x, self.rhs, t, h, self.substeps, self.scheme)
+        """Integrate from t over h seconds, in place.
+
+        The arithmetic of :func:`integrate` (the same operations in the same order, so
+        bitwise equal to it), on stage buffers allocated once: each block writes its
+        derivatives straight into its slice of a stage buffer (``derivatives_into``).
+        """
+        if self._stages is None:
+            self._stages = _Stages(self)
+        self._stages.advance(t, h, self.substeps, self.scheme)
+
+
+class _Stages:
+    """Preallocated RK4 / Euler stage buffers of a :class:`ContinuousStates` and, per stage,
+    each block's ``(derivatives_into, x view, derivative view)``."""
+
+    def __init__(self, cont: ContinuousStates) -> None:
+        n = cont.n
+        self.x = cont.x
+        self.k = [np.empty(n) for _ in range(4)]
+        self.xs = np.empty(n)      # stage input x + c dt k
+        self.tmp = np.empty(n)
+        self.acc = np.empty(n)
+        calls = [b.one_run_call("derivatives_into") for b, _ in cont.members]
+
+        def plan(x: np.ndarray, k: np.ndarray) -> list[tuple[Callable, np.ndarray, np.ndarray]]:
+            return [(fn, x[sl], k[sl]) for fn, (_, sl) in zip(calls, cont.members)]
+
+        self.first = [plan(self.x, k) for k in self.k]   # stage on x itself
+        self.inner = [plan(self.xs, k) for k in self.k]  # stage on xs
+
+    def advance(self, t: float, h: float, substeps: int, scheme: str) -> None:
+        x, (k1, k2, k3, k4), xs, tmp, acc = self.x, self.k, self.xs, self.tmp, self.acc
+        first, inner = self.first, self.inner
+        multiply, add = np.multiply, np.add
+        dt = h / substeps
+        for i in range(substeps):
+            ti = t + i * dt
+            if scheme == "euler":
+                for fn, xv, kv in first[0]:
+                    fn(ti, xv, kv)
+                multiply(dt, k1, out=tmp)
+                x += tmp
+                continue
+            half = 0.5 * dt
+            th = ti + half
+            for fn, xv, kv in first[0]:
+                fn(ti, xv, kv)
+            multiply(half, k1, out=tmp)
+            add(x, tmp, out=xs)
+            for fn, xv, kv in inner[1]:
+                fn(th, xv, kv)
+            multiply(half, k2, out=tmp)
+            add(x, tmp, out=xs)
+            for fn, xv, kv in inner[2]:
+                fn(th, xv, kv)
+            multiply(dt, k3, out=tmp)
+            add(x, tmp, out=xs)
+            for fn, xv, kv in inner[3]:
+                fn(ti + dt, xv, kv)
+            multiply(2.0, k2, out=tmp)
+            add(k1, tmp, out=acc)
+            multiply(2.0, k3, out=tmp)
+            add(acc, tmp, out=acc)
+            add(acc, k4, out=acc)
+            multiply(dt / 6.0, acc, out=acc)
+            x += acc
 
 
 def integrate(x: np.ndarray, f: Callable[[float, np.ndarray], np.ndarray], t: float, h: float,

@@ -13,7 +13,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Callable
 
-from cosim.blocks.base import Block
 from cosim.errors import SimulationError
 from cosim.master.bus import Bus
 from cosim.system import FmuComponent, System
@@ -104,11 +103,12 @@ class Schedule:
             if action == "set/get":
                 call: Call = _fmu_feedthrough_op(comp, gather)
             else:
-                call = comp.output if gather is None else _chain(gather, comp.output)
+                output = comp.one_run_call("output")
+                call = output if gather is None else _chain(gather, output)
             outputs.append(ScheduleOp(name, action, multiple, call, sampled, gather))
         self.outputs = tuple(outputs)
         self.every_step = tuple(op for op in outputs if not op.sampled)
-        self.updates = tuple(ScheduleOp(name, "update", multiple, comps[name].update, sampled,
+        self.updates = tuple(ScheduleOp(name, "update", multiple, comps[name].one_run_call("update"), sampled,
                                         bus.inputs[name].gather) for name, multiple, sampled in plan.updates)
         self.late_gathers = tuple(g for g in (bus.inputs[name].gather for name in plan.late) if g is not None)
         self.advance_gathers = tuple(g for g in (bus.inputs[name].gather for name in plan.advancing)
@@ -147,7 +147,7 @@ def _plan(system: System, step: float) -> _Plan:
             continue
         outputs.append((name, "output", period_multiple(name, comp.period, step), comp.period is not None))
     blocks = system.blocks()
-    updating = [b for b in blocks if type(b).update is not Block.update]
+    updating = [b for b in blocks if b.defines_update()]
     # a block without feedthrough runs before its sources: refresh its gathered
     # inputs after the output pass so that update() sees this step's values
     late = tuple(b.name for b in updating if not b.feedthrough)

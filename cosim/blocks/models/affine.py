@@ -35,6 +35,12 @@ class AffineModel:
         x (n,) -> (n,).
     g : callable
         x (n,) -> (n, m).
+    g_constant : ndarray or None
+        The (n, m) array ``g`` returns whatever x when g does not depend on x (all three
+        models), else None: a block may take it once instead of calling ``g`` per step.
+    f_pair : callable or None
+        n = 2 only: ``f_pair(x1, x2) -> (f1, f2)`` on Python floats, the very operations of
+        ``f`` (``f(x) == np.array(f_pair(x[0], x[1]))`` bitwise), without an array.
     """
 
     name: str
@@ -42,6 +48,8 @@ class AffineModel:
     m: int
     f: Callable[[np.ndarray], np.ndarray]
     g: Callable[[np.ndarray], np.ndarray]
+    g_constant: np.ndarray | None = None
+    f_pair: Callable[[float, float], tuple[float, float]] | None = None
 
     def jacobian(self, x: np.ndarray, h: float = 1e-6) -> np.ndarray:
         """df/dx at x by central differences, shape (n, n)."""
@@ -51,6 +59,13 @@ class AffineModel:
             e[j] = h
             J[:, j] = (self.f(x + e) - self.f(x - e)) / (2 * h)
         return J
+
+
+def _pair(x: np.ndarray) -> tuple[float, float]:
+    """x[0], x[1] of a 2-state as Python floats (a (2,) array, or any indexable pair)."""
+    if type(x) is np.ndarray and x.shape == (2,):
+        return x.tolist()  # type: ignore[return-value]
+    return x[0], x[1]
 
 
 def _take(params: dict[str, Any], defaults: dict[str, Any], where: str) -> dict[str, Any]:
@@ -73,21 +88,28 @@ def affine_model(name: str, params: dict[str, Any] | None = None, where: str = "
         p = _take(params, {"g": [-0.9, -0.4]}, where)
         gvec = np.asarray(p["g"], dtype=float).reshape(2, 1)
 
-        def f(x: np.ndarray) -> np.ndarray:
-            x1, x2 = x[0], x[1]
-            return np.array([-0.5 * x1 + x2 * (1.0 + 0.5 * x2 * x2),
-                             -0.8 * (x1 + x2) + 0.5 * x2 * (1.0 - 0.3 * x2 * x2)])
+        def f_pair(x1: float, x2: float) -> tuple[float, float]:
+            # Python floats: the same IEEE operations as on numpy scalars, without their overhead
+            return (-0.5 * x1 + x2 * (1.0 + 0.5 * x2 * x2),
+                    -0.8 * (x1 + x2) + 0.5 * x2 * (1.0 - 0.3 * x2 * x2))
 
-        return AffineModel(name, 2, 1, f, lambda x: gvec)
+        def f(x: np.ndarray) -> np.ndarray:
+            return np.array(f_pair(*_pair(x)))
+
+        return AffineModel(name, 2, 1, f, lambda x: gvec, gvec, f_pair)
     if name == "robot_arm":
         p = _take(params, {"D": 2.0, "M": 10.0, "J": 10.0, "g0": 9.81, "L": 0.5}, where)
         a, b = p["D"] / p["J"], p["M"] * p["g0"] * p["L"] / p["J"]
         gmat = np.array([[0.0], [1.0 / p["J"]]])
 
-        def f(x: np.ndarray) -> np.ndarray:
-            return np.array([x[1], -a * x[1] - b * np.sin(x[0])])
+        def f_pair(x1: float, x2: float) -> tuple[float, float]:
+            # np.sin (not math.sin): numpy's sine, on a float as on an array element
+            return (x2, -a * x2 - b * np.sin(x1))
 
-        return AffineModel(name, 2, 1, f, lambda x: gmat)
+        def f(x: np.ndarray) -> np.ndarray:
+            return np.array(f_pair(*_pair(x)))
+
+        return AffineModel(name, 2, 1, f, lambda x: gmat, gmat, f_pair)
     if name == "linear":
         p = _take(params, {"A": None, "B": None}, where)
         if p["A"] is None or p["B"] is None:
@@ -96,5 +118,5 @@ def affine_model(name: str, params: dict[str, Any] | None = None, where: str = "
         B = np.asarray(p["B"], dtype=float).reshape(A.shape[0], -1)
         if A.shape[0] != A.shape[1]:
             raise ConfigError(f"model 'linear': A must be square, got {A.shape}", key=where)
-        return AffineModel(name, A.shape[0], B.shape[1], lambda x: A @ x, lambda x: B)
+        return AffineModel(name, A.shape[0], B.shape[1], lambda x: A @ x, lambda x: B, B)
     raise ConfigError(f"unknown model {name!r}; known: {', '.join(MODEL_NAMES)}", key=where)

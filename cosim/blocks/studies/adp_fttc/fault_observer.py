@@ -69,18 +69,22 @@ class NnFaultObserver(Block):
         self.feedthrough = False
         self.n_continuous = n + m
         self._c = 2.0 if p["mu_term"] else 0.0
+        self._law = _ObserverLaw(self)
+
+    def bind(self, inputs, outputs, emit=None) -> None:  # type: ignore[override]
+        super().bind(inputs, outputs, emit)
+        self._law.bind(self.u)
 
     def initial_state(self) -> np.ndarray:
         return np.concatenate([self.p["xhat0"], self.uf0])
 
     def derivatives(self, t: float, x: np.ndarray) -> np.ndarray:
-        n = self.model.n
-        xhat, ufh = x[:n], x[n:]
-        g = self.model.g(xhat)
-        dxhat = self.model.f(xhat) + g @ (self.u.u - ufh) + self.A @ (self.u.x - xhat)
-        e = xhat - (self.u.d if self.p["error_signal"] == "extended_estimate" else self.u.x)
-        dufh = (self.p["sign"] * self.p["Theta"]) * (g.T @ e - self._c * (self.R @ self.u.mu))
-        return np.concatenate([dxhat, dufh])
+        out = np.empty(self.n_continuous)
+        self._law.rates(x, out)
+        return out
+
+    def derivatives_into(self, t: float, x: np.ndarray, out: np.ndarray) -> None:
+        self._law.rates(x, out)
 
     def output(self, t: float) -> None:
         n = self.model.n
@@ -111,6 +115,8 @@ class FaultCompensation(Block):
         self.inputs = (Port("mu", m, "", "held control"), Port("uf_hat", m, "", "fault estimate"))
         self.outputs = (Port("u", m, "", "applied input"),)
         self.feedthrough = True
+        self._compensate = self.p["compensate"]
+        self._hold_mu = self.p["hold"] == "mu"
         self.start(0.0)
 
     def start(self, t0: float) -> None:
@@ -121,14 +127,89 @@ class FaultCompensation(Block):
 
     def output(self, t: float) -> None:
         mu, ufh = self.u.mu, self.u.uf_hat
-        if not self.p["compensate"]:
+        if not self._compensate:
             self.y.u[:] = mu
             return
-        if self.p["hold"] == "mu":
+        if self._hold_mu:
             np.add(mu, ufh, out=self.y.u)
             return
-        if not self._started or not np.array_equal(mu, self._mu_last):
+        # mu differs from the last one: as np.array_equal (NaN never equal), on floats
+        if not self._started or mu.tolist() != self._mu_last.tolist():
             self._mu_last = mu.copy()
             self._uf_held = ufh.copy()
             self._started = True
         np.add(mu, self._uf_held, out=self.y.u)
+
+
+class _ObserverLaw:
+    """The right-hand side of (27) and (29), evaluated without per-call allocation.
+
+    The values are bitwise those of the array expressions
+
+        dxhat   = f(xhat) + g @ (u - uf_hat) + A @ (x - xhat)
+        duf_hat = (sign Theta) (g' @ e - c (R @ mu)).
+
+    For the models with a constant g, n = 2 and m = 1 (:meth:`rates_pair`) the element-wise
+    parts are done on Python floats (the same IEEE operations), the products whose inner
+    dimension is 1 as numpy's own loop does them (``0.0 + a * b``), and the others by the
+    BLAS call numpy's matmul makes (``A.dot(v)``: dgemv; ``g[:, 0].dot(e)``: the dot loop).
+    Otherwise :meth:`rates_arrays` evaluates the expressions themselves.
+    """
+
+    def __init__(self, block: NnFaultObserver) -> None:
+        p, model = block.p, block.model
+        self.n, self.m = model.n, model.m
+        self.model = model
+        self.A, self.R, self.c = block.A, block.R, block._c
+        self.gain = p["sign"] * p["Theta"]
+        self.extended = p["error_signal"] == "extended_estimate"
+        g = model.g_constant
+        self.pair = (g is not None and model.f_pair is not None and (self.n, self.m) == (2, 1)
+                     and self.A.flags.c_contiguous and self.R.shape == (1, 1))
+        if self.pair:
+            self.f_pair = model.f_pair
+            self.g0, self.g1 = float(g[0, 0]), float(g[1, 0])
+            self.g_col = g[:, 0]           # g' @ e as numpy's matmul does it: the dot loop on g's column
+            self.r = float(self.R[0, 0])
+            self.v, self.av, self.e = np.empty(2), np.empty(2), np.empty(2)
+        self.u_in = self.x_in = self.mu_in = self.e_ref = np.zeros(0)
+
+    def bind(self, u) -> None:
+        """Take the observer's input views (``u``, ``x``, ``mu`` and the reference of e)."""
+        if not u.names():  # not bound yet (a detached copy)
+            return
+        self.u_in, self.x_in, self.mu_in = u.u, u.x, u.mu
+        self.e_ref = u.d if self.extended else u.x
+
+    def rates(self, x: np.ndarray, out: np.ndarray) -> None:
+        """dx/dt of the state x = [xhat; uf_hat] into ``out``, shape (n + m,)."""
+        (self.rates_pair if self.pair else self.rates_arrays)(x, out)
+
+    def rates_arrays(self, x: np.ndarray, out: np.ndarray) -> None:
+        """Any model: the array expressions of the class docstring."""
+        n, model = self.n, self.model
+        xhat, ufh = x[:n], x[n:]
+        g = model.g(xhat)
+        out[:n] = model.f(xhat) + g @ (self.u_in - ufh) + self.A @ (self.x_in - xhat)
+        e = xhat - self.e_ref
+        out[n:] = self.gain * (g.T @ e - self.c * (self.R @ self.mu_in))
+
+    def rates_pair(self, x: np.ndarray, out: np.ndarray) -> None:
+        """n = 2, m = 1, g constant: Python floats where the operation is element-wise."""
+        xh0, xh1, ufh = x.tolist()
+        f0, f1 = self.f_pair(xh0, xh1)
+        w = self.u_in.item() - ufh
+        x0, x1 = self.x_in.tolist()
+        v, av, e = self.v, self.av, self.e
+        v[0] = x0 - xh0
+        v[1] = x1 - xh1
+        self.A.dot(v, av)                 # A @ (x - xhat): dgemv, as matmul calls it
+        a0, a1 = av.tolist()
+        out[0] = f0 + (0.0 + self.g0 * w) + a0
+        out[1] = f1 + (0.0 + self.g1 * w) + a1
+        r0, r1 = self.e_ref.tolist()
+        e[0] = xh0 - r0
+        e[1] = xh1 - r1
+        ge = self.g_col.dot(e)            # g' @ e
+        rm = 0.0 + self.r * self.mu_in.item()  # R @ mu with a 1 x 1 R
+        out[2] = self.gain * (ge - self.c * rm)
