@@ -40,7 +40,32 @@ class Wave:
     phase: float
     offset: np.ndarray
 
+    def __post_init__(self) -> None:
+        # the coefficients as Python floats, for the element-wise evaluation below
+        object.__setattr__(self, "_amp", self.amplitude.tolist())
+        object.__setattr__(self, "_off", self.offset.tolist())
+
     def evaluate(self, t: float, out: np.ndarray) -> None:
+        """out[:] = amplitude * {1, sin, cos}(omega t + phase), then out += offset (broadcast).
+
+        Element by element on Python floats: the same IEEE operations as the array
+        expressions, with numpy's sin/cos (not math's) for the wave itself.
+        """
+        amp, off = self._amp, self._off
+        n = out.shape[0] if out.ndim == 1 else -1
+        if n < 0 or len(amp) != 1 and len(amp) != n or len(off) != 1 and len(off) != n:
+            self._evaluate_arrays(t, out)  # a size misfit: numpy's broadcasting decides (raises)
+            return
+        if self.shape == "constant":
+            for i in range(n):
+                out[i] = amp[i if len(amp) > 1 else 0] + off[i if len(off) > 1 else 0]
+            return
+        fn = np.sin if self.shape == "sine" else np.cos
+        w = fn(self.omega * t + self.phase)
+        for i in range(n):
+            out[i] = amp[i if len(amp) > 1 else 0] * w + off[i if len(off) > 1 else 0]
+
+    def _evaluate_arrays(self, t: float, out: np.ndarray) -> None:
         if self.shape == "constant":
             out[:] = self.amplitude
         else:

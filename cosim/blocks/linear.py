@@ -85,8 +85,24 @@ class Sum(Block):
     def bind(self, inputs, outputs, emit=None) -> None:  # type: ignore[override]
         super().bind(inputs, outputs, emit)
         self._terms = tuple(zip(self._signs, (inputs[n] for n in self._names)))
+        # one run with two summands (1-D ports): the same IEEE operations, element by
+        # element on Python floats (u1 * s1, then + or - u2), without two ufunc calls
+        y = outputs["y"]
+        self._pair = None
+        if y.ndim == 1 and len(self._terms) == 2:
+            (s0, u0), (s1, u1) = self._terms
+            self._pair = (y, s0, u0, s1 > 0, u1)
 
     def output(self, t: float) -> None:
+        if self._pair is not None:
+            y, s0, u0, plus, u1 = self._pair
+            if plus:
+                for i, (a, b) in enumerate(zip(u0.tolist(), u1.tolist())):
+                    y[i] = a * s0 + b
+            else:
+                for i, (a, b) in enumerate(zip(u0.tolist(), u1.tolist())):
+                    y[i] = a * s0 - b
+            return
         y = self.y.y
         (s0, u0), *rest = self._terms
         np.multiply(u0, s0, out=y)
