@@ -72,6 +72,10 @@ class ContinuousStates:
         self._stages.advance(t, h, self.substeps, self.scheme)
 
 
+#: states up to this size are combined on Python floats (fewer calls than numpy's ufuncs)
+_FLOATS_UP_TO = 16
+
+
 class _Stages:
     """Preallocated RK4 / Euler stage buffers of a :class:`ContinuousStates` and, per stage,
     each block's ``(derivatives_into, x view, derivative view)``."""
@@ -92,6 +96,44 @@ class _Stages:
         self.inner = [plan(self.xs, k) for k in self.k]  # stage on xs
 
     def advance(self, t: float, h: float, substeps: int, scheme: str) -> None:
+        if self.x.shape[0] <= _FLOATS_UP_TO:
+            self._advance_floats(t, h, substeps, scheme)
+        else:
+            self._advance_arrays(t, h, substeps, scheme)
+
+    def _advance_floats(self, t: float, h: float, substeps: int, scheme: str) -> None:
+        """A small state: the stage combinations element by element on Python floats
+        (the same IEEE operations as the array expressions of :func:`integrate`)."""
+        x, (k1, k2, k3, k4), xs = self.x, self.k, self.xs
+        first, inner = self.first, self.inner
+        dt = h / substeps
+        for i in range(substeps):
+            ti = t + i * dt
+            x0 = x.tolist()
+            for fn, xv, kv in first[0]:
+                fn(ti, xv, kv)
+            if scheme == "euler":
+                x[:] = [a + dt * b for a, b in zip(x0, k1.tolist())]
+                continue
+            half = 0.5 * dt
+            th = ti + half
+            d1 = k1.tolist()
+            xs[:] = [a + half * b for a, b in zip(x0, d1)]
+            for fn, xv, kv in inner[1]:
+                fn(th, xv, kv)
+            d2 = k2.tolist()
+            xs[:] = [a + half * b for a, b in zip(x0, d2)]
+            for fn, xv, kv in inner[2]:
+                fn(th, xv, kv)
+            d3 = k3.tolist()
+            xs[:] = [a + dt * b for a, b in zip(x0, d3)]
+            for fn, xv, kv in inner[3]:
+                fn(ti + dt, xv, kv)
+            c = dt / 6.0
+            x[:] = [a + c * (((p + 2.0 * q) + 2.0 * r) + s)
+                    for a, p, q, r, s in zip(x0, d1, d2, d3, k4.tolist())]
+
+    def _advance_arrays(self, t: float, h: float, substeps: int, scheme: str) -> None:
         x, (k1, k2, k3, k4), xs, tmp, acc = self.x, self.k, self.xs, self.tmp, self.acc
         first, inner = self.first, self.inner
         multiply, add = np.multiply, np.add

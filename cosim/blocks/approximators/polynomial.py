@@ -35,11 +35,12 @@ class PolynomialBasis:
 
     def value(self, chi: np.ndarray) -> np.ndarray:
         """phi(chi), shape (l,)."""
-        return np.prod(np.power(chi[None, :], self.E), axis=1)
+        # np.multiply.reduce: what np.prod calls, without its Python wrappers
+        return np.multiply.reduce(np.power(chi[None, :], self.E), axis=1)
 
     def gradient(self, chi: np.ndarray) -> np.ndarray:
         """Jacobian d phi / d chi, shape (l, N)."""
-        return self.E * np.prod(np.power(chi[None, None, :], self._Ed), axis=2)
+        return self.E * np.multiply.reduce(np.power(chi[None, None, :], self._Ed), axis=2)
 
     def labels(self) -> list[str]:
         """Human-readable monomials, e.g. 'chi1^2', 'chi1*chi3'."""

@@ -50,6 +50,8 @@ class ExtendedModel:
         if self.ref.n != self.model.n:
             raise param_error(block, "reference_params", f"phi has size {self.ref.n}, the model {self.model.n}")
         self.n, self.m = self.model.n, self.model.m
+        g = self.model.g_constant  # G(chi) = [g; 0] once, when g does not depend on x
+        self._G = None if g is None else np.vstack([g, np.zeros((self.n, self.m))])
 
     def F(self, chi: np.ndarray, t: float) -> np.ndarray:
         n = self.n
@@ -58,6 +60,8 @@ class ExtendedModel:
         return np.concatenate([self.model.f(eps + d) - ph, ph])
 
     def G(self, chi: np.ndarray) -> np.ndarray:
+        if self._G is not None:
+            return self._G
         n = self.n
         return np.vstack([self.model.g(chi[:n] + chi[n:]), np.zeros((n, self.m))])
 
@@ -139,7 +143,8 @@ class AdpCritic(Block):
 
     def output(self, t: float) -> None:
         chi_s = self.u.chi_s
-        if not self._started or not np.array_equal(chi_s, self._chi_s):
+        # chi_s differs from the last one: as np.array_equal (NaN never equal), on floats
+        if not self._started or chi_s.tolist() != self._chi_s.tolist():
             self._chi_s[:] = chi_s
             self.mu_s = self.control(chi_s)
         self.y.mu[:] = self.mu_s
@@ -160,11 +165,13 @@ class AdpCritic(Block):
         return self.ext.F(chi, t) + self.ext.G(chi) @ self.mu_s
 
     def update(self, t: float) -> None:
+        # ndarray.dot where it makes the BLAS call (dgemv, the dot loop) that @ makes for
+        # these shapes (2-D C-contiguous by 1-D, 1-D by 1-D or 2-D): bitwise the same values
         chi = self.u.chi.copy()
         chi_dot = self.chi_rate(t, chi)
-        delta = self.basis.gradient(chi) @ chi_dot - self.p["discount"] * self.basis.value(chi)
-        gh = float(self.W @ delta + chi @ self.Qbar @ chi + self.mu_s @ self.R @ self.mu_s)
-        self.W = self.W - self.p["learning_rate"] * self.period * delta * gh / (1.0 + delta @ delta) ** 2
+        delta = self.basis.gradient(chi).dot(chi_dot) - self.p["discount"] * self.basis.value(chi)
+        gh = float(self.W.dot(delta) + chi.dot(self.Qbar).dot(chi) + self.mu_s @ self.R @ self.mu_s)
+        self.W = self.W - self.p["learning_rate"] * self.period * delta * gh / (1.0 + delta.dot(delta)) ** 2
         self._gh = gh
         self._chi_prev = chi
         self._started = True

@@ -74,6 +74,9 @@ class NnFaultObserver(Block):
     def bind(self, inputs, outputs, emit=None) -> None:  # type: ignore[override]
         super().bind(inputs, outputs, emit)
         self._law.bind(self.u)
+        # output targets, element by element: (output view, position) per state element
+        self._targets = tuple((view, i) for view in (outputs.get("xhat"), outputs.get("uf_hat"))
+                              if view is not None and view.ndim == 1 for i in range(view.shape[0]))
 
     def initial_state(self) -> np.ndarray:
         return np.concatenate([self.p["xhat0"], self.uf0])
@@ -84,9 +87,14 @@ class NnFaultObserver(Block):
         return out
 
     def derivatives_into(self, t: float, x: np.ndarray, out: np.ndarray) -> None:
-        self._law.rates(x, out)
+        self._law.rates_into(x, out)
 
     def output(self, t: float) -> None:
+        targets = self._targets
+        if len(targets) == self.n_continuous:
+            for (view, i), v in zip(targets, self.x.tolist()):
+                view[i] = v
+            return
         n = self.model.n
         self.y.xhat[:] = self.x[:n]
         self.y.uf_hat[:] = self.x[n:]
@@ -166,6 +174,7 @@ class _ObserverLaw:
         g = model.g_constant
         self.pair = (g is not None and model.f_pair is not None and (self.n, self.m) == (2, 1)
                      and self.A.flags.c_contiguous and self.R.shape == (1, 1))
+        self.rates_into = self.rates_pair if self.pair else self.rates_arrays
         if self.pair:
             self.f_pair = model.f_pair
             self.g0, self.g1 = float(g[0, 0]), float(g[1, 0])
@@ -180,10 +189,16 @@ class _ObserverLaw:
             return
         self.u_in, self.x_in, self.mu_in = u.u, u.x, u.mu
         self.e_ref = u.d if self.extended else u.x
+        # the views' element readers and the BLAS products, looked up once (again at every
+        # bind: a deep copy keeps bound builtin methods as they are, on the original arrays)
+        self.u_item, self.x_list, self.mu_item = u.u.item, u.x.tolist, u.mu.item
+        self.e_list = self.e_ref.tolist
+        if self.pair:
+            self.A_dot, self.g_dot = self.A.dot, self.g_col.dot
 
     def rates(self, x: np.ndarray, out: np.ndarray) -> None:
         """dx/dt of the state x = [xhat; uf_hat] into ``out``, shape (n + m,)."""
-        (self.rates_pair if self.pair else self.rates_arrays)(x, out)
+        self.rates_into(x, out)
 
     def rates_arrays(self, x: np.ndarray, out: np.ndarray) -> None:
         """Any model: the array expressions of the class docstring."""
@@ -198,18 +213,18 @@ class _ObserverLaw:
         """n = 2, m = 1, g constant: Python floats where the operation is element-wise."""
         xh0, xh1, ufh = x.tolist()
         f0, f1 = self.f_pair(xh0, xh1)
-        w = self.u_in.item() - ufh
-        x0, x1 = self.x_in.tolist()
+        w = self.u_item() - ufh
+        x0, x1 = self.x_list()
         v, av, e = self.v, self.av, self.e
         v[0] = x0 - xh0
         v[1] = x1 - xh1
-        self.A.dot(v, av)                 # A @ (x - xhat): dgemv, as matmul calls it
+        self.A_dot(v, av)                 # A @ (x - xhat): dgemv, as matmul calls it
         a0, a1 = av.tolist()
         out[0] = f0 + (0.0 + self.g0 * w) + a0
         out[1] = f1 + (0.0 + self.g1 * w) + a1
-        r0, r1 = self.e_ref.tolist()
+        r0, r1 = self.e_list()
         e[0] = xh0 - r0
         e[1] = xh1 - r1
-        ge = self.g_col.dot(e)            # g' @ e
-        rm = 0.0 + self.r * self.mu_in.item()  # R @ mu with a 1 x 1 R
+        ge = self.g_dot(e)                # g' @ e
+        rm = 0.0 + self.r * self.mu_item()  # R @ mu with a 1 x 1 R
         out[2] = self.gain * (ge - self.c * rm)
