@@ -49,6 +49,15 @@ class Gain(Block):
         _GAIN(self._K, self._uv, self._yv)  # type: ignore[misc]
 
 
+class _TwoTerms:
+    """The bound ports of a one-run Sum of two summands: y = s0 u0 +/- u1."""
+
+    __slots__ = ("y", "s0", "u0", "plus", "u1")
+
+    def __init__(self, y: np.ndarray, s0: float, u0: np.ndarray, plus: bool, u1: np.ndarray) -> None:
+        self.y, self.s0, self.u0, self.plus, self.u1 = y, s0, u0, plus, u1
+
+
 @register
 class Sum(Block):
     """Signed sum y = s1 u1 + s2 u2 + ... of equally sized inputs u1..un."""
@@ -88,14 +97,15 @@ class Sum(Block):
         # one run with two summands (1-D ports): the same IEEE operations, element by
         # element on Python floats (u1 * s1, then + or - u2), without two ufunc calls
         y = outputs["y"]
-        self._pair = None
+        self._pair: _TwoTerms | None = None
         if y.ndim == 1 and len(self._terms) == 2:
             (s0, u0), (s1, u1) = self._terms
-            self._pair = (y, s0, u0, s1 > 0, u1)
+            self._pair = _TwoTerms(y, s0, u0, s1 > 0, u1)
 
     def output(self, t: float) -> None:
         if self._pair is not None:
-            y, s0, u0, plus, u1 = self._pair
+            pair = self._pair
+            y, s0, u0, plus, u1 = pair.y, pair.s0, pair.u0, pair.plus, pair.u1
             if plus:
                 for i, (a, b) in enumerate(zip(u0.tolist(), u1.tolist())):
                     y[i] = a * s0 + b
