@@ -293,6 +293,12 @@ class Block:
         (with the same arithmetic, so the values stay bitwise the same)."""
         out[...] = self.derivatives(t, x)
 
+    def derivatives_held_into(self, t: float, x: np.ndarray, out: np.ndarray) -> None:
+        """:meth:`derivatives_into` at a later stage of the same integration step: the
+        inputs are still those of the last ``derivatives_into`` call (held over the step),
+        so a block may reuse what it read from them. The default is ``derivatives_into``."""
+        self.derivatives_into(t, x, out)
+
     def event_indicator(self, t: float) -> float | None:
         """Continuous-time event condition: < 0 idle, >= 0 fire. None: no such condition."""
         return None

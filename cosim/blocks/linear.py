@@ -52,10 +52,11 @@ class Gain(Block):
 class _TwoTerms:
     """The bound ports of a one-run Sum of two summands: y = s0 u0 +/- u1."""
 
-    __slots__ = ("y", "s0", "u0", "plus", "u1")
+    __slots__ = ("y", "s0", "u0", "plus", "u1", "size")
 
     def __init__(self, y: np.ndarray, s0: float, u0: np.ndarray, plus: bool, u1: np.ndarray) -> None:
         self.y, self.s0, self.u0, self.plus, self.u1 = y, s0, u0, plus, u1
+        self.size = y.shape[0]
 
 
 @register
@@ -106,6 +107,19 @@ class Sum(Block):
         if self._pair is not None:
             pair = self._pair
             y, s0, u0, plus, u1 = pair.y, pair.s0, pair.u0, pair.plus, pair.u1
+            if pair.size == 2:
+                a0, a1 = u0.tolist()
+                b0, b1 = u1.tolist()
+                if plus:
+                    y[0] = a0 * s0 + b0
+                    y[1] = a1 * s0 + b1
+                else:
+                    y[0] = a0 * s0 - b0
+                    y[1] = a1 * s0 - b1
+                return
+            if pair.size == 1:
+                y[0] = u0.item() * s0 + u1.item() if plus else u0.item() * s0 - u1.item()
+                return
             if plus:
                 for i, (a, b) in enumerate(zip(u0.tolist(), u1.tolist())):
                     y[i] = a * s0 + b

@@ -87,13 +87,15 @@ class _Stages:
         self.xs = np.empty(n)      # stage input x + c dt k
         self.tmp = np.empty(n)
         self.acc = np.empty(n)
-        calls = [b.one_run_call("derivatives_into") for b, _ in cont.members]
+        # the first stage of a step reads the inputs, the later ones may reuse them (held)
+        first = [b.one_run_call("derivatives_into") for b, _ in cont.members]
+        held = [b.one_run_call("derivatives_held_into") for b, _ in cont.members]
 
-        def plan(x: np.ndarray, k: np.ndarray) -> list[tuple[Callable, np.ndarray, np.ndarray]]:
+        def plan(calls: list[Callable], x: np.ndarray, k: np.ndarray) -> list[tuple[Callable, np.ndarray, np.ndarray]]:
             return [(fn, x[sl], k[sl]) for fn, (_, sl) in zip(calls, cont.members)]
 
-        self.first = [plan(self.x, k) for k in self.k]   # stage on x itself
-        self.inner = [plan(self.xs, k) for k in self.k]  # stage on xs
+        self.first = [plan(first, self.x, k) for k in self.k]   # stage on x itself
+        self.inner = [plan(held, self.xs, k) for k in self.k]   # later stages, on xs
 
     def advance(self, t: float, h: float, substeps: int, scheme: str) -> None:
         if self.x.shape[0] <= _FLOATS_UP_TO:

@@ -89,6 +89,9 @@ class NnFaultObserver(Block):
     def derivatives_into(self, t: float, x: np.ndarray, out: np.ndarray) -> None:
         self._law.rates_into(x, out)
 
+    def derivatives_held_into(self, t: float, x: np.ndarray, out: np.ndarray) -> None:
+        self._law.rates_held_into(x, out)
+
     def output(self, t: float) -> None:
         targets = self._targets
         if len(targets) == self.n_continuous:
@@ -175,6 +178,8 @@ class _ObserverLaw:
         self.pair = (g is not None and model.f_pair is not None and (self.n, self.m) == (2, 1)
                      and self.A.flags.c_contiguous and self.R.shape == (1, 1))
         self.rates_into = self.rates_pair if self.pair else self.rates_arrays
+        self.rates_held_into = self.rates_pair_held if self.pair else self.rates_arrays
+        self.held = (0.0,) * 6
         if self.pair:
             self.f_pair = model.f_pair
             self.g0, self.g1 = float(g[0, 0]), float(g[1, 0])
@@ -210,11 +215,21 @@ class _ObserverLaw:
         out[n:] = self.gain * (g.T @ e - self.c * (self.R @ self.mu_in))
 
     def rates_pair(self, x: np.ndarray, out: np.ndarray) -> None:
-        """n = 2, m = 1, g constant: Python floats where the operation is element-wise."""
+        """n = 2, m = 1, g constant: Python floats where the operation is element-wise.
+
+        Reads the inputs (kept for :meth:`rates_pair_held`), then evaluates the law.
+        """
+        x0, x1 = self.x_list()
+        r0, r1 = self.e_list()
+        self.held = (self.u_item(), x0, x1, r0, r1, self.c * (0.0 + self.r * self.mu_item()))  # c (R @ mu)
+        self.rates_pair_held(x, out)
+
+    def rates_pair_held(self, x: np.ndarray, out: np.ndarray) -> None:
+        """:meth:`rates_pair` with the inputs it read last (a later stage of the same step)."""
+        u, x0, x1, r0, r1, crm = self.held
         xh0, xh1, ufh = x.tolist()
         f0, f1 = self.f_pair(xh0, xh1)
-        w = self.u_item() - ufh
-        x0, x1 = self.x_list()
+        w = u - ufh
         v, av, e = self.v, self.av, self.e
         v[0] = x0 - xh0
         v[1] = x1 - xh1
@@ -222,9 +237,7 @@ class _ObserverLaw:
         a0, a1 = av.tolist()
         out[0] = f0 + (0.0 + self.g0 * w) + a0
         out[1] = f1 + (0.0 + self.g1 * w) + a1
-        r0, r1 = self.e_list()
         e[0] = xh0 - r0
         e[1] = xh1 - r1
         ge = self.g_dot(e)                # g' @ e
-        rm = 0.0 + self.r * self.mu_item()  # R @ mu with a 1 x 1 R
-        out[2] = self.gain * (ge - self.c * rm)
+        out[2] = self.gain * (ge - crm)
