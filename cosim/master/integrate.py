@@ -72,10 +72,6 @@ class ContinuousStates:
         self._stages.advance(t, h, self.substeps, self.scheme)
 
 
-#: states up to this size are combined on Python floats (fewer calls than numpy's ufuncs)
-_FLOATS_UP_TO = 16
-
-
 class _Stages:
     """Preallocated RK4 / Euler stage buffers of a :class:`ContinuousStates` and, per stage,
     each block's ``(derivatives_into, x view, derivative view)``."""
@@ -87,6 +83,8 @@ class _Stages:
         self.xs = np.empty(n)      # stage input x + c dt k
         self.tmp = np.empty(n)
         self.acc = np.empty(n)
+        self._dt = float("nan")  # the step of the coefficient arrays (_coefficients)
+        self._coef: tuple[np.ndarray, ...] = ()
         # the first stage of a step reads the inputs, the later ones may reuse them (held)
         first = [b.one_run_call("derivatives_into") for b, _ in cont.members]
         held = [b.one_run_call("derivatives_held_into") for b, _ in cont.members]
@@ -97,80 +95,51 @@ class _Stages:
         self.first = [plan(first, self.x, k) for k in self.k]   # stage on x itself
         self.inner = [plan(held, self.xs, k) for k in self.k]   # later stages, on xs
 
+    def _coefficients(self, dt: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """0.5 dt, dt, 2 and dt / 6 as arrays of the state's size (dt in s), kept while dt
+        stays: an array-by-array ufunc call with a positional ``out`` costs least."""
+        if dt != self._dt:
+            n = self.x.shape[0]
+            self._dt = dt
+            self._coef = (np.full(n, 0.5 * dt), np.full(n, dt), np.full(n, 2.0), np.full(n, dt / 6.0))
+        return self._coef
+
     def advance(self, t: float, h: float, substeps: int, scheme: str) -> None:
-        if self.x.shape[0] <= _FLOATS_UP_TO:
-            self._advance_floats(t, h, substeps, scheme)
-        else:
-            self._advance_arrays(t, h, substeps, scheme)
-
-    def _advance_floats(self, t: float, h: float, substeps: int, scheme: str) -> None:
-        """A small state: the stage combinations element by element on Python floats
-        (the same IEEE operations as the array expressions of :func:`integrate`)."""
-        x, (k1, k2, k3, k4), xs = self.x, self.k, self.xs
-        first, inner = self.first, self.inner
-        dt = h / substeps
-        for i in range(substeps):
-            ti = t + i * dt
-            x0 = x.tolist()
-            for fn, xv, kv in first[0]:
-                fn(ti, xv, kv)
-            if scheme == "euler":
-                x[:] = [a + dt * b for a, b in zip(x0, k1.tolist())]
-                continue
-            half = 0.5 * dt
-            th = ti + half
-            d1 = k1.tolist()
-            xs[:] = [a + half * b for a, b in zip(x0, d1)]
-            for fn, xv, kv in inner[1]:
-                fn(th, xv, kv)
-            d2 = k2.tolist()
-            xs[:] = [a + half * b for a, b in zip(x0, d2)]
-            for fn, xv, kv in inner[2]:
-                fn(th, xv, kv)
-            d3 = k3.tolist()
-            xs[:] = [a + dt * b for a, b in zip(x0, d3)]
-            for fn, xv, kv in inner[3]:
-                fn(ti + dt, xv, kv)
-            c = dt / 6.0
-            x[:] = [a + c * (((p + 2.0 * q) + 2.0 * r) + s)
-                    for a, p, q, r, s in zip(x0, d1, d2, d3, k4.tolist())]
-
-    def _advance_arrays(self, t: float, h: float, substeps: int, scheme: str) -> None:
+        """The ufuncs of :func:`integrate` with every operand an array: c * k as the
+        element-wise product of an array filled with c and k (the same IEEE operation)."""
         x, (k1, k2, k3, k4), xs, tmp, acc = self.x, self.k, self.xs, self.tmp, self.acc
         first, inner = self.first, self.inner
         multiply, add = np.multiply, np.add
         dt = h / substeps
+        half, full, two, sixth = self._coefficients(dt)
         for i in range(substeps):
             ti = t + i * dt
-            if scheme == "euler":
-                for fn, xv, kv in first[0]:
-                    fn(ti, xv, kv)
-                multiply(dt, k1, out=tmp)
-                x += tmp
-                continue
-            half = 0.5 * dt
-            th = ti + half
             for fn, xv, kv in first[0]:
                 fn(ti, xv, kv)
-            multiply(half, k1, out=tmp)
-            add(x, tmp, out=xs)
+            if scheme == "euler":
+                multiply(full, k1, tmp)
+                add(x, tmp, x)
+                continue
+            th = ti + 0.5 * dt
+            multiply(half, k1, tmp)
+            add(x, tmp, xs)
             for fn, xv, kv in inner[1]:
                 fn(th, xv, kv)
-            multiply(half, k2, out=tmp)
-            add(x, tmp, out=xs)
+            multiply(half, k2, tmp)
+            add(x, tmp, xs)
             for fn, xv, kv in inner[2]:
                 fn(th, xv, kv)
-            multiply(dt, k3, out=tmp)
-            add(x, tmp, out=xs)
+            multiply(full, k3, tmp)
+            add(x, tmp, xs)
             for fn, xv, kv in inner[3]:
                 fn(ti + dt, xv, kv)
-            multiply(2.0, k2, out=tmp)
-            add(k1, tmp, out=acc)
-            multiply(2.0, k3, out=tmp)
-            add(acc, tmp, out=acc)
-            add(acc, k4, out=acc)
-            multiply(dt / 6.0, acc, out=acc)
-            x += acc
+            multiply(two, k2, tmp)
+            add(k1, tmp, acc)
+            multiply(two, k3, tmp)
+            add(acc, tmp, acc)
+            add(acc, k4, acc)
+            multiply(sixth, acc, acc)
+            add(x, acc, x)
 
 
 def integrate(x: np.ndarray, f: Callable[[float, np.ndarray], np.ndarray], t: float, h: float,
