@@ -133,8 +133,9 @@ class Master:
         recorder = Recorder(self.bus.values, self.rec_idx, N, exp.record_every)
         rows = recorder.grid
         record_row = recorder.row
-        out_ops = self.schedule.loop(self.schedule.outputs)
-        upd_ops = self.schedule.loop(self.schedule.updates)
+        # the ops acting at grid point k: out_phases[k % out_period] (no test per op)
+        out_period, out_phases = self._phases(self.schedule.outputs)
+        upd_period, upd_phases = self._phases(self.schedule.updates)
         late_gathers = self.schedule.late_gathers
         bus = self.bus.values
         end_requests = self._end_requests
@@ -175,9 +176,10 @@ class Master:
                         label = "doStep"
                         advance(t_step, H)
                     cell[1] = t_step
-                for m, fn, label in out_ops:
-                    if m == 1 or k % m == 0:
-                        fn(t)
+                for gather, fn, label in out_phases[k % out_period]:
+                    if gather is not None:
+                        gather()
+                    fn(t)
                 if k == next_rec:
                     record_row(r)
                     r += 1
@@ -186,9 +188,8 @@ class Master:
                     break
                 for g in late_gathers:
                     g()
-                for m, fn, label in upd_ops:
-                    if m == 1 or k % m == 0:
-                        fn(t)
+                for _, fn, label in upd_phases[k % upd_period]:
+                    fn(t)
                 if end_requests:
                     break
                 # every _CHECK_EVERY steps (a per-step check would cost more than the step);
@@ -233,6 +234,14 @@ class Master:
                                 [e for e in self.events if e.time <= end_time], end_time, reason,
                                 self.rec_dtypes)
 
+    def _phases(self, ops: tuple) -> tuple[int, _Phases]:
+        """``(period, lists)``: the ops acting at grid point k are ``lists[k % period]``
+        (:meth:`Schedule.phases`; worked out per grid point where the period is too long)."""
+        phases = self.schedule.phases(ops)
+        if phases is not None:
+            return phases
+        return 2**62, _Phases(ops)
+
     def _stop_request(self, exc: FmuError) -> FmuTerminated | None:
         """The FMU's request to end the simulation that ``exc`` is, or None for a failure."""
         name = getattr(exc, "fmu", None)
@@ -273,6 +282,18 @@ class Master:
             self.locator.free_states()
         for f in self.fmus:
             f.slave.terminate()
+
+
+class _Phases:
+    """``lists[k]`` of :meth:`Schedule.phases` worked out at each k, for a period too long
+    to lay out (multiples without a small common multiple)."""
+
+    def __init__(self, ops: tuple) -> None:
+        self.ops = [(op.multiple, (op.gather, op.output, op.label) if op.output is not None
+                     else (None, op.call, op.label)) for op in ops]
+
+    def __getitem__(self, k: int) -> list:
+        return [entry for m, entry in self.ops if k % m == 0]
 
 
 def simulate(system: System, experiment: Experiment) -> SimulationResult:

@@ -4,12 +4,14 @@ Every operation of the step is a :class:`ScheduleOp`, built once before the run:
 the Gauss–Seidel output pass (FMU feedthrough exchanges and block outputs in
 topological order), the discrete updates, and the subsets that act between grid
 points (at located event times) or take part in the probe pass of event location.
-The run loop iterates over plain tuples drawn from these records, so the hot path
-pays no attribute look-ups.
+The run loop iterates over plain tuples drawn from these records, laid out per grid
+point of the schedule's period (:meth:`Schedule.phases`), so the hot path pays no
+attribute look-ups and no test of which op acts.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Callable
 
@@ -19,6 +21,9 @@ from cosim.system import FmuComponent, System
 
 Call = Callable[[float], None]
 Gather = Callable[[], None]
+
+#: the most grid points of a schedule period that :meth:`Schedule.phases` lays out
+MAX_PHASES = 1000
 
 
 @dataclass(frozen=True, slots=True)
@@ -39,6 +44,9 @@ class ScheduleOp:
         The component has a sample period: it never acts between its grid hits.
     gather : callable or None
         Refresh of the component's gathered input buffer (None when aliased).
+    output : callable or None
+        The block's ``output(t)`` alone where ``call`` chains ``gather`` before it (the run
+        loop then makes the two calls itself, :meth:`Schedule.phases`); else None.
     """
 
     component: str
@@ -47,6 +55,7 @@ class ScheduleOp:
     call: Call
     sampled: bool
     gather: Gather | None = None
+    output: Call | None = None  # a block's output itself where ``call`` = gather, then output
 
     @property
     def label(self) -> str:
@@ -105,7 +114,8 @@ class Schedule:
             else:
                 output = comp.one_run_call("output")
                 call = output if gather is None else _chain(gather, output)
-            outputs.append(ScheduleOp(name, action, multiple, call, sampled, gather))
+            outputs.append(ScheduleOp(name, action, multiple, call, sampled, gather,
+                                      output if action != "set/get" and gather is not None else None))
         self.outputs = tuple(outputs)
         self.every_step = tuple(op for op in outputs if not op.sampled)
         self.updates = tuple(ScheduleOp(name, "update", multiple, comps[name].one_run_call("update"), sampled,
@@ -114,9 +124,25 @@ class Schedule:
         self.advance_gathers = tuple(g for g in (bus.inputs[name].gather for name in plan.advancing)
                                      if g is not None)
 
-    def loop(self, ops: tuple[ScheduleOp, ...]) -> list[tuple[int, Call, str]]:
-        """``(multiple, call, label)`` per op: what the run loop unpacks each step."""
-        return [(op.multiple, op.call, op.label) for op in ops]
+    def phases(self, ops: tuple[ScheduleOp, ...]) -> tuple[int, list[list[tuple[Gather | None, Call, str]]]] | None:
+        """The ops acting at each grid point k, by ``k % period``: ``(period, lists)``.
+
+        ``lists[p]`` holds ``(gather, call, label)`` of the ops with ``p % multiple == 0``,
+        in schedule order (the ops acting at k are ``lists[k % period]``, since every
+        multiple divides the period); ``gather`` is the input refresh the op's ``call``
+        would chain (None: none, or ``call`` does it itself). None where the period, the
+        least common multiple of the multiples, exceeds :data:`MAX_PHASES`.
+        """
+        period = 1
+        for op in ops:
+            period = math.lcm(period, op.multiple)
+            if period > MAX_PHASES:
+                return None
+        lists = []
+        for p in range(period):
+            lists.append([(op.gather, op.output, op.label) if op.output is not None
+                          else (None, op.call, op.label) for op in ops if p % op.multiple == 0])
+        return period, lists
 
 
 @dataclass(frozen=True)
