@@ -41,9 +41,11 @@ class Wave:
     offset: np.ndarray
 
     def __post_init__(self) -> None:
-        # the coefficients as Python floats, for the element-wise evaluation below
+        # the coefficients as Python floats and the wave function, for evaluate below
         object.__setattr__(self, "_amp", self.amplitude.tolist())
         object.__setattr__(self, "_off", self.offset.tolist())
+        object.__setattr__(self, "_fn", None if self.shape == "constant"
+                           else np.sin if self.shape == "sine" else np.cos)
 
     def evaluate(self, t: float, out: np.ndarray) -> None:
         """out[:] = amplitude * {1, sin, cos}(omega t + phase), then out += offset (broadcast).
@@ -53,17 +55,18 @@ class Wave:
         """
         amp, off = self._amp, self._off
         n = out.shape[0] if out.ndim == 1 else -1
-        if n < 0 or len(amp) != 1 and len(amp) != n or len(off) != 1 and len(off) != n:
+        na, no = len(amp), len(off)
+        if n < 0 or na != 1 and na != n or no != 1 and no != n:
             self._evaluate_arrays(t, out)  # a size misfit: numpy's broadcasting decides (raises)
             return
-        if self.shape == "constant":
-            for i in range(n):
-                out[i] = amp[i if len(amp) > 1 else 0] + off[i if len(off) > 1 else 0]
+        fn = self._fn
+        if n == 1:
+            out[0] = (amp[0] if fn is None else amp[0] * fn(self.omega * t + self.phase)) + off[0]
             return
-        fn = np.sin if self.shape == "sine" else np.cos
-        w = fn(self.omega * t + self.phase)
+        w = None if fn is None else fn(self.omega * t + self.phase)
         for i in range(n):
-            out[i] = amp[i if len(amp) > 1 else 0] * w + off[i if len(off) > 1 else 0]
+            a = amp[i if na > 1 else 0]
+            out[i] = (a if w is None else a * w) + off[i if no > 1 else 0]
 
     def _evaluate_arrays(self, t: float, out: np.ndarray) -> None:
         if self.shape == "constant":

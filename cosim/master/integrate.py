@@ -88,6 +88,9 @@ class _Stages:
         # the first stage of a step reads the inputs, the later ones may reuse them (held)
         first = [b.one_run_call("derivatives_into") for b, _ in cont.members]
         held = [b.one_run_call("derivatives_held_into") for b, _ in cont.members]
+        # Block's default held variant only calls derivatives_into: call that directly
+        held = [h if getattr(h, "__func__", None) is not Block.derivatives_held_into else f
+                for f, h in zip(first, held)]
 
         def plan(calls: list[Callable], x: np.ndarray, k: np.ndarray) -> list[tuple[Callable, np.ndarray, np.ndarray]]:
             return [(fn, x[sl], k[sl]) for fn, (_, sl) in zip(calls, cont.members)]

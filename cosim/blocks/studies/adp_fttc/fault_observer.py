@@ -142,14 +142,14 @@ class FaultCompensation(Block):
             self.y.u[:] = mu
             return
         if self._hold_mu:
-            np.add(mu, ufh, out=self.y.u)
+            np.add(mu, ufh, self.y.u)
             return
         # mu differs from the last one: as np.array_equal (NaN never equal), on floats
         if not self._started or mu.tolist() != self._mu_last.tolist():
             self._mu_last = mu.copy()
             self._uf_held = ufh.copy()
             self._started = True
-        np.add(mu, self._uf_held, out=self.y.u)
+        np.add(mu, self._uf_held, self.y.u)
 
 
 class _ObserverLaw:
