@@ -94,9 +94,10 @@ class ReferenceODE(Block):
         self.n_continuous = n
 
         # one run, family linear: phi = S d written straight into its target by the BLAS
-        # call (dgemv) that S @ d makes for a C-contiguous S, bitwise the same
+        # call (dgemv) that S @ d makes for a C-contiguous S, bitwise the same (n >= 2:
+        # ndarray.dot takes a 1 x 1 S for a scalar, matmul does not)
         S = self.dyn.jacobian
-        self._S = S if self.dyn.family == "linear" and S.flags.c_contiguous else None
+        self._S = S if self.dyn.family == "linear" and S.flags.c_contiguous and n >= 2 else None
 
     def initial_state(self) -> np.ndarray:
         return self.p["d0"].copy()
