@@ -49,6 +49,16 @@ class Gain(Block):
         _GAIN(self._K, self._uv, self._yv)  # type: ignore[misc]
 
 
+class _TwoTerms:
+    """The bound ports of a one-run Sum of two summands: y = s0 u0 +/- u1."""
+
+    __slots__ = ("y", "s0", "u0", "plus", "u1", "size")
+
+    def __init__(self, y: np.ndarray, s0: float, u0: np.ndarray, plus: bool, u1: np.ndarray) -> None:
+        self.y, self.s0, self.u0, self.plus, self.u1 = y, s0, u0, plus, u1
+        self.size = y.shape[0]
+
+
 @register
 class Sum(Block):
     """Signed sum y = s1 u1 + s2 u2 + ... of equally sized inputs u1..un."""
@@ -85,8 +95,38 @@ class Sum(Block):
     def bind(self, inputs, outputs, emit=None) -> None:  # type: ignore[override]
         super().bind(inputs, outputs, emit)
         self._terms = tuple(zip(self._signs, (inputs[n] for n in self._names)))
+        # one run with two summands (1-D ports): the same IEEE operations, element by
+        # element on Python floats (u1 * s1, then + or - u2), without two ufunc calls
+        y = outputs["y"]
+        self._pair: _TwoTerms | None = None
+        if y.ndim == 1 and len(self._terms) == 2:
+            (s0, u0), (s1, u1) = self._terms
+            self._pair = _TwoTerms(y, s0, u0, s1 > 0, u1)
 
     def output(self, t: float) -> None:
+        if self._pair is not None:
+            pair = self._pair
+            y, s0, u0, plus, u1 = pair.y, pair.s0, pair.u0, pair.plus, pair.u1
+            if pair.size == 2:
+                a0, a1 = u0.tolist()
+                b0, b1 = u1.tolist()
+                if plus:
+                    y[0] = a0 * s0 + b0
+                    y[1] = a1 * s0 + b1
+                else:
+                    y[0] = a0 * s0 - b0
+                    y[1] = a1 * s0 - b1
+                return
+            if pair.size == 1:
+                y[0] = u0.item() * s0 + u1.item() if plus else u0.item() * s0 - u1.item()
+                return
+            if plus:
+                for i, (a, b) in enumerate(zip(u0.tolist(), u1.tolist())):
+                    y[i] = a * s0 + b
+            else:
+                for i, (a, b) in enumerate(zip(u0.tolist(), u1.tolist())):
+                    y[i] = a * s0 - b
+            return
         y = self.y.y
         (s0, u0), *rest = self._terms
         np.multiply(u0, s0, out=y)
