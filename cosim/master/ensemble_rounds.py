@@ -9,7 +9,10 @@ next ``depth`` levels of its bisection tree (2^depth - 1 probes, each "restore t
 snapshot, advance from ta to the node's time, probe there"), then follows the path the
 results choose: the member's bracket after the round is, bit for bit, the one the
 one-run bisection reaches after those levels (same floating-point midpoints, same
-``hi - lo > tol`` test, per node).
+``hi - lo > tol`` test, per node). A round takes fewer levels where many members are bisected
+(a probe off a member's path is wasted work, a round costs about ``ROUND_COST`` probes of
+fixed work whatever its size): measured on et-nussbaum-example1, a 100-seed batch of an
+event-triggered rule costs 10 to 15 % less than with 3 levels every round.
 
 Each probe is a *job*: a row of a job sub-ensemble (its bus row, continuous state and
 block state start as the member's snapshot; vectorised blocks run once over all jobs,
@@ -52,9 +55,13 @@ if TYPE_CHECKING:
     from cosim.master.ensemble import EnsembleMaster
 
 BISECT, FINAL, COMMIT, RECHECK, DONE = 0, 1, 2, 3, 4
-#: bisection levels probed per round (2^DEPTH - 1 probes per member, plus the grid job)
-DEPTH = 3
-_PAD = 16  # job rows: padded to one of a few sizes (fewer job sub-ensembles to build)
+#: bisection levels probed per round at most (2^DEPTH - 1 probes per member, plus the grid job)
+DEPTH = 4
+#: what a round costs whatever its size, in probe jobs: with fewer levels per round than
+#: ``depth`` where that costs less (many members to bisect: a probe off a member's path is
+#: wasted work); 0: always ``depth`` levels
+ROUND_COST = 40.0
+_PAD = 8  # job rows: padded to one of a few sizes (fewer job sub-ensembles to build)
 CFLAGS = (*_NATIVE_FLAGS, "-ffp-contract=off", "-fno-fast-math")  # midpoints as Python computes them
 
 
@@ -68,7 +75,7 @@ def _library() -> ctypes.CDLL:
         path = cached_library(Path(__file__).with_name("csrc") / "rounds.c", "rounds", "cosim event rounds",
                               CFLAGS)
         lib = ctypes.CDLL(str(path))
-        for name, arg_types in (("sr_jobs", [c_int, c_int, c_double, c_double] + [c_void_p] * 7),
+        for name, arg_types in (("sr_jobs", [c_int, c_int, c_double, c_double] + [c_void_p] * 7 + [c_double]),
                                 ("sr_walk", [c_int, c_int, c_double, c_double] + [c_void_p] * 8),
                                 ("sr_move", [c_int] * 4 + [c_void_p] * 6 + [c_int] * 2 + [c_void_p] * 8)):
             fn = getattr(lib, name)
@@ -79,11 +86,24 @@ def _library() -> ctypes.CDLL:
 
 
 def _padded(n: int) -> int:
-    """Rows of the job sub-ensemble for n jobs: a few sizes only (each is built once)."""
+    """Rows of the job sub-ensemble for n jobs: a few sizes only (each is built once, in about
+    a millisecond), multiples of ``_PAD`` up to ``8 * _PAD``, then growing by 1/8: a padding row
+    costs what a job costs (its block calls and integration), so at most about 1/8 is padding."""
     size = _PAD
     while size < n:
-        size = size * 3 // 2 if size >= 4 * _PAD else size + _PAD
+        size = size + _PAD if size < 8 * _PAD else (size * 9 // 8 + _PAD - 1) // _PAD * _PAD
     return size
+
+
+def _take_rows(src: np.ndarray, idx: np.ndarray, block: Any, field: str) -> None:
+    """``block.<field> = src[idx]``, into the block's own array where it has the shape and type
+    (no new array per round; a snapshot is a copy, so nothing else holds it)."""
+    dst = getattr(block, field)
+    if type(dst) is np.ndarray and dst.base is None and dst.dtype == src.dtype and \
+            dst.shape == (idx.size, *src.shape[1:]) and dst.flags.c_contiguous and src.flags.c_contiguous:
+        src.take(idx, axis=0, out=dst)
+    else:
+        setattr(block, field, src[idx])
 
 
 def _discard(component: str, kind: str, time: float, value: float) -> None:
@@ -99,11 +119,16 @@ class SpeculativeLocator:
     master : EnsembleMaster
         Set up (locators made); :func:`~cosim.master.ensemble_locate.can_group` holds.
     depth : int
-        Bisection levels per round (1: one halving a round, as the one-run path).
+        Bisection levels per round at most (1: one halving a round, as the one-run path).
+    round_cost : float
+        What a round costs besides its jobs, in jobs: a round takes fewer than ``depth``
+        levels where that costs less by this measure (``sr_jobs`` of csrc/rounds.c); 0: always
+        ``depth``. Only the number of probes depends on it, never a member's result.
     """
 
-    def __init__(self, master: EnsembleMaster, depth: int = DEPTH) -> None:
+    def __init__(self, master: EnsembleMaster, depth: int = DEPTH, round_cost: float = ROUND_COST) -> None:
         self.ms = ms = master
+        self.round_cost = round_cost
         exp = master.exp
         self.H, self.t0, self.tol, self.max_events = exp.step, exp.start, exp.event_tolerance, \
             exp.max_events_per_step
@@ -154,7 +179,7 @@ class SpeculativeLocator:
         ms = self.ms
         for sb, db in zip(S.order, D.order):
             for f in sb.state_fields:
-                setattr(db, f, getattr(sb, f)[idx])
+                _take_rows(getattr(sb, f), idx, db, f)
         if self.per_member:
             members = rows[idx].tolist()
             for j in self.per_member:
@@ -163,8 +188,8 @@ class SpeculativeLocator:
 
     def _load(self, S: _Sub, J: _Sub, jk: np.ndarray, rows: np.ndarray) -> None:
         """Job rows start as their members' snapshot: bus, continuous state, block state."""
-        np.take(S.values, jk, axis=0, out=J.values)
-        np.take(S.x, jk, axis=0, out=J.x)
+        S.values.take(jk, axis=0, out=J.values)
+        S.x.take(jk, axis=0, out=J.x)
         self._rows_into(S, J, jk, rows)
 
     # ------------------------------------------------------------------ location
@@ -210,7 +235,7 @@ class SpeculativeLocator:
         fired8 = np.empty(cap, dtype=np.uint8)
         p_phase, p_lo, p_hi = phase.ctypes.data, lo.ctypes.data, hi.ctypes.data
         job_args = (K, d, tol, tb, p_phase, p_lo, p_hi, jk.ctypes.data, jc.ctypes.data, te.ctypes.data,
-                    ji.ctypes.data)
+                    ji.ctypes.data, self.round_cost)
         walk_args = (K, d, tol, tb, p_phase, p_lo, p_hi, fired8.ctypes.data, ji.ctypes.data,
                      hit_job.ctypes.data, hit_col.ctypes.data, ended.ctypes.data)
         if jobs is not None:

@@ -39,9 +39,10 @@ def _events(result):
     return [(e.time, e.component, e.kind, e.value) for e in result.events]
 
 
-# the grouped locators: speculative with 1 to 4 bisection levels a round (3 is the default),
-# and GroupLocator (one halving a round, the fallback)
-LOCATORS = ["speculative-1", "speculative-2", "speculative-3", "speculative-4", "halving"]
+# the grouped locators: speculative with 1 to 4 bisection levels every round, the default
+# (up to 4 levels a round, fewer where many members are bisected), and GroupLocator (one
+# halving a round, the fallback)
+LOCATORS = ["speculative-1", "speculative-2", "speculative-3", "speculative-4", "speculative-default", "halving"]
 
 
 @pytest.fixture(params=LOCATORS)
@@ -57,9 +58,11 @@ def group_sizes(request, monkeypatch):
     monkeypatch.setattr(cls, "resolve", resolve)
     if request.param == "halving":
         monkeypatch.setattr(ensemble_module, "group_locator", GroupLocator)
+    elif request.param == "speculative-default":
+        monkeypatch.setattr(ensemble_module, "group_locator", SpeculativeLocator)
     else:
         depth = int(request.param.split("-")[1])
-        monkeypatch.setattr(ensemble_module, "group_locator", lambda ms: SpeculativeLocator(ms, depth))
+        monkeypatch.setattr(ensemble_module, "group_locator", lambda ms: SpeculativeLocator(ms, depth, 0.0))
     return sizes
 
 

@@ -22,7 +22,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from cosim.blocks.base import Block, Param, Port, member_t
+from cosim.blocks.base import Block, Param, Port
 from cosim.blocks import vmath
 from cosim.blocks.params import is_sample_hit, param_error
 
@@ -131,11 +131,16 @@ class Trigger(Block):
         if not fire.any():
             return
         idx = np.flatnonzero(fire)
-        self._held[idx] = self.u.u[idx]
+        held = self.u.u[idx]
+        self._held[idx] = held
         self.count[idx] += 1  # type: ignore[index]
         self._started[idx] = True  # type: ignore[index]
-        for m, value in zip(idx.tolist(), self.norm_members(self._held[idx]).tolist()):
-            self.emit_member(m, member_t(t, m), "transmit", value)
+        # what emit_member(m, member_t(t, m), ...) gives, without two calls per event
+        members = idx.tolist()
+        times = [float(t)] * len(members) if np.ndim(t) == 0 else t[idx, 0].tolist()
+        emits, name = self._member_emits, self.name
+        for m, tm, value in zip(members, times, self.norm_members(held).tolist()):
+            emits[m](name, "transmit", tm, value)
 
 
 class ThresholdTrigger(Trigger):

@@ -17,22 +17,69 @@ enum { BISECT = 0, FINAL = 1, COMMIT = 2, RECHECK = 3, DONE = 4 };
  * hi - lo until <= tol); they are spread evenly over the fewest rounds of at most d levels
  * (10 levels, d = 4: 4, 3, 3), so that fewer probes are wasted. Only the count of probes
  * depends on it, never a probe's time or outcome. */
-static int levels(int d, double tol, double lo, double hi)
+static int left(double tol, double lo, double hi)
 {
-    int L = 0, rounds;
+    int L = 0;
     double w = hi - lo;
     while (w > tol && L < 64) { w *= 0.5; L++; }
+    return L;
+}
+
+static int spread(int d, int L)
+{
+    int rounds;
     if (L <= d) return L < 1 ? 1 : L;
     rounds = (L + d - 1) / d;
     return (L + rounds - 1) / rounds;
 }
 
+static int levels(int d, double tol, double lo, double hi)
+{
+    return spread(d, left(tol, lo, hi));
+}
+
+/* Levels per round for this round's members: a round costs about `round_cost` jobs' worth of
+ * fixed work whatever its size, a job one unit. With A members to bisect, the slowest of them
+ * L levels from done, l levels per round take R(l) rounds and J(l) jobs per member (spread as
+ * levels() spreads them); the l <= d with the least R(l) round_cost + J(l) A is taken (ties:
+ * the smaller l). Many members: few levels (a wasted probe costs A jobs); few: many. */
+static int round_levels(int K, int d, double tol, const int8_t *phase, const double *lo, const double *hi,
+                        double round_cost)
+{
+    int j, l, A = 0, L = 0, best = d;
+    double best_cost = -1.0;
+    if (round_cost <= 0.0) return d;
+    for (j = 0; j < K; j++) {
+        if (phase[j] == BISECT || phase[j] == RECHECK) {
+            int n = left(tol, lo[j], hi[j]);
+            A++;
+            if (n > L) L = n;
+        }
+    }
+    if (!A) return d;
+    for (l = 1; l <= d; l++) {
+        int rest = L, rounds = 0;
+        double jobs = 0.0, cost;
+        while (rest > 0) {
+            int n = spread(l, rest);
+            jobs += (double)((1 << n) - 1);
+            rest -= n;
+            rounds++;
+        }
+        cost = rounds * round_cost + jobs * A;
+        if (best_cost < 0.0 || cost < best_cost) { best_cost = cost; best = l; }
+    }
+    return best;
+}
+
 /* The round's jobs, member-major, the grid job last: member jk, column jc, time te; ji[j * P + c]
- * the job of member j's column c, -1 none. Returns the number of jobs. */
+ * the job of member j's column c, -1 none; at most d levels per member (P = 2^d columns), fewer
+ * where round_levels() finds that cheaper (round_cost <= 0: always d). Returns the number of jobs. */
 int sr_jobs(int K, int d, double tol, double tb, const int8_t *phase, const double *lo, const double *hi,
-            int64_t *jk, int64_t *jc, double *te, int64_t *ji)
+            int64_t *jk, int64_t *jc, double *te, int64_t *ji, double round_cost)
 {
     const int P = 1 << d;
+    const int dl = round_levels(K, d, tol, phase, lo, hi, round_cost);
     int j, n, nj = 0;
     double A[MAX_P], B[MAX_P];
     int ok[MAX_P];
@@ -40,7 +87,7 @@ int sr_jobs(int K, int d, double tol, double tb, const int8_t *phase, const doub
         const int8_t ph = phase[j];
         for (n = 0; n < P; n++) ji[(int64_t)j * P + n] = -1;
         if (ph == BISECT || ph == RECHECK) {
-            const int last = (1 << levels(d, tol, lo[j], hi[j])) - 1;  /* nodes of those levels */
+            const int last = (1 << levels(dl, tol, lo[j], hi[j])) - 1;  /* nodes of those levels */
             for (n = 0; n < P; n++) ok[n] = 0;
             A[0] = lo[j];
             B[0] = hi[j];
