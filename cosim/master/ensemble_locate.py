@@ -44,7 +44,7 @@ from typing import TYPE_CHECKING, Any, Callable
 import numpy as np
 
 from cosim.blocks.base import Block, rows_only
-from cosim.master.ensemble_parts import bind_member_axis
+from cosim.master.ensemble_parts import bind_member_axis, same_parameters
 from cosim.master.integrate import integrate
 from cosim.errors import SimulationError
 
@@ -108,6 +108,17 @@ def can_group(master: EnsembleMaster) -> bool:
     return all(op.component in vec for op in master.schedules[0].outputs)
 
 
+def per_member_blocks(master: EnsembleMaster) -> frozenset[int]:
+    """Indices (in ``master.blocks[0]``) of the blocks whose ``member_params`` differ among the
+    members: their member-axis instances hold per-member values (computed once per master)."""
+    got = master.__dict__.get("_per_member_blocks")
+    if got is None:
+        got = frozenset(j for j, b in enumerate(master.blocks[0])
+                        if b.member_params and not same_parameters([blocks[j] for blocks in master.blocks]))
+        master.__dict__["_per_member_blocks"] = got
+    return got
+
+
 class _Sub:
     """The sub-ensemble of K members: one member-axis instance per vectorised block on a (K, size) bus."""
 
@@ -167,10 +178,11 @@ class _Sub:
     def bind(self, master: EnsembleMaster, rows: np.ndarray) -> None:
         """Serve the members ``rows``: parameters, event sinks, state and bus rows moved in."""
         rl = rows.tolist()
+        per_member = per_member_blocks(master)
         for j, b in enumerate(master.blocks[0]):
             sub = self.blocks[b.name]
             vec = master.vectorised[b.name][0]
-            if b.member_params:
+            if j in per_member:  # else the copy of member 0's block has every member's values
                 sub.bind_member_parameters([master.blocks[m][j] for m in rl])
             sub._member_emits = [vec._member_emits[m] for m in rl]
             for f in sub.state_fields:

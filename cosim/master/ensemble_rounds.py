@@ -47,8 +47,7 @@ import numpy as np
 
 from cosim.errors import SimulationError
 from cosim.fmi.member_jobs import MemberJobs
-from cosim.master.ensemble_locate import GroupLocator, _Sub, every_pass, probe_pass
-from cosim.master.ensemble_parts import same_parameters
+from cosim.master.ensemble_locate import GroupLocator, _Sub, every_pass, per_member_blocks, probe_pass
 from cosim.native import CFLAGS as _NATIVE_FLAGS, cached_library
 
 if TYPE_CHECKING:
@@ -61,6 +60,9 @@ DEPTH = 4
 #: ``depth`` where that costs less (many members to bisect: a probe off a member's path is
 #: wasted work); 0: always ``depth`` levels
 ROUND_COST = 40.0
+#: bisection levels probed beside a re-check at most: most re-checks find no further event in
+#: the step (3 in 4 on et-nussbaum-example1), which makes the probes of a bisection after it waste
+RECHECK_LEVELS = 1
 _PAD = 8  # job rows: padded to one of a few sizes (fewer job sub-ensembles to build)
 CFLAGS = (*_NATIVE_FLAGS, "-ffp-contract=off", "-fno-fast-math")  # midpoints as Python computes them
 
@@ -75,7 +77,7 @@ def _library() -> ctypes.CDLL:
         path = cached_library(Path(__file__).with_name("csrc") / "rounds.c", "rounds", "cosim event rounds",
                               CFLAGS)
         lib = ctypes.CDLL(str(path))
-        for name, arg_types in (("sr_jobs", [c_int, c_int, c_double, c_double] + [c_void_p] * 7 + [c_double]),
+        for name, arg_types in (("sr_jobs", [c_int, c_int, c_double, c_double] + [c_void_p] * 7 + [c_double, c_int]),
                                 ("sr_walk", [c_int, c_int, c_double, c_double] + [c_void_p] * 8),
                                 ("sr_move", [c_int] * 4 + [c_void_p] * 6 + [c_int] * 2 + [c_void_p] * 8)):
             fn = getattr(lib, name)
@@ -124,11 +126,16 @@ class SpeculativeLocator:
         What a round costs besides its jobs, in jobs: a round takes fewer than ``depth``
         levels where that costs less by this measure (``sr_jobs`` of csrc/rounds.c); 0: always
         ``depth``. Only the number of probes depends on it, never a member's result.
+    recheck_levels : int
+        Levels of the bisection that follows a re-check probed beside it, at most (0: the
+        re-check's grid job alone).
     """
 
-    def __init__(self, master: EnsembleMaster, depth: int = DEPTH, round_cost: float = ROUND_COST) -> None:
+    def __init__(self, master: EnsembleMaster, depth: int = DEPTH, round_cost: float = ROUND_COST,
+                 recheck_levels: int = RECHECK_LEVELS) -> None:
         self.ms = ms = master
         self.round_cost = round_cost
+        self.recheck_levels = recheck_levels
         exp = master.exp
         self.H, self.t0, self.tol, self.max_events = exp.step, exp.start, exp.event_tolerance, \
             exp.max_events_per_step
@@ -142,8 +149,7 @@ class SpeculativeLocator:
             self.jobs = MemberJobs(ms.stepper, [[f.slave for f in fmus] for fmus in ms.fmus], ms.values,
                                    self.P + 2)
         # vectorised blocks whose member-axis instance holds per-member parameters
-        self.per_member = [j for j, b in enumerate(ms.blocks[0])
-                           if b.member_params and not same_parameters([blocks[j] for blocks in ms.blocks])]
+        self.per_member = sorted(per_member_blocks(ms))
         self._states: dict[int, _Sub] = {}
         self._job_subs: dict[int, _Sub] = {}
         self._commit_subs: dict[int, _Sub] = {}
@@ -235,7 +241,7 @@ class SpeculativeLocator:
         fired8 = np.empty(cap, dtype=np.uint8)
         p_phase, p_lo, p_hi = phase.ctypes.data, lo.ctypes.data, hi.ctypes.data
         job_args = (K, d, tol, tb, p_phase, p_lo, p_hi, jk.ctypes.data, jc.ctypes.data, te.ctypes.data,
-                    ji.ctypes.data, self.round_cost)
+                    ji.ctypes.data, self.round_cost, self.recheck_levels)
         walk_args = (K, d, tol, tb, p_phase, p_lo, p_hi, fired8.ctypes.data, ji.ctypes.data,
                      hit_job.ctypes.data, hit_col.ctypes.data, ended.ctypes.data)
         if jobs is not None:

@@ -39,9 +39,9 @@ def _events(result):
     return [(e.time, e.component, e.kind, e.value) for e in result.events]
 
 
-# the grouped locators: speculative with 1 to 4 bisection levels every round, the default
-# (up to 4 levels a round, fewer where many members are bisected), and GroupLocator (one
-# halving a round, the fallback)
+# the grouped locators: speculative with 1 to 4 bisection levels every round (one fewer beside
+# a re-check), the default (up to 4 levels a round, fewer where many members are bisected, 1
+# beside a re-check), and GroupLocator (one halving a round, the fallback)
 LOCATORS = ["speculative-1", "speculative-2", "speculative-3", "speculative-4", "speculative-default", "halving"]
 
 
@@ -62,7 +62,7 @@ def group_sizes(request, monkeypatch):
         monkeypatch.setattr(ensemble_module, "group_locator", SpeculativeLocator)
     else:
         depth = int(request.param.split("-")[1])
-        monkeypatch.setattr(ensemble_module, "group_locator", lambda ms: SpeculativeLocator(ms, depth, 0.0))
+        monkeypatch.setattr(ensemble_module, "group_locator", lambda ms: SpeculativeLocator(ms, depth, 0.0, depth - 1))
     return sizes
 
 

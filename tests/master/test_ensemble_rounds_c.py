@@ -13,7 +13,7 @@ from cosim.master.ensemble_rounds import BISECT, DONE, RECHECK, _library
 
 
 def _jobs(phase: list[int], lo: list[float], hi: list[float], depth: int, round_cost: float,
-          tol: float = 1e-5, tb: float = 0.01) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+          tol: float = 1e-5, tb: float = 0.01, recheck_levels: int = 1) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(member, column, time) of every job of one round."""
     K, P = len(phase), 1 << depth
     ph = np.array(phase, dtype=np.int8)
@@ -21,7 +21,8 @@ def _jobs(phase: list[int], lo: list[float], hi: list[float], depth: int, round_
     jk, jc, ji = (np.zeros(K * P, dtype=np.int64) for _ in range(3))
     te = np.zeros(K * P)
     nj = _library().sr_jobs(K, depth, tol, tb, ph.ctypes.data, lo_a.ctypes.data, hi_a.ctypes.data,
-                            jk.ctypes.data, jc.ctypes.data, te.ctypes.data, ji.ctypes.data, round_cost)
+                            jk.ctypes.data, jc.ctypes.data, te.ctypes.data, ji.ctypes.data, round_cost,
+                            recheck_levels)
     return jk[:nj], jc[:nj], te[:nj]
 
 
@@ -58,8 +59,16 @@ def test_no_round_cost_takes_every_level():
 
 
 def test_levels_never_exceed_what_the_bracket_needs_and_done_members_have_no_jobs():
-    # member 0: 2 halvings left (4e-5 s); member 1 done; member 2 re-checks: its grid job last
+    # member 0: 2 halvings left (4e-5 s); member 1 done; member 2 re-checks: its grid job last,
+    # beside the first level of the bisection that follows if it fires
     jk, jc, te = _jobs([BISECT, DONE, RECHECK], [0.0, 0.0, 0.005], [4e-5, 0.01, 0.01], 4, 40.0)
     assert sorted(te[jk == 0].tolist()) == sorted(_one_run_probes(0.0, 4e-5, 1e-5, 2))
     assert not (jk == 1).any()
-    assert jc[jk == 2][-1] == 15 and te[jk == 2][-1] == 0.01
+    assert jc[jk == 2].tolist() == [0, 15] and te[jk == 2].tolist() == [0.5 * (0.005 + 0.01), 0.01]
+
+
+@pytest.mark.parametrize("recheck_levels", [0, 1, 2])
+def test_a_recheck_takes_at_most_recheck_levels(recheck_levels):
+    jk, jc, te = _jobs([RECHECK], [0.005], [0.01], 4, 40.0, recheck_levels=recheck_levels)
+    assert jk.size == (1 << recheck_levels) - 1 + 1 and jc[-1] == 15 and te[-1] == 0.01
+    assert sorted(te[:-1].tolist()) == sorted(_one_run_probes(0.005, 0.01, 1e-5, recheck_levels))

@@ -50,7 +50,7 @@ static int round_levels(int K, int d, double tol, const int8_t *phase, const dou
     double best_cost = -1.0;
     if (round_cost <= 0.0) return d;
     for (j = 0; j < K; j++) {
-        if (phase[j] == BISECT || phase[j] == RECHECK) {
+        if (phase[j] == BISECT) {
             int n = left(tol, lo[j], hi[j]);
             A++;
             if (n > L) L = n;
@@ -74,9 +74,10 @@ static int round_levels(int K, int d, double tol, const int8_t *phase, const dou
 
 /* The round's jobs, member-major, the grid job last: member jk, column jc, time te; ji[j * P + c]
  * the job of member j's column c, -1 none; at most d levels per member (P = 2^d columns), fewer
- * where round_levels() finds that cheaper (round_cost <= 0: always d). Returns the number of jobs. */
+ * where round_levels() finds that cheaper (round_cost <= 0: always d), at most recheck_levels
+ * beside a re-check (the bisection that follows it if it fires). Returns the number of jobs. */
 int sr_jobs(int K, int d, double tol, double tb, const int8_t *phase, const double *lo, const double *hi,
-            int64_t *jk, int64_t *jc, double *te, int64_t *ji, double round_cost)
+            int64_t *jk, int64_t *jc, double *te, int64_t *ji, double round_cost, int recheck_levels)
 {
     const int P = 1 << d;
     const int dl = round_levels(K, d, tol, phase, lo, hi, round_cost);
@@ -87,7 +88,9 @@ int sr_jobs(int K, int d, double tol, double tb, const int8_t *phase, const doub
         const int8_t ph = phase[j];
         for (n = 0; n < P; n++) ji[(int64_t)j * P + n] = -1;
         if (ph == BISECT || ph == RECHECK) {
-            const int last = (1 << levels(dl, tol, lo[j], hi[j])) - 1;  /* nodes of those levels */
+            int l = levels(dl, tol, lo[j], hi[j]);
+            if (ph == RECHECK && l > recheck_levels) l = recheck_levels;
+            const int last = (1 << l) - 1;  /* nodes of those levels */
             for (n = 0; n < P; n++) ok[n] = 0;
             A[0] = lo[j];
             B[0] = hi[j];
