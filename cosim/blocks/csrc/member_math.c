@@ -330,12 +330,53 @@ static PyObject *py_nb_integrate(PyObject *self, PyObject *args) {
     Py_RETURN_NONE;
 }
 
+/* ------------------------------------------------------------------ trigger.relative_csch */
+/* The condition of trigger.relative_csch for N members of a scalar signal, as the one-run
+ * condition computes it: |u - held| - (mu0 |held| + mu1 csch(shift + zz / z0)), csch(x) = 0 for
+ * x > 700, else 1 / sinh(x) (math.sinh); zz = z'z of each member (computed by the caller). */
+static void csch_condition(long N, const double *u, long su, const double *held, long sh, const double *zz,
+                           long sz, double mu0, double mu1, double shift, double z0, double *out, long so) {
+    for (long m = 0; m < N; m++) {
+        double x = shift + zz[m * sz] / z0;
+        double c = x > 700.0 ? 0.0 : 1.0 / sinh(x);
+        double h = held[m * sh];
+        out[m * so] = fabs(u[m * su] - h) - (mu0 * fabs(h) + mu1 * c);
+    }
+}
+
+/* csch_condition(u, held, zz, mu0, mu1, shift, z0, out): u, held (N, 1) or (N,) rows, zz (N,), out (N,). */
+static PyObject *py_csch_condition(PyObject *self, PyObject *args) {
+    double mu0, mu1, shift, z0;
+    long su, sh, sz, so;
+    Py_buffer bu, bh, bz, bo;
+    PyObject *ou, *oh, *oz, *oo;
+    const double *u, *held, *zz, *out;
+    if (!PyArg_ParseTuple(args, "OOOddddO", &ou, &oh, &oz, &mu0, &mu1, &shift, &z0, &oo)) return NULL;
+    if (get_rows(oo, &bo, &out, &so, 0, 1) < 0) return NULL;
+    long N = (long)bo.shape[0];
+    if (get_rows(ou, &bu, &u, &su, N, 0) < 0) { PyBuffer_Release(&bo); return NULL; }
+    if (get_rows(oh, &bh, &held, &sh, N, 0) < 0) { PyBuffer_Release(&bo); PyBuffer_Release(&bu); return NULL; }
+    if (get_rows(oz, &bz, &zz, &sz, N, 0) < 0) {
+        PyBuffer_Release(&bo); PyBuffer_Release(&bu); PyBuffer_Release(&bh); return NULL;
+    }
+    if ((bu.ndim == 2 && bu.shape[1] != 1) || (bh.ndim == 2 && bh.shape[1] != 1) || bz.ndim != 1 || bo.ndim != 1) {
+        PyErr_SetString(PyExc_ValueError, "member_math.csch_condition: u, held (N, 1), zz and out (N,)");
+    } else {
+        csch_condition(N, u, su, held, sh, zz, sz, mu0, mu1, shift, z0, (double *)out, so);
+    }
+    PyBuffer_Release(&bo); PyBuffer_Release(&bu); PyBuffer_Release(&bh); PyBuffer_Release(&bz);
+    if (PyErr_Occurred()) return NULL;
+    Py_RETURN_NONE;
+}
+
 static PyMethodDef methods[] = {
     {"apply", py_apply, METH_VARARGS, "apply(code, a, out): libm function `code` of every element"},
     {"power", py_power, METH_VARARGS, "power(a, p, out): a ** p of every element (a >= 0)"},
     {"nb_law", py_nb_law, METH_VARARGS, "nb_law(which, consts, N, xp, s, yd, out): paper-000 law"},
     {"nb_integrate", py_nb_integrate, METH_VARARGS,
      "nb_integrate(consts, N, xp, x, yd, h, substeps, euler): the law's states advanced in place"},
+    {"csch_condition", py_csch_condition, METH_VARARGS,
+     "csch_condition(u, held, zz, mu0, mu1, shift, z0, out): trigger.relative_csch's condition, scalar signal"},
     {NULL, NULL, 0, NULL}};
 
 static struct PyModuleDef module = {PyModuleDef_HEAD_INIT, "_member_math", NULL, -1, methods};

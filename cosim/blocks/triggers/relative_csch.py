@@ -19,6 +19,7 @@ import math
 import numpy as np
 
 from cosim.blocks import vmath
+from cosim.blocks.member_c import library
 from cosim.blocks.base import Port, Param
 from cosim.blocks.registry import register
 from cosim.blocks.params import param_error
@@ -76,6 +77,11 @@ class RelativeCschTrigger(ThresholdTrigger):
         return self.error_norm() - self.threshold()
 
     def condition_members(self, t: float) -> np.ndarray:
+        if self._held.shape[1] == 1:  # a scalar signal (either norm is |.|): one C pass
+            out = np.empty(self._held.shape[0])
+            library().csch_condition(self.u.u, self._held, vmath.rowdot(self.u.z, self.u.z), self._mu0,
+                                     self._mu1, self._shift, self._z0, out)
+            return out
         z0 = vmath.rowdot(self.u.z, self.u.z) / self._z0
         threshold = self._mu0 * self.norm_members(self._held) + self._mu1 * csch_members(self._shift + z0)
         return self.error_norm_members() - threshold
