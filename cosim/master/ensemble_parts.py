@@ -65,6 +65,7 @@ class EnsembleStates:
         self.live: tuple[int, ...] = tuple(range(len(blocks)))
         self.vec: list[tuple[Block, slice]] = []  # vectorised blocks: one call for every row
         self._rest: list[list[tuple[Block, slice]]] = self.members
+        self._fused: Callable[[np.ndarray, np.ndarray, int, str], bool] | None = None
 
     def vectorise(self, vec: dict[str, Block]) -> None:
         """Serve the blocks named in ``vec`` by their member-axis instance (one call per rhs).
@@ -77,6 +78,12 @@ class EnsembleStates:
         for b, sl in self.vec:
             b.x = self.x[:, sl]
         self._rest = [[(b, sl) for b, sl in layout if b.name not in vec] for layout in self.members]
+        # one member-axis block holding every state and integrating its members itself: the
+        # whole advance is one call of it (its arithmetic is integrate()'s with its derivatives)
+        self._fused = None
+        if len(self.vec) == 1 and not any(self._rest) and self.vec[0][1] == slice(0, self.n):
+            self._fused = getattr(self.vec[0][0], "integrate_members", None)
+            self._h = np.zeros((self.x.shape[0], 1))
 
     def initialize(self, m: int) -> None:
         """Take member m's ``initial_state()`` of every block."""
@@ -121,6 +128,10 @@ class EnsembleStates:
 
     def advance(self, t: float, h: float) -> None:
         """Integrate every member from t over h seconds, in place."""
+        if self._fused is not None:
+            self._h[:, 0] = h
+            if self._fused(self.x, self._h, self.substeps, self.scheme):
+                return
         integrate(self.x, self.rhs, t, h, self.substeps, self.scheme)
 
     def advance_member(self, m: int, t: float, h: float) -> None:
