@@ -260,6 +260,10 @@ class EnsembleMaster:
             for m in self.live:
                 self.locators[m] = self._locator(m)
             self._probe_ops = self._vec_probe_ops()
+            # per member: its locator's FMU state handles and each FMU's get_state (the
+            # snapshot at the start of every step), looked up once
+            self._snapshots = [(loc._fmu_states, [(i, f.slave.get_state) for i, f in enumerate(loc.fmus)])
+                               if loc is not None else ([], []) for loc in self.locators]
             if self.group_events and can_group(self):
                 self._group = group_locator(self)
 
@@ -319,12 +323,12 @@ class EnsembleMaster:
         exp = self.exp
         ta = exp.start + k * exp.step
         tb = exp.start + (k + 1) * exp.step
+        snapshots = self._snapshots
         for m in self.live:
+            states, gets = snapshots[m]
             try:
-                loc = self.locators[m]
-                states = loc._fmu_states  # type: ignore[union-attr]
-                for i, f in enumerate(loc.fmus):  # type: ignore[union-attr]
-                    states[i] = f.slave.get_state(states[i])
+                for i, get in gets:
+                    states[i] = get(states[i])
             except Exception as exc:
                 self._fail(m, exc)
         bus, x, n_ev = self.values.copy(), self.cont.x.copy(), [len(e) for e in self.events]

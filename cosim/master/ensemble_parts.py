@@ -166,8 +166,8 @@ def bind_member_axis(block: Block, bus: Bus, values: np.ndarray) -> Callable[[],
         buf = np.zeros((n, src.size))
         connected = np.flatnonzero(src >= 0)
         if connected.size == src.size:
-            def gather(buf=buf, src=src, values=values) -> None:
-                np.take(values, src, axis=1, out=buf)
+            def gather(buf=buf, src=src, take=values.take) -> None:
+                take(src, axis=1, out=buf)
         else:
             sel = src[connected]
 
@@ -250,13 +250,14 @@ class EnsembleProbe:
         self.ops = ops[:last + 1]
         self.vec = [b for b, _ in vectorised.values()]
         self.plain, self.events, self.on_error = plain, events, on_error
+        self.any_plain = any(plain)
 
     def __call__(self, t: float, grid_k: int | None, live: tuple[int, ...]) -> np.ndarray:
         """Which members' indicators fire at t (s); ``grid_k`` as for :meth:`EventLocator.probe`."""
         n = len(self.events)
         fired = np.zeros(n, dtype=bool)
         saved_vec = [b.snapshot() for b in self.vec]
-        saved = {m: [b.snapshot() for b in self.plain[m]] for m in live}
+        saved = {m: [b.snapshot() for b in self.plain[m]] for m in live} if self.any_plain else {}
         n_ev = [len(e) for e in self.events]
         for mult, sampled, per_member, vec in self.ops:
             if grid_k is None:

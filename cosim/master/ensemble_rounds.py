@@ -331,7 +331,7 @@ class SpeculativeLocator:
             jobs = self.jobs
             jobs.buffers(nj)  # type: ignore[union-attr]
             jkn = jk[:nj]
-            np.take(rows, jkn, out=jobs.job_m[:nj])  # type: ignore[union-attr]
+            rows.take(jkn, out=jobs.job_m[:nj])  # type: ignore[union-attr]
             jobs.t[:nj] = t_col[:nj, 0]  # type: ignore[union-attr]
             jobs.h[:nj] = h_col[:nj, 0]  # type: ignore[union-attr]
             jobs.snap[:nj] = snap_cur[jkn]  # type: ignore[union-attr]
@@ -372,8 +372,8 @@ class SpeculativeLocator:
         idx = C.jk  # type: ignore[attr-defined]
         idx[:n] = c
         idx[n:] = c[0]  # padding rows: copies of the first, whose results and events go nowhere
-        np.take(bus_hi, idx, axis=0, out=C.values)
-        np.take(x_hi, idx, axis=0, out=C.x)
+        bus_hi.take(idx, axis=0, out=C.values)
+        x_hi.take(idx, axis=0, out=C.x)
         pad = [_discard] * (n_rows - n)
         cl = c.tolist()
         self._rows_into(S, C, idx, rows)
@@ -381,7 +381,7 @@ class SpeculativeLocator:
             emits = sb._member_emits
             cb._member_emits = [emits[j] for j in cl] + pad
         col = C.t_col
-        np.take(hi, idx, out=col[:, 0])
+        hi.take(idx, out=col[:, 0])
         every_pass(ms, C, rows, col)
         S.values[c] = C.values[:n]
         S.x[c] = C.x[:n]
