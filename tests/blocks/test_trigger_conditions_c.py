@@ -63,3 +63,44 @@ def test_vector_signals_keep_the_numpy_path():
     u, held, z = rng.normal(size=(50, 2)), rng.normal(size=(50, 2)), rng.normal(size=(50, 3))
     b = _members(params, u, held, z)
     np.testing.assert_array_equal(b.condition_members(0.0), _numpy_condition(b))
+
+
+@pytest.mark.parametrize("kind, params", [("trigger.send_on_delta", {"delta": 0.85}),
+                                          ("trigger.send_on_delta", {"delta": 0.3, "norm": "inf"}),
+                                          ("trigger.relative_threshold", {"delta": 0.2, "m": 0.85})])
+def test_threshold_conditions_in_c_equal_numpy_and_one_run_bitwise(kind, params):
+    rng = np.random.default_rng(11)
+    u = rng.normal(scale=2.0, size=(N, 1)) * 10.0 ** rng.uniform(-8, 3, size=(N, 1))
+    held = rng.normal(scale=2.0, size=(N, 1)) * 10.0 ** rng.uniform(-8, 3, size=(N, 1))
+    u[0, 0], held[1, 0], u[2, 0], held[2, 0] = np.nan, np.inf, np.inf, np.inf
+    b = block_class(kind)("trig", **params)
+    b.members = N
+    b.bind({"u": u}, {"y": np.zeros_like(u)})
+    b.start(0.0)
+    b._held = held.copy()
+    with np.errstate(invalid="ignore"):
+        got = b.condition_members(0.0)
+        if kind == "trigger.send_on_delta":
+            want = b.error_norm_members() - b._delta
+        else:
+            want = b.error_norm_members() - (b._delta * b.norm_members(b._held) + b._m)
+    np.testing.assert_array_equal(got, want)
+    single = block_class(kind)("trig", **params)
+    for m in list(range(0, N, 89)) + [0, 1, 2]:
+        uu = u[m].copy()
+        single.bind({"u": uu}, {"y": np.zeros(1)})
+        single.start(0.0)
+        single._held = held[m].copy()
+        with np.errstate(invalid="ignore"):
+            one = single.condition(0.0)
+        assert one == got[m] or (np.isnan(one) and np.isnan(got[m])), m
+
+
+def test_per_member_delta_keeps_the_numpy_path():
+    rng = np.random.default_rng(5)
+    b = block_class("trigger.send_on_delta")("trig", delta=0.5)
+    b.members = 20
+    b.bind({"u": rng.normal(size=(20, 1))}, {"y": np.zeros((20, 1))})
+    b.start(0.0)
+    b._delta = rng.uniform(0.1, 1.0, size=20)
+    np.testing.assert_array_equal(b.condition_members(0.0), b.error_norm_members() - b._delta)

@@ -369,12 +369,50 @@ static PyObject *py_csch_condition(PyObject *self, PyObject *args) {
     Py_RETURN_NONE;
 }
 
+/* ------------------------------------------------------------------ threshold triggers */
+/* The conditions of trigger.send_on_delta (relative 0: |u - held| - a) and
+ * trigger.relative_threshold (relative 1: |u - held| - (a |held| + b)) for N members of a
+ * scalar signal, in the one-run expression order. */
+static void threshold_condition(long N, int relative, const double *u, long su, const double *held, long sh,
+                                double a, double b, double *out, long so) {
+    for (long m = 0; m < N; m++) {
+        double h = held[m * sh];
+        double e = fabs(u[m * su] - h);
+        out[m * so] = relative ? e - (a * fabs(h) + b) : e - a;
+    }
+}
+
+/* threshold_condition(relative, u, held, a, b, out): u, held (N, 1) or (N,) rows, out (N,). */
+static PyObject *py_threshold_condition(PyObject *self, PyObject *args) {
+    int relative;
+    double a, b;
+    long su, sh, so;
+    Py_buffer bu, bh, bo;
+    PyObject *ou, *oh, *oo;
+    const double *u, *held, *out;
+    if (!PyArg_ParseTuple(args, "iOOddO", &relative, &ou, &oh, &a, &b, &oo)) return NULL;
+    if (get_rows(oo, &bo, &out, &so, 0, 1) < 0) return NULL;
+    long N = (long)bo.shape[0];
+    if (get_rows(ou, &bu, &u, &su, N, 0) < 0) { PyBuffer_Release(&bo); return NULL; }
+    if (get_rows(oh, &bh, &held, &sh, N, 0) < 0) { PyBuffer_Release(&bo); PyBuffer_Release(&bu); return NULL; }
+    if ((bu.ndim == 2 && bu.shape[1] != 1) || (bh.ndim == 2 && bh.shape[1] != 1) || bo.ndim != 1) {
+        PyErr_SetString(PyExc_ValueError, "member_math.threshold_condition: u, held (N, 1), out (N,)");
+    } else {
+        threshold_condition(N, relative, u, su, held, sh, a, b, (double *)out, so);
+    }
+    PyBuffer_Release(&bo); PyBuffer_Release(&bu); PyBuffer_Release(&bh);
+    if (PyErr_Occurred()) return NULL;
+    Py_RETURN_NONE;
+}
+
 static PyMethodDef methods[] = {
     {"apply", py_apply, METH_VARARGS, "apply(code, a, out): libm function `code` of every element"},
     {"power", py_power, METH_VARARGS, "power(a, p, out): a ** p of every element (a >= 0)"},
     {"nb_law", py_nb_law, METH_VARARGS, "nb_law(which, consts, N, xp, s, yd, out): paper-000 law"},
     {"nb_integrate", py_nb_integrate, METH_VARARGS,
      "nb_integrate(consts, N, xp, x, yd, h, substeps, euler): the law's states advanced in place"},
+    {"threshold_condition", py_threshold_condition, METH_VARARGS,
+     "threshold_condition(relative, u, held, a, b, out): send_on_delta / relative_threshold, scalar signal"},
     {"csch_condition", py_csch_condition, METH_VARARGS,
      "csch_condition(u, held, zz, mu0, mu1, shift, z0, out): trigger.relative_csch's condition, scalar signal"},
     {NULL, NULL, 0, NULL}};

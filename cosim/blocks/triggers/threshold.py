@@ -9,6 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from cosim.blocks.base import Block, Param
+from cosim.blocks.member_c import library
 from cosim.blocks.params import param_error
 from cosim.blocks.registry import register
 from cosim.blocks.triggers.base import NORM_PARAM, PERIOD_PARAM, SIZE_PARAM, ThresholdTrigger, Trigger
@@ -60,6 +61,10 @@ class SendOnDelta(ThresholdTrigger):
         return self.error_norm() - self._delta
 
     def condition_members(self, t: float) -> np.ndarray:
+        if self._held.shape[1] == 1 and not isinstance(self._delta, np.ndarray):  # scalar signal: one C pass
+            out = np.empty(self._held.shape[0])
+            library().threshold_condition(0, self.u.u, self._held, self._delta, 0.0, out)
+            return out
         return self.error_norm_members() - self._delta
 
 
@@ -88,4 +93,8 @@ class RelativeThreshold(ThresholdTrigger):
         return self.error_norm() - (self._delta * self.norm(self._held) + self._m)
 
     def condition_members(self, t: float) -> np.ndarray:
+        if self._held.shape[1] == 1:  # scalar signal (either norm is |.|): one C pass
+            out = np.empty(self._held.shape[0])
+            library().threshold_condition(1, self.u.u, self._held, self._delta, self._m, out)
+            return out
         return self.error_norm_members() - (self._delta * self.norm_members(self._held) + self._m)
