@@ -39,6 +39,7 @@ the one-run path would not have made it, so the rerun decides.
 from __future__ import annotations
 
 import ctypes
+import functools
 from ctypes import c_double, c_int, c_void_p
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -87,6 +88,7 @@ def _library() -> ctypes.CDLL:
     return _LIB
 
 
+@functools.lru_cache(maxsize=4096)
 def _padded(n: int) -> int:
     """Rows of the job sub-ensemble for n jobs: a few sizes only (each is built once, in about
     a millisecond), multiples of ``_PAD`` up to ``8 * _PAD``, then growing by 1/8: a padding row
