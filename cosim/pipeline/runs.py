@@ -257,7 +257,7 @@ def expand_runs(spec: PipelineSpec, base_dir: Path, overrides: Overrides | None 
             for seed in seeds:
                 # a parameter value cannot break the schema (parameters are free-form), so
                 # only overrides of anything else make the run document be validated again
-                rdoc = copy.deepcopy(vdoc)
+                rdoc = _copy_document(vdoc)
                 revalidate = False
                 for key in [*point, *(o.key for o in overrides)]:
                     revalidate |= not _is_parameter(rdoc, key)
@@ -293,6 +293,20 @@ def expand_runs(spec: PipelineSpec, base_dir: Path, overrides: Overrides | None 
         twins = [f"{r.variant}{r.point}" for r in runs if r.run_id == dup]
         raise ConfigError(f"runs {' and '.join(twins)} resolve to the same configuration", key="variants")
     return runs
+
+
+def _copy_document(value: Any) -> Any:
+    """A copy of a validated run document: new dicts and lists, scalars shared (what
+    ``copy.deepcopy`` gives for such plain data, several times faster; anything else is
+    deep-copied)."""
+    kind = type(value)
+    if kind is dict:
+        return {k: _copy_document(v) for k, v in value.items()}
+    if kind is list:
+        return [_copy_document(v) for v in value]
+    if kind in (str, float, int, bool) or value is None:
+        return value
+    return copy.deepcopy(value)
 
 
 def _section(sweep: SweepSpec | None, key: str) -> tuple[str, ...]:

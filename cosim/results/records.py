@@ -91,7 +91,9 @@ class RunRecord:
         return {c: getattr(self, c) for c in RUN_COLUMNS}
 
     def to_json(self) -> dict[str, Any]:
-        return dataclasses.asdict(self)
+        """The fields as a mapping (all are scalars: what ``dataclasses.asdict`` gives,
+        without its recursive copy of each value)."""
+        return {name: getattr(self, name) for name in _RECORD_FIELDS}
 
     @classmethod
     def from_json(cls, doc: dict[str, Any]) -> "RunRecord":
@@ -106,7 +108,8 @@ class RunRecord:
         return cls(**values)
 
 
-RUN_COLUMNS = [f.name for f in dataclasses.fields(RunRecord) if f.name != "traceback"]
+_RECORD_FIELDS = tuple(f.name for f in dataclasses.fields(RunRecord))
+RUN_COLUMNS = [name for name in _RECORD_FIELDS if name != "traceback"]
 
 
 @dataclass(frozen=True)
