@@ -18,7 +18,7 @@ import pandas as pd
 import psutil
 import pytest
 
-from .helpers import REPO, cli_env, cosim_cli, write_pipeline
+from .helpers import REPO, alive, cli_env, cosim_cli, wait_for, write_pipeline
 
 HANG = """
 name: hang
@@ -54,19 +54,6 @@ def _start(*args: str) -> subprocess.Popen:
 
 def _tree(proc: subprocess.Popen) -> list[psutil.Process]:
     return [psutil.Process(proc.pid)] + psutil.Process(proc.pid).children(recursive=True)
-
-
-def _wait_for(predicate, timeout: float) -> bool:
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        if predicate():
-            return True
-        time.sleep(0.05)
-    return False
-
-
-def _alive(procs: list[psutil.Process]) -> list[psutil.Process]:
-    return [p for p in procs if p.is_running() and p.status() != psutil.STATUS_ZOMBIE]
 
 
 def test_hung_run_times_out_alone(hanger_fmu, tmp_path):
@@ -120,12 +107,12 @@ def test_signal_ends_the_whole_tree_and_the_rerun_completes(hanger_fmu, tmp_path
     parts = tmp_path / "out" / "hang" / ".runs"
     try:
         # both workers stuck in the hung FMU: the fine runs are done, the CPU is spinning
-        assert _wait_for(lambda: len(list(parts.glob("*/run.json"))) >= 1, 60), proc.communicate()
+        assert wait_for(lambda: len(list(parts.glob("*/run.json"))) >= 1, 60), proc.communicate()
         time.sleep(1.0)
         tree = _tree(proc)
         assert len(tree) >= 3  # cosim, the fork server, its workers
         proc.send_signal(sig)
-        assert _wait_for(lambda: not _alive(tree), 2.0), [p.cmdline() for p in _alive(tree)]
+        assert wait_for(lambda: not alive(tree), 2.0), [p.cmdline() for p in alive(tree)]
         _, err = proc.communicate(timeout=5)
     finally:
         if proc.poll() is None:
@@ -154,7 +141,7 @@ def test_sigint_ends_a_serial_run_stuck_in_an_fmu(hanger_fmu, tmp_path):
         # quiet; on a loaded one its share of it, so the bound is CPU seconds, not a percentage)
         me = psutil.Process(proc.pid)
         # the run has begun once the FMU's library is loaded (before that cosim is still starting)
-        assert _wait_for(lambda: any("Hanger" in m.path for m in me.memory_maps()), 120)
+        assert wait_for(lambda: any("Hanger" in m.path for m in me.memory_maps()), 120)
         time.sleep(1.0)
         before = sum(me.cpu_times()[:2])
         time.sleep(4.0)
@@ -162,7 +149,7 @@ def test_sigint_ends_a_serial_run_stuck_in_an_fmu(hanger_fmu, tmp_path):
         proc.send_signal(signal.SIGINT)
         # ~0.8 s on this 2-core machine while another test suite runs; 5 s leaves room for a
         # heavily loaded one (the SIGTERM tree test above keeps the 2 s bound)
-        assert _wait_for(lambda: proc.poll() is not None, 5.0)
+        assert wait_for(lambda: proc.poll() is not None, 5.0)
         _, err = proc.communicate(timeout=5)
     finally:
         if proc.poll() is None:
@@ -215,12 +202,12 @@ def test_sigterm_ends_reproduce_and_its_whole_tree(hanger_fmu, tmp_path):
     proc = _start("reproduce", "--pipelines", str(folder), "--out", str(tmp_path / "reports"), "--workers", "2")
     parts = tmp_path / "reports" / "hang" / ".runs"
     try:
-        assert _wait_for(lambda: len(list(parts.glob("*/run.json"))) >= 1, 60), proc.communicate()
+        assert wait_for(lambda: len(list(parts.glob("*/run.json"))) >= 1, 60), proc.communicate()
         time.sleep(1.0)
         tree = _tree(proc)
         assert len(tree) >= 3  # cosim, the fork server, its workers
         proc.send_signal(signal.SIGTERM)
-        assert _wait_for(lambda: not _alive(tree), 2.0), [p.cmdline() for p in _alive(tree)]
+        assert wait_for(lambda: not alive(tree), 2.0), [p.cmdline() for p in alive(tree)]
         _, err = proc.communicate(timeout=5)
     finally:
         if proc.poll() is None:

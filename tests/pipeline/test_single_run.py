@@ -19,7 +19,7 @@ from pathlib import Path
 import pandas as pd
 import psutil
 
-from .helpers import REPO, cli_env, cosim_cli, write_pipeline
+from .helpers import REPO, alive, cli_env, cosim_cli, wait_for, write_pipeline
 
 ONE = """
 name: one
@@ -38,26 +38,6 @@ experiment: {{start: 0.0, stop: 0.5, step: 1e-3, record: [plant.x]}}
 def _start(*args: str) -> subprocess.Popen:
     return subprocess.Popen([sys.executable, "-m", "cosim.cli.main", *args], stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True, env=cli_env(), cwd=REPO)
-
-
-def _alive(procs: list[psutil.Process]) -> list[psutil.Process]:
-    out = []
-    for p in procs:
-        try:
-            if p.is_running() and p.status() != psutil.STATUS_ZOMBIE:
-                out.append(p)
-        except psutil.NoSuchProcess:
-            pass
-    return out
-
-
-def _wait_for(predicate, timeout: float) -> bool:
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        if predicate():
-            return True
-        time.sleep(0.05)
-    return False
 
 
 def _in_fmu(p: psutil.Process) -> bool:
@@ -101,7 +81,7 @@ def test_one_run_forks_one_worker_and_its_limit_kills_it(hanger_fmu, tmp_path):
     [f] = info["failures"]
     m = re.fullmatch(r"timed out after 4 s in FMU 'plant' fmi2DoStep at t = ([0-9.]+) s", f["error"])
     assert m and abs(float(m.group(1)) - 0.299) < 1.5e-3, f["error"]
-    assert not _alive(kids)  # killed at its limit, not abandoned
+    assert not alive(kids)  # killed at its limit, not abandoned
     runs = pd.read_parquet(tmp_path / "out" / "one" / "runs.parquet")
     assert list(runs["status"]) == ["failed"]
 
@@ -113,7 +93,7 @@ def test_sigterm_ends_a_one_run_pipeline_and_the_rerun_completes(hanger_fmu, tmp
     try:
         tree = [psutil.Process(proc.pid)] + _spinning_child(proc)
         proc.send_signal(signal.SIGTERM)
-        assert _wait_for(lambda: not _alive(tree), 2.0), [p.cmdline() for p in _alive(tree)]
+        assert wait_for(lambda: not alive(tree), 2.0), [p.cmdline() for p in alive(tree)]
         _, err = proc.communicate(timeout=5)
     finally:
         if proc.poll() is None:
