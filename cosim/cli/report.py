@@ -44,14 +44,20 @@ def report(directory: Path, as_json: bool) -> None:
               default=Path("pipelines"), show_default=True, help="Folder of shipped pipeline files.")
 @execution_options
 @click.option("--only", multiple=True, metavar="NAME", help="Only this pipeline (file stem or name; repeatable).")
+@click.option("--jobs", type=click.IntRange(min=1), default=None, metavar="N",
+              help="Pipelines run at a time, each in a process of its own with the workers it would have "
+                   "alone, the longest first (by their reports in OUT); the results are the same. 1: one after "
+                   "another [default: 2 with --executor local, one per core with serial, 1 with dask].")
 @force_option
 @click.option("--json", "as_json", is_flag=True, help="Print the index as JSON.")
 @click.pass_context
 def reproduce(ctx: click.Context, out: Path, folder: Path, executor: str, workers: int | None,
-              scheduler: str | None, scheduler_timeout: float, only: tuple[str, ...], force: bool, as_json: bool) -> None:
+              scheduler: str | None, scheduler_timeout: float, only: tuple[str, ...], jobs: int | None, force: bool,
+              as_json: bool) -> None:
     """Run every shipped pipeline, write each report and OUT/README.md indexing them.
 
-    Exit code 3 if any run failed (or a pipeline could not run), 0 otherwise.
+    Exit code 3 if any run failed (or a pipeline could not run), 0 otherwise. The results,
+    reports and index are the same whatever --jobs.
     """
     from cosim.errors import ConfigError
     from cosim.pipeline.executors import make_executor
@@ -61,6 +67,7 @@ def reproduce(ctx: click.Context, out: Path, folder: Path, executor: str, worker
     if not files:
         raise ConfigError(f"no pipeline files in {folder}" + (f" matching {', '.join(only)}" if only else ""))
     runner = make_executor(executor, workers, scheduler, scheduler_timeout=scheduler_timeout)
+    jobs = _jobs(jobs, executor)
     options: dict[str, Any] = {"verbose": bool(ctx.obj and ctx.obj.get("verbose"))}
 
     def done(path: Path, entry: dict[str, Any]) -> None:
@@ -76,7 +83,8 @@ def reproduce(ctx: click.Context, out: Path, folder: Path, executor: str, worker
 
     signal.signal(signal.SIGTERM, _on_sigterm)  # SIGTERM unwinds like Ctrl-C: the worker tree ends
     try:
-        result = run_all(files, out, executor=runner, force=force, on_pipeline=done, run_options=options)
+        result = run_all(files, out, executor=runner, force=force, on_pipeline=done, run_options=options,
+                         jobs=jobs)
     except KeyboardInterrupt as exc:
         what = "terminated (SIGTERM)" if isinstance(exc, Terminated) else "interrupted"
         click.echo(f"{what}: finished runs are stored; rerun the same command to complete the rest", err=True)
@@ -86,3 +94,21 @@ def reproduce(ctx: click.Context, out: Path, folder: Path, executor: str, worker
     else:
         click.echo(str(result.index))
     sys.exit(result.exit_code)
+
+
+def _jobs(jobs: int | None, executor: str) -> int:
+    """Pipelines at a time: ``--jobs``, else 2 with the local executor (each pipeline has a
+    worker per core: two keep the cores busy while one sets up, ends or renders), one per
+    core with serial (a pipeline uses one core), 1 with dask (the cluster spreads the runs)."""
+    import os
+
+    from cosim.errors import ConfigError
+
+    if executor == "dask":
+        if jobs not in (None, 1):
+            raise ConfigError("--jobs applies to --executor local and serial; with dask, the cluster "
+                              "runs one pipeline's runs at a time")
+        return 1
+    if jobs is not None:
+        return jobs
+    return 2 if executor == "local" else max(1, os.cpu_count() or 1)

@@ -3,7 +3,14 @@
 from __future__ import annotations
 
 import os
+import pickle
+import re
+import signal
+import sys
+import time
+import traceback
 from dataclasses import dataclass, field
+from multiprocessing.connection import Connection, wait
 from pathlib import Path
 from typing import Any, Callable
 
@@ -129,33 +136,296 @@ def write_index(out: str | Path, entries: list[dict[str, Any]]) -> Path:
 
 def reproduce(pipelines: list[Path], out: str | Path = "reports", executor: Any = None, force: bool = False,
               on_pipeline: Callable[[Path, dict[str, Any]], None] | None = None,
-              run_options: dict[str, Any] | None = None) -> Reproduction:
+              run_options: dict[str, Any] | None = None, jobs: int = 1) -> Reproduction:
     """Run each pipeline into ``out/<name>/``, render its report, then write ``out/README.md``.
 
     Parameters
     ----------
     pipelines : pipeline files (see :func:`shipped_pipelines`)
     executor : passed to :func:`cosim.pipeline.run_pipeline` (serial when None)
-    on_pipeline : called with (file, index entry) after each pipeline
-    run_options : further keyword arguments of ``run_pipeline`` (``on_result``, ``on_start``)
+    on_pipeline : called with (file, index entry) after each pipeline, in this process, in
+        the order in which the pipelines finish
+    run_options : further keyword arguments of ``run_pipeline`` (``on_result``, ``on_start``;
+        with ``jobs`` > 1 they are called in the pipeline's own process)
+    jobs : pipelines run at a time, each in a process of its own forked from this one (Linux;
+        elsewhere, and for 1, one after another in this process). Each pipeline runs with
+        ``executor`` as it would alone (its own workers), so the results are the same.
 
     A pipeline that cannot run (configuration error) is listed with its error; the
-    others still run.
+    others still run. The index lists the pipelines in the order given, whatever order
+    they finish in. ``KeyboardInterrupt`` (SIGINT; SIGTERM where the caller maps it to
+    one) stops every pipeline: their finished runs stay stored, no process is left, the
+    exception propagates and no index is written.
     """
     out = Path(out)
     result = Reproduction(out / "README.md")
-    for path in pipelines:
-        report, failed, error = None, 0, ""
-        try:
-            summary = run_pipeline(path, out, force=force, executor=executor, **(run_options or {}))
-            failed = len(summary.failed)
-            report = render_report(summary.out_dir)
-        except CosimError as exc:
-            error = str(exc).splitlines()[0]
-        entry = _entry(path, out, report, failed, error)
-        entry["claims"] = report.scorecard if report else []
-        result.entries.append(entry)
-        if on_pipeline is not None:
-            on_pipeline(path, entry)
+    if jobs > 1 and len(pipelines) > 1 and sys.platform.startswith("linux"):
+        result.entries = _concurrently(pipelines, out, executor, force, on_pipeline, run_options or {}, jobs)
+    else:
+        for path in pipelines:
+            entry = reproduce_one(path, out, executor, force, run_options or {})
+            result.entries.append(entry)
+            if on_pipeline is not None:
+                on_pipeline(path, entry)
     write_index(out, result.entries)
     return result
+
+
+def reproduce_one(path: Path, out: Path, executor: Any, force: bool, run_options: dict[str, Any]) -> dict[str, Any]:
+    """Run one pipeline and render its report: its index entry (with its ``claims``)."""
+    report, failed, error = None, 0, ""
+    try:
+        summary = run_pipeline(path, out, force=force, executor=executor, **run_options)
+        failed = len(summary.failed)
+        report = render_report(summary.out_dir)
+    except CosimError as exc:
+        error = str(exc).splitlines()[0]
+    entry = _entry(path, out, report, failed, error)
+    entry["claims"] = report.scorecard if report else []
+    return entry
+
+
+#: the line of a report that gives its runs' wall time (:func:`cosim.report.tables.run_summary`)
+_WALL_LINE = re.compile(r"^- \*\*Wall time:\*\* ([0-9.eE+]+) s over all runs", re.MULTILINE)
+
+
+def start_order(pipelines: list[Path], out: str | Path) -> list[int]:
+    """The order in which :func:`reproduce` starts the pipelines when it runs several at a
+    time (indices into ``pipelines``): the longest first, so that the last to finish are
+    short ones and no long one runs alone at the end.
+
+    A pipeline's length is the wall time of its runs that its previous report in ``out``
+    gives (``out/<name>/report.md``: the committed reports for ``cosim reproduce --out
+    reports``). Pipelines without a report come first, in the order given (and all
+    of them, in that order, when there is none).
+    """
+    costs = [_previous_wall(path, Path(out)) for path in pipelines]
+    return sorted(range(len(pipelines)), key=lambda i: (costs[i] is not None, -(costs[i] or 0.0), i))
+
+
+def _previous_wall(path: Path, out: Path) -> float | None:
+    """Seconds of run wall time in the pipeline's previous report in ``out``; None: no report."""
+    try:
+        doc = YAML(typ="safe").load(path.read_text())
+        name = str(doc["name"]) if isinstance(doc, dict) and "name" in doc else path.stem
+        found = _WALL_LINE.search((out / name / "report.md").read_text(encoding="utf-8"))
+        return float(found.group(1)) if found else None
+    except Exception:  # noqa: BLE001 - no usable report: the order given
+        return None
+
+
+#: seconds a pipeline's process has, once asked to stop, to end its workers and consolidate
+#: its finished runs before its whole process group is killed (the tree ends within ~2 s)
+STOP_GRACE_S = 1.5
+
+
+class _Pipeline:
+    """A pipeline running in a forked process of its own (its own process group), and the
+    pipe on which that process sends back its index entry."""
+
+    def __init__(self, ctx: Any, path: Path, out: Path, executor: Any, force: bool,
+                 run_options: dict[str, Any]) -> None:
+        self.path = path
+        reader, writer = ctx.Pipe(duplex=False)
+        sys.stdout.flush()  # a forked child inherits unflushed output and would write it again
+        sys.stderr.flush()
+        self.process = ctx.Process(target=_pipeline_main, args=(writer, path, out, executor, force, run_options),
+                                   name=f"cosim-reproduce-{path.stem}")
+        self.process.start()
+        writer.close()
+        self.conn: Connection = reader
+        try:  # also here, so that a stop sent at once reaches the group (the child sets it too)
+            os.setpgid(self.process.pid, self.process.pid)
+        except OSError:  # it has already set it, or already exited
+            pass
+
+    def result(self) -> tuple[str, Any]:
+        """What the process sent: ``("entry", dict)``, ``("raise", exception)`` or
+        ``("died", message)`` when it ended without sending (e.g. killed by a signal)."""
+        try:
+            message = pickle.loads(self.conn.recv_bytes())
+        except (EOFError, OSError):
+            message = None
+        self.process.join()
+        self.conn.close()
+        if message is None:
+            return "died", f"the process running it {_death(self.process.exitcode)}"
+        return message
+
+    def signal_group(self, signum: int) -> None:
+        """Send ``signum`` to the pipeline's process group (its process, and what it started
+        and did not move to a group of its own)."""
+        try:
+            os.killpg(self.process.pid, signum)
+        except (ProcessLookupError, PermissionError):
+            pass
+
+
+def _death(code: int | None) -> str:
+    if code is not None and code < 0:
+        try:
+            return f"was killed by signal {-code} ({signal.Signals(-code).name})"
+        except ValueError:
+            return f"was killed by signal {-code}"
+    return f"exited with code {code} without a result"
+
+
+def _concurrently(pipelines: list[Path], out: Path, executor: Any, force: bool,
+                  on_pipeline: Callable[[Path, dict[str, Any]], None] | None, run_options: dict[str, Any],
+                  jobs: int) -> list[dict[str, Any]]:
+    """:func:`reproduce` with up to ``jobs`` pipelines at a time, each in a forked process."""
+    import multiprocessing as mp
+    from collections import deque
+
+    ctx = mp.get_context("fork")
+    _warm_parent(executor)
+    entries: list[dict[str, Any] | None] = [None] * len(pipelines)
+    queue = deque(start_order(pipelines, out))
+    running: dict[int, _Pipeline] = {}
+    try:
+        while queue or running:
+            while queue and len(running) < jobs:
+                i = queue.popleft()
+                running[i] = _Pipeline(ctx, pipelines[i], out, executor, force, run_options)
+            ready = set(wait([p.conn for p in running.values()] + [p.process.sentinel for p in running.values()]))
+            for i, p in list(running.items()):
+                if p.conn not in ready and p.process.sentinel not in ready:
+                    continue
+                kind, value = p.result()
+                del running[i]
+                p.signal_group(signal.SIGKILL)  # nothing it started outlives it
+                if kind == "raise":  # a bug, not a configuration error: raised here, as one at a time would
+                    raise value
+                entry = value if kind == "entry" else _entry(p.path, out, None, 0, value) | {"claims": []}
+                entries[i] = entry
+                if on_pipeline is not None:
+                    on_pipeline(p.path, entry)
+    except BaseException:
+        _stop(list(running.values()))
+        raise
+    return [e for e in entries if e is not None]
+
+
+def _stop(running: list[_Pipeline]) -> None:
+    """Ask every running pipeline to stop (SIGTERM: it ends its workers and consolidates its
+    finished runs), give them :data:`STOP_GRACE_S`, then kill what is left of each group and
+    the fork server. A second Ctrl-C or SIGTERM meanwhile is ignored (the stop goes on)."""
+    handlers = {s: signal.signal(s, signal.SIG_IGN) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        for p in running:
+            try:
+                os.kill(p.process.pid, signal.SIGTERM)
+            except ProcessLookupError:
+                pass
+        end = time.monotonic() + STOP_GRACE_S
+        for p in running:
+            p.process.join(max(0.0, end - time.monotonic()))
+        for p in running:
+            p.signal_group(signal.SIGKILL)
+            p.process.join()
+            p.conn.close()
+        _stop_fork_server()
+    finally:
+        for s, h in handlers.items():
+            signal.signal(s, h)
+
+
+def _warm_parent(executor: Any) -> None:
+    """Before the first pipeline's process is forked: start the executor's fork server (the
+    local executor's, for pipelines of more than one run) so that the workers of every
+    pipeline fork from that one server, and import here what every pipeline's process needs
+    to check, run and encode (inherited, not imported again by each).
+
+    The server preloads what the built-in blocks import when they are built (their
+    ``preload_modules``, e.g. python-control), for any pipeline that comes."""
+    from cosim.blocks import all_blocks
+    from cosim.pipeline.executors.worker import RUN_MODULES, import_ahead
+
+    warm_up = getattr(executor, "warm_up", None)
+    if warm_up is not None:
+        import inspect
+
+        extra = tuple(dict.fromkeys(m for b in all_blocks() for m in getattr(b.cls, "preload_modules", ())))
+        try:
+            takes = "preload" in inspect.signature(warm_up).parameters
+        except (TypeError, ValueError):
+            takes = False
+        # n_runs None: runs to come; the server imports on the other core while this process imports
+        warm_up(None, preload=extra) if takes else warm_up(None)
+    import_ahead(("cosim.pipeline.executors.preload", *RUN_MODULES))
+
+
+def _share_fork_server() -> None:
+    """In a pipeline's process: use the fork server the parent started (its address and
+    "alive" pipe are inherited) instead of starting one more. ``ensure_running()`` would
+    ``waitpid`` a process that is not this one's child; the server checks itself instead
+    (it ends when the parent does)."""
+    from multiprocessing import forkserver, resource_tracker
+
+    server = forkserver._forkserver  # type: ignore[attr-defined]
+    if getattr(server, "_forkserver_pid", None) is None:
+        return
+
+    def ensure_running() -> None:
+        resource_tracker.ensure_running()
+
+    server.ensure_running = ensure_running  # connect_to_new_process() calls self.ensure_running()
+    forkserver.ensure_running = ensure_running  # the local executor's warm_up() calls this one
+
+
+def _stop_fork_server() -> None:
+    """End the fork server and the resource tracker this process started (started again on
+    demand), as an interrupted local executor does."""
+    from multiprocessing import forkserver, resource_tracker
+
+    for helper, attr in ((forkserver._forkserver, "_forkserver_pid"),  # type: ignore[attr-defined]
+                         (resource_tracker._resource_tracker, "_pid")):  # type: ignore[attr-defined]
+        pid = getattr(helper, attr, None)
+        if not pid:
+            continue
+        try:
+            os.kill(pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+        try:
+            helper._stop()
+        except (OSError, AttributeError, ChildProcessError):
+            pass
+
+
+def _interrupt(signum: int, frame: Any) -> None:
+    raise KeyboardInterrupt()
+
+
+def _pipeline_main(conn: Connection, path: Path, out: Path, executor: Any, force: bool,
+                   run_options: dict[str, Any]) -> None:
+    """A pipeline's process: run it, render its report, send back its index entry.
+
+    SIGTERM (from the parent) stops it like Ctrl-C: the executor ends its workers, the
+    finished runs are consolidated, nothing is sent.
+    """
+    try:
+        os.setpgid(0, 0)  # its tree can be killed at once (the terminal's Ctrl-C reaches the parent only)
+    except OSError:
+        pass
+    from cosim.pipeline.executors.watchdog import die_with_parent
+
+    die_with_parent()
+    signal.signal(signal.SIGTERM, _interrupt)
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    _share_fork_server()
+    try:
+        message: tuple[str, Any] = ("entry", reproduce_one(path, out, executor, force, run_options))
+    except KeyboardInterrupt:
+        return
+    except BaseException as exc:  # noqa: BLE001 - raised again in the parent
+        exc.add_note(f"in the process running {path}:\n{traceback.format_exc().rstrip()}")
+        message = ("raise", exc)
+    try:
+        data = pickle.dumps(message, protocol=pickle.HIGHEST_PROTOCOL)
+    except Exception:  # noqa: BLE001 - e.g. an exception pickle cannot take
+        data = pickle.dumps(("raise", RuntimeError(f"{path}: {message[1]!r}")))
+    try:
+        conn.send_bytes(data)
+    except OSError:  # the parent is gone
+        pass
