@@ -310,7 +310,10 @@ def _stop(running: list[_Pipeline]) -> None:
     """Ask every running pipeline to stop (SIGTERM: it ends its workers and consolidates its
     finished runs), give them :data:`STOP_GRACE_S`, then kill what is left of each group and
     the fork server. A second Ctrl-C or SIGTERM meanwhile is ignored (the stop goes on)."""
-    handlers = {s: signal.signal(s, signal.SIG_IGN) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        handlers = {s: signal.signal(s, signal.SIG_IGN) for s in (signal.SIGINT, signal.SIGTERM)}
+    except ValueError:  # not the main thread: signals reach that one
+        handlers = {}
     try:
         for p in running:
             try:

@@ -132,9 +132,13 @@ def _wait_for(predicate, timeout: float) -> bool:
     return predicate()
 
 
-def test_sigterm_ends_concurrent_reproduce_and_every_pipelines_tree(hanger_fmu: Path, tmp_path: Path) -> None:
-    """Two pipelines at a time, each with hung runs: SIGTERM to cosim ends every process it
-    started within 2 s (exit 143, one line), and the runs that finished stay stored."""
+@pytest.mark.parametrize(("signum", "code", "line"), [(signal.SIGTERM, 143, "terminated (SIGTERM)"),
+                                                     (signal.SIGINT, 130, "interrupted")])
+def test_signal_ends_concurrent_reproduce_and_every_pipelines_tree(hanger_fmu: Path, tmp_path: Path, signum: int,
+                                                                   code: int, line: str) -> None:
+    """Two pipelines at a time, each with hung runs: SIGTERM or SIGINT to cosim (alone: the
+    pipelines' processes have groups of their own) ends every process it started within
+    2 s, with one line, and the runs that finished stay stored."""
     folder = tmp_path / "pipelines"
     folder.mkdir()
     for name in ("hang-a", "hang-b"):
@@ -151,15 +155,15 @@ def test_sigterm_ends_concurrent_reproduce_and_every_pipelines_tree(hanger_fmu: 
         tree = [me] + me.children(recursive=True)
         # cosim, two pipelines' processes, the fork server they share, their workers
         assert len(tree) >= 6, [p.cmdline() for p in tree]
-        proc.send_signal(signal.SIGTERM)
+        proc.send_signal(signum)
         assert _wait_for(lambda: not _alive(tree), 2.0), [p.cmdline() for p in _alive(tree)]
         _, err = proc.communicate(timeout=5)
     finally:
         if proc.poll() is None:
             proc.kill()
-    assert proc.returncode == 143
+    assert proc.returncode == code
     lines = [ln for ln in err.splitlines() if ln.strip()]
-    assert len(lines) == 1 and lines[0].startswith("terminated (SIGTERM)"), err
+    assert len(lines) == 1 and lines[0].startswith(line), err
     for name in ("hang-a", "hang-b"):  # the finished runs were consolidated before the end
         runs = pd.read_parquet(out / name / "runs.parquet")
         assert (runs["status"] == "ok").sum() >= 1, runs
