@@ -327,7 +327,9 @@ def _stop(running: list[_Pipeline]) -> None:
             p.signal_group(signal.SIGKILL)
             p.process.join()
             p.conn.close()
-        _stop_fork_server()
+        from cosim.pipeline.executors.local import stop_forkserver
+
+        stop_forkserver()  # as an interrupted local executor does
     finally:
         for s, h in handlers.items():
             signal.signal(s, h)
@@ -374,26 +376,6 @@ def _share_fork_server() -> None:
 
     server.ensure_running = ensure_running  # connect_to_new_process() calls self.ensure_running()
     forkserver.ensure_running = ensure_running  # the local executor's warm_up() calls this one
-
-
-def _stop_fork_server() -> None:
-    """End the fork server and the resource tracker this process started (started again on
-    demand), as an interrupted local executor does."""
-    from multiprocessing import forkserver, resource_tracker
-
-    for helper, attr in ((forkserver._forkserver, "_forkserver_pid"),  # type: ignore[attr-defined]
-                         (resource_tracker._resource_tracker, "_pid")):  # type: ignore[attr-defined]
-        pid = getattr(helper, attr, None)
-        if not pid:
-            continue
-        try:
-            os.kill(pid, signal.SIGKILL)
-        except ProcessLookupError:
-            pass
-        try:
-            helper._stop()
-        except (OSError, AttributeError, ChildProcessError):
-            pass
 
 
 def _interrupt(signum: int, frame: Any) -> None:

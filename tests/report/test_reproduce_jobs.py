@@ -14,7 +14,7 @@ import psutil
 import pytest
 
 from tests.pipeline.conftest import build_test_fmu
-from tests.pipeline.helpers import cli_env, cosim_cli
+from tests.pipeline.helpers import alive, cli_env, cosim_cli, wait_for
 
 from .conftest import HERE, REPO
 
@@ -112,26 +112,6 @@ def hanger_fmu(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return build_test_fmu(tmp_path_factory, "Hanger")
 
 
-def _alive(procs: list[psutil.Process]) -> list[psutil.Process]:
-    out = []
-    for p in procs:
-        try:
-            if p.is_running() and p.status() != psutil.STATUS_ZOMBIE:
-                out.append(p)
-        except psutil.NoSuchProcess:
-            pass
-    return out
-
-
-def _wait_for(predicate, timeout: float) -> bool:
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        if predicate():
-            return True
-        time.sleep(0.05)
-    return predicate()
-
-
 @pytest.mark.parametrize(("signum", "code", "line"), [(signal.SIGTERM, 143, "terminated (SIGTERM)"),
                                                      (signal.SIGINT, 130, "interrupted")])
 def test_signal_ends_concurrent_reproduce_and_every_pipelines_tree(hanger_fmu: Path, tmp_path: Path, signum: int,
@@ -149,14 +129,14 @@ def test_signal_ends_concurrent_reproduce_and_every_pipelines_tree(hanger_fmu: P
                             stderr=subprocess.PIPE, text=True, env=cli_env(), cwd=REPO)
     try:
         done = lambda name: len(list((out / name / ".runs").glob("*/run.json")))  # noqa: E731
-        assert _wait_for(lambda: done("hang-a") >= 1 and done("hang-b") >= 1, 120), proc.communicate()
+        assert wait_for(lambda: done("hang-a") >= 1 and done("hang-b") >= 1, 120), proc.communicate()
         time.sleep(1.0)
         me = psutil.Process(proc.pid)
         tree = [me] + me.children(recursive=True)
         # cosim, two pipelines' processes, the fork server they share, their workers
         assert len(tree) >= 6, [p.cmdline() for p in tree]
         proc.send_signal(signum)
-        assert _wait_for(lambda: not _alive(tree), 2.0), [p.cmdline() for p in _alive(tree)]
+        assert wait_for(lambda: not alive(tree), 2.0), [p.cmdline() for p in alive(tree)]
         _, err = proc.communicate(timeout=5)
     finally:
         if proc.poll() is None:

@@ -238,7 +238,7 @@ class LocalExecutor:
             for w in pool:
                 w.kill(now=True)
             if isinstance(exc, KeyboardInterrupt):  # Ctrl-C / SIGTERM: end the whole tree now
-                _stop_forkserver()
+                stop_forkserver()
             raise
         if keep and len(pool) == 1 and isinstance(pool[0], _Worker) and pool[0].process.is_alive():
             # it has pyarrow loaded: it encodes the consolidated tables, so that this process
@@ -274,7 +274,7 @@ class LocalExecutor:
         return None
 
 
-def _stop_forkserver() -> None:
+def stop_forkserver() -> None:
     """Kill the fork server and the resource tracker (both started again on demand), rather
     than wait for them to notice that their parent has gone: a loaded machine takes seconds
     to unwind their imports."""
