@@ -106,18 +106,18 @@ class ReferenceODE(Block):
         return self._phi(x, t)
 
     def derivatives_into(self, t: float, x: np.ndarray, out: np.ndarray) -> None:
-        if self._S is not None and x.ndim == 1:
-            self._S.dot(x, out)
-        else:
-            out[...] = self._phi(x, t)
+        self._phi_into(x, t, out)
 
     def output(self, t: float) -> None:
-        x = self.x
-        self.y.d[:] = x
-        if self._S is not None and x.ndim == 1:
-            self._S.dot(x, self.y.phi)
+        self.y.d[:] = self.x
+        self._phi_into(self.x, t, self.y.phi)
+
+    def _phi_into(self, d: np.ndarray, t: float, out: np.ndarray) -> None:
+        """``out[...] = phi(d, t)``; one run of the linear family: S d by its BLAS call, in place."""
+        if self._S is not None and d.ndim == 1:
+            self._S.dot(d, out)
         else:
-            self.y.phi[:] = self._phi(x, t)
+            out[...] = self._phi(d, t)
 
     def _phi(self, d: np.ndarray, t: float) -> np.ndarray:
         if d.ndim == 1:

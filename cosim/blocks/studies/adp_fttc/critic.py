@@ -167,24 +167,14 @@ class AdpCritic(Block):
     def update(self, t: float) -> None:
         chi = self.u.chi.copy()
         chi_dot = self.chi_rate(t, chi)
-        if self.basis.size < 2 or not self.Qbar.flags.c_contiguous:
-            self._update_matmul(t, chi, chi_dot)
-            return
-        # ndarray.dot where it makes the BLAS call (dgemv, the dot loop) that @ makes for
-        # these shapes (2-D C-contiguous by 1-D, 1-D by 1-D or 2-D, vectors of >= 2 entries:
-        # ndarray.dot takes a 1-entry one for a scalar): bitwise the same values
-        delta = self.basis.gradient(chi).dot(chi_dot) - self.p["discount"] * self.basis.value(chi)
-        gh = float(self.W.dot(delta) + chi.dot(self.Qbar).dot(chi) + self.mu_s @ self.R @ self.mu_s)
-        self.W = self.W - self.p["learning_rate"] * self.period * delta * gh / (1.0 + delta.dot(delta)) ** 2
-        self._gh = gh
-        self._chi_prev = chi
-        self._started = True
-
-    def _update_matmul(self, t: float, chi: np.ndarray, chi_dot: np.ndarray) -> None:
-        """:meth:`update` with matmul throughout (a 1-neuron basis, a non-contiguous Qbar)."""
-        delta = self.basis.gradient(chi) @ chi_dot - self.p["discount"] * self.basis.value(chi)
-        gh = float(self.W @ delta + chi @ self.Qbar @ chi + self.mu_s @ self.R @ self.mu_s)
-        self.W = self.W - self.p["learning_rate"] * self.period * delta * gh / (1.0 + delta @ delta) ** 2
+        # np.dot where it makes the BLAS call (dgemv, the dot loop) that @ makes for these
+        # shapes (2-D C-contiguous by 1-D, 1-D by 1-D or 2-D, vectors of >= 2 entries: dot
+        # takes a 1-entry one for a scalar), without matmul's overhead: bitwise the same values;
+        # matmul for a 1-neuron basis or a non-contiguous Qbar
+        dot = np.matmul if self.basis.size < 2 or not self.Qbar.flags.c_contiguous else np.dot
+        delta = dot(self.basis.gradient(chi), chi_dot) - self.p["discount"] * self.basis.value(chi)
+        gh = float(dot(self.W, delta) + dot(dot(chi, self.Qbar), chi) + self.mu_s @ self.R @ self.mu_s)
+        self.W = self.W - self.p["learning_rate"] * self.period * delta * gh / (1.0 + dot(delta, delta)) ** 2
         self._gh = gh
         self._chi_prev = chi
         self._started = True

@@ -83,7 +83,7 @@ class NnFaultObserver(Block):
 
     def derivatives(self, t: float, x: np.ndarray) -> np.ndarray:
         out = np.empty(self.n_continuous)
-        self._law.rates(x, out)
+        self._law.rates_into(x, out)
         return out
 
     def derivatives_into(self, t: float, x: np.ndarray, out: np.ndarray) -> None:
@@ -177,6 +177,8 @@ class _ObserverLaw:
         g = model.g_constant
         self.pair = (g is not None and model.f_pair is not None and (self.n, self.m) == (2, 1)
                      and self.A.flags.c_contiguous and self.R.shape == (1, 1))
+        # dx/dt of the state x = [xhat; uf_hat] into out, shape (n + m,); the held variant
+        # reuses the inputs read by the last rates_into call (a later stage of the same step)
         self.rates_into = self.rates_pair if self.pair else self.rates_arrays
         self.rates_held_into = self.rates_pair_held if self.pair else self.rates_arrays
         self.held = (0.0,) * 6
@@ -200,10 +202,6 @@ class _ObserverLaw:
         self.e_list = self.e_ref.tolist
         if self.pair:
             self.A_dot, self.g_dot = self.A.dot, self.g_col.dot
-
-    def rates(self, x: np.ndarray, out: np.ndarray) -> None:
-        """dx/dt of the state x = [xhat; uf_hat] into ``out``, shape (n + m,)."""
-        self.rates_into(x, out)
 
     def rates_arrays(self, x: np.ndarray, out: np.ndarray) -> None:
         """Any model: the array expressions of the class docstring."""
