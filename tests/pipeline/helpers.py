@@ -56,3 +56,29 @@ def alive(procs: list) -> list:
         except psutil.NoSuchProcess:
             pass
     return out
+
+
+#: a pipeline on the test-only Hanger plant (doStep spins forever once t >= t_hang): variant
+#: ``fine`` and variant ``hung`` (t_hang 0.3 s), each swept over the spring constants ``ks``
+HANG = """
+name: {name}
+system:
+  components:
+    plant: {{fmu: {fmu}, parameters: {{k: 2.0}}}}
+    ctrl: {{block: gain, parameters: {{K: [[-1.0, -0.5]]}}}}
+  connections:
+    - plant.x -> ctrl.u[0]
+    - plant.v -> ctrl.u[1]
+    - ctrl.y -> plant.F
+experiment: {{start: 0.0, stop: {stop}, step: 1e-3, record: [plant.x]}}
+variants:
+  fine: {{}}
+  hung: {{set: {{system.components.plant.parameters.t_hang: 0.3}}}}
+sweep:
+  grid: {{system.components.plant.parameters.k: {ks}}}
+"""
+
+
+def hang_pipeline(folder: Path, fmu: Path, name: str = "hang", stop: float = 0.5, ks: str = "[1.0, 2.0]") -> Path:
+    """Write :data:`HANG` as ``folder/<name>.yaml``; returns its path."""
+    return write_pipeline(folder, name, HANG.format(name=name, fmu=fmu, stop=stop, ks=ks))

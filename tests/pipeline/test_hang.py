@@ -18,29 +18,10 @@ import pandas as pd
 import psutil
 import pytest
 
-from .helpers import REPO, alive, cli_env, cosim_cli, wait_for, write_pipeline
-
-HANG = """
-name: hang
-system:
-  components:
-    plant: {{fmu: {fmu}, parameters: {{k: 2.0}}}}
-    ctrl: {{block: gain, parameters: {{K: [[-1.0, -0.5]]}}}}
-  connections:
-    - plant.x -> ctrl.u[0]
-    - plant.v -> ctrl.u[1]
-    - ctrl.y -> plant.F
-experiment: {{start: 0.0, stop: {stop}, step: 1e-3, record: [plant.x]}}
-variants:
-  fine: {{}}
-  hung: {{set: {{system.components.plant.parameters.t_hang: 0.3}}}}
-sweep:
-  grid: {{system.components.plant.parameters.k: {ks}}}
-"""
-
+from .helpers import HANG, REPO, alive, cli_env, cosim_cli, hang_pipeline, wait_for, write_pipeline
 
 def _pipeline(tmp_path: Path, fmu: Path, stop: float = 0.5, ks: str = "[1.0, 2.0]") -> Path:
-    return write_pipeline(tmp_path, "hang", HANG.format(fmu=fmu, stop=stop, ks=ks))
+    return hang_pipeline(tmp_path, fmu, stop=stop, ks=ks)
 
 
 def _runs(tmp_path: Path) -> pd.DataFrame:
@@ -76,7 +57,7 @@ def test_hung_run_times_out_alone(hanger_fmu, tmp_path):
 
 
 def test_experiment_timeout_overrides_the_default(hanger_fmu, tmp_path):
-    text = HANG.format(fmu=hanger_fmu, stop=0.5, ks="[1.0]").replace("record: [plant.x]",
+    text = HANG.format(name="hang", fmu=hanger_fmu, stop=0.5, ks="[1.0]").replace("record: [plant.x]",
                                                                      "record: [plant.x], timeout: 2")
     pipe = write_pipeline(tmp_path, "hang", text)
     t0 = time.monotonic()
@@ -133,7 +114,7 @@ def test_signal_ends_the_whole_tree_and_the_rerun_completes(hanger_fmu, tmp_path
 
 
 def test_sigint_ends_a_serial_run_stuck_in_an_fmu(hanger_fmu, tmp_path):
-    text = HANG.format(fmu=hanger_fmu, stop=0.5, ks="[1.0]").replace("  fine: {}\n", "")
+    text = HANG.format(name="hang", fmu=hanger_fmu, stop=0.5, ks="[1.0]").replace("  fine: {}\n", "")
     pipe = write_pipeline(tmp_path, "hang", text)
     proc = _start("run", str(pipe), "--out", str(tmp_path / "out"), "--executor", "serial", "--no-report")
     try:
@@ -159,7 +140,7 @@ def test_sigint_ends_a_serial_run_stuck_in_an_fmu(hanger_fmu, tmp_path):
 
 
 def test_non_finite_output_reported_at_its_first_step(hanger_fmu, tmp_path):
-    text = HANG.format(fmu=hanger_fmu, stop=0.5, ks="[1.0]").replace(
+    text = HANG.format(name="hang", fmu=hanger_fmu, stop=0.5, ks="[1.0]").replace(
         "hung: {set: {system.components.plant.parameters.t_hang: 0.3}}",
         "nan: {set: {system.components.plant.parameters.nan_at: 0.1234}}")
     pipe = write_pipeline(tmp_path, "hang", text)

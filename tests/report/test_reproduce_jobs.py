@@ -13,8 +13,8 @@ import pandas as pd
 import psutil
 import pytest
 
-from tests.pipeline.conftest import build_test_fmu
-from tests.pipeline.helpers import alive, cli_env, cosim_cli, wait_for
+from tests.pipeline.conftest import hanger_fmu  # noqa: F401  (the fixture, shared)
+from tests.pipeline.helpers import alive, cli_env, cosim_cli, hang_pipeline, wait_for
 
 from .conftest import HERE, REPO
 
@@ -87,31 +87,6 @@ def test_concurrent_reproduce_gives_the_same_index_reports_and_results(tmp_path:
     assert not (three / "broken").exists()
 
 
-HANG = """
-name: {name}
-system:
-  components:
-    plant: {{fmu: {fmu}, parameters: {{k: 2.0}}}}
-    ctrl: {{block: gain, parameters: {{K: [[-1.0, -0.5]]}}}}
-  connections:
-    - plant.x -> ctrl.u[0]
-    - plant.v -> ctrl.u[1]
-    - ctrl.y -> plant.F
-experiment: {{start: 0.0, stop: 0.5, step: 1e-3, record: [plant.x]}}
-variants:
-  fine: {{}}
-  hung: {{set: {{system.components.plant.parameters.t_hang: 0.3}}}}
-sweep:
-  grid: {{system.components.plant.parameters.k: [1.0, 2.0, 3.0, 4.0]}}
-"""
-
-
-@pytest.fixture(scope="module")
-def hanger_fmu(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """The test-only Hanger plant: doStep spins forever once t >= t_hang."""
-    return build_test_fmu(tmp_path_factory, "Hanger")
-
-
 @pytest.mark.parametrize(("signum", "code", "line"), [(signal.SIGTERM, 143, "terminated (SIGTERM)"),
                                                      (signal.SIGINT, 130, "interrupted")])
 def test_signal_ends_concurrent_reproduce_and_every_pipelines_tree(hanger_fmu: Path, tmp_path: Path, signum: int,
@@ -122,7 +97,7 @@ def test_signal_ends_concurrent_reproduce_and_every_pipelines_tree(hanger_fmu: P
     folder = tmp_path / "pipelines"
     folder.mkdir()
     for name in ("hang-a", "hang-b"):
-        (folder / f"{name}.yaml").write_text(HANG.format(name=name, fmu=hanger_fmu))
+        hang_pipeline(folder, hanger_fmu, name=name, ks="[1.0, 2.0, 3.0, 4.0]")
     out = tmp_path / "reports"
     proc = subprocess.Popen([sys.executable, "-m", "cosim.cli.main", "reproduce", "--pipelines", str(folder),
                              "--out", str(out), "--workers", "2", "--jobs", "2"], stdout=subprocess.PIPE,
