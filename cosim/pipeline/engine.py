@@ -307,12 +307,7 @@ def _warm_up_call(warm_up: Callable[..., None]) -> Callable[[int, PipelineSpec],
     """``warm_up(n)``, with the modules the blocks of ``spec`` import for an executor that
     takes them (``preload``: a worker forked ahead of a single run, or a fork server,
     imports them early)."""
-    import inspect
-
-    try:
-        takes = "preload" in inspect.signature(warm_up).parameters
-    except (TypeError, ValueError):
-        takes = False
+    takes = takes_preload(warm_up)
 
     def call(n: int, spec: PipelineSpec) -> None:
         if takes:
@@ -320,6 +315,16 @@ def _warm_up_call(warm_up: Callable[..., None]) -> Callable[[int, PipelineSpec],
         else:
             warm_up(n)
     return call
+
+
+def takes_preload(warm_up: Callable[..., None]) -> bool:
+    """Whether an executor's ``warm_up`` takes ``preload=`` (modules to import ahead)."""
+    import inspect
+
+    try:
+        return "preload" in inspect.signature(warm_up).parameters
+    except (TypeError, ValueError):
+        return False
 
 
 def block_imports(spec: PipelineSpec) -> tuple[str, ...]:

@@ -344,19 +344,14 @@ def _warm_parent(executor: Any) -> None:
     The server preloads what the built-in blocks import when they are built (their
     ``preload_modules``, e.g. python-control), for any pipeline that comes."""
     from cosim.blocks import all_blocks
+    from cosim.pipeline.engine import takes_preload
     from cosim.pipeline.executors.worker import RUN_MODULES, import_ahead
 
     warm_up = getattr(executor, "warm_up", None)
     if warm_up is not None:
-        import inspect
-
         extra = tuple(dict.fromkeys(m for b in all_blocks() for m in getattr(b.cls, "preload_modules", ())))
-        try:
-            takes = "preload" in inspect.signature(warm_up).parameters
-        except (TypeError, ValueError):
-            takes = False
         # n_runs None: runs to come; the server imports on the other core while this process imports
-        warm_up(None, preload=extra) if takes else warm_up(None)
+        warm_up(None, preload=extra) if takes_preload(warm_up) else warm_up(None)
     import_ahead(("cosim.pipeline.executors.preload", *RUN_MODULES))
 
 
