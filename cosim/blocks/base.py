@@ -299,6 +299,15 @@ class Block:
         so a block may reuse what it read from them. The default is ``derivatives_into``."""
         self.derivatives_into(t, x, out)
 
+    def held_integrator(self, scheme: str) -> Callable[[float, float, int], None] | None:
+        """A callable ``advance(t, h, substeps)`` that integrates this block's own continuous
+        state ``self.x`` from t over h s in place, inputs held, with the arithmetic of
+        :func:`cosim.master.integrate.integrate` for ``scheme`` (bitwise the same numbers,
+        and where a derivative raises, the same exception with ``x`` as that leaves it),
+        or None: the master's stage loop calls :meth:`derivatives_into` then. The one-run
+        master asks for it where this block holds every continuous state of the system."""
+        return None
+
     def event_indicator(self, t: float) -> float | None:
         """Continuous-time event condition: < 0 idle, >= 0 fire. None: no such condition."""
         return None

@@ -43,6 +43,7 @@ class ContinuousStates:
         for b, sl in self.members:
             b.x = self.x[sl]
         self._stages: _Stages | None = None  # built at the first advance
+        self._held: Callable[[float, float, int], None] | None = None
 
     def initialize(self) -> None:
         """Take every block's ``initial_state()``."""
@@ -63,12 +64,19 @@ class ContinuousStates:
     def advance(self, t: float, h: float) -> None:
         """Integrate from t over h seconds, in place.
 
-        The arithmetic of :func:`integrate` (the same operations in the same order, so
+        Where one block holds every state and offers a :meth:`Block.held_integrator`, that
+        does it in one call. Otherwise the arithmetic of :func:`integrate` (the same operations in the same order, so
         bitwise equal to it), on stage buffers allocated once: each block writes its
         derivatives straight into its slice of a stage buffer (``derivatives_into``).
         """
         if self._stages is None:
+            # one block holding every state may advance it in one call (Block.held_integrator)
+            only = self.members[0][0] if len(self.members) == 1 else None
+            self._held = only.held_integrator(self.scheme) if only is not None else None
             self._stages = _Stages(self)
+        if self._held is not None:
+            self._held(t, h, self.substeps)
+            return
         self._stages.advance(t, h, self.substeps, self.scheme)
 
 

@@ -1,7 +1,7 @@
 """The C member-axis kernels (cosim/blocks/csrc/member_math.c) against the one-run math.
 
 Bitwise: element-wise libm against :mod:`math` on inputs over many magnitudes, and the
-paper-000 law in C against the one-run ``NussbaumDSC`` and the numpy member-axis law,
+paper-000 law in C against the one-run ``NussbaumDSC``'s Python law and the numpy member-axis law,
 for every option of the law, on many random members.
 """
 
@@ -78,6 +78,7 @@ def _blocks(params: dict, per_member: bool):
     singles = []
     for m in range(M):
         b = cls("c", **per[m])
+        b.c_law = False  # the Python reference law (the one-run block computes in C otherwise)
         b.bind({k: v[m].copy() for k, v in u.items()}, {p.name: np.full(p.size, np.nan) for p in b.outputs})
         singles.append(b)
     if per_member:

@@ -53,16 +53,38 @@ typedef struct {
     double x[NB_MAX], xc[NB_MAX], q[NB_MAX], xi[NB_MAX], z[NB_MAX], v[NB_MAX], v3[NB_MAX], s2[NB_MAX];
     double abar[NB_MAX], nx[NB_MAX], alpha[NB_MAX], drive[NB_MAX];
     double theta, varpi;
+    int err;  /* the first error Python's math would have raised (NB_OVERFLOW, NB_DOMAIN), else 0 */
 } NbLaw;
 
-static double nb_s2(const NbConst *C, const double *x, double v) {
+/* Errors of the one-run law, in the terms of CPython's math module (math_1 of mathmodule.c):
+ * math.exp of a finite argument whose result is infinite raises OverflowError("math range
+ * error"); math.cos of an infinite argument (a NaN result from a non-NaN argument) raises
+ * ValueError("math domain error"). The member-axis law goes on with inf / NaN (the master's
+ * non-finite check then fails the member); the one-run law raises the first one, as the
+ * Python law does. tanh never raises, and the powers here never overflow (0 < p < 1). */
+#define NB_OVERFLOW 1
+#define NB_DOMAIN 2
+
+static double nb_exp(NbLaw *L, double a) {
+    double r = exp(a);
+    if (isinf(r) && isfinite(a) && !L->err) L->err = NB_OVERFLOW;
+    return r;
+}
+
+static double nb_cos(NbLaw *L, double a) {
+    double r = cos(a);
+    if (isnan(r) && !isnan(a) && !L->err) L->err = NB_DOMAIN;
+    return r;
+}
+
+static double nb_s2(const NbConst *C, NbLaw *L, const double *x, double v) {
     double zz = v * v, zs = v, total = 0.0;
     for (int k = 0; k < C->n; k++) {
         zz = zz + x[k] * x[k];
         zs = zs + x[k];
     }
     for (int j = 0; j < C->nodes; j++)
-        total = total + exp(C->neg_k2[j] * (zz - C->c2[j] * zs + C->dc2[j]));
+        total = total + nb_exp(L, C->neg_k2[j] * (zz - C->c2[j] * zs + C->dc2[j]));
     return total;
 }
 
@@ -72,14 +94,18 @@ static double nb_ft(const NbConst *C, double v) {
     return v != 0.0 ? copysign(mag, v) : 0.0;
 }
 
-static double nb_nussbaum(const NbConst *C, double xi) {
-    if (C->nussbaum == 0) return exp(xi * xi) * cos(0.5 * NB_PI * xi);
-    return xi * xi * cos(xi);
+static double nb_nussbaum(const NbConst *C, NbLaw *L, double xi) {
+    if (C->nussbaum == 0) {
+        double e = nb_exp(L, xi * xi);  /* Python evaluates (and may raise at) exp first */
+        return e * nb_cos(L, 0.5 * NB_PI * xi);
+    }
+    return xi * xi * nb_cos(L, xi);
 }
 
 /* One member's law: xp (n,), s (3n,), reference yd; m indexes the per-member gains. */
 static void nb_law(const NbConst *C, long N, long m, const double *xp, const double *s, double yd, NbLaw *L) {
     int n = C->n, nf = n - 1;
+    L->err = 0;
     for (int i = 0; i < n; i++) {
         L->x[i] = xp[i];
         L->q[i] = C->comp ? s[nf + i] : 0.0;
@@ -93,12 +119,12 @@ static void nb_law(const NbConst *C, long N, long m, const double *xp, const dou
         L->v[i] = L->z[i] - L->q[i];
         L->v3[i] = L->v[i] * L->v[i] * L->v[i];
     }
-    for (int i = 0; i < n; i++) L->s2[i] = C->nn[i] != 0.0 ? nb_s2(C, L->x, L->v[i]) : 0.0;
+    for (int i = 0; i < n; i++) L->s2[i] = C->nn[i] != 0.0 ? nb_s2(C, L, L->x, L->v[i]) : 0.0;
     for (int i = 0; i < n; i++) {
         long g = (long)i * N + m;
         L->abar[i] = (C->k[g] + 0.75) * L->v[i] + L->theta * C->inv2a2[g] * L->v3[i] * L->s2[i]
                      + C->c[g] * nb_ft(C, L->v[i]);
-        L->nx[i] = nb_nussbaum(C, L->xi[i]);
+        L->nx[i] = nb_nussbaum(C, L, L->xi[i]);
         L->alpha[i] = L->nx[i] * L->abar[i];
         L->drive[i] = L->abar[i];
     }
@@ -116,14 +142,17 @@ static void nb_law(const NbConst *C, long N, long m, const double *xp, const dou
 
 /* Outputs of N members, row m at out + m * so (row strides in doubles), 6n + 2 columns:
  * ports 0 [varpi, z(n), v(n), xi(n), N(n), alpha(n), q(n), theta];
- * ports 1 the block's port order [varpi, z, vc, xi, N, theta, alpha, q] (its bus columns). */
-static void nb_output(const NbConst *C, long N, const double *xp, long sxp, const double *s, long ss,
+ * ports 1 the block's port order [varpi, z, vc, xi, N, theta, alpha, q] (its bus columns).
+ * Returns the first member's error (NbLaw.err) that had one, else 0. */
+static int nb_output(const NbConst *C, long N, const double *xp, long sxp, const double *s, long ss,
                const double *yd, long syd, double *out, long so, int ports) {
     int n = C->n;
     long w = 6L * n + 2;
     NbLaw L;
+    int err = 0;
     for (long m = 0; m < N; m++) {
         nb_law(C, N, m, xp + m * sxp, s + m * ss, yd[m * syd], &L);
+        if (!err) err = L.err;
         double *o = out + m * so;
         const int shift = ports ? 1 : 0;  /* the ports' order has theta before alpha and q */
         o[0] = L.varpi;
@@ -137,10 +166,11 @@ static void nb_output(const NbConst *C, long N, const double *xp, long sxp, cons
         }
         o[ports ? 1 + 4 * n : w - 1] = L.theta;
     }
+    return err;
 }
 
-/* dx/dt of member m (row s, inputs xp and yd) into o (3n). */
-static void nb_deriv_row(const NbConst *C, long N, long m, const double *xp, const double *s, double yd, double *o) {
+/* dx/dt of member m (row s, inputs xp and yd) into o (3n); its law's error (NbLaw.err). */
+static int nb_deriv_row(const NbConst *C, long N, long m, const double *xp, const double *s, double yd, double *o) {
     int n = C->n, nf = n - 1;
     long w = 3L * n;
     NbLaw L;
@@ -168,23 +198,35 @@ static void nb_deriv_row(const NbConst *C, long N, long m, const double *xp, con
         long g = (long)i * N + m;
         o[nf + n + 1 + i] = C->gamma[g] * L.v3[i] * L.drive[i];
     }
+    return L.err;
 }
 
-/* dx/dt of N members into d (N, 3n) contiguous. */
-static void nb_derivatives(const NbConst *C, long N, const double *xp, long sxp, const double *s, long ss,
+/* dx/dt of N members into d (N, 3n) contiguous; the first error, else 0. */
+static int nb_derivatives(const NbConst *C, long N, const double *xp, long sxp, const double *s, long ss,
                     const double *yd, long syd, double *d) {
     long w = 3L * C->n;
-    for (long m = 0; m < N; m++) nb_deriv_row(C, N, m, xp + m * sxp, s + m * ss, yd[m * syd], d + m * w);
+    int err = 0;
+    for (long m = 0; m < N; m++) {
+        int e = nb_deriv_row(C, N, m, xp + m * sxp, s + m * ss, yd[m * syd], d + m * w);
+        if (!err) err = e;
+    }
+    return err;
 }
 
 /* cosim.master.integrate.integrate of the N members' states x (rows, in place) over h[m] s
  * with `substeps` steps, the inputs held: the same operations in the same order per element
  * (dt = h / substeps; RK4: x + (0.5 * dt) * k1, ..., x + (dt / 6.0) * (((k1 + 2.0 * k2) + 2.0 * k3) + k4);
- * Euler: x + dt * f(x)). The law does not depend on t. */
-static void nb_integrate(const NbConst *C, long N, const double *xp, long sxp, double *x, long sx,
-                         const double *yd, long syd, const double *h, long sh, long substeps, int euler) {
+ * Euler: x + dt * f(x)). The law does not depend on t.
+ * strict (the one-run law): at the first stage whose law has an error, return it at once with
+ * that member's row as it was before the substep, as the one-run integrator is left when a
+ * derivative raises (each substep writes x only at its end). Otherwise every member is
+ * advanced and the first error returned (the member-axis law goes on with inf / NaN). */
+static int nb_integrate(const NbConst *C, long N, const double *xp, long sxp, double *x, long sx,
+                        const double *yd, long syd, const double *h, long sh, long substeps, int euler, int strict) {
     long w = 3L * C->n;
     double k1[3 * NB_MAX], k2[3 * NB_MAX], k3[3 * NB_MAX], k4[3 * NB_MAX], y[3 * NB_MAX];
+    int err = 0, e;
+#define NB_STAGE(call) do { e = (call); if (e) { if (strict) return e; if (!err) err = e; } } while (0)
     for (long m = 0; m < N; m++) {
         double *xm = x + m * sx;
         const double *xpm = xp + m * sxp;
@@ -192,21 +234,23 @@ static void nb_integrate(const NbConst *C, long N, const double *xp, long sxp, d
         double dt = h[m * sh] / (double)substeps;
         for (long i = 0; i < substeps; i++) {
             if (euler) {
-                nb_deriv_row(C, N, m, xpm, xm, ydm, k1);
+                NB_STAGE(nb_deriv_row(C, N, m, xpm, xm, ydm, k1));
                 for (long j = 0; j < w; j++) xm[j] = xm[j] + dt * k1[j];
                 continue;
             }
             double half = 0.5 * dt, sixth = dt / 6.0;
-            nb_deriv_row(C, N, m, xpm, xm, ydm, k1);
+            NB_STAGE(nb_deriv_row(C, N, m, xpm, xm, ydm, k1));
             for (long j = 0; j < w; j++) y[j] = xm[j] + half * k1[j];
-            nb_deriv_row(C, N, m, xpm, y, ydm, k2);
+            NB_STAGE(nb_deriv_row(C, N, m, xpm, y, ydm, k2));
             for (long j = 0; j < w; j++) y[j] = xm[j] + half * k2[j];
-            nb_deriv_row(C, N, m, xpm, y, ydm, k3);
+            NB_STAGE(nb_deriv_row(C, N, m, xpm, y, ydm, k3));
             for (long j = 0; j < w; j++) y[j] = xm[j] + dt * k3[j];
-            nb_deriv_row(C, N, m, xpm, y, ydm, k4);
+            NB_STAGE(nb_deriv_row(C, N, m, xpm, y, ydm, k4));
             for (long j = 0; j < w; j++) xm[j] = xm[j] + sixth * (((k1[j] + 2.0 * k2[j]) + 2.0 * k3[j]) + k4[j]);
         }
     }
+#undef NB_STAGE
+    return err;
 }
 
 /* ------------------------------------------------------------------ Python entry points */
@@ -254,8 +298,9 @@ static PyObject *py_power(PyObject *self, PyObject *args) {
     Py_RETURN_NONE;
 }
 
-/* nb_law(which, consts, N, xp, s, yd, out): which 0 = outputs, 1 = derivatives, 2 = outputs in
- * port order into rows of any stride (the block's columns of the bus). */
+/* nb_law(which, consts, N, xp, s, yd, out) -> int: which 0 = outputs, 1 = derivatives, 2 = outputs
+ * in port order into rows of any stride (the block's columns of the bus). Returns the first
+ * member's law error (NB_OVERFLOW, NB_DOMAIN), else 0. With N = 1 out may also be 1-D (width,). */
 static PyObject *py_nb_law(PyObject *self, PyObject *args) {
     int which;
     long N, sxp, ss, syd, sout;
@@ -283,27 +328,32 @@ static PyObject *py_nb_law(PyObject *self, PyObject *args) {
         PyBuffer_Release(&cst); PyBuffer_Release(&bxp); PyBuffer_Release(&bs); PyBuffer_Release(&byd); return NULL;
     }
     long want = which == 1 ? 3L * C->n : 6L * C->n + 2;
-    if (bout.ndim != 2 || bout.shape[1] != want || (which != 2 && sout != want)) {
+    int err = 0;
+    if (bout.ndim == 1 && N == 1 && bout.shape[0] == want) sout = want;  /* one row */
+    if ((bout.ndim == 2 && bout.shape[1] != want) || (bout.ndim == 1 && sout != want) ||
+        (which != 2 && sout != want)) {
         PyErr_SetString(PyExc_ValueError, "member_math.nb_law: output must be (N, width), C-contiguous rows");
     } else if (which != 1) {
-        nb_output(C, N, xp, sxp, s, ss, yd, syd, (double *)out, sout, which == 2);
+        err = nb_output(C, N, xp, sxp, s, ss, yd, syd, (double *)out, sout, which == 2);
     } else {
-        nb_derivatives(C, N, xp, sxp, s, ss, yd, syd, (double *)out);
+        err = nb_derivatives(C, N, xp, sxp, s, ss, yd, syd, (double *)out);
     }
     PyBuffer_Release(&cst); PyBuffer_Release(&bxp); PyBuffer_Release(&bs); PyBuffer_Release(&byd);
     PyBuffer_Release(&bout);
     if (PyErr_Occurred()) return NULL;
-    Py_RETURN_NONE;
+    return PyLong_FromLong(err);
 }
 
-/* nb_integrate(consts, N, xp, x, yd, h, substeps, euler): x (N, 3n) advanced in place. */
+/* nb_integrate(consts, N, xp, x, yd, h, substeps, euler, strict) -> int: x (N, 3n) advanced in
+ * place; the law's first error, else 0 (strict: see nb_integrate). With N = 1 x may be 1-D. */
 static PyObject *py_nb_integrate(PyObject *self, PyObject *args) {
     long N, substeps, sxp, sx, syd, sh;
-    int euler;
+    int euler, strict, err = 0;
     Py_buffer cst, bxp, bx, byd, bh;
     PyObject *oxp, *ox, *oyd, *oh;
     const double *xp, *x, *yd, *h;
-    if (!PyArg_ParseTuple(args, "y*lOOOOli", &cst, &N, &oxp, &ox, &oyd, &oh, &substeps, &euler)) return NULL;
+    if (!PyArg_ParseTuple(args, "y*lOOOOlii", &cst, &N, &oxp, &ox, &oyd, &oh, &substeps, &euler, &strict))
+        return NULL;
     if (cst.len != (Py_ssize_t)sizeof(NbConst) || ((const NbConst *)cst.buf)->n < 1
         || ((const NbConst *)cst.buf)->n > NB_MAX || substeps < 1) {
         PyBuffer_Release(&cst);
@@ -319,15 +369,16 @@ static PyObject *py_nb_integrate(PyObject *self, PyObject *args) {
     if (get_rows(oh, &bh, &h, &sh, N, 0) < 0) {
         PyBuffer_Release(&cst); PyBuffer_Release(&bxp); PyBuffer_Release(&bx); PyBuffer_Release(&byd); return NULL;
     }
-    if (bx.ndim != 2 || bx.shape[1] != 3L * C->n) {
+    if (bx.ndim == 1 && N == 1 && bx.shape[0] == 3L * C->n) sx = 3L * C->n;  /* one row */
+    if ((bx.ndim == 2 && bx.shape[1] != 3L * C->n) || (bx.ndim == 1 && sx != 3L * C->n)) {
         PyErr_SetString(PyExc_ValueError, "member_math.nb_integrate: x must be (N, 3n)");
     } else {
-        nb_integrate(C, N, xp, sxp, (double *)x, sx, yd, syd, h, sh, substeps, euler);
+        err = nb_integrate(C, N, xp, sxp, (double *)x, sx, yd, syd, h, sh, substeps, euler, strict);
     }
     PyBuffer_Release(&cst); PyBuffer_Release(&bxp); PyBuffer_Release(&bx); PyBuffer_Release(&byd);
     PyBuffer_Release(&bh);
     if (PyErr_Occurred()) return NULL;
-    Py_RETURN_NONE;
+    return PyLong_FromLong(err);
 }
 
 /* ------------------------------------------------------------------ trigger.relative_csch */
@@ -408,9 +459,9 @@ static PyObject *py_threshold_condition(PyObject *self, PyObject *args) {
 static PyMethodDef methods[] = {
     {"apply", py_apply, METH_VARARGS, "apply(code, a, out): libm function `code` of every element"},
     {"power", py_power, METH_VARARGS, "power(a, p, out): a ** p of every element (a >= 0)"},
-    {"nb_law", py_nb_law, METH_VARARGS, "nb_law(which, consts, N, xp, s, yd, out): paper-000 law"},
+    {"nb_law", py_nb_law, METH_VARARGS, "nb_law(which, consts, N, xp, s, yd, out) -> error code: paper-000 law"},
     {"nb_integrate", py_nb_integrate, METH_VARARGS,
-     "nb_integrate(consts, N, xp, x, yd, h, substeps, euler): the law's states advanced in place"},
+     "nb_integrate(consts, N, xp, x, yd, h, substeps, euler, strict) -> error code: the law's states advanced in place"},
     {"threshold_condition", py_threshold_condition, METH_VARARGS,
      "threshold_condition(relative, u, held, a, b, out): send_on_delta / relative_threshold, scalar signal"},
     {"csch_condition", py_csch_condition, METH_VARARGS,

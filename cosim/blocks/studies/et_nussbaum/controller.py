@@ -23,12 +23,17 @@ Step i = 1..n of the design (spec-000 items 1-10):
 
 Continuous state (length 3n): ``[x_{2,c} .. x_{n,c}, q_1 .. q_n, θ̂, ξ_1 .. ξ_n]``,
 integrated by the master with the inputs held over a step.
+
+The law is computed in C (:mod:`.members`, the same IEEE operations and libm calls, so
+the same doubles, and the same exceptions at the same point), for one run as for a
+member axis; :meth:`NussbaumDSC._law` below is the readable reference, used where the
+C law does not serve and when ``c_law`` is set False (tests compare the two).
 """
 
 from __future__ import annotations
 
 import math
-from typing import Any, ClassVar
+from typing import Any, Callable, ClassVar
 
 import numpy as np
 
@@ -90,6 +95,7 @@ class NussbaumDSC(Block):
     vectorised: ClassVar[bool] = True  # the member-axis law is in .members
     # stage gains a sweep varies: per member, (N,) arrays in the member-axis law
     member_params: ClassVar[tuple[str, ...]] = ("k", "c", "a", "gamma", "kappa", "l")
+    c_law: bool = True  # False: the one-run block computes with the Python reference law (_law)
 
     def setup(self) -> None:
         n = self.p["n"]
@@ -213,6 +219,10 @@ class NussbaumDSC(Block):
         if self.members is not None:
             members.output(self)
             return
+        const = members.one_run_constants(self, self.x)
+        if const is not None:
+            members.output_one(self, const)
+            return
         if not self._filters_set:
             # x_{i,c}(0) = α_{i-1}(0): the filters start on their input (TEXT).
             for i in range(1, self.n):
@@ -232,6 +242,29 @@ class NussbaumDSC(Block):
     def derivatives(self, t: float, x: np.ndarray) -> np.ndarray:
         if self.members is not None:
             return members.derivatives(self, x)
+        const = members.one_run_constants(self, x)
+        if const is not None:
+            d = np.empty(3 * self.n)
+            members.derivatives_into_one(self, const, x, d)
+            return d
+        return self._derivatives_python(x)
+
+    def derivatives_into(self, t: float, x: np.ndarray, out: np.ndarray) -> None:
+        const = members.one_run_constants(self, x) if self.members is None else None
+        if const is not None and members.one_row(out):
+            members.derivatives_into_one(self, const, x, out)
+        else:
+            out[...] = self.derivatives(t, x)
+
+    def held_integrator(self, scheme: str) -> Callable[[float, float, int], None] | None:
+        """One C call advancing the one-run state over a step (:class:`.members.HeldIntegrator`)."""
+        if self.members is not None or scheme not in ("rk4", "euler"):
+            return None
+        const = members.one_run_constants(self, self.x)
+        return None if const is None else members.HeldIntegrator(self, const, scheme)
+
+    def _derivatives_python(self, x: np.ndarray) -> np.ndarray:
+        """``derivatives`` of the one-run block with the Python reference law."""
         n = self.n
         law = self._law(self.u.x, x)
         alpha, v3, s2, xc = law["alpha"], law["v3"], law["s2"], law["xc"]

@@ -11,7 +11,13 @@ pass costs about a hundred small-array operations per call, which is what event
 location, calling the law on a few members again and again, paid). The numpy
 functions below stay as the readable reference of the member-axis law, and serve
 where the C law does not (more than ``NB_MAX`` stages).
-Keep the three in step when the law changes (tests/blocks/test_vectorised.py and
+
+The one-run block uses the same C law with one member (:func:`output_one`,
+:func:`derivatives_into_one`, :class:`HeldIntegrator`), and raises what its Python law
+(``NussbaumDSC._law``, the readable reference, still used where the C law does not
+serve or ``c_law`` is False) raises: ``OverflowError`` where ``math.exp`` overflows,
+``ValueError`` where ``math.cos`` is given an infinity, at the same point.
+Keep the four in step when the law changes (tests/blocks/test_vectorised.py and
 tests/blocks/test_member_law.py compare them).
 """
 
@@ -244,8 +250,150 @@ def integrate(b: "NussbaumDSC", x: Array, h: Array, substeps: int, scheme: str) 
     const = _constants(b, x.shape[0])
     if const is None or scheme not in ("rk4", "euler") or not x.flags.c_contiguous:
         return False
-    library().nb_integrate(const, x.shape[0], b.u.x, x, b.u.yd, h, substeps, int(scheme == "euler"))
+    library().nb_integrate(const, x.shape[0], b.u.x, x, b.u.yd, h, substeps, int(scheme == "euler"), 0)
     return True
+
+
+# ---------------------------------------------------------------------- one run (N = 1)
+# error codes of the C law (NB_OVERFLOW, NB_DOMAIN of member_math.c): what CPython's math raises
+_LAW_ERRORS = {1: (OverflowError, "math range error"), 2: (ValueError, "math domain error")}
+
+
+def _raise(code: int) -> None:
+    kind, text = _LAW_ERRORS[code]
+    raise kind(text)
+
+
+class _OneRunCache:
+    """What the one-run C law looked up for the block's bound ports: whether the inputs are
+    usable rows, the scratch row of outputs, the bus slice of the output ports. Tied to
+    those port arrays: a copy or a pickle of the block gives None (looked up again)."""
+
+    __slots__ = ("x", "yd", "usable", "out", "first", "cols")
+
+    def __init__(self, b: "NussbaumDSC") -> None:
+        self.x, self.yd = b.u.x, b.u.yd
+        self.usable = one_row(self.x) and one_row(self.yd)
+        self.out = np.empty(6 * b.n + 2)
+        self.first: Array | None = None
+        self.cols: Array | None = None
+
+    def __deepcopy__(self, memo: dict) -> None:
+        return None
+
+    def __copy__(self) -> None:
+        return None
+
+    def __reduce__(self) -> tuple:
+        return (type(None), ())
+
+
+def _one_cache(b: "NussbaumDSC") -> _OneRunCache:
+    cache = b.__dict__.get("_one_run")
+    if cache is None or cache.x is not b.u.x or cache.yd is not b.u.yd:
+        cache = b.__dict__["_one_run"] = _OneRunCache(b)
+    return cache
+
+
+def one_run_constants(b: "NussbaumDSC", x: Array) -> bytes | None:
+    """The C law's constants for a call of the one-run block ``b`` (one member) on state
+    ``x``, or None where its Python law serves: ``b.c_law`` False, more than ``NB_MAX``
+    stages, or an input or ``x`` not one contiguous float64 row (the C law reads one row)."""
+    if not b.c_law or not _one_cache(b).usable or not one_row(x):
+        return None
+    return _constants(b, 1)
+
+
+def one_row(a: object) -> bool:
+    """Whether ``a`` is one contiguous float64 row (1-D), as the one-run C law reads and writes."""
+    return isinstance(a, np.ndarray) and a.dtype == np.float64 and a.ndim == 1 and a.flags.c_contiguous
+
+
+def output_one(b: "NussbaumDSC", const: bytes) -> None:
+    """``NussbaumDSC.output`` of the one-run block with the C law; the ports are written only
+    once the law has succeeded, as the Python law writes them."""
+    lib = library()
+    n = b.n
+    cache = _one_cache(b)
+    out = cache.out
+    if not b._filters_set:
+        # x_{i,c}(0) = α_{i-1}(0), one filter after the other as the Python law sets them
+        for i in range(1, n):
+            err = lib.nb_law(0, const, 1, b.u.x, b.x, b.u.yd, out)
+            if err:
+                _raise(err)
+            b.x[i - 1] = out[1 + 4 * n + i - 1]
+        b._filters_set = True
+    err = lib.nb_law(2, const, 1, b.u.x, b.x, b.u.yd, out)  # the ports' order
+    if err:
+        _raise(err)
+    y = b.y
+    if cache.first is not y.varpi:
+        cache.first, cache.cols = y.varpi, _one_port_columns(b)
+    if cache.cols is not None:
+        cache.cols[:] = out
+        return
+    off = 0
+    for name in _PORTS:
+        port = getattr(y, name)
+        port[:] = out[off:off + port.shape[0]]
+        off += port.shape[0]
+
+
+def _one_port_columns(b: "NussbaumDSC") -> Array | None:
+    """The slice of the one-run bus that holds every output port in port order, where the
+    ports are consecutive slices of one 1-D array (as the bus lays them out); else None."""
+    y = b.y
+    base = y.varpi.base
+    if not (isinstance(base, np.ndarray) and base.ndim == 1 and base.dtype == np.float64
+            and base.flags.c_contiguous):
+        return None
+    addr = base.__array_interface__["data"][0]
+    start = (y.varpi.__array_interface__["data"][0] - addr) // 8
+    off = start
+    for name in _PORTS:
+        port = getattr(y, name)
+        if port.base is not base or port.ndim != 1 or port.strides != (8,) or \
+                port.__array_interface__["data"][0] != addr + 8 * off:
+            return None
+        off += port.shape[0]
+    return base[start:off] if start >= 0 and off == start + 6 * b.n + 2 <= base.shape[0] else None
+
+
+def derivatives_into_one(b: "NussbaumDSC", const: bytes, x: Array, out: Array) -> None:
+    """``NussbaumDSC.derivatives(t, x)`` of the one-run block into ``out`` (3n,), C law.
+    ``x`` and ``out`` are contiguous 1-D float64 (the integrator's state and stage slices)."""
+    err = library().nb_law(1, const, 1, b.u.x, x, b.u.yd, out)
+    if err:
+        _raise(err)
+
+
+class HeldIntegrator:
+    """The one-run block's state advanced over a step in one C call (``nb_integrate`` with
+    one member, strict): the arithmetic of :func:`cosim.master.integrate.integrate`, the
+    inputs held, and on a law error the state as the one-run integrator leaves it when a
+    derivative raises (the substeps before it applied), then the Python law's exception.
+
+    Holds the block's packed constants (and the arrays they point to) while it lives; it
+    is made per run by ``NussbaumDSC.held_integrator`` and never copied or pickled."""
+
+    __slots__ = ("_b", "_keep", "_const", "_h", "_euler", "_call")
+
+    def __init__(self, b: "NussbaumDSC", const: bytes, scheme: str) -> None:
+        self._b = b
+        self._keep = b.__dict__["_member_c"]  # the arrays the constants point to
+        self._const = const
+        self._h = np.empty(1)
+        self._euler = int(scheme == "euler")
+        self._call = library().nb_integrate
+
+    def __call__(self, t: float, h: float, substeps: int) -> None:
+        """Advance the block's ``x`` from t over h s (the law does not depend on t)."""
+        b = self._b
+        self._h[0] = h
+        err = self._call(self._const, 1, b.u.x, b.x, b.u.yd, self._h, substeps, self._euler, 1)
+        if err:
+            _raise(err)
 
 
 def _output_numpy(b: "NussbaumDSC") -> None:
