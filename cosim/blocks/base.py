@@ -432,7 +432,7 @@ class Block:
     # ----------------------------------------------------------- rollback
     def snapshot(self) -> Any:
         """Copy of the discrete state (the attributes in ``state_fields``)."""
-        return tuple(_copy_value(getattr(self, f)) for f in self.state_fields)
+        return tuple([_copy_value(getattr(self, f)) for f in self.state_fields])
 
     def restore(self, snap: Any) -> None:
         """Put back a state returned by ``snapshot``."""
@@ -489,7 +489,22 @@ def _row(v: Any, m: int) -> Any:
     return row.item() if isinstance(row, np.generic) else row
 
 
+def keeps_state(block: Block) -> bool:
+    """Whether ``block`` has a discrete state to snapshot (``state_fields``, or its own
+    ``snapshot``/``restore``): a rollback need not visit the others."""
+    cls = type(block)
+    return bool(block.state_fields) or cls.snapshot is not Block.snapshot or cls.restore is not Block.restore
+
+
+_IMMUTABLE = frozenset({int, float, bool, str, type(None)})
+
+
 def _copy_value(v: Any) -> Any:
+    t = type(v)  # the common cases by type first: this runs for every field of every rollback
+    if t is np.ndarray:
+        return v.copy()
+    if t in _IMMUTABLE:
+        return v
     if isinstance(v, np.ndarray):
         return v.copy()
     if isinstance(v, (int, float, bool, str, type(None))):

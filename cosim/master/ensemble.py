@@ -348,8 +348,9 @@ class EnsembleMaster:
                 singles = self._singles[m]
                 for vec, b in singles:  # member m's state of the vectorised blocks, for its bisection
                     b.restore(vec.member_state(m))
-                snap = (bus[m].copy(), [b.snapshot() for b in self.blocks[m]], x[m].copy(), n_ev[m])
-                self.locators[m].resolve(k, snap)  # type: ignore[union-attr]
+                locator = self.locators[m]
+                snap = (bus[m].copy(), [b.snapshot() for b in locator.blocks], x[m].copy(), n_ev[m])  # type: ignore[union-attr]
+                locator.resolve(k, snap)  # type: ignore[union-attr]
                 for vec, b in singles:
                     vec.set_member_state(m, b.snapshot())
             except Exception as exc:

@@ -15,7 +15,7 @@ from typing import Any, Callable
 
 import numpy as np
 
-from cosim.blocks.base import Block
+from cosim.blocks.base import Block, keeps_state
 from cosim.errors import CosimError, SimulationError
 from cosim.master.experiment import Event
 from cosim.master.integrate import ContinuousStates
@@ -57,7 +57,8 @@ class EventLocator:
                  schedule: Schedule, bus: np.ndarray, cont: ContinuousStates, events: list[Event],
                  advance: Advance, start: float, step: float, tolerance: float, max_events: int) -> None:
         self.fmus = fmus
-        self.blocks = blocks
+        # the blocks a rollback restores (and a snapshot holds, in this order): those with a state
+        self.blocks = [b for b in blocks if keeps_state(b)]
         self.bus = bus
         self.cont = cont
         self.events = events
