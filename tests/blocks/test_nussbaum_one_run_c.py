@@ -18,14 +18,7 @@ import pytest
 from cosim.blocks import block_class
 from cosim.master.integrate import ContinuousStates, integrate
 
-BASE = {"n": 2, "k": [2.0, 20.0], "c": [1.0, 2.0], "gamma": [0.02], "filter_tau": [0.01], "beta": 0.9,
-        "lam": 0.1, "iota": 1.2}
-OPTIONS = [
-    {},
-    {"nussbaum": "sq_cos", "smoothing": "none", "control_form": "spec_literal", "nn": [0.0, 1.0]},
-    {"n": 3, "compensation": "off", "k": [1.0], "c": [0.5]},
-    {"n": 1, "k": [3.0], "c": [1.0]},
-]
+from .test_member_law import BASE, OPTIONS  # the law's options, as the member-axis tests take them
 
 
 def _pair(opts: dict, xp: np.ndarray, yd: float):

@@ -118,16 +118,11 @@ _GAINS = ("_k", "_c", "_gamma", "_kappa", "_l", "_inv2a2")
 _NUSSBAUM_CODES = {"exp_cos": 0, "sq_cos": 1}
 
 
-class _CConstants:
-    """The packed ``NbConst`` and the arrays its pointers point to (kept alive here).
+class _NotCopied:
+    """A cache tied to this process and to the block's current arrays: a copy or a pickle of
+    it is None (the copy of the block looks it up again)."""
 
-    A copy or a pickle of the block must not carry the raw pointers: both give None,
-    and the copy packs its own on first use."""
-
-    __slots__ = ("members", "raw", "keep")
-
-    def __init__(self, members: int, raw: bytes | None, keep: list[Array]) -> None:
-        self.members, self.raw, self.keep = members, raw, keep
+    __slots__ = ()
 
     def __deepcopy__(self, memo: dict) -> None:
         return None
@@ -137,6 +132,18 @@ class _CConstants:
 
     def __reduce__(self) -> tuple:
         return (type(None), ())
+
+
+class _CConstants(_NotCopied):
+    """The packed ``NbConst`` and the arrays its pointers point to (kept alive here).
+
+    A copy or a pickle of the block must not carry the raw pointers: both give None,
+    and the copy packs its own on first use."""
+
+    __slots__ = ("members", "raw", "keep")
+
+    def __init__(self, members: int, raw: bytes | None, keep: list[Array]) -> None:
+        self.members, self.raw, self.keep = members, raw, keep
 
 
 def _constants(b: "NussbaumDSC", n_members: int) -> bytes | None:
@@ -264,7 +271,7 @@ def _raise(code: int) -> None:
     raise kind(text)
 
 
-class _OneRunCache:
+class _OneRunCache(_NotCopied):
     """What the one-run C law looked up for the block's bound ports: whether the inputs are
     usable rows, the scratch row of outputs, the bus slice of the output ports. Tied to
     those port arrays: a copy or a pickle of the block gives None (looked up again)."""
@@ -277,15 +284,6 @@ class _OneRunCache:
         self.out = np.empty(6 * b.n + 2)
         self.first: Array | None = None
         self.cols: Array | None = None
-
-    def __deepcopy__(self, memo: dict) -> None:
-        return None
-
-    def __copy__(self) -> None:
-        return None
-
-    def __reduce__(self) -> tuple:
-        return (type(None), ())
 
 
 def _one_cache(b: "NussbaumDSC") -> _OneRunCache:
