@@ -171,8 +171,8 @@ class Evaluator:
 
     def _metric(self, fn: str, metric: str, variant: str | None) -> float:
         m = self.r.metrics
-        if metric not in set(m["metric"]):
-            known = sorted(set(m["metric"]))
+        if metric not in self.r.metric_names:
+            known = sorted(self.r.metric_names)
             raise Unavailable(f"metric '{metric}' not in the results; metrics: {', '.join(known) or 'none'}")
         label, runs = self._runs(variant)
         per_run = m[m["metric"] == metric].drop_duplicates("run_id", keep="last").set_index("run_id")["value"]
@@ -221,7 +221,7 @@ class Evaluator:
         if key not in points.columns:
             raise Unavailable(f"'{key}' is not a sweep key; keys: {', '.join(self.r.sweep_keys) or 'none'}")
         m = self.r.metrics
-        if metric not in set(m["metric"]):
+        if metric not in self.r.metric_names:
             raise Unavailable(f"metric '{metric}' not in the results")
         label, runs = self._runs(variant)
         per_run = m[m["metric"] == metric].drop_duplicates("run_id", keep="last").set_index("run_id")["value"]

@@ -67,6 +67,11 @@ class ResultSet:
     def metrics(self) -> pd.DataFrame:
         return self.folder.metrics()
 
+    @cached_property
+    def metric_names(self) -> frozenset[str]:
+        """Names of the metrics in the results."""
+        return frozenset(self.metrics["metric"])
+
     # ------------------------------------------------------------ runs
     @cached_property
     def variants(self) -> list[str]:
@@ -81,8 +86,15 @@ class ResultSet:
 
     def run_ids(self, variant: str | None = None, which: str = "all") -> list[str]:
         """ok run ids of ``variant`` (None: every variant); ``which='first'`` keeps one."""
-        ids = list(self.ok_runs(variant)["run_id"])
-        return ids[:1] if which == "first" else ids
+        if variant not in self._ok_ids:
+            self._ok_ids[variant] = list(self.ok_runs(variant)["run_id"])
+        ids = self._ok_ids[variant]
+        return ids[:1] if which == "first" else list(ids)
+
+    @cached_property
+    def _ok_ids(self) -> dict[str | None, list[str]]:
+        """variant -> ids of its ok runs, filled as asked (None: every variant)."""
+        return {}
 
     @cached_property
     def points(self) -> pd.DataFrame:
@@ -121,9 +133,11 @@ class ResultSet:
         return out
 
     def signal(self, run_id: str, columns: list[str]) -> tuple[np.ndarray, np.ndarray]:
-        """``(t, values)`` of one run: t shape (n,), values shape (n, len(columns))."""
-        df = self.folder.signals(run_id, list(columns))
-        return df["time"].to_numpy(np.float64), df[list(columns)].to_numpy(np.float64)
+        """``(t, values)`` of one run: t shape (n,), values shape (n, len(columns)), read-only.
+
+        Each run's file is read once per result set (:meth:`ResultFolder.signal_arrays`).
+        """
+        return self.folder.signal_arrays(run_id, list(columns))
 
     def stacked(self, run_ids: list[str], columns: list[str]) -> tuple[np.ndarray, np.ndarray]:
         """``(t, values)`` of several runs on the first run's grid: values shape (runs, n, m)."""
@@ -131,19 +145,36 @@ class ResultSet:
         out = [first]
         for rid in run_ids[1:]:
             t, v = self.signal(rid, columns)
-            if t.shape != t0.shape or not np.allclose(t, t0):
+            if t.shape != t0.shape or not (np.array_equal(t, t0) or np.allclose(t, t0)):
                 v = np.column_stack([np.interp(t0, t, v[:, j], left=np.nan, right=np.nan)
                                      for j in range(v.shape[1])])
             out.append(v)
         return t0, np.stack(out)
 
+    @cached_property
+    def _events_by_run(self) -> dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]]:
+        """run_id -> (time [s], component, kind) of its events, in the table's order."""
+        ev = self.events
+        if ev.empty:
+            return {}
+        time = ev["time"].to_numpy(np.float64)
+        component = ev["component"].to_numpy(object)
+        kind = ev["kind"].to_numpy(object)
+        return {rid: (time[idx], component[idx], kind[idx])
+                for rid, idx in ev.groupby("run_id", sort=False).indices.items()}
+
     def event_times(self, run_id: str, component: str | None, kind: str | None) -> np.ndarray:
-        ev = self.events[self.events["run_id"] == run_id]
+        """Sorted times [s] of the events of one run (of ``component`` and ``kind`` when given)."""
+        got = self._events_by_run.get(run_id)
+        if got is None:
+            return np.empty(0, dtype=np.float64)
+        time, comp, knd = got
+        keep = np.ones(time.shape, dtype=bool)
         if component is not None:
-            ev = ev[ev["component"] == component]
+            keep &= comp == component
         if kind is not None:
-            ev = ev[ev["kind"] == kind]
-        return np.sort(ev["time"].to_numpy(np.float64))
+            keep &= knd == kind
+        return np.sort(time[keep])
 
     # ------------------------------------------------------------ units
     def unit(self, signal: str) -> str:

@@ -94,7 +94,8 @@ def compare(results: ResultSet, table: TableConfig) -> Comparison | None:
     if metrics.empty:
         return None
     names = table.metrics or list(dict.fromkeys(metrics["metric"]))
-    unknown = frozenset(n for n in names if n not in set(metrics["metric"]))
+    computed = set(metrics["metric"])
+    unknown = frozenset(n for n in names if n not in computed)
     by = list(table.by)
     unknown_keys = [b for b in by if b not in results.points.columns]
     if unknown_keys:

@@ -10,10 +10,13 @@ still reads as empty tables of the documented columns.
 from __future__ import annotations
 
 import json
+import os
+from collections import OrderedDict
 from functools import cached_property
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
@@ -106,6 +109,163 @@ def read_signals(root: Path, run_id: str, columns: list[str] | None = None) -> p
         return pd.read_parquet(p, columns=["time", *dict.fromkeys(c for c in columns if c != "time")])
     except (OSError, pa.ArrowException) as exc:  # ArrowInvalid is also a ValueError
         raise SignalsUnreadable(f"run {run_id}: stored signals unreadable ({_first_line(exc)})") from None
+
+
+#: bytes of signal columns a :class:`SignalCache` keeps by default (128 MiB)
+SIGNAL_CACHE_BYTES = 128 * 2**20
+
+#: a file whose signal columns take at most this share of the budget is read whole
+_WHOLE_FILE_SHARE = 8
+
+
+def _wanted(columns: list[str]) -> list[str]:
+    """``time`` and the distinct requested columns, in the order asked."""
+    return ["time", *dict.fromkeys(c for c in columns if c != "time")]
+
+
+class SignalCache:
+    """The signal columns of a result folder's runs as numpy arrays, each file read once.
+
+    A run's file is read whole when its signal columns fit in an eighth of the budget,
+    else only the columns asked for (more are added when asked). Runs are dropped least
+    recently used first once the arrays held exceed ``budget`` bytes; the run just read
+    is always kept, so one request never reads its file twice. A file whose size or
+    modification time changed since it was read is read again.
+
+    Parameters
+    ----------
+    root : the result folder
+    budget : bytes of arrays to keep (the one run just read may exceed it)
+
+    Attributes
+    ----------
+    nbytes : bytes of the arrays held now
+    reads : signal files read so far (whole or in part)
+    """
+
+    def __init__(self, root: Path, budget: int = SIGNAL_CACHE_BYTES) -> None:
+        self.root = Path(root)
+        self.budget = int(budget)
+        self.nbytes = 0
+        self.reads = 0
+        self._runs: OrderedDict[str, tuple[tuple[int, int], dict[str, np.ndarray]]] = OrderedDict()
+        self._names: dict[str, list[str]] = {}
+        self._open: tuple[str, pq.ParquetFile] | None = None  # the file names() opened last
+
+    def __len__(self) -> int:
+        return len(self._runs)
+
+    def names(self, run_id: str) -> list[str]:
+        """The recorded signal columns of one run, from its file's schema ([] without a file).
+
+        The file stays open for the read that usually follows. Raises what
+        ``pq.read_schema`` raises for a file that does not read back.
+        """
+        if run_id not in self._names:
+            p = signals_path(self.root, run_id)
+            if not p.is_file():
+                return []
+            pf = pq.ParquetFile(p)
+            self._open = (run_id, pf)
+            self._names[run_id] = [n for n in pf.schema_arrow.names if n not in _SIGNAL_KEYS]
+        return self._names[run_id]
+
+    def columns(self, run_id: str, columns: list[str]) -> dict[str, np.ndarray]:
+        """``time`` [s] and ``columns`` of one run (read-only arrays of the stored dtype).
+
+        Raises
+        ------
+        SignalsMissing
+            The run has no signals file, or it lacks a column.
+        SignalsUnreadable
+            The file does not read back (the message is that of :func:`read_signals`).
+        """
+        want = _wanted(columns)
+        p = signals_path(self.root, run_id)
+        try:
+            st = os.stat(p)
+        except FileNotFoundError:
+            raise SignalsMissing(f"run {run_id} has no signals file in {self.root}") from None
+        stamp = (st.st_size, st.st_mtime_ns)
+        entry = self._runs.get(run_id)
+        if entry is not None and entry[0] != stamp:
+            self._drop(run_id)
+            entry = None
+        held = entry[1] if entry is not None else {}
+        missing = [c for c in want if c not in held]
+        if missing:
+            held = {**held, **self._read(run_id, p, missing)}
+            self._put(run_id, stamp, held)
+        else:
+            self._runs.move_to_end(run_id)
+        return held
+
+    def _read(self, run_id: str, p: Path, want: list[str]) -> dict[str, np.ndarray]:
+        """The columns ``want`` (or every signal column of a small file) of one run's file."""
+        self.reads += 1
+        opened, self._open = self._open, None
+        try:
+            pf = opened[1] if opened is not None and opened[0] == run_id else pq.ParquetFile(p)
+            names = [n for n in pf.schema_arrow.names if n != "run_id"]
+        except (OSError, ValueError, pa.ArrowException):
+            return self._read_as_before(run_id, want)
+        self._names[run_id] = [n for n in names if n not in _SIGNAL_KEYS]
+        absent = [c for c in want if c not in names]
+        if absent:
+            raise SignalsMissing(f"signal(s) {', '.join(absent)} not recorded in run {run_id}; "
+                                 f"recorded: {', '.join(self._names[run_id]) or 'none'}")
+        whole = pf.metadata.num_rows * len(names) * 8 * _WHOLE_FILE_SHARE <= self.budget
+        try:
+            table = pf.read(columns=names if whole else want, use_threads=False)
+        except (OSError, ValueError, pa.ArrowException):
+            return self._read_as_before(run_id, want)
+        return {n: _readonly(c.to_numpy()) for n, c in zip(table.column_names, table.columns)}
+
+    def _read_as_before(self, run_id: str, want: list[str]) -> dict[str, np.ndarray]:
+        """``want`` read as :func:`read_signals` reads them, so that a file that does not read
+        back fails as it always did (a column the whole read needed may be the bad one)."""
+        df = read_signals(self.root, run_id, want)
+        return {n: _readonly(df[n].to_numpy()) for n in want}
+
+    def _put(self, run_id: str, stamp: tuple[int, int], held: dict[str, np.ndarray]) -> None:
+        self._drop(run_id)
+        self._runs[run_id] = (stamp, held)
+        self.nbytes += _nbytes(held)
+        while self.nbytes > self.budget and len(self._runs) > 1:
+            self._drop(next(iter(self._runs)))
+
+    def _drop(self, run_id: str) -> None:
+        entry = self._runs.pop(run_id, None)
+        if entry is not None:
+            self.nbytes -= _nbytes(entry[1])
+
+    def clear(self) -> None:
+        """Forget every array held."""
+        self._runs.clear()
+        self._open = None
+        self.nbytes = 0
+
+
+def _readonly(a: np.ndarray) -> np.ndarray:
+    a.flags.writeable = False
+    return a
+
+
+def _nbytes(held: dict[str, np.ndarray]) -> int:
+    return sum(a.nbytes for a in held.values())
+
+
+def as_matrix(held: dict[str, np.ndarray], columns: list[str]) -> np.ndarray:
+    """``columns`` of ``held`` as one float64 array of shape (n, len(columns)).
+
+    Laid out as ``DataFrame.to_numpy`` lays out the same columns (column by column), so
+    that reductions over it add in the same order.
+    """
+    n = held["time"].shape[0]
+    out = np.empty((len(columns), n), dtype=np.float64)
+    for j, c in enumerate(columns):
+        out[j] = held[c]
+    return out.T
 
 
 class ResultFolder:
@@ -218,20 +378,29 @@ class ResultFolder:
     def signal_names(self, run_id: str) -> list[str]:
         """The recorded signal columns of one run (from the Parquet schema; [] without a file)."""
         if run_id not in self._columns:
-            p = signals_path(self.root, run_id)
-            self._columns[run_id] = [c for c in pq.read_schema(p).names if c not in _SIGNAL_KEYS] \
-                if p.is_file() else []
+            self._columns[run_id] = self.signal_cache.names(run_id)
         return self._columns[run_id]
 
     def signals(self, run_id: str, columns: list[str] | None = None) -> pd.DataFrame:
         """The signals of one run: ``time`` [s] and one column per signal (all or ``columns``).
+
+        Read from the file on every call (see :meth:`signal_arrays` for cached arrays).
 
         Raises
         ------
         SignalsMissing
             The run is not in this result, has no signals file, or lacks a column.
         """
-        if run_id not in set(self._runs["run_id"]):
+        self._check_signals(run_id, columns)
+        return read_signals(self.root, run_id, columns)
+
+    @cached_property
+    def _run_ids(self) -> frozenset[str]:
+        return frozenset(self._runs["run_id"])
+
+    def _check_signals(self, run_id: str, columns: list[str] | None) -> None:
+        """SignalsMissing when the run is not in this result or lacks one of ``columns``."""
+        if run_id not in self._run_ids:
             raise SignalsMissing(f"run {run_id} is not a run of {self.pipeline} in {self.root}")
         if columns is not None:
             have = self.signal_names(run_id) if self.has_signals(run_id) else None
@@ -239,4 +408,32 @@ class ResultFolder:
             if missing:
                 raise SignalsMissing(f"signal(s) {', '.join(missing)} not recorded in run {run_id}; "
                                      f"recorded: {', '.join(have or []) or 'none'}")
-        return read_signals(self.root, run_id, columns)
+
+    @cached_property
+    def signal_cache(self) -> SignalCache:
+        """The signal arrays read so far (at most :data:`SIGNAL_CACHE_BYTES` of them)."""
+        return SignalCache(self.root)
+
+    def signal_arrays(self, run_id: str, columns: list[str]) -> tuple[np.ndarray, np.ndarray]:
+        """``(t, values)`` of one run, each file read once (:class:`SignalCache`).
+
+        Returns
+        -------
+        t : np.ndarray
+            Sample times [s], shape (n,), float64, read-only (shared with later calls).
+        values : np.ndarray
+            ``columns`` as float64, shape (n, len(columns)), read-only; the same numbers,
+            in the same layout, as ``signals(run_id, columns)[columns].to_numpy(np.float64)``.
+
+        Raises
+        ------
+        SignalsMissing
+            As :meth:`signals` (SignalsUnreadable when the file does not read back).
+        """
+        columns = list(columns)
+        self._check_signals(run_id, columns)
+        held = self.signal_cache.columns(run_id, columns)
+        t = held["time"]
+        if t.dtype != np.float64:
+            t = _readonly(t.astype(np.float64))
+        return t, _readonly(as_matrix(held, columns))
