@@ -152,28 +152,32 @@ class ResultSet:
         return t0, np.stack(out)
 
     @cached_property
-    def _events_by_run(self) -> dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]]:
-        """run_id -> (time [s], component, kind) of its events, in the table's order."""
+    def _events_by_run(self) -> tuple[dict[str, int], dict[str, int],
+                                      dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]]]:
+        """(component -> code, kind -> code, run_id -> (time [s], component codes, kind codes)),
+        each run's events in the table's order (a missing name has code -1)."""
         ev = self.events
         if ev.empty:
-            return {}
+            return {}, {}, {}
         time = ev["time"].to_numpy(np.float64)
-        component = ev["component"].to_numpy(object)
-        kind = ev["kind"].to_numpy(object)
-        return {rid: (time[idx], component[idx], kind[idx])
+        comp, comp_names = pd.factorize(ev["component"])
+        kind, kind_names = pd.factorize(ev["kind"])
+        runs = {rid: (time[idx], comp[idx], kind[idx])
                 for rid, idx in ev.groupby("run_id", sort=False).indices.items()}
+        return ({n: i for i, n in enumerate(comp_names)}, {n: i for i, n in enumerate(kind_names)}, runs)
 
     def event_times(self, run_id: str, component: str | None, kind: str | None) -> np.ndarray:
         """Sorted times [s] of the events of one run (of ``component`` and ``kind`` when given)."""
-        got = self._events_by_run.get(run_id)
+        components, kinds, runs = self._events_by_run
+        got = runs.get(run_id)
         if got is None:
             return np.empty(0, dtype=np.float64)
         time, comp, knd = got
         keep = np.ones(time.shape, dtype=bool)
         if component is not None:
-            keep &= comp == component
+            keep &= comp == components.get(component, -2)  # -2: no event has it
         if kind is not None:
-            keep &= knd == kind
+            keep &= knd == kinds.get(kind, -2)
         return np.sort(time[keep])
 
     # ------------------------------------------------------------ units
