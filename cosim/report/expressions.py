@@ -170,12 +170,11 @@ class Evaluator:
         return list(runs["run_id"])
 
     def _metric(self, fn: str, metric: str, variant: str | None) -> float:
-        m = self.r.metrics
         if metric not in self.r.metric_names:
             known = sorted(self.r.metric_names)
             raise Unavailable(f"metric '{metric}' not in the results; metrics: {', '.join(known) or 'none'}")
         label, runs = self._runs(variant)
-        per_run = m[m["metric"] == metric].drop_duplicates("run_id", keep="last").set_index("run_id")["value"]
+        per_run = self.r.metric_per_run(metric)
         values = per_run.reindex(runs["run_id"]).to_numpy(np.float64)
         finite = np.isfinite(values)
         self.entered[label] = (int(finite.sum()), len(values))
@@ -220,11 +219,10 @@ class Evaluator:
         points = self.r.points
         if key not in points.columns:
             raise Unavailable(f"'{key}' is not a sweep key; keys: {', '.join(self.r.sweep_keys) or 'none'}")
-        m = self.r.metrics
         if metric not in self.r.metric_names:
             raise Unavailable(f"metric '{metric}' not in the results")
         label, runs = self._runs(variant)
-        per_run = m[m["metric"] == metric].drop_duplicates("run_id", keep="last").set_index("run_id")["value"]
+        per_run = self.r.metric_per_run(metric)
         values = per_run.reindex(runs["run_id"]).to_numpy(np.float64)
         finite = np.isfinite(values) & (runs["status"].to_numpy() == "ok")
         self.entered[label] = (int(finite.sum()), len(values))

@@ -72,6 +72,18 @@ class ResultSet:
         """Names of the metrics in the results."""
         return frozenset(self.metrics["metric"])
 
+    def metric_per_run(self, metric: str) -> pd.Series:
+        """run_id -> value of one metric (the last row of a run that has several)."""
+        if metric not in self._per_run:
+            m = self.metrics
+            self._per_run[metric] = m[m["metric"] == metric].drop_duplicates("run_id", keep="last") \
+                .set_index("run_id")["value"]
+        return self._per_run[metric]
+
+    @cached_property
+    def _per_run(self) -> dict[str, pd.Series]:
+        return {}
+
     # ------------------------------------------------------------ runs
     @cached_property
     def variants(self) -> list[str]:

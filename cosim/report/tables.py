@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 import pandas as pd
@@ -78,7 +79,30 @@ class Comparison:
     stats: pd.DataFrame
 
     def row(self, metric: str, group: tuple) -> pd.Series | None:
-        """The statistics of ``metric`` in ``group`` (None when the group has no value)."""
+        """The statistics of ``metric`` in ``group`` (None when the group has no value).
+
+        The first row of ``stats`` whose metric and keys equal (``==``) ``metric`` and
+        ``group``: a key that equals nothing (NaN) matches no row.
+        """
+        key = (metric, *group)
+        try:
+            i = self._positions.get(key) if all(_equals_itself(x) for x in key) else None
+        except TypeError:  # an unhashable key value: compare row by row
+            return self._row_by_row(metric, group)
+        return None if i is None else self.stats.iloc[i]
+
+    @cached_property
+    def _positions(self) -> dict[tuple, int]:
+        """(metric, *key values) -> position of the first row of ``stats`` with them."""
+        columns = [self.stats["metric"].astype(object).tolist(),
+                   *[self.stats[k].astype(object).tolist() for k in self.by]]
+        out: dict[tuple, int] = {}
+        for i, key in enumerate(zip(*columns)):
+            if all(_equals_itself(x) for x in key):
+                out.setdefault(key, i)
+        return out
+
+    def _row_by_row(self, metric: str, group: tuple) -> pd.Series | None:
         sel = self.stats[self.stats["metric"] == metric]
         for k, v in zip(self.by, group):
             sel = sel[sel[k].astype(object) == v]
@@ -86,6 +110,14 @@ class Comparison:
 
     def label(self, group: tuple) -> str:
         return ", ".join(f"{v}" if k == "variant" else f"{k}={v}" for k, v in zip(self.by, group))
+
+
+def _equals_itself(x: object) -> bool:
+    """False for a value ``==`` matches with nothing (NaN), True for the others."""
+    try:
+        return bool(x == x)
+    except (TypeError, ValueError):
+        return False
 
 
 def compare(results: ResultSet, table: TableConfig) -> Comparison | None:

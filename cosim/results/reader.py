@@ -150,10 +150,18 @@ class SignalCache:
         self.reads = 0
         self._runs: OrderedDict[str, tuple[tuple[int, int], dict[str, np.ndarray]]] = OrderedDict()
         self._names: dict[str, list[str]] = {}
+        self._paths: dict[str, Path] = {}
         self._open: tuple[str, pq.ParquetFile] | None = None  # the file names() opened last
 
     def __len__(self) -> int:
         return len(self._runs)
+
+    def path(self, run_id: str) -> Path:
+        """Where the signals of ``run_id`` are stored (:func:`signals_path`)."""
+        p = self._paths.get(run_id)
+        if p is None:
+            p = self._paths[run_id] = signals_path(self.root, run_id)
+        return p
 
     def names(self, run_id: str) -> list[str]:
         """The recorded signal columns of one run, from its file's schema ([] without a file).
@@ -162,7 +170,7 @@ class SignalCache:
         ``pq.read_schema`` raises for a file that does not read back.
         """
         if run_id not in self._names:
-            p = signals_path(self.root, run_id)
+            p = self.path(run_id)
             if not p.is_file():
                 return []
             pf = pq.ParquetFile(p)
@@ -181,7 +189,7 @@ class SignalCache:
             The file does not read back (the message is that of :func:`read_signals`).
         """
         want = _wanted(columns)
-        p = signals_path(self.root, run_id)
+        p = self.path(run_id)
         try:
             st = os.stat(p)
         except FileNotFoundError:
@@ -373,7 +381,7 @@ class ResultFolder:
     # ------------------------------------------------------------ signals
     def has_signals(self, run_id: str) -> bool:
         """Whether ``run_id`` has a stored signals file."""
-        return signals_path(self.root, run_id).is_file()
+        return self.signal_cache.path(run_id).is_file()
 
     def signal_names(self, run_id: str) -> list[str]:
         """The recorded signal columns of one run (from the Parquet schema; [] without a file)."""
