@@ -43,7 +43,8 @@ class ContinuousStates:
         for b, sl in self.members:
             b.x = self.x[sl]
         self._stages: _Stages | None = None  # built at the first advance
-        self._held: Callable[[float, float, int], None] | None = None
+        self._held: Callable[[float, float, int], None] | None = None  # one block's, the whole step
+        self._split: _Split | None = None  # some blocks' held integrators and a stage loop
 
     def initialize(self) -> None:
         """Take every block's ``initial_state()``."""
@@ -64,29 +65,100 @@ class ContinuousStates:
     def advance(self, t: float, h: float) -> None:
         """Integrate from t over h seconds, in place.
 
-        Where one block holds every state and offers a :meth:`Block.held_integrator`, that
-        does it in one call. Otherwise the arithmetic of :func:`integrate` (the same operations in the same order, so
-        bitwise equal to it), on stage buffers allocated once: each block writes its
-        derivatives straight into its slice of a stage buffer (``derivatives_into``).
+        Blocks that offer a :meth:`Block.held_integrator` advance their own state in one
+        call each; the others go through the arithmetic of :func:`integrate` (the same
+        operations in the same order, so bitwise equal to it) on stage buffers allocated
+        once, each block writing its derivatives straight into its slice of a stage buffer
+        (``derivatives_into``). Every element gets the same operations either way: the
+        inputs are held over the step and one block's derivatives do not read another's
+        state. Where one block holds every state its held integrator is the whole step.
         """
         if self._stages is None:
-            # one block holding every state may advance it in one call (Block.held_integrator)
-            only = self.members[0][0] if len(self.members) == 1 else None
-            self._held = only.held_integrator(self.scheme) if only is not None else None
-            self._stages = _Stages(self)
+            self._plan()
         if self._held is not None:
             self._held(t, h, self.substeps)
             return
+        if self._split is not None:
+            self._split.advance(t, h, self.substeps, self.scheme)
+            return
         self._stages.advance(t, h, self.substeps, self.scheme)
+
+    def _plan(self) -> None:
+        """Ask every block for its held integrator (at the first advance: the blocks are
+        bound by then) and lay out the stage loop for the stacked state."""
+        self._stages = _Stages(self.x, self.members)
+        helds = [b.held_integrator(self.scheme) for b, _ in self.members]
+        if len(helds) == 1:
+            self._held = helds[0]
+        elif any(fn is not None for fn in helds):
+            self._split = _Split(self, helds, self._stages)
+
+
+class _Split:
+    """One step of a stacked state where some blocks advance themselves (held integrators)
+    and the others go through a stage loop over their own states.
+
+    Errors stay those of the stage loop over the whole state (the reference): x is kept at
+    the start of the step, and where anything raises it is put back and the step is done
+    again by the reference, which then raises what it raises first (or, should it not
+    raise, gives the step's values). Derivatives are called again then, as after an event
+    location's rollback: they depend on the state and the held inputs only.
+    """
+
+    def __init__(self, cont: ContinuousStates, helds: list[Callable[[float, float, int], None] | None],
+                 reference: "_Stages") -> None:
+        self.x = cont.x
+        self.reference = reference
+        self.saved = np.empty(cont.n)
+        self.held = [fn for fn in helds if fn is not None]
+        rest = [(b, sl) for (b, sl), fn in zip(cont.members, helds) if fn is None]
+        self.rest: _Stages | None = None
+        self.index: np.ndarray | None = None  # positions of the stage-loop states in x, when not one range
+        self.rest_x = np.empty(0)
+        if not rest:
+            return
+        pos = np.concatenate([np.arange(sl.start, sl.stop) for _, sl in rest])
+        lo = int(pos[0])
+        if np.array_equal(pos, np.arange(lo, lo + pos.size)):
+            self.rest_x = cont.x[lo:lo + pos.size]  # one range of x: its view
+            members = [(b, slice(sl.start - lo, sl.stop - lo)) for b, sl in rest]
+        else:
+            self.index = pos
+            self.rest_x = np.empty(pos.size)  # gathered per step, scattered back
+            members, off = [], 0
+            for b, sl in rest:
+                members.append((b, slice(off, off + sl.stop - sl.start)))
+                off += sl.stop - sl.start
+        self.rest = _Stages(self.rest_x, members)
+
+    def advance(self, t: float, h: float, substeps: int, scheme: str) -> None:
+        x, saved = self.x, self.saved
+        np.copyto(saved, x)
+        try:
+            for fn in self.held:
+                fn(t, h, substeps)
+            rest = self.rest
+            if rest is not None:
+                index = self.index
+                if index is None:
+                    rest.advance(t, h, substeps, scheme)
+                else:
+                    np.take(x, index, out=self.rest_x)
+                    rest.advance(t, h, substeps, scheme)
+                    x[index] = self.rest_x
+        except Exception:
+            np.copyto(x, saved)
+            self.reference.advance(t, h, substeps, scheme)
 
 
 class _Stages:
-    """Preallocated RK4 / Euler stage buffers of a :class:`ContinuousStates` and, per stage,
-    each block's ``(derivatives_into, x view, derivative view)``."""
+    """Preallocated RK4 / Euler stage buffers of a state ``x`` stacked from ``members``
+    (block, slice of x) and, per stage, each block's ``(derivatives_into, x view,
+    derivative view)``."""
 
-    def __init__(self, cont: ContinuousStates) -> None:
-        n = cont.n
-        self.x = cont.x
+    def __init__(self, x: np.ndarray, members: list[tuple[Block, slice]]) -> None:
+        n = x.shape[0]
+        self.x = x
         self.k = [np.empty(n) for _ in range(4)]
         self.xs = np.empty(n)      # stage input x + c dt k
         self.tmp = np.empty(n)
@@ -94,14 +166,14 @@ class _Stages:
         self._dt = float("nan")  # the step of the coefficient arrays (_coefficients)
         self._coef: tuple[np.ndarray, ...] = ()
         # the first stage of a step reads the inputs, the later ones may reuse them (held)
-        first = [b.one_run_call("derivatives_into") for b, _ in cont.members]
-        held = [b.one_run_call("derivatives_held_into") for b, _ in cont.members]
+        first = [b.one_run_call("derivatives_into") for b, _ in members]
+        held = [b.one_run_call("derivatives_held_into") for b, _ in members]
         # Block's default held variant only calls derivatives_into: call that directly
         held = [h if getattr(h, "__func__", None) is not Block.derivatives_held_into else f
                 for f, h in zip(first, held)]
 
         def plan(calls: list[Callable], x: np.ndarray, k: np.ndarray) -> list[tuple[Callable, np.ndarray, np.ndarray]]:
-            return [(fn, x[sl], k[sl]) for fn, (_, sl) in zip(calls, cont.members)]
+            return [(fn, x[sl], k[sl]) for fn, (_, sl) in zip(calls, members)]
 
         self.first = [plan(first, self.x, k) for k in self.k]   # stage on x itself
         self.inner = [plan(held, self.xs, k) for k in self.k]   # later stages, on xs

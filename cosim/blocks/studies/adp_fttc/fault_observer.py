@@ -16,10 +16,11 @@ the -2 R mu part when false.
 
 from __future__ import annotations
 
-from typing import ClassVar
+from typing import Callable, ClassVar
 
 import numpy as np
 
+from cosim.blocks import held_c
 from cosim.blocks.params import square_matrix
 from cosim.blocks.models.affine import MODEL_NAMES, affine_model
 from cosim.blocks.base import Block, Param, Port
@@ -91,6 +92,19 @@ class NnFaultObserver(Block):
 
     def derivatives_held_into(self, t: float, x: np.ndarray, out: np.ndarray) -> None:
         self._law.rates_held_into(x, out)
+
+    def held_integrator(self, scheme: str) -> Callable[[float, float, int], None] | None:
+        """Model affine2 (n = 2, m = 1), one run: the state over a step in one C call
+        (:class:`_HeldAffine2`), where numpy's BLAS can be called from C."""
+        law = self._law
+        if (self.members is not None or scheme not in ("rk4", "euler") or not law.pair
+                or self.model.name != "affine2"):
+            return None
+        if not (held_c.contiguous(self.x, law.x_in, law.u_in, law.mu_in, law.e_ref, law.v, law.av, law.e)
+                and law.g_col.strides[0] > 0 and law.g_col.strides[0] % 8 == 0):
+            return None
+        blas = held_c.numpy_blas()
+        return None if blas is None else _HeldAffine2(self, blas, scheme)
 
     def output(self, t: float) -> None:
         targets = self._targets
@@ -239,3 +253,30 @@ class _ObserverLaw:
         e[1] = xh1 - r1
         ge = self.g_dot(e)                # g' @ e
         out[2] = self.gain * (ge - crm)
+
+
+class _HeldAffine2:
+    """The observer's state on the model affine2 advanced over a step by ``obs_affine2`` of
+    csrc/held_math.c: the stage loop's arithmetic with :meth:`_ObserverLaw.rates_pair`
+    (inputs read once, at the start of the step), affine2's f_pair, and A @ v and g' @ e by
+    numpy's own dgemv and ddot calls on the law's work vectors. Nothing in it raises.
+    Holds the arrays it points to while it lives (made per run)."""
+
+    __slots__ = ("_b", "_x", "_keep", "_const", "_euler", "_call")
+
+    def __init__(self, b: NnFaultObserver, blas: held_c.Blas, scheme: str) -> None:
+        law = b._law
+        self._b, self._x = b, b.x
+        self._keep = (law.x_in, law.u_in, law.mu_in, law.e_ref, law.A, law.g_col, law.v, law.av, law.e)
+        addr = [a.ctypes.data for a in self._keep]
+        self._const = bytes(held_c.ObsAffine2(
+            b.x.ctypes.data, *addr[:4], addr[4], addr[5], law.g_col.strides[0] // 8,
+            law.g0, law.g1, float(law.gain), float(law.c), law.r, *addr[6:], blas.dgemv, blas.ddot))
+        self._euler = int(scheme == "euler")
+        self._call = held_c.library().obs_affine2
+
+    def __call__(self, t: float, h: float, substeps: int) -> None:
+        """Advance the block's ``x`` from t over h s (the law does not depend on t)."""
+        if self._b.x is not self._x:  # the state array was replaced: the pointer would be stale
+            raise RuntimeError(f"block '{self._b.name}': its state was replaced under its held integrator")
+        self._call(self._const, h, substeps, self._euler)
