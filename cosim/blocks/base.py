@@ -305,7 +305,18 @@ class Block:
         :func:`cosim.master.integrate.integrate` for ``scheme`` (bitwise the same numbers,
         and where a derivative raises, the same exception with ``x`` as that leaves it),
         or None: the master's stage loop calls :meth:`derivatives_into` then. The one-run
-        master asks for it where this block holds every continuous state of the system."""
+        master asks every block with continuous states for it (at the first step, the
+        ports bound); the blocks without one go through its stage loop."""
+        return None
+
+    def one_run_kernel(self, name: str) -> Callable[..., None] | None:
+        """A compiled stand-in for the one-run method ``name`` (``output``), or None.
+
+        Asked once per run by the one-run master (:class:`cosim.master.Master`), after
+        :meth:`bind` and after ``x`` is set, and called by its run loop in place of
+        ``one_run_call(name)``: it must write the same doubles to the same places (and
+        raise nothing the method would not). It points into the port views and ``x``, so it
+        is made per run and never stored on the block (a block is copied and pickled)."""
         return None
 
     def event_indicator(self, t: float) -> float | None:

@@ -28,6 +28,7 @@ from typing import NamedTuple
 import numpy as np
 
 from cosim import native
+from cosim.errors import CosimError
 
 _SOURCE = Path(__file__).with_name("csrc") / "held_math.c"
 CFLAGS = (*native.CFLAGS, "-ffp-contract=off", "-fno-fast-math")
@@ -107,6 +108,10 @@ def _find_blas() -> Blas | None:
     if not all(addr):
         return None
     blas = Blas(*addr)  # type: ignore[arg-type]
+    try:
+        library()
+    except (CosimError, ImportError, OSError):  # no C compiler here: the Python laws serve
+        return None
     return blas if _agrees(blas) else None
 
 

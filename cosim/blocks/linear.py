@@ -6,7 +6,7 @@ from typing import Callable, ClassVar
 
 import numpy as np
 
-from cosim.blocks import linear_c
+from cosim.blocks import linear_c, step_kernels
 from cosim.blocks.base import Block, Param, Port
 from cosim.blocks.registry import register
 from cosim.blocks.params import is_sample_hit, param_error
@@ -102,6 +102,14 @@ class Sum(Block):
         if y.ndim == 1 and len(self._terms) == 2:
             (s0, u0), (s1, u1) = self._terms
             self._pair = _TwoTerms(y, s0, u0, s1 > 0, u1)
+
+    def one_run_kernel(self, name: str) -> Callable[..., None] | None:
+        """``output`` of two summands on 1-D ports as one C call (:func:`step_kernels.sum2`:
+        the same float operations, u1 * s1 then + or - u2), where it can be made."""
+        pair = getattr(self, "_pair", None)
+        if name != "output" or pair is None or self.members is not None:
+            return None
+        return step_kernels.sum2(pair.y, pair.u0, pair.s0, pair.plus, pair.u1)
 
     def output(self, t: float) -> None:
         if self._pair is not None:

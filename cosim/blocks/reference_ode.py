@@ -17,7 +17,7 @@ from typing import Any, Callable
 
 import numpy as np
 
-from cosim.blocks import held_c
+from cosim.blocks import held_c, step_kernels
 from cosim.blocks.base import Block, Param, Port
 from cosim.blocks.registry import register
 from cosim.errors import ConfigError
@@ -118,6 +118,17 @@ class ReferenceODE(Block):
 
     def derivatives_into(self, t: float, x: np.ndarray, out: np.ndarray) -> None:
         self._phi_into(x, t, out)
+
+    def one_run_kernel(self, name: str) -> Callable[..., None] | None:
+        """``output`` of the linear family as one C call: d copied, then phi = S d by
+        numpy's own dgemv call (:func:`step_kernels.copy_gemv`), where it can be made."""
+        if name != "output" or self._S is None or self.members is not None:
+            return None
+        x = getattr(self, "x", None)
+        blas = held_c.numpy_blas()
+        if not isinstance(x, np.ndarray) or blas is None:
+            return None
+        return step_kernels.copy_gemv(x, self.y.d, self._S, self.y.phi, blas.dgemv)
 
     def output(self, t: float) -> None:
         self.y.d[:] = self.x

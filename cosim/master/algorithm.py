@@ -26,9 +26,11 @@ events up to there are kept; the result names the end time and reason.
 from __future__ import annotations
 
 import logging
+from typing import Callable
 
 import numpy as np
 
+from cosim.blocks import step_kernels
 from cosim.blocks.base import Block
 from cosim.errors import CosimError, FmuError, FmuTerminated, SimulationError
 from cosim.fmi import FmuStepper
@@ -82,7 +84,11 @@ class Master:
         self.rec_idx, self.rec_names = self.bus.record_indices(tuple(experiment.record))
         self.rec_dtypes = column_dtypes(system, self.rec_names)
         self.schedule = Schedule(system, self.bus, experiment.step)
-        self.gathers = self.schedule.advance_gathers
+        # the run loop's input refreshes as C copies (the same elements copied); the schedule's
+        # ops keep the bus's own (event location calls those)
+        self._c_gathers = _c_gathers(self.bus)
+        self._kernels = _output_kernels(system, self.schedule)
+        self.gathers = self._fast(self.schedule.advance_gathers)
         self.locator: EventLocator | None = None
         if ct_blocks and can_locate:
             self.locator = EventLocator(
@@ -136,7 +142,7 @@ class Master:
         # the ops acting at grid point k: out_phases[k % out_period] (no test per op)
         out_period, out_phases = self._phases(self.schedule.outputs)
         upd_period, upd_phases = self._phases(self.schedule.updates)
-        late_gathers = self.schedule.late_gathers
+        late_gathers = self._fast(self.schedule.late_gathers)
         bus = self.bus.values
         end_requests = self._end_requests
         end_k, reason = N, "stop_time"
@@ -234,13 +240,21 @@ class Master:
                                 [e for e in self.events if e.time <= end_time], end_time, reason,
                                 self.rec_dtypes)
 
-    def _phases(self, ops: tuple) -> tuple[int, _Phases]:
+    def _phases(self, ops: tuple) -> tuple[int, _Phases | list]:
         """``(period, lists)``: the ops acting at grid point k are ``lists[k % period]``
-        (:meth:`Schedule.phases`; worked out per grid point where the period is too long)."""
+        (:meth:`Schedule.phases`, with the C gathers and the blocks' output kernels; worked
+        out per grid point where the period is too long)."""
         phases = self.schedule.phases(ops)
         if phases is not None:
-            return phases
+            period, lists = phases
+            fast, kernels = self._c_gathers, self._kernels
+            return period, [[(None if g is None else fast.get(id(g), g), kernels.get(id(fn), fn), label)
+                             for g, fn, label in ops_k] for ops_k in lists]
         return 2**62, _Phases(ops)
+
+    def _fast(self, gathers: tuple) -> tuple:
+        """``gathers`` with the C copy in place of each bus gather that has one."""
+        return tuple(self._c_gathers.get(id(g), g) for g in gathers)
 
     def _stop_request(self, exc: FmuError) -> FmuTerminated | None:
         """The FMU's request to end the simulation that ``exc`` is, or None for a failure."""
@@ -294,6 +308,39 @@ class _Phases:
 
     def __getitem__(self, k: int) -> list:
         return [entry for m, entry in self.ops if k % m == 0]
+
+
+def _c_gathers(bus: Bus) -> dict[int, Callable[[], None]]:
+    """By ``id`` of each component's bus gather, a C kernel copying the same bus elements
+    into the same input buffer (:func:`cosim.blocks.step_kernels.gather`), where it can be made."""
+    fast: dict[int, Callable[[], None]] = {}
+    for name, binding in bus.inputs.items():
+        if binding.gather is None:
+            continue
+        src, _ = bus.input_sources(name)
+        connected = np.flatnonzero(src >= 0)
+        if connected.size == src.size:
+            kernel = step_kernels.gather(bus.values, src, binding.buffer)
+        else:
+            kernel = step_kernels.gather(bus.values, src[connected], binding.buffer, connected)
+        if kernel is not None:
+            fast[id(binding.gather)] = kernel
+    return fast
+
+
+def _output_kernels(system: System, schedule: Schedule) -> dict[int, Callable[[float], None]]:
+    """By ``id`` of each block output call of the schedule's phases, the block's compiled
+    stand-in (:meth:`Block.one_run_kernel`), where it has one. Asked here, once the bus has
+    bound the ports and the continuous states their views (the kernels point into both)."""
+    kernels: dict[int, Callable[[float], None]] = {}
+    for op in schedule.outputs:
+        comp = system.components[op.component]
+        if op.action != "output" or not isinstance(comp, Block):
+            continue
+        kernel = comp.one_run_kernel("output")
+        if kernel is not None:
+            kernels[id(op.output if op.output is not None else op.call)] = kernel
+    return kernels
 
 
 def simulate(system: System, experiment: Experiment) -> SimulationResult:

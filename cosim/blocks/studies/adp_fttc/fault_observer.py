@@ -20,7 +20,7 @@ from typing import Callable, ClassVar
 
 import numpy as np
 
-from cosim.blocks import held_c
+from cosim.blocks import held_c, step_kernels
 from cosim.blocks.params import square_matrix
 from cosim.blocks.models.affine import MODEL_NAMES, affine_model
 from cosim.blocks.base import Block, Param, Port
@@ -105,6 +105,16 @@ class NnFaultObserver(Block):
             return None
         blas = held_c.numpy_blas()
         return None if blas is None else _HeldAffine2(self, blas, scheme)
+
+    def one_run_kernel(self, name: str) -> Callable[..., None] | None:
+        """``output`` (the state copied into xhat and uf_hat) as one C copy where the two
+        output views lie end to end (:func:`step_kernels.copy`)."""
+        if name != "output" or self.members is not None or not isinstance(getattr(self, "x", None), np.ndarray):
+            return None
+        xhat, ufh = getattr(self.y, "xhat", None), getattr(self.y, "uf_hat", None)
+        if xhat is None or ufh is None:
+            return None
+        return step_kernels.copy(self.x, xhat, ufh)
 
     def output(self, t: float) -> None:
         targets = self._targets
