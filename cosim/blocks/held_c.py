@@ -55,13 +55,16 @@ class RefLinear(ctypes.Structure):
     _fields_ = [("x", c_void_p), ("S", c_void_p), ("n", c_long), ("gemv", c_void_p)]
 
 
-class ObsAffine2(ctypes.Structure):
-    """``ObsAffine2`` of csrc/held_math.c: observer.nn_fault on the model affine2."""
+class ObsPair(ctypes.Structure):
+    """``ObsPair`` of csrc/held_math.c: observer.nn_fault with n = 2, m = 1 and a constant g;
+    ``f_pair`` 0 for affine2's f in C, else the address of the model's f_pair (kept alive
+    by the caller)."""
 
     _fields_ = [("x", c_void_p), ("in_x", c_void_p), ("in_u", c_void_p), ("in_mu", c_void_p),
                 ("in_ref", c_void_p), ("A", c_void_p), ("g_col", c_void_p), ("g_inc", c_long),
                 ("g0", c_double), ("g1", c_double), ("gain", c_double), ("c", c_double), ("r", c_double),
-                ("v", c_void_p), ("av", c_void_p), ("e", c_void_p), ("gemv", c_void_p), ("dot", c_void_p)]
+                ("v", c_void_p), ("av", c_void_p), ("e", c_void_p), ("gemv", c_void_p), ("dot", c_void_p),
+                ("f_pair", c_void_p)]
 
 
 def library() -> ModuleType:
@@ -69,7 +72,7 @@ def library() -> ModuleType:
     global _LIB
     if _LIB is None:
         lib = native.extension_module(_SOURCE, "_held_math", "held integrators", CFLAGS)
-        if lib.sizes() != (ctypes.sizeof(RefLinear), ctypes.sizeof(ObsAffine2)):
+        if lib.sizes() != (ctypes.sizeof(RefLinear), ctypes.sizeof(ObsPair)):
             raise RuntimeError("held_math: the ctypes structures do not match the C ones")
         _LIB = lib
     return _LIB

@@ -11,9 +11,11 @@
  * not, blocking), the doubles are the same.
  *
  *   reference.ode, family linear:   d' = S d                      (ref_linear)
- *   observer.nn_fault, model affine2, n = 2, m = 1 (obs_affine2):
+ *   observer.nn_fault, n = 2, m = 1, g constant (obs_pair):
  *       xhat'   = f(xhat) + g (u - uf_hat) + A (x - xhat)
  *       uf_hat' = gain (g' e - c r mu),  e = xhat - x (or xhat - d)
+ *     with f the model affine2's in C, or any model's f_pair (a Python callable on two
+ *     floats) called back: then the law raises what f_pair raises, at the same stage.
  */
 #define PY_SSIZE_T_CLEAN
 #include <Python.h>
@@ -75,7 +77,7 @@ static void ref_linear(const RefLinear *C, double h, long substeps, int euler) {
     }
 }
 
-/* ------------------------------------------------------------------ observer.nn_fault, affine2 */
+/* ------------------------------------------------------------------ observer.nn_fault, n = 2, m = 1 */
 typedef struct {
     double *x;                    /* the block's state [xhat0, xhat1, uf_hat], contiguous */
     const double *in_x, *in_u, *in_mu, *in_ref;   /* input views (1-D, contiguous) */
@@ -85,17 +87,55 @@ typedef struct {
     double g0, g1, gain, c, r;    /* g entries, sign * Theta, 2 (or 0: mu_term), R[0, 0] */
     double *v, *av, *e;           /* the Python law's work vectors (2 each) */
     void *gemv, *dot;             /* dgemv_fn, ddot_fn */
-} ObsAffine2;
+    void *f_pair;                 /* NULL: affine2's f in C; else the model's f_pair (PyObject *, borrowed) */
+} ObsPair;
 
 /* The held inputs of one step (rates_pair: u, x, the reference of e and c (R @ mu)). */
 typedef struct { double u, x0, x1, r0, r1, crm; } ObsHeld;
 
-/* dx/dt of the observer at state s (rates_pair_held). */
-static void obs_rates(const ObsAffine2 *C, const ObsHeld *in, const double *s, double *out) {
+/* f(xhat): affine2's f_pair (cosim.blocks.models.affine) in C, or the model's f_pair called
+ * back (its two results as doubles). -1 with the Python exception set where it raises. */
+static int obs_f(const ObsPair *C, double xh0, double xh1, double *f0, double *f1) {
+    if (C->f_pair == NULL) {
+        *f0 = -0.5 * xh0 + xh1 * (1.0 + 0.5 * xh1 * xh1);
+        *f1 = -0.8 * (xh0 + xh1) + 0.5 * xh1 * (1.0 - 0.3 * xh1 * xh1);
+        return 0;
+    }
+    PyObject *a = PyFloat_FromDouble(xh0), *b = a ? PyFloat_FromDouble(xh1) : NULL;
+    PyObject *r = NULL;
+    if (b != NULL) {
+        PyObject *args[2] = {a, b};
+        r = PyObject_Vectorcall((PyObject *)C->f_pair, args, 2, NULL);
+    }
+    Py_XDECREF(a);
+    Py_XDECREF(b);
+    if (r == NULL) return -1;
+    /* the law unpacks two values: f0, f1 = f_pair(...) */
+    PyObject *seq = PySequence_Fast(r, "cannot unpack non-iterable f_pair result");
+    Py_DECREF(r);
+    if (seq == NULL) return -1;
+    if (PySequence_Fast_GET_SIZE(seq) != 2) {
+        Py_DECREF(seq);
+        PyErr_SetString(PyExc_ValueError, "f_pair must return two values");
+        return -1;
+    }
+    PyObject *r0 = PySequence_Fast_GET_ITEM(seq, 0), *r1 = PySequence_Fast_GET_ITEM(seq, 1);
+    if (!PyFloat_Check(r0) || !PyFloat_Check(r1)) {  /* float or numpy.float64: double arithmetic */
+        Py_DECREF(seq);
+        PyErr_SetString(PyExc_TypeError, "f_pair must return floats");
+        return -1;
+    }
+    *f0 = PyFloat_AS_DOUBLE(r0);
+    *f1 = PyFloat_AS_DOUBLE(r1);
+    Py_DECREF(seq);
+    return 0;
+}
+
+/* dx/dt of the observer at state s (rates_pair_held); -1 where f raises. */
+static int obs_rates(const ObsPair *C, const ObsHeld *in, const double *s, double *out) {
     double xh0 = s[0], xh1 = s[1], ufh = s[2];
-    /* affine2's f_pair (cosim.blocks.models.affine) */
-    double f0 = -0.5 * xh0 + xh1 * (1.0 + 0.5 * xh1 * xh1);
-    double f1 = -0.8 * (xh0 + xh1) + 0.5 * xh1 * (1.0 - 0.3 * xh1 * xh1);
+    double f0, f1;
+    if (obs_f(C, xh0, xh1, &f0, &f1) < 0) return -1;
     double w = in->u - ufh;
     double *v = C->v, *av = C->av, *e = C->e;
     v[0] = in->x0 - xh0;
@@ -108,9 +148,12 @@ static void obs_rates(const ObsAffine2 *C, const ObsHeld *in, const double *s, d
     e[1] = xh1 - in->r1;
     double ge = np_dot((ddot_fn)C->dot, 2, C->g_col, C->g_inc, e, 1);
     out[2] = C->gain * (ge - in->crm);
+    return 0;
 }
 
-static void obs_affine2(const ObsAffine2 *C, double h, long substeps, int euler) {
+/* The observer over h s; -1 where f raises (x then as the stage loop leaves it: the
+ * substeps before the failing one applied). */
+static int obs_pair(const ObsPair *C, double h, long substeps, int euler) {
     ObsHeld in;
     in.u = C->in_u[0];
     in.x0 = C->in_x[0];
@@ -123,19 +166,20 @@ static void obs_affine2(const ObsAffine2 *C, double h, long substeps, int euler)
     double dt = h / (double)substeps;
     double half = 0.5 * dt, sixth = dt / 6.0;
     for (long i = 0; i < substeps; i++) {
-        obs_rates(C, &in, x, k1);
+        if (obs_rates(C, &in, x, k1) < 0) return -1;
         if (euler) {
             for (int j = 0; j < 3; j++) x[j] = x[j] + dt * k1[j];
             continue;
         }
         for (int j = 0; j < 3; j++) xs[j] = x[j] + half * k1[j];
-        obs_rates(C, &in, xs, k2);
+        if (obs_rates(C, &in, xs, k2) < 0) return -1;
         for (int j = 0; j < 3; j++) xs[j] = x[j] + half * k2[j];
-        obs_rates(C, &in, xs, k3);
+        if (obs_rates(C, &in, xs, k3) < 0) return -1;
         for (int j = 0; j < 3; j++) xs[j] = x[j] + dt * k3[j];
-        obs_rates(C, &in, xs, k4);
+        if (obs_rates(C, &in, xs, k4) < 0) return -1;
         for (int j = 0; j < 3; j++) x[j] = x[j] + sixth * (((k1[j] + 2.0 * k2[j]) + 2.0 * k3[j]) + k4[j]);
     }
+    return 0;
 }
 
 /* ------------------------------------------------------------------ Python entry points */
@@ -167,21 +211,22 @@ static PyObject *py_ref_linear(PyObject *self, PyObject *args) {
     Py_RETURN_NONE;
 }
 
-/* obs_affine2(consts, h, substeps, euler) */
-static PyObject *py_obs_affine2(PyObject *self, PyObject *args) {
+/* obs_pair(consts, h, substeps, euler) */
+static PyObject *py_obs_pair(PyObject *self, PyObject *args) {
     Py_buffer cst;
     double h;
     long substeps;
-    int euler;
+    int euler, err;
     if (!PyArg_ParseTuple(args, "y*dli", &cst, &h, &substeps, &euler)) return NULL;
-    if (get_const(&cst, (Py_ssize_t)sizeof(ObsAffine2), "obs_affine2") < 0) return NULL;
+    if (get_const(&cst, (Py_ssize_t)sizeof(ObsPair), "obs_pair") < 0) return NULL;
     if (substeps < 1) {
         PyBuffer_Release(&cst);
-        PyErr_SetString(PyExc_ValueError, "held_math.obs_affine2: substeps must be >= 1");
+        PyErr_SetString(PyExc_ValueError, "held_math.obs_pair: substeps must be >= 1");
         return NULL;
     }
-    obs_affine2((const ObsAffine2 *)cst.buf, h, substeps, euler);
+    err = obs_pair((const ObsPair *)cst.buf, h, substeps, euler);
     PyBuffer_Release(&cst);
+    if (err < 0) return NULL;
     Py_RETURN_NONE;
 }
 
@@ -219,15 +264,15 @@ static PyObject *py_dot(PyObject *self, PyObject *args) {
 }
 
 static PyObject *py_sizes(PyObject *self, PyObject *args) {
-    return Py_BuildValue("nn", (Py_ssize_t)sizeof(RefLinear), (Py_ssize_t)sizeof(ObsAffine2));
+    return Py_BuildValue("nn", (Py_ssize_t)sizeof(RefLinear), (Py_ssize_t)sizeof(ObsPair));
 }
 
 static PyMethodDef methods[] = {
     {"ref_linear", py_ref_linear, METH_VARARGS, "ref_linear(consts, h, substeps, euler): d' = S d over h"},
-    {"obs_affine2", py_obs_affine2, METH_VARARGS, "obs_affine2(consts, h, substeps, euler): the observer over h"},
+    {"obs_pair", py_obs_pair, METH_VARARGS, "obs_pair(consts, h, substeps, euler): the observer over h"},
     {"gemv", py_gemv, METH_VARARGS, "gemv(addr, m, n, A, v, out): A.dot(v, out) through the dgemv at addr"},
     {"dot", py_dot, METH_VARARGS, "dot(addr, a, b) -> float: a.dot(b) through the ddot at addr"},
-    {"sizes", py_sizes, METH_NOARGS, "sizes() -> (sizeof RefLinear, sizeof ObsAffine2)"},
+    {"sizes", py_sizes, METH_NOARGS, "sizes() -> (sizeof RefLinear, sizeof ObsPair)"},
     {NULL, NULL, 0, NULL},
 };
 

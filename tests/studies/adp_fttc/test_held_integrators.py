@@ -60,6 +60,8 @@ def test_numpy_blas_is_the_one_numpy_calls():
     {"gain": 1.66, "Theta": 17.52},
     {"gain": [[2.0, 0.3], [-0.7, 1.1]], "Theta": 5.0, "sign": -1.0, "model_params": {"g": [0.3, -1.7]}},
     {"error_signal": "extended_estimate", "mu_term": False, "R": 0.3, "gain": [1.2, 0.4]},
+    {"model": "robot_arm", "gain": [[2.0, 0.3], [-0.7, 1.1]], "Theta": 5.0},
+    {"model": "robot_arm", "model_params": {"D": 1.0, "L": 0.7}, "error_signal": "extended_estimate"},
 ])
 def test_observer_held_integrator_equals_integrate(params, scheme, substeps):
     obs, bus = _observer(**params)
@@ -78,10 +80,52 @@ def test_observer_held_integrator_equals_integrate(params, scheme, substeps):
         assert obs.x.tobytes() == want.tobytes()
 
 
-def test_observer_offers_no_held_integrator_for_other_models():
-    obs, _ = _observer(model="robot_arm")
+def test_observer_offers_no_held_integrator_without_f_pair():
+    obs, _ = _observer(model="linear", model_params={"A": [[0.0, 1.0], [-2.0, -0.3]], "B": [0.0, 1.0]})
     obs.x = np.empty(3)
     assert obs.held_integrator("rk4") is None
+
+
+class _Raising:
+    """robot_arm's f_pair, raising ValueError once x1 passes a limit (as f_pair might)."""
+
+    def __init__(self, f_pair, limit: float) -> None:
+        self.f_pair, self.limit = f_pair, limit
+
+    def __call__(self, x1: float, x2: float):
+        if abs(x1) > self.limit:
+            raise ValueError(f"x1 = {x1!r} past {self.limit}")
+        return self.f_pair(x1, x2)
+
+
+@pytest.mark.parametrize("substeps", [1, 3])
+def test_observer_held_integrator_raises_what_f_pair_raises(substeps):
+    """The model's f_pair called back from C: a raise at any stage is the stage loop's,
+    with x as the stage loop leaves it (the substeps before the failing one applied)."""
+    obs, bus = _observer(model="robot_arm", gain=[[2.0, 0.3], [-0.7, 1.1]])
+    obs.x = np.empty(3)
+    obs._law.f_pair = _Raising(obs._law.f_pair, 0.9)
+    held = obs.held_integrator("rk4")
+    assert held is not None
+    bus[:6] = [0.5, -0.25, 1.5, 0.125, 0.05, -0.04]
+    raised = 0
+    for start in np.linspace(0.6, 0.95, 40):
+        obs.x[:] = [start, 2.0, 0.1]
+        want = obs.x.copy()
+        try:
+            integrate(want, obs.derivatives, 0.0, 0.05, substeps, "rk4")
+            err = None
+        except ValueError as exc:
+            err = str(exc)
+        if err is None:
+            held(0.0, 0.05, substeps)
+        else:
+            raised += 1
+            with pytest.raises(ValueError) as got:
+                held(0.0, 0.05, substeps)
+            assert str(got.value) == err
+        assert obs.x.tobytes() == want.tobytes()
+    assert 0 < raised < 40
 
 
 @pytest.mark.parametrize("scheme", ["rk4", "euler"])
