@@ -104,9 +104,16 @@ class ReferenceODE(Block):
         return self.p["d0"].copy()
 
     def held_integrator(self, scheme: str) -> Callable[[float, float, int], None] | None:
-        """Family linear, one run: d' = S d over a step in one C call (:class:`_LinearHeld`),
-        where numpy's BLAS can be called from C (:func:`cosim.blocks.held_c.numpy_blas`)."""
-        if self._S is None or self.members is not None or scheme not in ("rk4", "euler"):
+        """One run: family linear, d' = S d over a step in one C call (:class:`_LinearHeld`),
+        where numpy's BLAS can be called from C (:func:`cosim.blocks.held_c.numpy_blas`);
+        family time_harmonic, phi(t) once per distinct stage time (:class:`_HarmonicHeld`)."""
+        if self.members is not None or scheme not in ("rk4", "euler"):
+            return None
+        if self.dyn.family == "time_harmonic":
+            x = getattr(self, "x", None)
+            ok = isinstance(x, np.ndarray) and x.ndim == 1 and x.shape[0] == self.dyn.n
+            return _HarmonicHeld(self, scheme) if ok else None
+        if self._S is None:
             return None
         if not held_c.contiguous(self.x) or self.x.shape[0] > held_c.NMAX:
             return None
@@ -135,11 +142,27 @@ class ReferenceODE(Block):
         self._phi_into(self.x, t, self.y.phi)
 
     def _phi_into(self, d: np.ndarray, t: float, out: np.ndarray) -> None:
-        """``out[...] = phi(d, t)``; one run of the linear family: S d by its BLAS call, in place."""
+        """``out[...] = phi(d, t)``; one run of the linear family: S d by its BLAS call, in
+        place; of the time_harmonic family: phi at t, kept for the next call at the same t."""
         if self._S is not None and d.ndim == 1:
             self._S.dot(d, out)
+        elif self.dyn.family == "time_harmonic" and d.ndim == 1:
+            out[...] = self.harmonic_at(t)
         else:
             out[...] = self._phi(d, t)
+
+    def harmonic_at(self, t: float) -> np.ndarray:
+        """phi(t) of the time_harmonic family (one run), shape (n,); not to be written to.
+
+        The last value is kept with its t: the output at a grid point and the first stage
+        of the step from it ask for the same t. phi is a function of t alone, so a value
+        kept for an equal t is the value (t = 0 is never kept: -0.0 equals 0.0)."""
+        cached = self.__dict__.get("_harmonic_last")
+        if cached is not None and cached[0] == t and t != 0.0:
+            return cached[1]
+        value = self.dyn.phi(self.x, t)
+        self.__dict__["_harmonic_last"] = (t, value)
+        return value
 
     def _phi(self, d: np.ndarray, t: float) -> np.ndarray:
         if d.ndim == 1:
@@ -170,3 +193,36 @@ class _LinearHeld:
         if self._b.x is not self._x:  # the state array was replaced: the pointer would be stale
             raise RuntimeError(f"block '{self._b.name}': its state was replaced under its held integrator")
         self._call(self._const, h, substeps, self._euler)
+
+
+class _HarmonicHeld:
+    """The time_harmonic family's state advanced over a step: phi(t) does not depend on d,
+    so the stage loop's k2 and k3 (both phi at the half step) are one value, evaluated
+    once (:meth:`ReferenceODE.harmonic_at`, which also keeps the value at the end of the
+    step for the output there); phi is the family's own numpy expression, the stage
+    combinations are the stage loop's operations on Python floats, element by element.
+    Raises what phi raises."""
+
+    __slots__ = ("_b", "_euler")
+
+    def __init__(self, b: ReferenceODE, scheme: str) -> None:
+        self._b = b
+        self._euler = scheme == "euler"
+
+    def __call__(self, t: float, h: float, substeps: int) -> None:
+        """Advance the block's ``x`` from t over h s."""
+        b = self._b
+        x, phi = b.x, b.harmonic_at
+        dt = h / substeps
+        half, sixth = 0.5 * dt, dt / 6.0
+        for i in range(substeps):
+            ti = t + i * dt
+            k1 = phi(ti).tolist()
+            if self._euler:
+                for j, (xj, a) in enumerate(zip(x.tolist(), k1)):
+                    x[j] = xj + dt * a
+                continue
+            k2 = phi(ti + half).tolist()  # k3 too: phi at the same time
+            k4 = phi(ti + dt).tolist()
+            for j, (xj, a, b, d) in enumerate(zip(x.tolist(), k1, k2, k4)):
+                x[j] = xj + sixth * (((a + 2.0 * b) + 2.0 * b) + d)

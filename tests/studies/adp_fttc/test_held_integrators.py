@@ -147,9 +147,25 @@ def test_reference_held_integrator_equals_integrate(n, scheme):
             integrate(want, ref.derivatives, 1.0, h, substeps, scheme)
             held(1.0, h, substeps)
             assert ref.x.tobytes() == want.tobytes()
-    harmonic = ReferenceODE("ref", family="time_harmonic", d0=[0.0, 0.0])
-    harmonic.x = np.empty(2)
-    assert harmonic.held_integrator(scheme) is None
+
+
+@pytest.mark.parametrize("scheme", ["rk4", "euler"])
+@pytest.mark.parametrize("n", [1, 2, 3])
+def test_harmonic_reference_held_integrator_equals_integrate(n, scheme):
+    amp = _values(n, 1).tolist()
+    ref = ReferenceODE("ref", family="time_harmonic", d0=np.zeros(n),
+                       family_params={"amplitude": amp, "omega": 2.7, "phase": _values(n, 1).tolist()})
+    ref.x = np.empty(n)
+    held = ref.held_integrator(scheme)
+    assert held is not None
+    for substeps in (1, 3):
+        for _ in range(200):
+            ref.x[:] = _values(n)
+            want = ref.x.copy()
+            t, h = float(RNG.uniform(0, 100)), float(10.0 ** RNG.uniform(-4, -1))
+            integrate(want, ref.derivatives, t, h, substeps, scheme)
+            held(t, h, substeps)
+            assert ref.x.tobytes() == want.tobytes()
 
 
 class Wobble(Block):
