@@ -21,9 +21,10 @@ from __future__ import annotations
 import ctypes
 import sys
 from ctypes import c_double, c_long, c_void_p
+from functools import partial
 from pathlib import Path
 from types import ModuleType
-from typing import NamedTuple
+from typing import Callable, NamedTuple
 
 import numpy as np
 
@@ -52,7 +53,7 @@ _BLAS: list[Blas | None] = []  # found once per process
 class RefLinear(ctypes.Structure):
     """``RefLinear`` of csrc/held_math.c: reference.ode, family linear (d' = S d)."""
 
-    _fields_ = [("x", c_void_p), ("S", c_void_p), ("n", c_long), ("gemv", c_void_p)]
+    _fields_ = [("x", c_void_p), ("S", c_void_p), ("n", c_long), ("gemv", c_void_p), ("euler", c_long)]
 
 
 class ObsPair(ctypes.Structure):
@@ -64,7 +65,7 @@ class ObsPair(ctypes.Structure):
                 ("in_ref", c_void_p), ("A", c_void_p), ("g_col", c_void_p), ("g_inc", c_long),
                 ("g0", c_double), ("g1", c_double), ("gain", c_double), ("c", c_double), ("r", c_double),
                 ("v", c_void_p), ("av", c_void_p), ("e", c_void_p), ("gemv", c_void_p), ("dot", c_void_p),
-                ("f_pair", c_void_p)]
+                ("f_pair", c_void_p), ("euler", c_long)]
 
 
 def library() -> ModuleType:
@@ -143,6 +144,21 @@ def _agrees(blas: Blas, trials: int = 64) -> bool:
         if np.float64(lib.dot(blas.ddot, A[0], v)).tobytes() != A[0].dot(v).tobytes():
             return False
     return True
+
+
+class HeldCall(partial):
+    """``advance(t, h, substeps)``: a C integrator of ``_held_math`` bound to its constants
+    (a partial: called straight from the master's step, no Python frame), holding the
+    arrays and objects the constants point to (``keep``) while it lives."""
+
+    keep: tuple
+
+
+def held(function: Callable[..., None], const: bytes, keep: tuple) -> HeldCall:
+    """The held integrator ``function(const, t, h, substeps)`` as a :class:`HeldCall`."""
+    call = HeldCall(function, const)
+    call.keep = keep
+    return call
 
 
 def contiguous(*arrays: np.ndarray) -> bool:

@@ -104,7 +104,7 @@ class ReferenceODE(Block):
         return self.p["d0"].copy()
 
     def held_integrator(self, scheme: str) -> Callable[[float, float, int], None] | None:
-        """One run: family linear, d' = S d over a step in one C call (:class:`_LinearHeld`),
+        """One run: family linear, d' = S d over a step in one C call (``ref_linear``),
         where numpy's BLAS can be called from C (:func:`cosim.blocks.held_c.numpy_blas`);
         family time_harmonic, phi(t) once per distinct stage time (:class:`_HarmonicHeld`)."""
         if self.members is not None or scheme not in ("rk4", "euler"):
@@ -118,7 +118,13 @@ class ReferenceODE(Block):
         if not held_c.contiguous(self.x) or self.x.shape[0] > held_c.NMAX:
             return None
         blas = held_c.numpy_blas()
-        return None if blas is None else _LinearHeld(self, blas, scheme)
+        if blas is None:
+            return None
+        # ref_linear of csrc/held_math.c: the stage loop's arithmetic on d, each S d by
+        # numpy's own dgemv call; nothing in it raises
+        const = bytes(held_c.RefLinear(self.x.ctypes.data, self._S.ctypes.data, self.x.shape[0], blas.dgemv,
+                                       int(scheme == "euler")))
+        return held_c.held(held_c.library().ref_linear, const, (self.x, self._S))
 
     def derivatives(self, t: float, x: np.ndarray) -> np.ndarray:
         return self._phi(x, t)
@@ -172,27 +178,6 @@ class ReferenceODE(Block):
         if self.dyn.family == "linear":
             return (self.dyn.jacobian @ d[:, :, None])[:, :, 0]
         return np.broadcast_to(self.dyn.phi(d[0], t), d.shape).copy()
-
-
-class _LinearHeld:
-    """The linear family's state advanced over a step by ``ref_linear`` of
-    csrc/held_math.c: the stage loop's arithmetic on d, each S d by numpy's own dgemv call.
-    Nothing in it raises. Holds the block's S and state while it lives (made per run)."""
-
-    __slots__ = ("_b", "_x", "_S", "_const", "_euler", "_call")
-
-    def __init__(self, b: ReferenceODE, blas: held_c.Blas, scheme: str) -> None:
-        self._b, self._x, self._S = b, b.x, b._S
-        assert self._S is not None
-        self._const = bytes(held_c.RefLinear(b.x.ctypes.data, self._S.ctypes.data, b.x.shape[0], blas.dgemv))
-        self._euler = int(scheme == "euler")
-        self._call = held_c.library().ref_linear
-
-    def __call__(self, t: float, h: float, substeps: int) -> None:
-        """Advance the block's ``x`` from t over h s (phi does not depend on t)."""
-        if self._b.x is not self._x:  # the state array was replaced: the pointer would be stale
-            raise RuntimeError(f"block '{self._b.name}': its state was replaced under its held integrator")
-        self._call(self._const, h, substeps, self._euler)
 
 
 class _HarmonicHeld:

@@ -160,7 +160,10 @@ class Master:
         cell[2], cell[0], cell[1] = progress.SETUP, t0, np.nan
         try:
             self._setup()
-            advance = self._advance
+            # the step's parts as _advance makes them, inline in the loop below
+            adv_gathers = self.gathers
+            cont_advance = self.cont.advance if self.cont.n else None
+            fmu_advance = self.stepper.advance if self.stepper is not None else None
             grid_step = None
             if self.stepper is not None and not self.gathers and not self.cont.n and N < 2**31 - 1:
                 self.stepper.start_grid(t0, H)
@@ -180,7 +183,12 @@ class Master:
                         grid_step(k - 1)
                     else:
                         label = "doStep"
-                        advance(t_step, H)
+                        for g in adv_gathers:
+                            g()
+                        if cont_advance is not None:
+                            cont_advance(t_step, H)
+                        if fmu_advance is not None:
+                            fmu_advance(t_step, H)
                     cell[1] = t_step
                 for gather, fn, label in out_phases[k % out_period]:
                     if gather is not None:

@@ -45,6 +45,7 @@ class ContinuousStates:
         self._stages: _Stages | None = None  # built at the first advance
         self._held: Callable[[float, float, int], None] | None = None  # one block's, the whole step
         self._split: _Split | None = None  # some blocks' held integrators and a stage loop
+        self._step: Callable[[float, float], None] | None = None  # one step (t, h), planned at the first
 
     def initialize(self) -> None:
         """Take every block's ``initial_state()``."""
@@ -73,25 +74,27 @@ class ContinuousStates:
         inputs are held over the step and one block's derivatives do not read another's
         state. Where one block holds every state its held integrator is the whole step.
         """
-        if self._stages is None:
-            self._plan()
-        if self._held is not None:
-            self._held(t, h, self.substeps)
-            return
-        if self._split is not None:
-            self._split.advance(t, h, self.substeps, self.scheme)
-            return
-        self._stages.advance(t, h, self.substeps, self.scheme)
+        step = self._step
+        if step is None:
+            step = self._plan()
+        step(t, h)
 
-    def _plan(self) -> None:
+    def _plan(self) -> Callable[[float, float], None]:
         """Ask every block for its held integrator (at the first advance: the blocks are
-        bound by then) and lay out the stage loop for the stacked state."""
-        self._stages = _Stages(self.x, self.members)
+        bound and started by then), lay out the stage loop for the stacked state and
+        return the step ``(t, h)`` that :meth:`advance` calls from then on."""
+        self._stages = stages = _Stages(self.x, self.members)
         helds = [b.held_integrator(self.scheme) for b, _ in self.members]
-        if len(helds) == 1:
-            self._held = helds[0]
+        m, scheme = self.substeps, self.scheme
+        if len(helds) == 1 and helds[0] is not None:
+            held = self._held = helds[0]
+            self._step = lambda t, h: held(t, h, m)
         elif any(fn is not None for fn in helds):
-            self._split = _Split(self, helds, self._stages)
+            self._split = _Split(self, helds, stages)
+            self._step = self._split.advance
+        else:
+            self._step = lambda t, h: stages.advance(t, h, m, scheme)
+        return self._step
 
 
 class _Split:
@@ -108,6 +111,7 @@ class _Split:
     def __init__(self, cont: ContinuousStates, helds: list[Callable[[float, float, int], None] | None],
                  reference: "_Stages") -> None:
         self.x = cont.x
+        self.substeps, self.scheme = cont.substeps, cont.scheme
         self.reference = reference
         self.saved = np.empty(cont.n)
         self.held = [fn for fn in helds if fn is not None]
@@ -131,8 +135,10 @@ class _Split:
                 off += sl.stop - sl.start
         self.rest = _Stages(self.rest_x, members)
 
-    def advance(self, t: float, h: float, substeps: int, scheme: str) -> None:
+    def advance(self, t: float, h: float) -> None:
+        """One step from t over h s (see the class docstring)."""
         x, saved = self.x, self.saved
+        substeps, scheme = self.substeps, self.scheme
         np.copyto(saved, x)
         try:
             for fn in self.held:

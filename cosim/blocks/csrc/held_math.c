@@ -51,10 +51,12 @@ typedef struct {
     const double *S;    /* (n, n), C-contiguous */
     long n;
     void *gemv;         /* dgemv_fn */
+    long euler;         /* 1: explicit Euler, 0: RK4 */
 } RefLinear;
 
 /* RK4 / Euler of d' = S d over h s with `substeps` steps, in place (the stage loop's order). */
-static void ref_linear(const RefLinear *C, double h, long substeps, int euler) {
+static void ref_linear(const RefLinear *C, double h, long substeps) {
+    int euler = C->euler != 0;
     long n = C->n;
     dgemv_fn gemv = (dgemv_fn)C->gemv;
     double *x = C->x;
@@ -88,6 +90,7 @@ typedef struct {
     double *v, *av, *e;           /* the Python law's work vectors (2 each) */
     void *gemv, *dot;             /* dgemv_fn, ddot_fn */
     void *f_pair;                 /* NULL: affine2's f in C; else the model's f_pair (PyObject *, borrowed) */
+    long euler;                   /* 1: explicit Euler, 0: RK4 */
 } ObsPair;
 
 /* The held inputs of one step (rates_pair: u, x, the reference of e and c (R @ mu)). */
@@ -153,7 +156,8 @@ static int obs_rates(const ObsPair *C, const ObsHeld *in, const double *s, doubl
 
 /* The observer over h s; -1 where f raises (x then as the stage loop leaves it: the
  * substeps before the failing one applied). */
-static int obs_pair(const ObsPair *C, double h, long substeps, int euler) {
+static int obs_pair(const ObsPair *C, double h, long substeps) {
+    int euler = C->euler != 0;
     ObsHeld in;
     in.u = C->in_u[0];
     in.x0 = C->in_x[0];
@@ -192,13 +196,17 @@ static int get_const(Py_buffer *cst, Py_ssize_t size, const char *what) {
     return 0;
 }
 
-/* ref_linear(consts, h, substeps, euler) */
-static PyObject *py_ref_linear(PyObject *self, PyObject *args) {
+/* ref_linear(consts, t, h, substeps): the state over [t, t + h] (phi does not depend on t) */
+static PyObject *py_ref_linear(PyObject *self, PyObject *const *args, Py_ssize_t nargs) {
     Py_buffer cst;
-    double h;
-    long substeps;
-    int euler;
-    if (!PyArg_ParseTuple(args, "y*dli", &cst, &h, &substeps, &euler)) return NULL;
+    if (nargs != 4) {
+        PyErr_SetString(PyExc_TypeError, "held_math.ref_linear(consts, t, h, substeps)");
+        return NULL;
+    }
+    double h = PyFloat_AsDouble(args[2]);
+    long substeps = PyLong_AsLong(args[3]);
+    if (PyErr_Occurred()) return NULL;
+    if (PyObject_GetBuffer(args[0], &cst, PyBUF_SIMPLE) < 0) return NULL;
     if (get_const(&cst, (Py_ssize_t)sizeof(RefLinear), "ref_linear") < 0) return NULL;
     const RefLinear *C = (const RefLinear *)cst.buf;
     if (C->n < 1 || C->n > HELD_NMAX || substeps < 1) {
@@ -206,25 +214,30 @@ static PyObject *py_ref_linear(PyObject *self, PyObject *args) {
         PyErr_SetString(PyExc_ValueError, "held_math.ref_linear: bad size or substeps");
         return NULL;
     }
-    ref_linear(C, h, substeps, euler);
+    ref_linear(C, h, substeps);
     PyBuffer_Release(&cst);
     Py_RETURN_NONE;
 }
 
-/* obs_pair(consts, h, substeps, euler) */
-static PyObject *py_obs_pair(PyObject *self, PyObject *args) {
+/* obs_pair(consts, t, h, substeps): the state over [t, t + h] (the law does not depend on t) */
+static PyObject *py_obs_pair(PyObject *self, PyObject *const *args, Py_ssize_t nargs) {
     Py_buffer cst;
-    double h;
-    long substeps;
-    int euler, err;
-    if (!PyArg_ParseTuple(args, "y*dli", &cst, &h, &substeps, &euler)) return NULL;
+    int err;
+    if (nargs != 4) {
+        PyErr_SetString(PyExc_TypeError, "held_math.obs_pair(consts, t, h, substeps)");
+        return NULL;
+    }
+    double h = PyFloat_AsDouble(args[2]);
+    long substeps = PyLong_AsLong(args[3]);
+    if (PyErr_Occurred()) return NULL;
+    if (PyObject_GetBuffer(args[0], &cst, PyBUF_SIMPLE) < 0) return NULL;
     if (get_const(&cst, (Py_ssize_t)sizeof(ObsPair), "obs_pair") < 0) return NULL;
     if (substeps < 1) {
         PyBuffer_Release(&cst);
         PyErr_SetString(PyExc_ValueError, "held_math.obs_pair: substeps must be >= 1");
         return NULL;
     }
-    err = obs_pair((const ObsPair *)cst.buf, h, substeps, euler);
+    err = obs_pair((const ObsPair *)cst.buf, h, substeps);
     PyBuffer_Release(&cst);
     if (err < 0) return NULL;
     Py_RETURN_NONE;
@@ -268,8 +281,10 @@ static PyObject *py_sizes(PyObject *self, PyObject *args) {
 }
 
 static PyMethodDef methods[] = {
-    {"ref_linear", py_ref_linear, METH_VARARGS, "ref_linear(consts, h, substeps, euler): d' = S d over h"},
-    {"obs_pair", py_obs_pair, METH_VARARGS, "obs_pair(consts, h, substeps, euler): the observer over h"},
+    {"ref_linear", (PyCFunction)(void (*)(void))py_ref_linear, METH_FASTCALL,
+     "ref_linear(consts, t, h, substeps): d' = S d over [t, t + h]"},
+    {"obs_pair", (PyCFunction)(void (*)(void))py_obs_pair, METH_FASTCALL,
+     "obs_pair(consts, t, h, substeps): the observer over [t, t + h]"},
     {"gemv", py_gemv, METH_VARARGS, "gemv(addr, m, n, A, v, out): A.dot(v, out) through the dgemv at addr"},
     {"dot", py_dot, METH_VARARGS, "dot(addr, a, b) -> float: a.dot(b) through the ddot at addr"},
     {"sizes", py_sizes, METH_NOARGS, "sizes() -> (sizeof RefLinear, sizeof ObsPair)"},

@@ -95,7 +95,7 @@ class NnFaultObserver(Block):
 
     def held_integrator(self, scheme: str) -> Callable[[float, float, int], None] | None:
         """Models affine2 and robot_arm (n = 2, m = 1), one run: the state over a step in
-        one C call (:class:`_HeldPair`), where numpy's BLAS can be called from C."""
+        one C call (:func:`_held_pair`), where numpy's BLAS can be called from C."""
         law = self._law
         if (self.members is not None or scheme not in ("rk4", "euler") or not law.pair
                 or self.model.name not in _HELD_MODELS):
@@ -104,7 +104,7 @@ class NnFaultObserver(Block):
                 and law.g_col.strides[0] > 0 and law.g_col.strides[0] % 8 == 0):
             return None
         blas = held_c.numpy_blas()
-        return None if blas is None else _HeldPair(self, blas, scheme)
+        return None if blas is None else _held_pair(self, blas, scheme)
 
     def one_run_kernel(self, name: str) -> Callable[..., None] | None:
         """``output`` (the state copied into xhat and uf_hat) as one C copy where the two
@@ -270,31 +270,19 @@ class _ObserverLaw:
 _HELD_MODELS = ("affine2", "robot_arm")
 
 
-class _HeldPair:
+def _held_pair(b: NnFaultObserver, blas: held_c.Blas, scheme: str) -> held_c.HeldCall:
     """The observer's state advanced over a step by ``obs_pair`` of csrc/held_math.c: the
     stage loop's arithmetic with :meth:`_ObserverLaw.rates_pair` (inputs read once, at the
     start of the step), f by affine2's f_pair in C or the model's own f_pair called back
     (raising what it raises, with x as the stage loop leaves it), and A @ v and g' @ e by
-    numpy's own dgemv and ddot calls on the law's work vectors. Holds the arrays and the
-    function it points to while it lives (made per run)."""
-
-    __slots__ = ("_b", "_x", "_keep", "_const", "_euler", "_call")
-
-    def __init__(self, b: NnFaultObserver, blas: held_c.Blas, scheme: str) -> None:
-        law = b._law
-        self._b, self._x = b, b.x
-        f_pair = None if b.model.name == "affine2" else law.f_pair
-        self._keep = (law.x_in, law.u_in, law.mu_in, law.e_ref, law.A, law.g_col, law.v, law.av, law.e, f_pair)
-        addr = [a.ctypes.data for a in self._keep[:9]]
-        self._const = bytes(held_c.ObsPair(
-            b.x.ctypes.data, *addr[:4], addr[4], addr[5], law.g_col.strides[0] // 8,
-            law.g0, law.g1, float(law.gain), float(law.c), law.r, *addr[6:], blas.dgemv, blas.ddot,
-            0 if f_pair is None else id(f_pair)))
-        self._euler = int(scheme == "euler")
-        self._call = held_c.library().obs_pair
-
-    def __call__(self, t: float, h: float, substeps: int) -> None:
-        """Advance the block's ``x`` from t over h s (the law does not depend on t)."""
-        if self._b.x is not self._x:  # the state array was replaced: the pointer would be stale
-            raise RuntimeError(f"block '{self._b.name}': its state was replaced under its held integrator")
-        self._call(self._const, h, substeps, self._euler)
+    numpy's own dgemv and ddot calls on the law's work vectors. Made per run, at the first
+    step (the constants point into the block's state view and input views)."""
+    law = b._law
+    f_pair = None if b.model.name == "affine2" else law.f_pair
+    arrays = (law.x_in, law.u_in, law.mu_in, law.e_ref, law.A, law.g_col, law.v, law.av, law.e)
+    addr = [a.ctypes.data for a in arrays]
+    const = bytes(held_c.ObsPair(
+        b.x.ctypes.data, *addr[:4], addr[4], addr[5], law.g_col.strides[0] // 8,
+        law.g0, law.g1, float(law.gain), float(law.c), law.r, *addr[6:], blas.dgemv, blas.ddot,
+        0 if f_pair is None else id(f_pair), int(scheme == "euler")))
+    return held_c.held(held_c.library().obs_pair, const, (b.x, *arrays, f_pair))
