@@ -104,3 +104,41 @@ def test_wave_equals_the_array_expressions(shape, sizes):
         wave.evaluate(t, fast)
         wave._evaluate_arrays(t, slow)
         assert fast.tobytes() == slow.tobytes()
+
+
+def _update_arrays(c, t: float) -> None:
+    """AdpCritic.update as the array expressions (the code before its float path)."""
+    chi = c.u.chi.copy()
+    chi_dot = c.chi_rate(t, chi)
+    dot = np.dot
+    delta = dot(c.basis.gradient(chi), chi_dot) - c.p["discount"] * c.basis.value(chi)
+    gh = float(dot(c.W, delta) + dot(dot(chi, c.Qbar), chi) + c.mu_s @ c.R @ c.mu_s)
+    c.W = c.W - c.p["learning_rate"] * c.period * delta * gh / (1.0 + dot(delta, delta)) ** 2
+    c._gh = gh
+
+
+@pytest.mark.parametrize("params", [
+    {"model": "affine2", "reference": "linear", "reference_params": {"S": [[0.0, 2.0], [-2.0, 0.0]]}},
+    {"model": "robot_arm", "reference": "time_harmonic", "Qbar": [[3.0, 0.1, 0.0, 0.2], [0.1, 2.0, 0.0, 0.0],
+                                                                   [0.0, 0.0, 1.0, 0.0], [0.2, 0.0, 0.0, 0.5]]},
+])
+def test_critic_update_on_floats_equals_the_array_expressions(params):
+    from cosim.blocks.studies.adp_fttc.critic import AdpCritic
+
+    a = AdpCritic("ctrl", W0=[0.0, 0.004, 0.001, 0.007, 0.009, 0.0], **params)
+    b = AdpCritic("ctrl", W0=[0.0, 0.004, 0.001, 0.007, 0.009, 0.0], **params)
+    assert a._floats_update
+    bus = np.zeros(19)
+    for blk in (a, b):
+        blk.bind({"chi": bus[0:4], "chi_s": bus[4:8]}, {"mu": bus[8:9], "W": bus[9:15], "g_h": bus[15:16]})
+    for _ in range(2000):
+        bus[:8] = _values(8)
+        W, mu = _values(6), _values(1)
+        a.W, b.W = W.copy(), W.copy()
+        a.mu_s, b.mu_s = mu.copy(), mu.copy()
+        t = float(RNG.uniform(0.0, 70.0))
+        with np.errstate(all="ignore"):
+            a.update(t)
+            _update_arrays(b, t)
+        assert a.W.tobytes() == b.W.tobytes()
+        assert np.float64(a._gh).tobytes() == np.float64(b._gh).tobytes()

@@ -126,6 +126,12 @@ class AdpCritic(Block):
                         Port("W", l, "", "critic weights"),
                         Port("g_h", 1, "", "Hamiltonian residual at the last update"))
         self.feedthrough = True
+        # n = 2, m = 1, g constant, chi' nominal, the np.dot path: the element-wise parts of
+        # the update on Python floats (_update_pair)
+        model = self.ext.model
+        self._floats_update = ((n, m) == (2, 1) and model.f_pair is not None and self.ext._G is not None
+                               and p["chi_dot"] == "nominal" and self.basis.size >= 2
+                               and self.Qbar.flags.c_contiguous)
         self.start(0.0)
 
     def start(self, t0: float) -> None:
@@ -165,6 +171,9 @@ class AdpCritic(Block):
         return self.ext.F(chi, t) + self.ext.G(chi) @ self.mu_s
 
     def update(self, t: float) -> None:
+        if self._floats_update:
+            self._update_pair(t)
+            return
         chi = self.u.chi.copy()
         chi_dot = self.chi_rate(t, chi)
         # np.dot where it makes the BLAS call (dgemv, the dot loop) that @ makes for these
@@ -175,6 +184,35 @@ class AdpCritic(Block):
         delta = dot(self.basis.gradient(chi), chi_dot) - self.p["discount"] * self.basis.value(chi)
         gh = float(dot(self.W, delta) + dot(dot(chi, self.Qbar), chi) + self.mu_s @ self.R @ self.mu_s)
         self.W = self.W - self.p["learning_rate"] * self.period * delta * gh / (1.0 + dot(delta, delta)) ** 2
+        self._gh = gh
+        self._chi_prev = chi
+        self._started = True
+
+    def _update_pair(self, t: float) -> None:
+        """:meth:`update` for n = 2, m = 1, a constant g and chi' nominal: the same values.
+
+        The element-wise operations of the array expressions (chi' = F + G mu_s, delta's
+        difference, the weight step) on Python floats, in the same order; phi, the basis,
+        the BLAS products (dot) and the matmuls stay the numpy calls the array code makes.
+        G mu_s has inner dimension 1: numpy's matmul gives 0.0 + G[i, 0] mu_s[0].
+        """
+        chi = self.u.chi.copy()
+        ext = self.ext
+        e0, e1, d0, d1 = chi.tolist()
+        p0, p1 = ext.ref.phi(chi[2:], t).tolist()
+        f0, f1 = ext.model.f_pair(e0 + d0, e1 + d1)
+        mu = self.mu_s.item()
+        G = ext._G
+        chi_dot = np.array(((f0 - p0) + (0.0 + G[0, 0] * mu), (f1 - p1) + (0.0 + G[1, 0] * mu),
+                            p0 + (0.0 + G[2, 0] * mu), p1 + (0.0 + G[3, 0] * mu)))
+        discount = self.p["discount"]
+        rate = np.dot(self.basis.gradient(chi), chi_dot).tolist()
+        value = self.basis.value(chi).tolist()
+        delta = np.array([a - discount * b for a, b in zip(rate, value)])
+        gh = float(np.dot(self.W, delta) + np.dot(np.dot(chi, self.Qbar), chi) + self.mu_s @ self.R @ self.mu_s)
+        c = self.p["learning_rate"] * self.period
+        q = float((1.0 + np.dot(delta, delta)) ** 2)
+        self.W = np.array([w - ((c * dl) * gh) / q for w, dl in zip(self.W.tolist(), delta.tolist())])
         self._gh = gh
         self._chi_prev = chi
         self._started = True
