@@ -142,3 +142,24 @@ def test_critic_update_on_floats_equals_the_array_expressions(params):
             _update_arrays(b, t)
         assert a.W.tobytes() == b.W.tobytes()
         assert np.float64(a._gh).tobytes() == np.float64(b._gh).tobytes()
+
+
+@pytest.mark.parametrize("params", [{}, {"hold": "mu"}, {"compensate": False}])
+def test_compensation_on_floats_equals_the_array_path(params):
+    from cosim.blocks.studies.adp_fttc.fault_observer import FaultCompensation
+
+    fast, slow = FaultCompensation("comp", **params), FaultCompensation("comp", **params)
+    bus = np.zeros(6)
+    fast.bind({"mu": bus[0:1], "uf_hat": bus[1:2]}, {"u": bus[2:3]})
+    slow.bind({"mu": bus[0:1], "uf_hat": bus[1:2]}, {"u": bus[3:4]})
+    assert fast._scalar
+    slow._scalar = False  # the array code
+    mu = 0.25
+    for i in range(3000):
+        if i % 4 == 0:  # mu changes now and then (a transmission), sometimes to a NaN or a signed zero
+            mu = float(_values(1)[0]) if i % 12 else float("nan")
+        bus[0], bus[1] = mu, _values(1)[0]
+        fast.output(0.0)
+        slow.output(0.0)
+        assert bus[2:3].tobytes() == bus[3:4].tobytes()
+        assert fast._uf_held.tobytes() == slow._uf_held.tobytes()

@@ -152,7 +152,13 @@ class FaultCompensation(Block):
         self.feedthrough = True
         self._compensate = self.p["compensate"]
         self._hold_mu = self.p["hold"] == "mu"
+        self._scalar = False  # set by bind: m = 1 on 1-D ports
         self.start(0.0)
+
+    def bind(self, inputs, outputs, emit=None) -> None:  # type: ignore[override]
+        super().bind(inputs, outputs, emit)
+        y = outputs.get("u")
+        self._scalar = self.p["size"] == 1 and y is not None and y.ndim == 1 and self.members is None
 
     def start(self, t0: float) -> None:
         m = self.p["size"]
@@ -162,6 +168,21 @@ class FaultCompensation(Block):
 
     def output(self, t: float) -> None:
         mu, ufh = self.u.mu, self.u.uf_hat
+        if self._scalar:  # m = 1, one run: the same operations on Python floats
+            y = self.y.u
+            m0 = mu.item()
+            if not self._compensate:
+                y[0] = m0
+            elif self._hold_mu:
+                y[0] = m0 + ufh.item()
+            else:
+                # mu differs from the last one: as != on floats (NaN never equal)
+                if not self._started or m0 != self._mu_last.item():
+                    self._mu_last = mu.copy()
+                    self._uf_held = ufh.copy()
+                    self._started = True
+                y[0] = m0 + self._uf_held.item()
+            return
         if not self._compensate:
             self.y.u[:] = mu
             return
