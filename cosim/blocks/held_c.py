@@ -149,15 +149,18 @@ def _agrees(blas: Blas, trials: int = 64) -> bool:
 class HeldCall(partial):
     """``advance(t, h, substeps)``: a C integrator of ``_held_math`` bound to its constants
     (a partial: called straight from the master's step, no Python frame), holding the
-    arrays and objects the constants point to (``keep``) while it lives."""
+    arrays and objects the constants point to (``keep``) while it lives. ``raises`` False:
+    nothing in it can raise (no Python code is called back), which the master may rely on."""
 
     keep: tuple
+    raises: bool
 
 
-def held(function: Callable[..., None], const: bytes, keep: tuple) -> HeldCall:
+def held(function: Callable[..., None], const: bytes, keep: tuple, raises: bool = True) -> HeldCall:
     """The held integrator ``function(const, t, h, substeps)`` as a :class:`HeldCall`."""
     call = HeldCall(function, const)
     call.keep = keep
+    call.raises = raises
     return call
 
 

@@ -124,7 +124,7 @@ class ReferenceODE(Block):
         # numpy's own dgemv call; nothing in it raises
         const = bytes(held_c.RefLinear(self.x.ctypes.data, self._S.ctypes.data, self.x.shape[0], blas.dgemv,
                                        int(scheme == "euler")))
-        return held_c.held(held_c.library().ref_linear, const, (self.x, self._S))
+        return held_c.held(held_c.library().ref_linear, const, (self.x, self._S), raises=False)
 
     def derivatives(self, t: float, x: np.ndarray) -> np.ndarray:
         return self._phi(x, t)

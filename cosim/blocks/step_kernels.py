@@ -28,6 +28,7 @@ from cosim.errors import CosimError
 _SOURCE = Path(__file__).with_name("csrc") / "step_kernels.c"
 CFLAGS = (*native.CFLAGS, "-ffp-contract=off", "-fno-fast-math")
 _LIB: ModuleType | None = None
+_AVAILABLE: list[bool] = []  # whether library() builds and loads, once known
 _GATHER, _SCATTER, _SUM2, _COPY, _COPY_GEMV = 0, 1, 2, 3, 4
 
 Kernel = Callable[..., None]
@@ -42,12 +43,15 @@ def library() -> ModuleType:
 
 
 def available() -> bool:
-    """Whether the kernels can be built and loaded here (a C compiler is at hand)."""
-    try:
-        library()
-    except (CosimError, ImportError, OSError):
-        return False
-    return True
+    """Whether the kernels can be built and loaded here (a C compiler is at hand); asked
+    once per process (a failed build is not tried again)."""
+    if not _AVAILABLE:
+        try:
+            library()
+            _AVAILABLE.append(True)
+        except (CosimError, ImportError, OSError):
+            _AVAILABLE.append(False)
+    return _AVAILABLE[0]
 
 
 def _flat(a: np.ndarray) -> bool:

@@ -90,11 +90,22 @@ class ContinuousStates:
             held = self._held = helds[0]
             self._step = lambda t, h: held(t, h, m)
         elif any(fn is not None for fn in helds):
-            self._split = _Split(self, helds, stages)
-            self._step = self._split.advance
+            self._split = split = _Split(self, helds, stages)
+            self._step = split.advance
+            if split.rest is None and not any(getattr(fn, "raises", True) for fn in split.held):
+                # every block advances itself and none of them can raise: nothing to put back
+                self._step = _each(tuple(split.held), m)
         else:
             self._step = lambda t, h: stages.advance(t, h, m, scheme)
         return self._step
+
+
+def _each(calls: tuple[Callable[[float, float, int], None], ...], substeps: int) -> Callable[[float, float], None]:
+    """A step made by ``calls``, each advancing its own block's state (none can raise)."""
+    def step(t: float, h: float) -> None:
+        for fn in calls:
+            fn(t, h, substeps)
+    return step
 
 
 class _Split:

@@ -306,4 +306,5 @@ def _held_pair(b: NnFaultObserver, blas: held_c.Blas, scheme: str) -> held_c.Hel
         b.x.ctypes.data, *addr[:4], addr[4], addr[5], law.g_col.strides[0] // 8,
         law.g0, law.g1, float(law.gain), float(law.c), law.r, *addr[6:], blas.dgemv, blas.ddot,
         0 if f_pair is None else id(f_pair), int(scheme == "euler")))
-    return held_c.held(held_c.library().obs_pair, const, (b.x, *arrays, f_pair))
+    # affine2's f is in C: nothing calls back into Python, nothing raises
+    return held_c.held(held_c.library().obs_pair, const, (b.x, *arrays, f_pair), raises=f_pair is not None)
