@@ -124,3 +124,13 @@ def copy_gemv(src: np.ndarray, dst: np.ndarray, A: np.ndarray, out: np.ndarray, 
         return None
     return library().Kernel(_COPY_GEMV, n, dst.ctypes.data, src.ctypes.data, 0, 0, 0, 0.0, 0, (src, dst, A, out),
                             dgemv, A.ctypes.data, out.ctypes.data, out.shape[0])
+
+
+def is_kernel(fn: object) -> bool:
+    """Whether ``fn`` is one of these kernels (it raises nothing and emits nothing)."""
+    return _LIB is not None and isinstance(fn, _LIB.Kernel)
+
+
+def sequence(kernels: tuple[Kernel, ...]) -> Kernel:
+    """One kernel running ``kernels`` (all :func:`is_kernel`) one after the other."""
+    return library().sequence(tuple(kernels))

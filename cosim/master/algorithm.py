@@ -256,8 +256,8 @@ class Master:
         if phases is not None:
             period, lists = phases
             fast, kernels = self._c_gathers, self._kernels
-            return period, [[(None if g is None else fast.get(id(g), g), kernels.get(id(fn), fn), label)
-                             for g, fn, label in ops_k] for ops_k in lists]
+            return period, [_merge_kernels([(None if g is None else fast.get(id(g), g), kernels.get(id(fn), fn), label)
+                                            for g, fn, label in ops_k]) for ops_k in lists]
         return 2**62, _Phases(ops)
 
     def _fast(self, gathers: tuple) -> tuple:
@@ -334,6 +334,32 @@ def _c_gathers(bus: Bus) -> dict[int, Callable[[], None]]:
         if kernel is not None:
             fast[id(binding.gather)] = kernel
     return fast
+
+
+def _merge_kernels(ops: list[tuple]) -> list[tuple]:
+    """``(gather, call, label)`` ops with each run of consecutive ops made of C kernels only
+    (:func:`cosim.blocks.step_kernels.is_kernel`: they raise nothing) as one kernel running
+    them in the same order."""
+    out: list[tuple] = []
+    run: list[tuple] = []
+
+    def flush() -> None:
+        if len(run) > 1:
+            parts = tuple(k for g, fn, _ in run for k in (g, fn) if k is not None)
+            out.append((None, step_kernels.sequence(parts), " + ".join(label for _, _, label in run)))
+        else:
+            out.extend(run)
+        run.clear()
+
+    for op in ops:
+        gather, fn, _ = op
+        if step_kernels.is_kernel(fn) and (gather is None or step_kernels.is_kernel(gather)):
+            run.append(op)
+        else:
+            flush()
+            out.append(op)
+    flush()
+    return out
 
 
 def _output_kernels(system: System, schedule: Schedule) -> dict[int, Callable[[float], None]]:

@@ -112,3 +112,26 @@ def test_reference_output_kernel_equals_output(n):
         assert bus.tobytes() == want.tobytes()
     harmonic = ReferenceODE("ref", family="time_harmonic", d0=[0.0, 0.0])
     assert harmonic.one_run_kernel("output") is None
+
+
+def test_sequence_runs_its_kernels_in_order_and_the_master_merges_runs_of_them():
+    from cosim.master.algorithm import _merge_kernels
+
+    bus = np.arange(8.0)
+    buf, y = np.zeros(2), np.zeros(2)
+    g = step_kernels.gather(bus, np.array([5, 2]), buf)
+    s = step_kernels.sum2(y, buf, -1.0, True, bus[:2])  # reads what g gathered
+    seq = step_kernels.sequence((g, s))
+    seq(0.0)
+    assert buf.tolist() == [5.0, 2.0] and y.tolist() == [-5.0 + 0.0, -2.0 + 1.0]
+    with pytest.raises(TypeError):
+        step_kernels.sequence((g, print))
+
+    def py(t: float) -> None:
+        pass
+
+    ops = [(g, s, "a"), (None, s, "b"), (None, py, "c"), (g, s, "d"), (g, py, "e")]
+    merged = _merge_kernels(ops)
+    assert [label for _, _, label in merged] == ["a + b", "c", "d", "e"]
+    assert merged[0][0] is None and step_kernels.is_kernel(merged[0][1])
+    assert merged[2] == ops[3] and merged[3] == ops[4]

@@ -9,6 +9,7 @@
  *   COPY_GEMV  dst[i] = src[i], then out2 = A.dot(src) as numpy makes it for a C-contiguous
  *            (m, n) A: out2 zeroed, cblas_dgemv(RowMajor, NoTrans, m, n, 1, A, n, src, 1, 0,
  *            out2, 1) through the address of numpy's own dgemv (cosim.blocks.held_c)
+ *   SEQ      the kernels of a tuple, one after the other (sequence(kernels))
  * Every + - * is the IEEE 754 operation Python performs on floats (-ffp-contract=off).
  * A Kernel keeps a reference to the arrays it points to (``keep``).
  */
@@ -18,7 +19,7 @@
 #include <stdint.h>
 #include <string.h>
 
-enum { K_GATHER = 0, K_SCATTER = 1, K_SUM2 = 2, K_COPY = 3, K_COPY_GEMV = 4 };
+enum { K_GATHER = 0, K_SCATTER = 1, K_SUM2 = 2, K_COPY = 3, K_COPY_GEMV = 4, K_SEQ = 5 };
 
 /* numpy's scipy-openblas64 dgemv (ILP64) */
 typedef void (*dgemv_fn)(int order, int trans, int64_t m, int64_t n, double alpha, const double *a,
@@ -40,6 +41,8 @@ typedef struct {
     Py_ssize_t m;
     PyObject *keep;
 } Kernel;
+
+static PyTypeObject KernelType;
 
 static void kernel_run(const Kernel *k) {
     Py_ssize_t n = k->n;
@@ -73,6 +76,10 @@ static void kernel_run(const Kernel *k) {
             memset(k->out2, 0, (size_t)k->m * sizeof(double));
             k->gemv(101, 111, k->m, n, 1.0, k->A, n > 1 ? n : 1, src, 1, 0.0, k->out2, 1);
         }
+        break;
+    }
+    case K_SEQ: {  /* keep: a tuple of Kernels (checked by sequence()) */
+        for (Py_ssize_t i = 0; i < n; i++) kernel_run((const Kernel *)PyTuple_GET_ITEM(k->keep, i));
         break;
     }
     }
@@ -131,6 +138,33 @@ static PyObject *kernel_new(PyTypeObject *type, PyObject *args, PyObject *kwds) 
     return (PyObject *)self;
 }
 
+/* sequence(kernels): one Kernel running the Kernels of the tuple in order */
+static PyObject *kernel_sequence(PyObject *module, PyObject *seq) {
+    if (!PyTuple_Check(seq)) {
+        PyErr_SetString(PyExc_TypeError, "sequence(kernels): a tuple of Kernels");
+        return NULL;
+    }
+    for (Py_ssize_t i = 0; i < PyTuple_GET_SIZE(seq); i++) {
+        if (!PyObject_TypeCheck(PyTuple_GET_ITEM(seq, i), &KernelType)) {
+            PyErr_SetString(PyExc_TypeError, "sequence(kernels): a tuple of Kernels");
+            return NULL;
+        }
+    }
+    Kernel *self = (Kernel *)KernelType.tp_alloc(&KernelType, 0);
+    if (self == NULL) return NULL;
+    self->vectorcall = kernel_vectorcall;
+    self->code = K_SEQ;
+    self->n = PyTuple_GET_SIZE(seq);
+    Py_INCREF(seq);
+    self->keep = seq;
+    return (PyObject *)self;
+}
+
+static PyMethodDef module_methods[] = {
+    {"sequence", kernel_sequence, METH_O, "sequence(kernels): one Kernel running a tuple of Kernels in order"},
+    {NULL, NULL, 0, NULL},
+};
+
 static PyTypeObject KernelType = {
     PyVarObject_HEAD_INIT(NULL, 0)
     .tp_name = "_step_kernels.Kernel",
@@ -143,7 +177,7 @@ static PyTypeObject KernelType = {
     .tp_new = kernel_new,
 };
 
-static struct PyModuleDef module = {PyModuleDef_HEAD_INIT, "_step_kernels", NULL, -1, NULL};
+static struct PyModuleDef module = {PyModuleDef_HEAD_INIT, "_step_kernels", NULL, -1, module_methods};
 
 PyMODINIT_FUNC PyInit__step_kernels(void) {
     if (PyType_Ready(&KernelType) < 0) return NULL;
