@@ -220,12 +220,26 @@ class FaultProfileSource(FaultBlock):
         self.outputs = (Port("y", self.profile.size, "", "fault signal f(t)"),)
         self.feedthrough = False
         self._phase = self._BEFORE
+        # one piece of size 1 (not piecewise): FaultProfile.evaluate and Wave.evaluate inline,
+        # the same operations (the window test, then amplitude * fn(omega t + phase) + offset)
+        prof = self.profile
+        wave = prof.pieces[0][1]
+        self._single = ((prof.t_on, prof.t_off, wave._amp[0], wave._fn, wave.omega, wave.phase, wave._off[0])
+                        if prof.enabled and len(prof.pieces) == 1 and prof.pieces[0][0] == -np.inf
+                        and prof.size == 1 and len(wave._amp) == 1 and len(wave._off) == 1 else None)
 
     def output(self, t: float) -> None:
         if self.members is not None:
             self._output_members(t)
             return
-        active = self.profile.evaluate(t, self.y.y)
+        single = self._single
+        if single is not None and self.y.y.ndim == 1:
+            t_on, t_off, amp, fn, omega, phase, off = single
+            y = self.y.y
+            active = t_on < t <= t_off and t > -np.inf
+            y[0] = ((amp if fn is None else amp * fn(omega * t + phase)) + off) if active else 0.0
+        else:
+            active = self.profile.evaluate(t, self.y.y)
         if self.track(t, active):
             self.emit(t, "fault_onset", float(np.linalg.norm(self.y.y)))
 

@@ -163,3 +163,28 @@ def test_compensation_on_floats_equals_the_array_path(params):
         slow.output(0.0)
         assert bus[2:3].tobytes() == bus[3:4].tobytes()
         assert fast._uf_held.tobytes() == slow._uf_held.tobytes()
+
+
+@pytest.mark.parametrize("params", [
+    {"shape": "cosine", "amplitude": [8.0], "omega": 0.15915494309189535, "t_on": 5.0, "t_off": 70.0},
+    {"shape": "sine", "amplitude": [0.06], "omega": 0.07639437268410976, "offset": [0.4], "t_on": 7.0,
+     "t_off": 60.0, "phase": -0.3},
+    {"shape": "constant", "amplitude": 2.5, "offset": -1.0, "t_on": 1.0},
+])
+def test_fault_profile_inline_equals_the_profile(params):
+    from cosim.blocks.faults import FaultProfileSource
+
+    fast, slow = FaultProfileSource("f", **params), FaultProfileSource("f", **params)
+    assert fast._single is not None
+    slow._single = None  # FaultProfile.evaluate
+    bus = np.zeros(2)
+    events = {id(fast): [], id(slow): []}
+    for b, i in ((fast, 0), (slow, 1)):
+        b.bind({}, {"y": bus[i:i + 1]}, emit=lambda c, k, t, v, b=b: events[id(b)].append((k, t, v)))
+        b.start(0.0)
+    ts = np.concatenate([np.linspace(0.0, 80.0, 4001), [params["t_on"], params.get("t_off", np.inf), 1e300]])
+    for t in np.sort(ts).tolist():
+        fast.output(t)
+        slow.output(t)
+        assert bus[0:1].tobytes() == bus[1:2].tobytes(), t
+    assert events[id(fast)] == events[id(slow)] and events[id(fast)]
