@@ -206,12 +206,13 @@ class AdpCritic(Block):
         chi_dot = np.array(((f0 - p0) + (0.0 + G[0, 0] * mu), (f1 - p1) + (0.0 + G[1, 0] * mu),
                             p0 + (0.0 + G[2, 0] * mu), p1 + (0.0 + G[3, 0] * mu)))
         discount = self.p["discount"]
-        rate = np.dot(self.basis.gradient(chi), chi_dot).tolist()
+        # ndarray.dot: the call np.dot makes (PyArray_MatrixProduct2), without its dispatch
+        rate = self.basis.gradient(chi).dot(chi_dot).tolist()
         value = self.basis.value(chi).tolist()
         delta = np.array([a - discount * b for a, b in zip(rate, value)])
-        gh = float(np.dot(self.W, delta) + np.dot(np.dot(chi, self.Qbar), chi) + self.mu_s @ self.R @ self.mu_s)
+        gh = float(self.W.dot(delta) + chi.dot(self.Qbar).dot(chi) + self.mu_s @ self.R @ self.mu_s)
         c = self.p["learning_rate"] * self.period
-        q = float((1.0 + np.dot(delta, delta)) ** 2)
+        q = float((1.0 + delta.dot(delta)) ** 2)
         self.W = np.array([w - ((c * dl) * gh) / q for w, dl in zip(self.W.tolist(), delta.tolist())])
         self._gh = gh
         self._chi_prev = chi
