@@ -163,11 +163,13 @@ class ReferenceODE(Block):
         The last value is kept with its t: the output at a grid point and the first stage
         of the step from it ask for the same t. phi is a function of t alone, so a value
         kept for an equal t is the value (t = 0 is never kept: -0.0 equals 0.0)."""
-        cached = self.__dict__.get("_harmonic_last")
-        if cached is not None and cached[0] == t and t != 0.0:
-            return cached[1]
-        value = self.dyn.phi(self.x, t)
-        self.__dict__["_harmonic_last"] = (t, value)
+        memo = self.__dict__.get("_harmonic_memo")
+        if memo is None:
+            memo = self.__dict__["_harmonic_memo"] = _Memo()
+        elif memo.t == t and t != 0.0:
+            return memo.value
+        memo.value = value = self.dyn.phi(self.x, t)
+        memo.t = t
         return value
 
     def _phi(self, d: np.ndarray, t: float) -> np.ndarray:
@@ -178,6 +180,17 @@ class ReferenceODE(Block):
         if self.dyn.family == "linear":
             return (self.dyn.jacobian @ d[:, :, None])[:, :, 0]
         return np.broadcast_to(self.dyn.phi(d[0], t), d.shape).copy()
+
+
+class _Memo:
+    """The last phi(t) of :meth:`ReferenceODE.harmonic_at` and its t (a cache, not state:
+    phi is a function of t alone)."""
+
+    __slots__ = ("t", "value")
+
+    def __init__(self) -> None:
+        self.t = float("nan")
+        self.value = np.zeros(0)
 
 
 class _HarmonicHeld:
