@@ -163,13 +163,14 @@ class ReferenceODE(Block):
         The last value is kept with its t: the output at a grid point and the first stage
         of the step from it ask for the same t. phi is a function of t alone, so a value
         kept for an equal t is the value (t = 0 is never kept: -0.0 equals 0.0)."""
+        phi = self.dyn.phi
         memo = self.__dict__.get("_harmonic_memo")
         if memo is None:
             memo = self.__dict__["_harmonic_memo"] = _Memo()
-        elif memo.t == t and t != 0.0:
+        elif memo.t == t and t != 0.0 and memo.phi is phi:
             return memo.value
-        memo.value = value = self.dyn.phi(self.x, t)
-        memo.t = t
+        memo.value = value = phi(self.__dict__.get("x"), t)  # d does not enter (time_harmonic)
+        memo.t, memo.phi = t, phi
         return value
 
     def _phi(self, d: np.ndarray, t: float) -> np.ndarray:
@@ -186,11 +187,12 @@ class _Memo:
     """The last phi(t) of :meth:`ReferenceODE.harmonic_at` and its t (a cache, not state:
     phi is a function of t alone)."""
 
-    __slots__ = ("t", "value")
+    __slots__ = ("t", "value", "phi")
 
     def __init__(self) -> None:
         self.t = float("nan")
         self.value = np.zeros(0)
+        self.phi: Callable[[np.ndarray, float], np.ndarray] | None = None  # the phi it was computed by
 
 
 class _HarmonicHeld:
