@@ -137,11 +137,11 @@ class ReferenceODE(Block):
         numpy's own dgemv call (:func:`step_kernels.copy_gemv`), where it can be made."""
         if name != "output" or self._S is None or self.members is not None:
             return None
-        x = getattr(self, "x", None)
+        x, y = getattr(self, "x", None), getattr(self, "y", None)
+        if not isinstance(x, np.ndarray) or y is None or "d" not in y.names():
+            return None  # not bound
         blas = held_c.numpy_blas()
-        if not isinstance(x, np.ndarray) or blas is None:
-            return None
-        return step_kernels.copy_gemv(x, self.y.d, self._S, self.y.phi, blas.dgemv)
+        return None if blas is None else step_kernels.copy_gemv(x, y.d, self._S, y.phi, blas.dgemv)
 
     def output(self, t: float) -> None:
         self.y.d[:] = self.x

@@ -246,3 +246,9 @@ def test_split_step_raises_what_the_stage_loop_raises(order):
         cont.advance(t, 1e-2)
     assert str(got.value) == want
     assert cont.x.tobytes() == ref.x.tobytes()  # the state as the stage loop leaves it
+
+
+def test_observer_offers_no_held_integrator_unbound():
+    obs = NnFaultObserver("obs", xhat0=[0.6, -0.6])
+    obs.x = np.empty(3)
+    assert obs.held_integrator("rk4") is None  # no input views to point to

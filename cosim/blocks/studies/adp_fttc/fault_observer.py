@@ -100,9 +100,10 @@ class NnFaultObserver(Block):
         if (self.members is not None or scheme not in ("rk4", "euler") or not law.pair
                 or self.model.name not in _HELD_MODELS):
             return None
-        if not (held_c.contiguous(self.x, law.x_in, law.u_in, law.mu_in, law.e_ref, law.v, law.av, law.e)
+        arrays = (self.x, law.x_in, law.u_in, law.mu_in, law.e_ref, law.v, law.av, law.e)
+        if not (held_c.contiguous(*arrays) and tuple(a.shape[0] for a in arrays) == (3, 2, 1, 1, 2, 2, 2, 2)
                 and law.g_col.strides[0] > 0 and law.g_col.strides[0] % 8 == 0):
-            return None
+            return None  # not bound (or not as the C law reads them)
         blas = held_c.numpy_blas()
         return None if blas is None else _held_pair(self, blas, scheme)
 
@@ -111,7 +112,8 @@ class NnFaultObserver(Block):
         output views lie end to end (:func:`step_kernels.copy`)."""
         if name != "output" or self.members is not None or not isinstance(getattr(self, "x", None), np.ndarray):
             return None
-        xhat, ufh = getattr(self.y, "xhat", None), getattr(self.y, "uf_hat", None)
+        y = getattr(self, "y", None)
+        xhat, ufh = getattr(y, "xhat", None), getattr(y, "uf_hat", None)
         if xhat is None or ufh is None:
             return None
         return step_kernels.copy(self.x, xhat, ufh)
