@@ -104,3 +104,87 @@ def test_wave_equals_the_array_expressions(shape, sizes):
         wave.evaluate(t, fast)
         wave._evaluate_arrays(t, slow)
         assert fast.tobytes() == slow.tobytes()
+
+
+def _update_arrays(c, t: float) -> None:
+    """AdpCritic.update as the array expressions (the code before its float path)."""
+    chi = c.u.chi.copy()
+    chi_dot = c.chi_rate(t, chi)
+    dot = np.dot
+    delta = dot(c.basis.gradient(chi), chi_dot) - c.p["discount"] * c.basis.value(chi)
+    gh = float(dot(c.W, delta) + dot(dot(chi, c.Qbar), chi) + c.mu_s @ c.R @ c.mu_s)
+    c.W = c.W - c.p["learning_rate"] * c.period * delta * gh / (1.0 + dot(delta, delta)) ** 2
+    c._gh = gh
+
+
+@pytest.mark.parametrize("params", [
+    {"model": "affine2", "reference": "linear", "reference_params": {"S": [[0.0, 2.0], [-2.0, 0.0]]}},
+    {"model": "robot_arm", "reference": "time_harmonic", "Qbar": [[3.0, 0.1, 0.0, 0.2], [0.1, 2.0, 0.0, 0.0],
+                                                                   [0.0, 0.0, 1.0, 0.0], [0.2, 0.0, 0.0, 0.5]]},
+])
+def test_critic_update_on_floats_equals_the_array_expressions(params):
+    from cosim.blocks.studies.adp_fttc.critic import AdpCritic
+
+    a = AdpCritic("ctrl", W0=[0.0, 0.004, 0.001, 0.007, 0.009, 0.0], **params)
+    b = AdpCritic("ctrl", W0=[0.0, 0.004, 0.001, 0.007, 0.009, 0.0], **params)
+    assert a._floats_update
+    bus = np.zeros(19)
+    for blk in (a, b):
+        blk.bind({"chi": bus[0:4], "chi_s": bus[4:8]}, {"mu": bus[8:9], "W": bus[9:15], "g_h": bus[15:16]})
+    for _ in range(2000):
+        bus[:8] = _values(8)
+        W, mu = _values(6), _values(1)
+        a.W, b.W = W.copy(), W.copy()
+        a.mu_s, b.mu_s = mu.copy(), mu.copy()
+        t = float(RNG.uniform(0.0, 70.0))
+        with np.errstate(all="ignore"):
+            a.update(t)
+            _update_arrays(b, t)
+        assert a.W.tobytes() == b.W.tobytes()
+        assert np.float64(a._gh).tobytes() == np.float64(b._gh).tobytes()
+
+
+@pytest.mark.parametrize("params", [{}, {"hold": "mu"}, {"compensate": False}])
+def test_compensation_on_floats_equals_the_array_path(params):
+    from cosim.blocks.studies.adp_fttc.fault_observer import FaultCompensation
+
+    fast, slow = FaultCompensation("comp", **params), FaultCompensation("comp", **params)
+    bus = np.zeros(6)
+    fast.bind({"mu": bus[0:1], "uf_hat": bus[1:2]}, {"u": bus[2:3]})
+    slow.bind({"mu": bus[0:1], "uf_hat": bus[1:2]}, {"u": bus[3:4]})
+    assert fast._scalar
+    slow._scalar = False  # the array code
+    mu = 0.25
+    for i in range(3000):
+        if i % 4 == 0:  # mu changes now and then (a transmission), sometimes to a NaN or a signed zero
+            mu = float(_values(1)[0]) if i % 12 else float("nan")
+        bus[0], bus[1] = mu, _values(1)[0]
+        fast.output(0.0)
+        slow.output(0.0)
+        assert bus[2:3].tobytes() == bus[3:4].tobytes()
+        assert fast._uf_held.tobytes() == slow._uf_held.tobytes()
+
+
+@pytest.mark.parametrize("params", [
+    {"shape": "cosine", "amplitude": [8.0], "omega": 0.15915494309189535, "t_on": 5.0, "t_off": 70.0},
+    {"shape": "sine", "amplitude": [0.06], "omega": 0.07639437268410976, "offset": [0.4], "t_on": 7.0,
+     "t_off": 60.0, "phase": -0.3},
+    {"shape": "constant", "amplitude": 2.5, "offset": -1.0, "t_on": 1.0},
+])
+def test_fault_profile_inline_equals_the_profile(params):
+    from cosim.blocks.faults import FaultProfileSource
+
+    fast, slow = FaultProfileSource("f", **params), FaultProfileSource("f", **params)
+    assert fast._single is not None
+    slow._single = None  # FaultProfile.evaluate
+    bus = np.zeros(2)
+    events = {id(fast): [], id(slow): []}
+    for b, i in ((fast, 0), (slow, 1)):
+        b.bind({}, {"y": bus[i:i + 1]}, emit=lambda c, k, t, v, b=b: events[id(b)].append((k, t, v)))
+        b.start(0.0)
+    ts = np.concatenate([np.linspace(0.0, 80.0, 4001), [params["t_on"], params.get("t_off", np.inf), 1e300]])
+    for t in np.sort(ts).tolist():
+        fast.output(t)
+        slow.output(t)
+        assert bus[0:1].tobytes() == bus[1:2].tobytes(), t
+    assert events[id(fast)] == events[id(slow)] and events[id(fast)]

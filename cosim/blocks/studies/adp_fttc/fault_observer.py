@@ -16,10 +16,11 @@ the -2 R mu part when false.
 
 from __future__ import annotations
 
-from typing import ClassVar
+from typing import Callable, ClassVar
 
 import numpy as np
 
+from cosim.blocks import held_c, step_kernels
 from cosim.blocks.params import square_matrix
 from cosim.blocks.models.affine import MODEL_NAMES, affine_model
 from cosim.blocks.base import Block, Param, Port
@@ -92,6 +93,31 @@ class NnFaultObserver(Block):
     def derivatives_held_into(self, t: float, x: np.ndarray, out: np.ndarray) -> None:
         self._law.rates_held_into(x, out)
 
+    def held_integrator(self, scheme: str) -> Callable[[float, float, int], None] | None:
+        """Models affine2 and robot_arm (n = 2, m = 1), one run: the state over a step in
+        one C call (:func:`_held_pair`), where numpy's BLAS can be called from C."""
+        law = self._law
+        if (self.members is not None or scheme not in ("rk4", "euler") or not law.pair
+                or self.model.name not in _HELD_MODELS):
+            return None
+        arrays = (self.x, law.x_in, law.u_in, law.mu_in, law.e_ref, law.v, law.av, law.e)
+        if not (held_c.contiguous(*arrays) and tuple(a.shape[0] for a in arrays) == (3, 2, 1, 1, 2, 2, 2, 2)
+                and law.g_col.strides[0] > 0 and law.g_col.strides[0] % 8 == 0):
+            return None  # not bound (or not as the C law reads them)
+        blas = held_c.numpy_blas()
+        return None if blas is None else _held_pair(self, blas, scheme)
+
+    def one_run_kernel(self, name: str) -> Callable[..., None] | None:
+        """``output`` (the state copied into xhat and uf_hat) as one C copy where the two
+        output views lie end to end (:func:`step_kernels.copy`)."""
+        if name != "output" or self.members is not None or not isinstance(getattr(self, "x", None), np.ndarray):
+            return None
+        y = getattr(self, "y", None)
+        xhat, ufh = getattr(y, "xhat", None), getattr(y, "uf_hat", None)
+        if xhat is None or ufh is None:
+            return None
+        return step_kernels.copy(self.x, xhat, ufh)
+
     def output(self, t: float) -> None:
         targets = self._targets
         if len(targets) == self.n_continuous:
@@ -128,7 +154,13 @@ class FaultCompensation(Block):
         self.feedthrough = True
         self._compensate = self.p["compensate"]
         self._hold_mu = self.p["hold"] == "mu"
+        self._scalar = False  # set by bind: m = 1 on 1-D ports
         self.start(0.0)
+
+    def bind(self, inputs, outputs, emit=None) -> None:  # type: ignore[override]
+        super().bind(inputs, outputs, emit)
+        y = outputs.get("u")
+        self._scalar = self.p["size"] == 1 and y is not None and y.ndim == 1 and self.members is None
 
     def start(self, t0: float) -> None:
         m = self.p["size"]
@@ -138,6 +170,21 @@ class FaultCompensation(Block):
 
     def output(self, t: float) -> None:
         mu, ufh = self.u.mu, self.u.uf_hat
+        if self._scalar:  # m = 1, one run: the same operations on Python floats
+            y = self.y.u
+            m0 = mu.item()
+            if not self._compensate:
+                y[0] = m0
+            elif self._hold_mu:
+                y[0] = m0 + ufh.item()
+            else:
+                # mu differs from the last one: as != on floats (NaN never equal)
+                if not self._started or m0 != self._mu_last.item():
+                    self._mu_last = mu.copy()
+                    self._uf_held = ufh.copy()
+                    self._started = True
+                y[0] = m0 + self._uf_held.item()
+            return
         if not self._compensate:
             self.y.u[:] = mu
             return
@@ -239,3 +286,27 @@ class _ObserverLaw:
         e[1] = xh1 - r1
         ge = self.g_dot(e)                # g' @ e
         out[2] = self.gain * (ge - crm)
+
+
+#: models whose f_pair the C law serves: affine2's f is in C itself, the others' f_pair is
+#: called back (each returns Python floats or numpy.float64)
+_HELD_MODELS = ("affine2", "robot_arm")
+
+
+def _held_pair(b: NnFaultObserver, blas: held_c.Blas, scheme: str) -> held_c.HeldCall:
+    """The observer's state advanced over a step by ``obs_pair`` of csrc/held_math.c: the
+    stage loop's arithmetic with :meth:`_ObserverLaw.rates_pair` (inputs read once, at the
+    start of the step), f by affine2's f_pair in C or the model's own f_pair called back
+    (raising what it raises, with x as the stage loop leaves it), and A @ v and g' @ e by
+    numpy's own dgemv and ddot calls on the law's work vectors. Made per run, at the first
+    step (the constants point into the block's state view and input views)."""
+    law = b._law
+    f_pair = None if b.model.name == "affine2" else law.f_pair
+    arrays = (law.x_in, law.u_in, law.mu_in, law.e_ref, law.A, law.g_col, law.v, law.av, law.e)
+    addr = [a.ctypes.data for a in arrays]
+    const = bytes(held_c.ObsPair(
+        b.x.ctypes.data, *addr[:4], addr[4], addr[5], law.g_col.strides[0] // 8,
+        law.g0, law.g1, float(law.gain), float(law.c), law.r, *addr[6:], blas.dgemv, blas.ddot,
+        0 if f_pair is None else id(f_pair), int(scheme == "euler")))
+    # affine2's f is in C: nothing calls back into Python, nothing raises
+    return held_c.held(held_c.library().obs_pair, const, (b.x, *arrays, f_pair), raises=f_pair is not None)
