@@ -202,6 +202,21 @@ class _Sub:
         master.cont.x[rows] = self.x[:n]
 
 
+#: located events of one member inside one step beyond which it leaves the ensemble and is
+#: simulated alone on the one-run path (as a failed member is; the results are that path's,
+#: so the same whatever this value). Members of the shipped studies locate 1 to 9 events a
+#: step; a member near divergence, hundreds, and in rounds with few members the ensemble
+#: pays a round's fixed cost for each: et-nussbaum-example2-actuators' 20 diverging runs
+#: took 44 s in the ensemble then alone against 23 s alone.
+STORM_EVENTS = 32
+
+
+def storm(events: int, t: float) -> str:
+    """Why a member left the ensemble for the one-run path: more than ``events`` events
+    located inside the step starting at t (s). The one-run path's result replaces it."""
+    return f"more than {events} events inside the step starting at t={t:.9g} s: simulated alone"
+
+
 class GroupLocator:
     """Locate the events of every fired member of an :class:`EnsembleMaster` together.
 
@@ -410,6 +425,8 @@ class GroupLocator:
                     ms._fail(int(rows[j]), SimulationError(
                         f"more than {self.max_events} events inside the step "
                         f"starting at t={self.t0 + k * H:.9g} s (Zeno behaviour?)"))
+                for j in c_rows[commits[c_rows] > STORM_EVENTS].tolist():
+                    ms._fail(int(rows[j]), storm(STORM_EVENTS, self.t0 + k * H))
             self._settle(phase, phase == BISECT, lo, hi, tb, tol)
 
     @staticmethod

@@ -48,7 +48,8 @@ import numpy as np
 
 from cosim.errors import SimulationError
 from cosim.fmi.member_jobs import MemberJobs
-from cosim.master.ensemble_locate import GroupLocator, _Sub, every_pass, per_member_blocks, probe_pass
+from cosim.master.ensemble_locate import (STORM_EVENTS, GroupLocator, _Sub, every_pass, per_member_blocks,
+                                          probe_pass, storm)
 from cosim.native import CFLAGS as _NATIVE_FLAGS, cached_library
 
 if TYPE_CHECKING:
@@ -281,6 +282,10 @@ class SpeculativeLocator:
                             f"more than {self.max_events} events inside the step "
                             f"starting at t={ta0:.9g} s (Zeno behaviour?)"))
                         phase[j] = DONE
+                    for j in c[commits[c] > STORM_EVENTS].tolist():
+                        if phase[j] != DONE:
+                            ms._fail(int(rows[j]), storm(STORM_EVENTS, ta0))
+                            phase[j] = DONE
                     c = c[phase[c] == COMMIT]
                     phase[c] = RECHECK
                     lo[c] = ta[c]

@@ -99,6 +99,34 @@ def test_members_firing_in_one_step_are_located_together_at_closed_form_times(ms
     assert max(np.bincount(steps)) >= 2
 
 
+def test_a_member_with_an_event_storm_leaves_the_ensemble_and_the_others_stay(msd_fmu, group_sizes,
+                                                                               monkeypatch):
+    """More than STORM_EVENTS events of one member inside one step: that member is failed
+    as 'simulated alone' (the pipeline then simulates it on the one-run path), and only it:
+    the members below the limit finish, bitwise the one-run results."""
+    from cosim.master import ensemble_locate, ensemble_rounds
+
+    monkeypatch.setattr(ensemble_locate, "STORM_EVENTS", 2)
+    monkeypatch.setattr(ensemble_rounds, "STORM_EVENTS", 2)
+    exp = Experiment(0.0, 0.7, 0.1, ("plant.x", "trig.y"), event_tolerance=1e-7)
+    cases = [(0.04, 2.0), (0.5, 2.0), (0.05, 3.0), (0.6, 1.5)]  # delta 0.04, 0.05: 3+ events a step
+    master = EnsembleMaster([_sine_trigger_plant(msd_fmu, *c) for c in cases], exp)
+    master.group_min = 1
+    got = master.run()
+    assert group_sizes
+    for (delta, k), member in zip(cases, got):
+        ref = Master(_sine_trigger_plant(msd_fmu, delta, k), exp).run()
+        per_step = np.bincount([int(e.time / 0.1 + 1e-9) for e in ref.events if e.time > 0.0])
+        if per_step.max() > 2:
+            assert member.result is None and "events inside the step" in member.error \
+                and "simulated alone" in member.error, (delta, member.error)
+        else:
+            assert member.error == "", (delta, member.error)
+            np.testing.assert_array_equal(member.result.values, ref.values)
+            assert _events(member.result) == _events(ref)
+    assert sum(m.result is None for m in got) == 2
+
+
 @pytest.mark.parametrize("variant", ["relative_csch", "fixed_threshold"])
 def test_study_grouped_location_equals_one_run_bitwise(variant, group_sizes):
     from cosim.pipeline.engine import prepare
