@@ -45,9 +45,10 @@ def report(directory: Path, as_json: bool) -> None:
 @execution_options
 @click.option("--only", multiple=True, metavar="NAME", help="Only this pipeline (file stem or name; repeatable).")
 @click.option("--jobs", type=click.IntRange(min=1), default=None, metavar="N",
-              help="Pipelines run at a time, each in a process of its own with the workers it would have "
-                   "alone, the longest first (by their reports in OUT); the results are the same. 1: one after "
-                   "another [default: 2 with --executor local, one per core with serial, 1 with dask].")
+              help="Pipelines run at a time, each in a process of its own, the longest first (by their reports "
+                   "in OUT); with --executor local and no --workers, each has cores / N workers (at least 1). "
+                   "The results are the same. 1: one after another [default: 2 with --executor local, one per "
+                   "core with serial, 1 with dask].")
 @force_option
 @click.option("--json", "as_json", is_flag=True, help="Print the index as JSON.")
 @click.pass_context
@@ -66,8 +67,9 @@ def reproduce(ctx: click.Context, out: Path, folder: Path, executor: str, worker
     files = shipped_pipelines(folder, list(only) or None)
     if not files:
         raise ConfigError(f"no pipeline files in {folder}" + (f" matching {', '.join(only)}" if only else ""))
-    runner = make_executor(executor, workers, scheduler, scheduler_timeout=scheduler_timeout)
     jobs = _jobs(jobs, executor)
+    runner = make_executor(executor, _workers(workers, executor, min(jobs, len(files))), scheduler,
+                           scheduler_timeout=scheduler_timeout)
     options: dict[str, Any] = {"verbose": bool(ctx.obj and ctx.obj.get("verbose"))}
 
     def done(path: Path, entry: dict[str, Any]) -> None:
@@ -96,9 +98,22 @@ def reproduce(ctx: click.Context, out: Path, folder: Path, executor: str, worker
     sys.exit(result.exit_code)
 
 
+def _workers(workers: int | None, executor: str, jobs: int) -> int | None:
+    """Local workers of each pipeline: ``--workers``, else the cores shared among the ``jobs``
+    pipelines running at a time (at least 1). Two pipelines of a worker per core each put
+    four workers on two cores: the committed reports took 122 s that way against 116 s with
+    one worker each (the same results; a pipeline's set-up, tail and report overlap the
+    other's runs either way)."""
+    import os
+
+    if workers is not None or executor != "local" or jobs < 2:
+        return workers
+    return max(1, (os.cpu_count() or 1) // jobs)
+
+
 def _jobs(jobs: int | None, executor: str) -> int:
-    """Pipelines at a time: ``--jobs``, else 2 with the local executor (each pipeline has a
-    worker per core: two keep the cores busy while one sets up, ends or renders), one per
+    """Pipelines at a time: ``--jobs``, else 2 with the local executor (two keep the cores
+    busy while one sets up, ends or renders), one per
     core with serial (a pipeline uses one core), 1 with dask (the cluster spreads the runs)."""
     import os
 
