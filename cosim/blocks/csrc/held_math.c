@@ -196,22 +196,37 @@ static int get_const(Py_buffer *cst, Py_ssize_t size, const char *what) {
     return 0;
 }
 
+/* The arguments (consts, t, h, substeps) of a held integrator: the constants' buffer (of
+ * `size` bytes; released by the caller), h (s) and substeps (>= 1); -1 with an exception set. */
+static int held_args(PyObject *const *args, Py_ssize_t nargs, Py_ssize_t size, const char *what,
+                     Py_buffer *cst, double *h, long *substeps) {
+    if (nargs != 4) {
+        PyErr_Format(PyExc_TypeError, "held_math.%s(consts, t, h, substeps)", what);
+        return -1;
+    }
+    *h = PyFloat_AsDouble(args[2]);
+    *substeps = PyLong_AsLong(args[3]);
+    if (PyErr_Occurred()) return -1;
+    if (PyObject_GetBuffer(args[0], cst, PyBUF_SIMPLE) < 0) return -1;
+    if (get_const(cst, size, what) < 0) return -1;
+    if (*substeps < 1) {
+        PyBuffer_Release(cst);
+        PyErr_Format(PyExc_ValueError, "held_math.%s: substeps must be >= 1", what);
+        return -1;
+    }
+    return 0;
+}
+
 /* ref_linear(consts, t, h, substeps): the state over [t, t + h] (phi does not depend on t) */
 static PyObject *py_ref_linear(PyObject *self, PyObject *const *args, Py_ssize_t nargs) {
     Py_buffer cst;
-    if (nargs != 4) {
-        PyErr_SetString(PyExc_TypeError, "held_math.ref_linear(consts, t, h, substeps)");
-        return NULL;
-    }
-    double h = PyFloat_AsDouble(args[2]);
-    long substeps = PyLong_AsLong(args[3]);
-    if (PyErr_Occurred()) return NULL;
-    if (PyObject_GetBuffer(args[0], &cst, PyBUF_SIMPLE) < 0) return NULL;
-    if (get_const(&cst, (Py_ssize_t)sizeof(RefLinear), "ref_linear") < 0) return NULL;
+    double h;
+    long substeps;
+    if (held_args(args, nargs, (Py_ssize_t)sizeof(RefLinear), "ref_linear", &cst, &h, &substeps) < 0) return NULL;
     const RefLinear *C = (const RefLinear *)cst.buf;
-    if (C->n < 1 || C->n > HELD_NMAX || substeps < 1) {
+    if (C->n < 1 || C->n > HELD_NMAX) {
         PyBuffer_Release(&cst);
-        PyErr_SetString(PyExc_ValueError, "held_math.ref_linear: bad size or substeps");
+        PyErr_SetString(PyExc_ValueError, "held_math.ref_linear: bad size");
         return NULL;
     }
     ref_linear(C, h, substeps);
@@ -222,22 +237,10 @@ static PyObject *py_ref_linear(PyObject *self, PyObject *const *args, Py_ssize_t
 /* obs_pair(consts, t, h, substeps): the state over [t, t + h] (the law does not depend on t) */
 static PyObject *py_obs_pair(PyObject *self, PyObject *const *args, Py_ssize_t nargs) {
     Py_buffer cst;
-    int err;
-    if (nargs != 4) {
-        PyErr_SetString(PyExc_TypeError, "held_math.obs_pair(consts, t, h, substeps)");
-        return NULL;
-    }
-    double h = PyFloat_AsDouble(args[2]);
-    long substeps = PyLong_AsLong(args[3]);
-    if (PyErr_Occurred()) return NULL;
-    if (PyObject_GetBuffer(args[0], &cst, PyBUF_SIMPLE) < 0) return NULL;
-    if (get_const(&cst, (Py_ssize_t)sizeof(ObsPair), "obs_pair") < 0) return NULL;
-    if (substeps < 1) {
-        PyBuffer_Release(&cst);
-        PyErr_SetString(PyExc_ValueError, "held_math.obs_pair: substeps must be >= 1");
-        return NULL;
-    }
-    err = obs_pair((const ObsPair *)cst.buf, h, substeps);
+    double h;
+    long substeps;
+    if (held_args(args, nargs, (Py_ssize_t)sizeof(ObsPair), "obs_pair", &cst, &h, &substeps) < 0) return NULL;
+    int err = obs_pair((const ObsPair *)cst.buf, h, substeps);
     PyBuffer_Release(&cst);
     if (err < 0) return NULL;
     Py_RETURN_NONE;
