@@ -87,12 +87,35 @@ class FaultProfile:
     pieces: tuple[tuple[float, Wave], ...]  # (t_start, wave); one piece at -inf unless piecewise
     enabled: bool
 
+    def __post_init__(self) -> None:
+        # one piece of size 1 (the common case): what evaluate needs of it, for its short path
+        start, wave = self.pieces[0]
+        one = (start, wave._amp[0], wave._fn, wave.omega, wave.phase, wave._off[0]) \
+            if self.enabled and len(self.pieces) == 1 and self.size == 1 and len(wave._amp) == 1 \
+            and len(wave._off) == 1 else None
+        object.__setattr__(self, "_one", one)
+
     def active(self, t: float) -> bool:
         """True for t_on < t <= t_off (and after the first piece of a piecewise profile)."""
         return self.enabled and self.t_on < t <= self.t_off and t > self.pieces[0][0]
 
     def evaluate(self, t: float, out: np.ndarray) -> bool:
-        """Write f(t) into ``out`` (shape (size,)); return whether the fault is active."""
+        """Write f(t) into ``out`` (shape (size,)); return whether the fault is active.
+
+        One piece of size 1 into one element: :meth:`active` and :meth:`Wave.evaluate`
+        inline (the same window test and the same float operations)."""
+        one = self._one
+        if one is not None and out.ndim == 1 and out.shape[0] == 1:
+            start, amp, fn, omega, phase, off = one
+            if self.t_on < t <= self.t_off and t > start:
+                out[0] = (amp if fn is None else amp * fn(omega * t + phase)) + off
+                return True
+            out[0] = 0.0
+            return False
+        return self.evaluate_pieces(t, out)
+
+    def evaluate_pieces(self, t: float, out: np.ndarray) -> bool:
+        """:meth:`evaluate` by the general path (the window, the piece, then its wave)."""
         if not self.active(t):
             out[:] = 0.0
             return False
@@ -220,26 +243,12 @@ class FaultProfileSource(FaultBlock):
         self.outputs = (Port("y", self.profile.size, "", "fault signal f(t)"),)
         self.feedthrough = False
         self._phase = self._BEFORE
-        # one piece of size 1 (not piecewise): FaultProfile.evaluate and Wave.evaluate inline,
-        # the same operations (the window test, then amplitude * fn(omega t + phase) + offset)
-        prof = self.profile
-        wave = prof.pieces[0][1]
-        self._single = ((prof.t_on, prof.t_off, wave._amp[0], wave._fn, wave.omega, wave.phase, wave._off[0])
-                        if prof.enabled and len(prof.pieces) == 1 and prof.pieces[0][0] == -np.inf
-                        and prof.size == 1 and len(wave._amp) == 1 and len(wave._off) == 1 else None)
 
     def output(self, t: float) -> None:
         if self.members is not None:
             self._output_members(t)
             return
-        single = self._single
-        if single is not None and self.y.y.ndim == 1:
-            t_on, t_off, amp, fn, omega, phase, off = single
-            y = self.y.y
-            active = t_on < t <= t_off and t > -np.inf
-            y[0] = ((amp if fn is None else amp * fn(omega * t + phase)) + off) if active else 0.0
-        else:
-            active = self.profile.evaluate(t, self.y.y)
+        active = self.profile.evaluate(t, self.y.y)
         if self.track(t, active):
             self.emit(t, "fault_onset", float(np.linalg.norm(self.y.y)))
 

@@ -175,8 +175,8 @@ def test_fault_profile_inline_equals_the_profile(params):
     from cosim.blocks.faults import FaultProfileSource
 
     fast, slow = FaultProfileSource("f", **params), FaultProfileSource("f", **params)
-    assert fast._single is not None
-    slow._single = None  # FaultProfile.evaluate
+    assert fast.profile._one is not None
+    object.__setattr__(slow.profile, "_one", None)  # FaultProfile.evaluate_pieces
     bus = np.zeros(2)
     events = {id(fast): [], id(slow): []}
     for b, i in ((fast, 0), (slow, 1)):
