@@ -172,6 +172,7 @@ class SignalCache:
         if run_id not in self._names:
             p = self.path(run_id)
             if not p.is_file():
+                self._names[run_id] = []
                 return []
             pf = pq.ParquetFile(p)
             self._open = (run_id, pf)
@@ -303,7 +304,6 @@ class ResultFolder:
         if not is_result_dir(self.root):
             raise ResultsMissing(f"{self.root}: not a pipeline result folder "
                                  f"(needs {RUNS_FILE} and {PIPELINE_FILE})")
-        self._columns: dict[str, list[str]] = {}
 
     def __repr__(self) -> str:
         return f"ResultFolder({str(self.root)!r})"
@@ -385,9 +385,7 @@ class ResultFolder:
 
     def signal_names(self, run_id: str) -> list[str]:
         """The recorded signal columns of one run (from the Parquet schema; [] without a file)."""
-        if run_id not in self._columns:
-            self._columns[run_id] = self.signal_cache.names(run_id)
-        return self._columns[run_id]
+        return self.signal_cache.names(run_id)
 
     def signals(self, run_id: str, columns: list[str] | None = None) -> pd.DataFrame:
         """The signals of one run: ``time`` [s] and one column per signal (all or ``columns``).
