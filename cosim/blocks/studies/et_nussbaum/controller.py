@@ -254,7 +254,7 @@ class NussbaumDSC(Block):
         if const is not None and members.one_row(out):
             members.derivatives_into_one(self, const, x, out)
         else:
-            out[...] = self.derivatives(t, x)
+            super().derivatives_into(t, x, out)
 
     def held_integrator(self, scheme: str) -> Callable[[float, float, int], None] | None:
         """One C call advancing the one-run state over a step (:class:`.members.HeldIntegrator`)."""
