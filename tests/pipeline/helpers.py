@@ -58,11 +58,9 @@ def alive(procs: list) -> list:
     return out
 
 
-#: a pipeline on the test-only Hanger plant (doStep spins forever once t >= t_hang): variant
-#: ``fine`` and variant ``hung`` (t_hang 0.3 s), each swept over the spring constants ``ks``
-HANG = """
-name: {name}
-system:
+#: the system of the test pipelines on a test plant ({fmu}: Hanger, Crasher, ...), a spring
+#: of k = 2 under state feedback (a str.format template, as the pipelines below)
+GAIN_LOOP = """system:
   components:
     plant: {{fmu: {fmu}, parameters: {{k: 2.0}}}}
     ctrl: {{block: gain, parameters: {{K: [[-1.0, -0.5]]}}}}
@@ -70,7 +68,13 @@ system:
     - plant.x -> ctrl.u[0]
     - plant.v -> ctrl.u[1]
     - ctrl.y -> plant.F
-experiment: {{start: 0.0, stop: {stop}, step: 1e-3, record: [plant.x]}}
+"""
+
+#: a pipeline on the test-only Hanger plant (doStep spins forever once t >= t_hang): variant
+#: ``fine`` and variant ``hung`` (t_hang 0.3 s), each swept over the spring constants ``ks``
+HANG = """
+name: {name}
+""" + GAIN_LOOP + """experiment: {{start: 0.0, stop: {stop}, step: 1e-3, record: [plant.x]}}
 variants:
   fine: {{}}
   hung: {{set: {{system.components.plant.parameters.t_hang: 0.3}}}}

@@ -16,19 +16,11 @@ from typing import Iterator
 import pandas as pd
 import pytest
 
-from .helpers import cli_env, cosim_cli, write_pipeline
+from .helpers import GAIN_LOOP, cli_env, cosim_cli, write_pipeline
 
 THREE = """
 name: dcrash
-system:
-  components:
-    plant: {{fmu: {fmu}, parameters: {{k: 2.0}}}}
-    ctrl: {{block: gain, parameters: {{K: [[-1.0, -0.5]]}}}}
-  connections:
-    - plant.x -> ctrl.u[0]
-    - plant.v -> ctrl.u[1]
-    - ctrl.y -> plant.F
-experiment: {{start: 0.0, stop: 0.1, step: 1e-3, record: [plant.x]}}
+""" + GAIN_LOOP + """experiment: {{start: 0.0, stop: 0.1, step: 1e-3, record: [plant.x]}}
 variants:
   soft: {{set: {{system.components.plant.parameters.k: 1.0}}}}
   segv: {{set: {{system.components.plant.parameters.crash_at: 0.05}}}}
