@@ -18,10 +18,11 @@ def fmus() -> None:
 @click.option("--force", is_flag=True, help="Recompile even if the cache is up to date.")
 def build(models: tuple[str, ...], force: bool) -> None:
     """Build MODELS (default: every plant under fmus/) and print the FMU paths."""
-    from cosim.fmi import build_fmu, list_models
+    from cosim.fmi import build_all, list_models
 
-    for model in models or tuple(list_models()):
-        click.echo(f"{model}\t{build_fmu(model, force=force)}")
+    names = list(models) or list_models()
+    for model, path in zip(names, build_all(force=force, models=names)):
+        click.echo(f"{model}\t{path}")
 
 
 @fmus.command("list")

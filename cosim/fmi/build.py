@@ -28,6 +28,8 @@ import sys
 import tempfile
 import xml.etree.ElementTree as ET
 import zipfile
+from collections.abc import Sequence
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -218,9 +220,18 @@ def build_fmu(model: str, force: bool = False) -> Path:
     return target
 
 
-def build_all(force: bool = False) -> list[Path]:
-    """Build every plant under ``fmus/``; returns the FMU paths in model order."""
-    return [build_fmu(m, force=force) for m in list_models()]
+def build_all(force: bool = False, models: Sequence[str] | None = None) -> list[Path]:
+    """Build every plant under ``fmus/`` (or ``models``), one compiler per core at a time.
+
+    Returns the FMU paths in model order. Where several fail, the first in model
+    order is raised, as a build one after another would raise it.
+    """
+    names = list(models) if models is not None else list_models()
+    if len(names) < 2:
+        return [build_fmu(m, force=force) for m in names]
+    with ThreadPoolExecutor(max_workers=min(len(names), os.cpu_count() or 1)) as pool:
+        futures = [pool.submit(build_fmu, m, force) for m in names]
+    return [f.result() for f in futures]
 
 
 def resolve_fmu(ref: str, base_dir: Path | None = None) -> Path:

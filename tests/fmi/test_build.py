@@ -55,6 +55,22 @@ def test_cache_hit_and_rebuild_on_source_change(plant_sandbox):
     assert not set(before) & set(after)
 
 
+def test_build_all_compiles_in_parallel_and_reports_in_model_order(plant_sandbox):
+    """build_all returns the paths in model order and raises the first failure in that
+    order, even when a later model fails first (an unknown name fails at once, a
+    compile takes a while)."""
+    models = list_models()
+    got = build_all(force=True, models=models)
+    assert [p.name.split("-")[0] for p in got] == models
+    for bad in ("MassSpringDamper", "RobotArm"):
+        model_c = plant_sandbox / bad / "sources" / "model.c"
+        model_c.write_text(model_c.read_text() + "\nthis is not C;\n")
+    with pytest.raises(FmuError, match="compiler failed"):
+        build_all(models=["MassSpringDamper", "NoSuchPlant", "RobotArm"])
+    with pytest.raises(FmuError, match="unknown model 'NoSuchPlant'"):
+        build_all(models=["NoSuchPlant", "MassSpringDamper"])
+
+
 def test_compiler_error_is_reported(plant_sandbox):
     model_c = plant_sandbox / "MassSpringDamper" / "sources" / "model.c"
     model_c.write_text(model_c.read_text() + "\nthis is not C;\n")
