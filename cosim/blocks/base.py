@@ -443,12 +443,45 @@ class Block:
     # ----------------------------------------------------------- rollback
     def snapshot(self) -> Any:
         """Copy of the discrete state (the attributes in ``state_fields``)."""
-        return tuple([_copy_value(getattr(self, f)) for f in self.state_fields])
+        out = []
+        for f in self.state_fields:  # _copy_value, with its common cases inline (every rollback runs it)
+            v = getattr(self, f)
+            kind = type(v)
+            if kind is np.ndarray:
+                v = v.copy()
+            elif kind not in _IMMUTABLE:
+                v = _copy_value(v)
+            out.append(v)
+        return tuple(out)
 
     def restore(self, snap: Any) -> None:
         """Put back a state returned by ``snapshot``."""
         for f, v in zip(self.state_fields, snap):
-            setattr(self, f, _copy_value(v))
+            kind = type(v)
+            if kind is np.ndarray:
+                v = v.copy()
+            elif kind not in _IMMUTABLE:
+                v = _copy_value(v)
+            setattr(self, f, v)
+
+    def output_keeps_state(self, indicator: float | None = None) -> bool:
+        """Whether an ``output`` call now (this state, these inputs) would leave the discrete
+        state, what :meth:`snapshot` holds, as it is.
+
+        The probe pass of event location (:meth:`cosim.master.events.EventLocator.probe`)
+        runs output calls at trial times and puts back the state of every block whose
+        output it ran; it takes no snapshot of a block that answers True just before its
+        output call. The default, False, is always right; a block overrides it only where
+        the answer is certain (and cheap).
+
+        Parameters
+        ----------
+        indicator : float or None
+            For a block with a continuous-time condition: what its ``event_indicator(t)``
+            just returned at the time and inputs of the coming output call (a value < 0:
+            the condition does not hold). None otherwise.
+        """
+        return False
 
     # ----------------------------------------------------------- events
     def emit(self, t: float, kind: str, value: float = float("nan")) -> None:

@@ -8,6 +8,8 @@ from cosim.blocks.base import Block, Param, Port
 from cosim.blocks.registry import register
 from cosim.blocks.params import broadcast_vectors, param_error
 
+_add, _multiply, _sin = np.add, np.multiply, np.sin
+
 
 class Source(Block):
     """Base of the time sources: no inputs, one output ``y``, no feedthrough."""
@@ -80,9 +82,20 @@ class Sine(Source):
         )
         self._omega = self.p["omega"]
         self._set_output(n)
+        self._arg = np.empty(n)  # scratch of the one-run output (s. output)
+        self._sin = np.empty(n)
 
     def output(self, t: float) -> None:
         y = self.y.y
+        if self.members is None and type(t) is float:
+            # the ufuncs below, each into a buffer that is none of its inputs (a ufunc
+            # writing over its own input costs twice as much): the same operations
+            arg, sin = self._arg, self._sin
+            _add(self._omega * t, self._phase, arg)  # omega t + phase
+            _sin(arg, sin)
+            _multiply(sin, self._amp, arg)
+            _add(arg, self._offset, y)
+            return
         np.sin(self._omega * t + self._phase, out=y)
         y *= self._amp
         y += self._offset

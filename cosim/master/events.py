@@ -24,8 +24,9 @@ from cosim.system import FmuComponent
 
 Advance = Callable[[float, float], None]
 
-# (multiple, sampled, call, (block, gather) for a continuous-time trigger else None)
-_ProbeOp = tuple[int, bool, Callable[[float], None], Any]
+# (multiple, sampled, call, the block with a continuous-time trigger or None, its input gather
+#  or None, the block whose state a probe puts back or None, its output_keeps_state or None)
+_ProbeOp = tuple[int, bool, Callable[[float], None], Any, Any, Any, Any]
 
 
 class EventLocator:
@@ -65,7 +66,7 @@ class EventLocator:
         self.advance = advance
         self.start, self.step, self.tolerance, self.max_events = start, step, tolerance, max_events
         self.every_ops = [op.call for op in schedule.every_step]
-        self.probe_ops = _probe_ops(schedule, ct_blocks)
+        self.probe_ops = _probe_ops(schedule, self.blocks, ct_blocks)
         self._fmu_states: list[Any] = [None] * len(fmus)
 
     # ------------------------------------------------------------------ rollback
@@ -103,26 +104,34 @@ class EventLocator:
 
         ``grid_k`` is the grid index when t is a grid point (sampled components with
         a hit act), None between grid points (sampled components hold).
+
+        A block's output changes at most its own state, so the state put back afterwards
+        is that of the blocks whose output ran, each snapshotted just before its call,
+        unless it declares that this call leaves its state alone
+        (:meth:`~cosim.blocks.base.Block.output_keeps_state`).
         """
-        saved = [b.snapshot() for b in self.blocks]
         n_ev = len(self.events)
+        saved: list[tuple[Block, Any]] = []
         fired = False
-        for m, sampled, fn, ct in self.probe_ops:
+        for m, sampled, fn, ct, gather, block, keeps in self.probe_ops:
             if grid_k is None:
                 if sampled:
                     continue
             elif grid_k % m:
                 continue
             if ct is not None:
-                block, gather = ct
                 if gather is not None:
                     gather()
-                val = block.event_indicator(t)
+                val = ct.event_indicator(t)
                 if val is not None and val >= 0:
                     fired = True
                     break
+                if block is not None and (keeps is None or not keeps(val)):
+                    saved.append((block, block.snapshot()))
+            elif block is not None and (keeps is None or not keeps(None)):
+                saved.append((block, block.snapshot()))
             fn(t)
-        for b, snap in zip(self.blocks, saved):
+        for b, snap in saved:
             b.restore(snap)
         del self.events[n_ev:]
         return fired
@@ -175,11 +184,20 @@ class EventLocator:
                               f"starting at t={t0 + k * H:.9g} s (Zeno behaviour?)")
 
 
-def _probe_ops(schedule: Schedule, ct_blocks: list[Block]) -> list[_ProbeOp]:
-    """The output ops up to the last continuous-time trigger."""
+def _probe_ops(schedule: Schedule, blocks: list[Block], ct_blocks: list[Block]) -> list[_ProbeOp]:
+    """The output ops up to the last continuous-time trigger, each with the block a probe
+    puts back (None: the op is an FMU's, or its block has no state) and that block's
+    :meth:`~cosim.blocks.base.Block.output_keeps_state` (None: Block's, always False)."""
     ct = {b.name: b for b in ct_blocks}
-    ops: list[_ProbeOp] = [(op.multiple, op.sampled, op.call,
-                            (ct[op.component], op.gather) if op.component in ct else None)
-                           for op in schedule.outputs]
+    stateful = {b.name: b for b in blocks}
+    ops: list[_ProbeOp] = []
+    for op in schedule.outputs:
+        block = stateful.get(op.component) if op.action == "output" else None
+        keeps = None
+        if block is not None and type(block).output_keeps_state is not Block.output_keeps_state:
+            keeps = block.output_keeps_state
+        trigger = ct.get(op.component)
+        ops.append((op.multiple, op.sampled, op.call, trigger, op.gather if trigger is not None else None,
+                    block, keeps))
     last = max((i for i, op in enumerate(ops) if op[3] is not None), default=-1)
     return ops[:last + 1]

@@ -72,14 +72,17 @@ class Trigger(Block):
     def norm(self, v: np.ndarray) -> float:
         """The configured norm of a vector (2 or infinity)."""
         if v.shape[0] == 1:
-            return abs(float(v[0]))
+            return abs(v.item(0))  # float(v[0])
         if self.norm_kind == "inf":
             return float(np.max(np.abs(v)))
         return float(np.sqrt(np.dot(v, v)))
 
     def error_norm(self) -> float:
         """||u - y_held|| in the configured norm."""
-        np.subtract(self.u.u, self._held, out=self._diff)
+        held = self._held
+        if held.shape[0] == 1:  # |u - y_held| of a scalar: the same subtraction on floats
+            return abs(self.u.u.item(0) - held.item(0))
+        np.subtract(self.u.u, held, out=self._diff)
         return self.norm(self._diff)
 
     def transmit(self, t: float) -> None:
@@ -90,7 +93,8 @@ class Trigger(Block):
         self.emit(t, "transmit", self.norm(self._held))
 
     def condition(self, t: float) -> float:
-        """Indicator of the rule: < 0 idle, >= 0 transmit."""
+        """Indicator of the rule: < 0 idle, >= 0 transmit. A function of the inputs and the
+        state that changes neither (``output`` and ``event_indicator`` both evaluate it)."""
         raise NotImplementedError
 
     def output(self, t: float) -> None:
@@ -161,6 +165,14 @@ class ThresholdTrigger(Trigger):
     def configure_rule(self) -> None:
         """Read the rule's own parameters."""
 
+    def output_keeps_state(self, indicator: float | None = None) -> bool:
+        """True right after ``event_indicator(t)`` returned a value < 0 (the trigger is
+        started and its condition does not hold): ``output(t)`` then only holds. False
+        otherwise, and for a subclass with its own ``output``, ``event_indicator`` or
+        ``transmit`` (it answers for itself)."""
+        return (indicator is not None and indicator < 0.0 and self.members is None
+                and _holds_below_zero(type(self)))
+
     def event_indicator(self, t: float) -> float | None:
         if not self.has_event_indicator:
             return None
@@ -171,3 +183,16 @@ class ThresholdTrigger(Trigger):
         if not self._started:
             return 0.0
         return self.condition(t)
+
+
+_HOLDS: dict[type, bool] = {}
+
+
+def _holds_below_zero(cls: type) -> bool:
+    """Whether ``cls`` transmits as :class:`ThresholdTrigger` does: only where its started
+    flag is False or its condition holds, which is what a negative indicator rules out."""
+    known = _HOLDS.get(cls)
+    if known is None:
+        known = _HOLDS[cls] = (cls.output is Trigger.output and cls.transmit is Trigger.transmit
+                               and cls.event_indicator is ThresholdTrigger.event_indicator)
+    return known

@@ -70,10 +70,18 @@ class RelativeCschTrigger(ThresholdTrigger):
     def threshold(self) -> float:
         """μ0 |v| + μ1 csch(϶ + Z0) with the current errors (unit of the signal)."""
         z = self.u.z
-        z0 = float(np.dot(z, z)) / self._z0
+        z0 = float(z.dot(z)) / self._z0
         return self._mu0 * self.norm(self._held) + self._mu1 * csch(self._shift + z0)
 
     def condition(self, t: float) -> float:
+        held = self._held
+        if held.shape[0] == 1:
+            # a scalar signal: error_norm() - threshold(), the same operations on floats
+            h = held.item(0)
+            z = self.u.z
+            x = self._shift + float(z.dot(z)) / self._z0
+            return abs(self.u.u.item(0) - h) - (self._mu0 * abs(h)
+                                                + self._mu1 * (0.0 if x > 700.0 else 1.0 / math.sinh(x)))
         return self.error_norm() - self.threshold()
 
     def condition_members(self, t: float) -> np.ndarray:

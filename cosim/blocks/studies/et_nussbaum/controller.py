@@ -239,6 +239,10 @@ class NussbaumDSC(Block):
         y.alpha[:] = law["alpha"]
         y.q[:] = law["q"]
 
+    def output_keeps_state(self, indicator: float | None = None) -> bool:
+        """True once the filters are set (the one-run output changes no state from then on)."""
+        return self._filters_set is True
+
     def derivatives(self, t: float, x: np.ndarray) -> np.ndarray:
         if self.members is not None:
             return members.derivatives(self, x)
