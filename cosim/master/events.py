@@ -68,6 +68,7 @@ class EventLocator:
         self.every_ops = [op.call for op in schedule.every_step]
         self.probe_ops = _probe_ops(schedule, self.blocks, ct_blocks)
         self._fmu_states: list[Any] = [None] * len(fmus)
+        self._set_states = [f.slave.set_state for f in fmus]
 
     # ------------------------------------------------------------------ rollback
     def snapshot(self) -> tuple:
@@ -80,9 +81,9 @@ class EventLocator:
     def restore(self, snap: tuple) -> None:
         """Roll back to a :meth:`snapshot` (FMUs to the last one taken)."""
         bus, blocks, x, n_ev = snap
-        for i, f in enumerate(self.fmus):
-            f.slave.set_state(self._fmu_states[i])
-        self.bus[:] = bus
+        for set_state, handle in zip(self._set_states, self._fmu_states):
+            set_state(handle)
+        np.copyto(self.bus, bus)
         for b, s in zip(self.blocks, blocks):
             b.restore(s)
         self.cont.x[:] = x

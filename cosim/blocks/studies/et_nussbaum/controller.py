@@ -219,6 +219,8 @@ class NussbaumDSC(Block):
         if self.members is not None:
             members.output(self)
             return
+        if members.output_one_ready(self):  # the C law, its look-ups as at the last call
+            return
         const = members.one_run_constants(self, self.x)
         if const is not None:
             members.output_one(self, const)

@@ -276,7 +276,7 @@ class _OneRunCache(_NotCopied):
     usable rows, the scratch row of outputs, the bus slice of the output ports. Tied to
     those port arrays: a copy or a pickle of the block gives None (looked up again)."""
 
-    __slots__ = ("x", "yd", "usable", "out", "first", "cols")
+    __slots__ = ("x", "yd", "usable", "out", "first", "cols", "state", "cconst", "const", "law")
 
     def __init__(self, b: "NussbaumDSC") -> None:
         self.x, self.yd = b.u.x, b.u.yd
@@ -284,6 +284,12 @@ class _OneRunCache(_NotCopied):
         self.out = np.empty(6 * b.n + 2)
         self.first: Array | None = None
         self.cols: Array | None = None
+        # what output_one_ready checks and uses, set by output_one once it wrote through cols:
+        # the state row it checked, the _CConstants of the constants and the law
+        self.state: Array | None = None
+        self.cconst: _CConstants | None = None
+        self.const: bytes | None = None
+        self.law: Callable[..., int] | None = None
 
 
 def _one_cache(b: "NussbaumDSC") -> _OneRunCache:
@@ -330,12 +336,33 @@ def output_one(b: "NussbaumDSC", const: bytes) -> None:
         cache.first, cache.cols = y.varpi, _one_port_columns(b)
     if cache.cols is not None:
         cache.cols[:] = out
+        if b._filters_set is True:
+            cache.state, cache.cconst, cache.const, cache.law = b.x, b.__dict__.get("_member_c"), const, lib.nb_law
         return
     off = 0
     for name in _PORTS:
         port = getattr(y, name)
         port[:] = out[off:off + port.shape[0]]
         off += port.shape[0]
+
+
+def output_one_ready(b: "NussbaumDSC") -> bool:
+    """:func:`output_one` where every look-up of its last call still holds (the same input,
+    state and output arrays, the same constants, the filters set, ``c_law``): the law in
+    one C call into the output ports. False (nothing done) where one does not hold."""
+    cache = b.__dict__.get("_one_run")
+    if cache is None or cache.state is not b.x or b._filters_set is not True or not b.c_law:
+        return False
+    u = b.u
+    if cache.x is not u.x or cache.yd is not u.yd or cache.first is not b.y.varpi or \
+            b.__dict__.get("_member_c") is not cache.cconst:
+        return False
+    out = cache.out
+    err = cache.law(2, cache.const, 1, cache.x, cache.state, cache.yd, out)  # type: ignore[misc]
+    if err:
+        _raise(err)
+    cache.cols[:] = out  # type: ignore[index]
+    return True
 
 
 def _one_port_columns(b: "NussbaumDSC") -> Array | None:
