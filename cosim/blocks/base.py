@@ -483,6 +483,15 @@ class Block:
         """
         return False
 
+    def output_is_idle(self, indicator: float | None = None) -> bool:
+        """Whether an ``output`` call now (this state, these inputs) would change nothing at
+        all: no state, no output value (bit for bit), no event, no exception.
+
+        The probe pass of event location then leaves the call out. The default, False, is
+        always right. ``indicator`` as for :meth:`output_keeps_state`.
+        """
+        return False
+
     # ----------------------------------------------------------- events
     def emit(self, t: float, kind: str, value: float = float("nan")) -> None:
         """Record an event (transmission, fault onset, detection, ...) at time t (s)."""

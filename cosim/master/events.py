@@ -25,8 +25,9 @@ from cosim.system import FmuComponent
 Advance = Callable[[float, float], None]
 
 # (multiple, sampled, call, the block with a continuous-time trigger or None, its input gather
-#  or None, the block whose state a probe puts back or None, its output_keeps_state or None)
-_ProbeOp = tuple[int, bool, Callable[[float], None], Any, Any, Any, Any]
+#  or None, the block whose state a probe puts back or None, its output_keeps_state or None,
+#  the trigger block's output_is_idle or None)
+_ProbeOp = tuple[int, bool, Callable[[float], None], Any, Any, Any, Any, Any]
 
 
 class EventLocator:
@@ -109,12 +110,13 @@ class EventLocator:
         A block's output changes at most its own state, so the state put back afterwards
         is that of the blocks whose output ran, each snapshotted just before its call,
         unless it declares that this call leaves its state alone
-        (:meth:`~cosim.blocks.base.Block.output_keeps_state`).
+        (:meth:`~cosim.blocks.base.Block.output_keeps_state`). A trigger's output that would
+        change nothing at all (:meth:`~cosim.blocks.base.Block.output_is_idle`) is left out.
         """
         n_ev = len(self.events)
         saved: list[tuple[Block, Any]] = []
         fired = False
-        for m, sampled, fn, ct, gather, block, keeps in self.probe_ops:
+        for m, sampled, fn, ct, gather, block, keeps, idle in self.probe_ops:
             if grid_k is None:
                 if sampled:
                     continue
@@ -127,6 +129,8 @@ class EventLocator:
                 if val is not None and val >= 0:
                     fired = True
                     break
+                if idle is not None and idle(val):
+                    continue  # its output would change nothing (its inputs are gathered)
                 if block is not None and (keeps is None or not keeps(val)):
                     saved.append((block, block.snapshot()))
             elif block is not None and (keeps is None or not keeps(None)):
@@ -187,8 +191,9 @@ class EventLocator:
 
 def _probe_ops(schedule: Schedule, blocks: list[Block], ct_blocks: list[Block]) -> list[_ProbeOp]:
     """The output ops up to the last continuous-time trigger, each with the block a probe
-    puts back (None: the op is an FMU's, or its block has no state) and that block's
-    :meth:`~cosim.blocks.base.Block.output_keeps_state` (None: Block's, always False)."""
+    puts back (None: the op is an FMU's, or its block has no state), that block's
+    :meth:`~cosim.blocks.base.Block.output_keeps_state` and, for a trigger's op, the
+    trigger's :meth:`~cosim.blocks.base.Block.output_is_idle` (None: Block's, always False)."""
     ct = {b.name: b for b in ct_blocks}
     stateful = {b.name: b for b in blocks}
     ops: list[_ProbeOp] = []
@@ -198,7 +203,10 @@ def _probe_ops(schedule: Schedule, blocks: list[Block], ct_blocks: list[Block]) 
         if block is not None and type(block).output_keeps_state is not Block.output_keeps_state:
             keeps = block.output_keeps_state
         trigger = ct.get(op.component)
+        idle = None
+        if trigger is not None and type(trigger).output_is_idle is not Block.output_is_idle:
+            idle = trigger.output_is_idle
         ops.append((op.multiple, op.sampled, op.call, trigger, op.gather if trigger is not None else None,
-                    block, keeps))
+                    block, keeps, idle))
     last = max((i for i, op in enumerate(ops) if op[3] is not None), default=-1)
     return ops[:last + 1]

@@ -120,10 +120,19 @@ def test_trigger_keeps_its_state_only_below_a_negative_indicator():
     b.u.u[0] = 0.7
     assert not b.output_keeps_state(b.event_indicator(0.2))
     assert not b.output_keeps_state(None)
+    # idle: it keeps its state and y holds the held value bit for bit
+    b.u.u[0] = 0.2
+    ind = b.event_indicator(0.3)
+    b.y.y[0] = b._held[0]
+    assert b.output_is_idle(ind)
+    b.y.y[0] = -0.0 if b._held[0] == 0.0 else 0.0  # other bits: an output call would write them
+    assert not b.output_is_idle(ind)
+    b.y.y[0] = b._held[0]
+    assert not b.output_is_idle(None) and not b.output_is_idle(0.0)
     # a subclass with its own output answers for itself: Block's False
     s = _bound_trigger(TransmittingSendOnDelta, delta=0.5)
     s.output(0.0)
-    assert s.event_indicator(0.1) < 0 and not s.output_keeps_state(-1.0)
+    assert s.event_indicator(0.1) < 0 and not s.output_keeps_state(-1.0) and not s.output_is_idle(-1.0)
 
 
 def test_nussbaum_controller_keeps_its_state_once_its_filters_are_set():
