@@ -84,13 +84,24 @@ class Sine(Source):
         self._set_output(n)
         self._arg = np.empty(n)  # scratch of the one-run output (s. output)
         self._sin = np.empty(n)
+        # a scalar sine's amplitude, phase and offset as floats (None: a vector)
+        self._scalar = (float(self._amp[0]), float(self._phase[0]), float(self._offset[0])) if n == 1 else None
 
     def output(self, t: float) -> None:
         y = self.y.y
         if self.members is None and type(t) is float:
+            arg, sin = self._arg, self._sin
+            scalar = self._scalar
+            if scalar is not None:
+                # one element: the additions and products on floats (the same IEEE operations),
+                # the sine still numpy's on an array, as below
+                amp, phase, offset = scalar
+                arg[0] = self._omega * t + phase
+                _sin(arg, sin)
+                y[0] = sin.item(0) * amp + offset
+                return
             # the ufuncs below, each into a buffer that is none of its inputs (a ufunc
             # writing over its own input costs twice as much): the same operations
-            arg, sin = self._arg, self._sin
             _add(self._omega * t, self._phase, arg)  # omega t + phase
             _sin(arg, sin)
             _multiply(sin, self._amp, arg)
