@@ -24,9 +24,9 @@ from cosim.system import FmuComponent
 
 Advance = Callable[[float, float], None]
 
-# (multiple, sampled, call, the block with a continuous-time trigger or None, its input gather
-#  or None, the block whose state a probe puts back or None, its output_keeps_state or None,
-#  the trigger block's output_is_idle or None)
+# (multiple, sampled, call, the input gather to make before it or None, the block with a
+#  continuous-time trigger or None, the block whose state a probe puts back or None, its
+#  output_keeps_state or None, the trigger block's output_is_idle or None)
 _ProbeOp = tuple[int, bool, Callable[[float], None], Any, Any, Any, Any, Any]
 
 
@@ -87,7 +87,7 @@ class EventLocator:
         np.copyto(self.bus, bus)
         for b, s in zip(self.blocks, blocks):
             b.restore(s)
-        self.cont.x[:] = x
+        np.copyto(self.cont.x, x)
         del self.events[n_ev:]
 
     def free_states(self) -> None:
@@ -116,26 +116,32 @@ class EventLocator:
         n_ev = len(self.events)
         saved: list[tuple[Block, Any]] = []
         fired = False
-        for m, sampled, fn, ct, gather, block, keeps, idle in self.probe_ops:
+        for m, sampled, call, gather, ct, block, keeps, idle in self.probe_ops:
             if grid_k is None:
                 if sampled:
                     continue
             elif grid_k % m:
                 continue
-            if ct is not None:
+            if ct is None:
+                if block is not None and (keeps is None or not keeps(None)):
+                    saved.append((block, block.snapshot()))
                 if gather is not None:
                     gather()
-                val = ct.event_indicator(t)
-                if val is not None and val >= 0:
-                    fired = True
-                    break
-                if idle is not None and idle(val):
-                    continue  # its output would change nothing (its inputs are gathered)
-                if block is not None and (keeps is None or not keeps(val)):
-                    saved.append((block, block.snapshot()))
-            elif block is not None and (keeps is None or not keeps(None)):
+                call(t)
+                continue
+            if gather is not None:
+                gather()
+            val = ct.event_indicator(t)
+            if val is not None and val >= 0:
+                fired = True
+                break
+            if idle is not None and idle(val):
+                continue  # its output would change nothing (its inputs are gathered)
+            if block is not None and (keeps is None or not keeps(val)):
                 saved.append((block, block.snapshot()))
-            fn(t)
+            if gather is not None:
+                gather()  # as the op's call gathers before the output
+            call(t)
         for b, snap in saved:
             b.restore(snap)
         del self.events[n_ev:]
@@ -206,7 +212,8 @@ def _probe_ops(schedule: Schedule, blocks: list[Block], ct_blocks: list[Block]) 
         idle = None
         if trigger is not None and type(trigger).output_is_idle is not Block.output_is_idle:
             idle = trigger.output_is_idle
-        ops.append((op.multiple, op.sampled, op.call, trigger, op.gather if trigger is not None else None,
-                    block, keeps, idle))
-    last = max((i for i, op in enumerate(ops) if op[3] is not None), default=-1)
+        # the op's call is gather, then output, where op.output is set: made here as two calls
+        call, gather = (op.output, op.gather) if op.output is not None else (op.call, None)
+        ops.append((op.multiple, op.sampled, call, gather, trigger, block, keeps, idle))
+    last = max((i for i, op in enumerate(ops) if op[4] is not None), default=-1)
     return ops[:last + 1]
