@@ -16,7 +16,10 @@ A block is a Python object the master steps together with the FMUs. Its life:
 
 Rollback: the master calls ``snapshot()`` before a step and ``restore(snap)`` when
 it repeats the step (event location). The default copies the attributes named in
-``state_fields``; blocks with other mutable state override both.
+``state_fields``; blocks with other mutable state override both. Event location's probe
+pass snapshots and restores only the blocks whose ``output`` it runs (a block's output
+changes at most its own state); a block may spare it that where it knows the call leaves
+its state alone (``output_keeps_state``) or changes nothing at all (``output_is_idle``).
 
 Events: a block with a continuous-time condition overrides ``event_indicator(t)``
 (returns a float that is < 0 while nothing happens and >= 0 once the condition
