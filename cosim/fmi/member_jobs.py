@@ -40,6 +40,8 @@ def _library() -> ctypes.CDLL:
         lib.cosim_member_jobs.restype = c_int
         lib.cosim_member_jobs.argtypes = [c_int, c_int] + [c_void_p] * 3 + [c_void_p, c_int64, c_void_p] \
             + [c_void_p] * 7 + [c_void_p, c_int64, c_void_p, c_void_p, c_void_p] + [c_void_p] * 3
+        lib.cosim_get_states.restype = c_int
+        lib.cosim_get_states.argtypes = [c_int, c_int] + [c_void_p] * 5
         _LIB = lib
     return _LIB
 
@@ -181,4 +183,99 @@ class MemberJobs:
                     check_status(s.instance_name, name, float(self.t[j]), int(out.status))
             except CosimError as exc:
                 failed.append((j, exc))
+        return failed
+
+
+class MemberSnapshots:
+    """The FMU snapshot of every live member at the start of a step, in one C call.
+
+    The same calls as each member's ``slave.get_state(handle)`` on its locator's handles
+    (GetFMUState into the handle, in member order), and the same bookkeeping: each
+    slave's record of the handle's time. A member whose handles are not allocated yet
+    (its first snapshot) takes the Python path, which allocates them.
+
+    Parameters
+    ----------
+    slaves : list of (list of FmuSlave or None)
+        Member m's FMUs (None: the member failed at setup).
+    handles : list of list
+        Member m's handles, one per FMU (its locator's list, filled in place; None: not
+        allocated). A live member's handle objects stay the same once allocated.
+    """
+
+    def __init__(self, slaves: list[list[Any] | None], handles: list[list[Any]]) -> None:
+        self.n = n = len(slaves)
+        self.F = F = max((len(s) for s in slaves if s), default=0)
+        self._slaves, self._handles = slaves, handles
+        self.comps = np.zeros(max(n * F, 1), dtype=np.uint64)
+        self.get_fn = np.zeros(max(n * F, 1), dtype=np.uint64)
+        for m, members in enumerate(slaves):
+            for f, s in enumerate(members or ()):
+                self.comps[m * F + f] = s._c.value or 0
+                self.get_fn[m * F + f] = _stepper._fn_address(s._getst_fn)
+        self.addr = np.zeros(max(n * F, 1), dtype=np.uint64)
+        self.take = np.zeros(max(n, 1), dtype=np.uint8)
+        self.status = np.zeros(max(n * F, 1), dtype=np.int32)
+        self._args = (n, F, self.take.ctypes.data, self.comps.ctypes.data, self.get_fn.ctypes.data,
+                      self.addr.ctypes.data, self.status.ctypes.data)
+        self._fn = _library().cosim_get_states
+        self._seen: tuple[int, ...] | None = None
+        self._alone: list[int] = []
+        self._books: list[tuple[dict[int, Any], int, Any, Any]] = []
+
+    def _plan(self, live: tuple[int, ...]) -> None:
+        """Which live members the C call serves (their handles allocated), and their bookkeeping."""
+        F = self.F
+        self.take[:] = 0
+        self._alone = []
+        self._books = []
+        for m in live:
+            states = self._handles[m]
+            if any(h is None for h in states) or len(states) != len(self._slaves[m] or ()):
+                self._alone.append(m)
+                continue
+            self.take[m] = 1
+            for f, (s, h) in enumerate(zip(self._slaves[m], states)):  # type: ignore[arg-type]
+                self.addr[m * F + f] = ctypes.addressof(h)
+                self._books.append((s._states, id(h), h, s))
+        self._seen = live
+
+    def snapshot(self, live: tuple[int, ...]) -> list[tuple[int, Exception]]:
+        """GetFMUState of every FMU of every member of ``live`` into its handles; return
+        (member, error) of those whose snapshot failed (the error the slave raises)."""
+        if live is not self._seen:
+            self._plan(live)
+        failed: list[tuple[int, Exception]] = []
+        if self._alone:
+            for m in self._alone:
+                states = self._handles[m]
+                try:
+                    for f, s in enumerate(self._slaves[m]):  # type: ignore[arg-type]
+                        states[f] = s.get_state(states[f])
+                except Exception as exc:
+                    failed.append((m, exc))
+            self._seen = None  # allocated now: the C call serves them from the next step on
+        reported = self._fn(*self._args)
+        if not reported:
+            for states, key, h, s in self._books:
+                states[key] = (h, s.time)
+            return failed
+        F, status = self.F, self.status
+        bad: set[int] = set()
+        for m in np.flatnonzero(self.take).tolist():
+            for f, s in enumerate(self._slaves[m]):  # type: ignore[arg-type]
+                st = int(status[m * F + f])
+                if st:
+                    try:
+                        s._status(st, "fmi3GetFMUState" if s._is3 else "fmi2GetFMUstate", s.time)
+                    except Exception as exc:
+                        failed.append((m, exc))
+                        bad.add(m)
+                        break
+        for m in np.flatnonzero(self.take).tolist():
+            if m in bad:
+                continue
+            for s, h in zip(self._slaves[m], self._handles[m]):  # type: ignore[arg-type]
+                s._states[id(h)] = (h, s.time)
+        failed.sort(key=lambda item: item[0])
         return failed

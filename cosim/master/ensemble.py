@@ -40,6 +40,7 @@ import numpy as np
 from cosim.blocks.base import Block
 from cosim.errors import CosimError, SimulationError
 from cosim.fmi import EnsembleStepper, FmuStepper
+from cosim.fmi.member_jobs import MemberSnapshots
 from cosim.master.bus import Bus, layout
 from cosim.master.ensemble_parts import (EnsembleProbe, EnsembleStates, Recording, StateRow, bind_member_axis,
                                          same_parameters)
@@ -138,6 +139,7 @@ class EnsembleMaster:
         self.group_events = group_events
         self.group_min = GROUP_MIN
         self._group: GroupLocator | None = None
+        self._snap_all: MemberSnapshots | None = None
 
     # ------------------------------------------------------------------ set-up
     def _emitter(self, m: int) -> Callable[[str, str, float, float], None]:
@@ -264,6 +266,10 @@ class EnsembleMaster:
             # snapshot at the start of every step), looked up once
             self._snapshots = [(loc._fmu_states, [(i, f.slave.get_state) for i, f in enumerate(loc.fmus)])
                                if loc is not None else ([], []) for loc in self.locators]
+            # ... taken for every live member in one C call where the members have FMUs
+            self._snap_all = MemberSnapshots([[f.slave for f in fmus] if self.locators[m] is not None else None
+                                              for m, fmus in enumerate(self.fmus)],
+                                             [s[0] for s in self._snapshots]) if self.stepper is not None else None
             if self.group_events and can_group(self):
                 self._group = group_locator(self)
 
@@ -323,14 +329,18 @@ class EnsembleMaster:
         exp = self.exp
         ta = exp.start + k * exp.step
         tb = exp.start + (k + 1) * exp.step
-        snapshots = self._snapshots
-        for m in self.live:
-            states, gets = snapshots[m]
-            try:
-                for i, get in gets:
-                    states[i] = get(states[i])
-            except Exception as exc:
+        if self._snap_all is not None:
+            for m, exc in self._snap_all.snapshot(self.live):
                 self._fail(m, exc)
+        else:
+            snapshots = self._snapshots
+            for m in self.live:
+                states, gets = snapshots[m]
+                try:
+                    for i, get in gets:
+                        states[i] = get(states[i])
+                except Exception as exc:
+                    self._fail(m, exc)
         bus, x, n_ev = self.values.copy(), self.cont.x.copy(), [len(e) for e in self.events]
         self._advance(ta, tb - ta)
         fired = self._probe_ops(tb, k + 1, self.live)

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from cosim.errors import FmuError
-from cosim.fmi.member_jobs import MemberJobs
+from cosim.fmi.member_jobs import MemberJobs, MemberSnapshots
 from cosim.master import Experiment
 from cosim.master.ensemble import EnsembleMaster
 
@@ -63,6 +63,42 @@ def test_outputs_must_be_bus_slices(msd_fmu):
     try:
         with pytest.raises(ValueError, match="slice of its member's bus row"):
             MemberJobs(ms.stepper, [[f.slave for f in fmus] for fmus in ms.fmus], np.zeros_like(ms.values), 2)
+    finally:
+        for m in range(ms.n):
+            ms._terminate_member(m)
+
+
+def test_snapshots_of_all_members_in_one_call(msd_fmu):
+    """MemberSnapshots takes what each slave's get_state takes, keeps the slave's record of the
+    handle's time (set_state restores it), and leaves the members outside ``live`` alone."""
+    ms = EnsembleMaster([_sine_trigger_plant(msd_fmu, 0.05, k) for k in (2.0, 3.0, 4.0)],
+                        Experiment(0.0, 0.5, 0.1, ("plant.x",)))
+    ms._setup()
+    try:
+        ms.values[:, :] = 0.7
+        st = ms.stepper
+        handles = [[None] for _ in range(ms.n)]
+        snaps = MemberSnapshots([[f.slave for f in fmus] for fmus in ms.fmus], handles)
+        assert snaps.snapshot((0, 1, 2)) == []  # first: allocated by the slaves
+        assert all(h[0] is not None for h in handles)
+        first = [h[0] for h in handles]
+        assert st.advance(0.0, 0.1) == []
+        assert snaps.snapshot((0, 2)) == []  # in C, into the same handles; member 1 not taken
+        assert [h[0] for h in handles] == first
+        at_01 = ms.values.copy()
+        assert st.advance(0.1, 0.1) == []
+        after = ms.values.copy()
+        assert not np.array_equal(after, at_01)
+        for m in range(ms.n):
+            slave = ms.fmus[m][0].slave
+            slave.set_state(handles[m][0])
+            assert slave.time == (0.1 if m != 1 else 0.0)  # the handle's time, as get_state records it
+        ms.values[:] = at_01
+        st.select[:] = 0
+        st.select[[0, 2]] = 1
+        st.t_at[:], st.h_at[:] = 0.1, 0.1
+        assert st.advance_at() == []
+        assert np.array_equal(ms.values[[0, 2]], after[[0, 2]])  # the snapshot at 0.1, advanced again
     finally:
         for m in range(ms.n):
             ms._terminate_member(m)

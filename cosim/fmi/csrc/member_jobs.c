@@ -85,3 +85,28 @@ int cosim_member_jobs(int n_jobs, int per_member, const int64_t *job_m, const do
     }
     return reported;
 }
+
+/* The per-step snapshot of many members: GetFMUState of each FMU of each member m with
+ * take[m] set, into its handle (*handles[m * F + f], allocated: overwritten in place), in
+ * member order, FMU order. status[m * F + f] gets each call's status (0 where not called);
+ * a member whose FMU returned more than Warning is left there (its later FMUs are not
+ * called, as the one-run snapshot stops at the call that raised). Returns the number of
+ * calls that did not return OK. */
+int cosim_get_states(int n, int per_member, const uint8_t *take, void *const *comps, void *const *get_fn,
+                     void **const *handles, int32_t *status)
+{
+    int m, f, reported = 0;
+    const int F = per_member;
+    for (m = 0; m < n; m++) {
+        const int64_t base = (int64_t)m * F;
+        for (f = 0; f < F; f++) status[base + f] = 0;
+        if (!take[m]) continue;
+        for (f = 0; f < F; f++) {
+            int st = ((GetStateFn)get_fn[base + f])(comps[base + f], handles[base + f]);
+            status[base + f] = st;
+            if (st) reported++;
+            if (st > 1) break;
+        }
+    }
+    return reported;
+}
