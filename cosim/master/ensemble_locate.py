@@ -186,7 +186,7 @@ class _Sub:
                 sub.bind_member_parameters([master.blocks[m][j] for m in rl])
             sub._member_emits = [vec._member_emits[m] for m in rl]
             for f in sub.state_fields:
-                setattr(sub, f, getattr(vec, f)[rows])
+                _rows_of(getattr(vec, f), rows, sub, f)
         self.values[:] = master.values[rows]
         self.x[:] = master.cont.x[rows]
 
@@ -200,6 +200,17 @@ class _Sub:
                 getattr(vec, f)[rows] = getattr(sub, f)[:n]
         master.values[rows] = self.values[:n]
         master.cont.x[rows] = self.x[:n]
+
+
+def _rows_of(src: Any, rows: np.ndarray, block: Block, field: str) -> None:
+    """``block.<field> = src[rows]``, into the block's own array where it has the shape and type
+    (its array stays the same one: row tables that name it hold)."""
+    dst = getattr(block, field)
+    if type(src) is np.ndarray and type(dst) is np.ndarray and dst.base is None and dst.dtype == src.dtype and \
+            dst.shape == (rows.size, *src.shape[1:]) and dst.flags.c_contiguous and dst.flags.writeable:
+        src.take(rows, axis=0, out=dst)
+    else:
+        setattr(block, field, src[rows])
 
 
 #: located events of one member inside one step beyond which it leaves the ensemble and is

@@ -40,7 +40,8 @@ from __future__ import annotations
 
 import ctypes
 import functools
-from ctypes import c_double, c_int, c_void_p
+import math
+from ctypes import c_double, c_int, c_int64, c_void_p
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -81,9 +82,12 @@ def _library() -> ctypes.CDLL:
         lib = ctypes.CDLL(str(path))
         for name, arg_types in (("sr_jobs", [c_int, c_int, c_double, c_double] + [c_void_p] * 7 + [c_double, c_int]),
                                 ("sr_walk", [c_int, c_int, c_double, c_double] + [c_void_p] * 8),
-                                ("sr_move", [c_int] * 4 + [c_void_p] * 6 + [c_int] * 2 + [c_void_p] * 8)):
+                                ("sr_move", [c_int] * 4 + [c_void_p] * 6 + [c_int] * 2 + [c_void_p] * 8),
+                                ("sr_rows", [c_int, c_void_p, c_int] + [c_void_p] * 3 + [c_int]),
+                                ("sr_fill", [c_int, c_int] + [c_void_p] * 8 + [c_int] + [c_void_p] * 3
+                                 + [c_int] + [c_void_p] * 3 + [c_int64] + [c_int, c_int] + [c_void_p] * 8)):
             fn = getattr(lib, name)
-            fn.restype = None if name == "sr_move" else c_int
+            fn.restype = None if name in ("sr_move", "sr_rows", "sr_fill") else c_int
             fn.argtypes = arg_types
         _LIB = lib
     return _LIB
@@ -109,6 +113,77 @@ def _take_rows(src: np.ndarray, idx: np.ndarray, block: Any, field: str) -> None
         src.take(idx, axis=0, out=dst)
     else:
         setattr(block, field, src[idx])
+
+
+def _fast_rows(src: Any, dst: Any, rows: int) -> bool:
+    """Whether ``dst[:rows] = src[idx]`` can be row copies in C: both arrays own, C-contiguous,
+    of one dtype, ``dst`` of ``rows`` rows shaped as ``src``'s (the condition of :func:`_take_rows`)."""
+    return type(src) is np.ndarray and type(dst) is np.ndarray and dst.base is None and \
+        dst.dtype == src.dtype and dst.shape == (rows, *src.shape[1:]) and dst.flags.c_contiguous and \
+        src.flags.c_contiguous and dst.flags.writeable
+
+
+class _RowTable:
+    """The arrays that move by row between two sub-ensembles (bus, continuous state, every
+    block's state fields), as address tables for ``sr_rows`` / ``sr_fill``; a field that is
+    not a plain own array moves by :func:`_take_rows` instead (:attr:`slow`).
+
+    Parameters
+    ----------
+    src, dst : _Sub
+        Rows move from ``src`` to ``dst`` (:attr:`args`: gather), and back (:attr:`back`:
+        scatter of the first rows of ``dst`` into ``src``'s rows).
+    rows : int
+        The rows of ``dst``.
+    bus, x : ndarray, optional
+        Where the gather takes the bus and continuous state rows from instead of ``src``'s.
+    extra : list of (ndarray, ndarray)
+        Further (source, destination) arrays of the gather, rows of one element's size.
+    """
+
+    def __init__(self, src: _Sub, dst: _Sub, rows: int, bus: np.ndarray | None = None,
+                 x: np.ndarray | None = None, extra: tuple[tuple[np.ndarray, np.ndarray], ...] = ()) -> None:
+        fields: list[tuple[np.ndarray, np.ndarray]] = []
+        self.fields: list[tuple[Any, Any, str, Any, Any]] = []
+        self.slow: list[tuple[Any, Any, str]] = []
+        for sb, db in zip(src.order, dst.order):
+            for f in sb.state_fields:
+                a, b = getattr(sb, f), getattr(db, f)
+                self.fields.append((sb, db, f, a, b))
+                if _fast_rows(a, b, rows) and a.ndim:
+                    fields.append((a, b))
+                else:
+                    self.slow.append((sb, db, f))
+        self._keep = [(src.values if bus is None else bus, dst.values), (src.x if x is None else x, dst.x),
+                      *extra, *fields]
+        self.args = self._table(self._keep)
+        self._keep_back = [(dst.values, src.values), (dst.x, src.x), *[(b, a) for a, b in fields]]
+        self.back = self._table(self._keep_back)
+
+    def _table(self, pairs: list[tuple[np.ndarray, np.ndarray]]) -> tuple[int, int, int, int]:
+        """(count, source addresses, destination addresses, row bytes) of ``pairs`` for sr_rows."""
+        src = np.array([a.ctypes.data for a, _ in pairs], dtype=np.uint64)
+        dst = np.array([b.ctypes.data for _, b in pairs], dtype=np.uint64)
+        nbytes = np.array([b.itemsize * math.prod(b.shape[1:]) for _, b in pairs], dtype=np.int64)
+        self.__dict__.setdefault("_arrays", []).extend((src, dst, nbytes))
+        return (len(pairs), src.ctypes.data, dst.ctypes.data, nbytes.ctypes.data)
+
+    def valid(self) -> bool:
+        """Whether every field still holds the arrays the table was made for."""
+        for sb, db, f, a, b in self.fields:
+            if getattr(sb, f) is not a or getattr(db, f) is not b:
+                return False
+        return True
+
+    def take_slow(self, idx: np.ndarray) -> None:
+        """The fields the table does not serve: ``dst.<f> = src.<f>[idx]``."""
+        for sb, db, f in self.slow:
+            _take_rows(getattr(sb, f), idx, db, f)
+
+    def put_slow(self, idx: np.ndarray, n: int) -> None:
+        """Back: ``src.<f>[idx] = dst.<f>[:n]`` for the fields the table does not serve."""
+        for sb, db, f in self.slow:
+            getattr(sb, f)[idx] = getattr(db, f)[:n]
 
 
 def _discard(component: str, kind: str, time: float, value: float) -> None:
@@ -156,6 +231,9 @@ class SpeculativeLocator:
         self._states: dict[int, _Sub] = {}
         self._job_subs: dict[int, _Sub] = {}
         self._commit_subs: dict[int, _Sub] = {}
+        # row tables (S rows, job or commit rows): kept while the blocks keep their state arrays
+        self._tables: dict[tuple[int, int], _RowTable] = {}
+        self._commit_tables: dict[tuple[int, int], _RowTable] = {}
         self._mixed: bool | None = None
 
     # ------------------------------------------------------------------ sub-ensembles
@@ -163,6 +241,9 @@ class SpeculativeLocator:
         sub = self._states.get(k)
         if sub is None:
             sub = self._states[k] = _Sub(self.ms, k)
+            sub.bus_hi = np.zeros_like(sub.values)  # type: ignore[attr-defined]
+            sub.x_hi = np.zeros_like(sub.x)  # type: ignore[attr-defined]
+            sub.hi = np.zeros(k)  # type: ignore[attr-defined]
         return sub
 
     def _job_sub(self, rows: int) -> _Sub:
@@ -175,6 +256,8 @@ class SpeculativeLocator:
             sub.te = np.zeros(rows)  # type: ignore[attr-defined]
             sub.bus_adv = np.zeros_like(sub.values)  # type: ignore[attr-defined]
             sub.x_adv = np.zeros_like(sub.x)  # type: ignore[attr-defined]
+            sub.fill_head = (sub.jk.ctypes.data, sub.te.ctypes.data,  # type: ignore[attr-defined]
+                             sub.t_col.ctypes.data, sub.h_col.ctypes.data)
             # for sr_move: the bus and continuous states after the advance and after the probe
             sub.addresses = (sub.bus_adv.ctypes.data, sub.values.ctypes.data,  # type: ignore[attr-defined]
                              sub.x_adv.ctypes.data, sub.x.ctypes.data)
@@ -182,29 +265,11 @@ class SpeculativeLocator:
             self._mixed = any(sampled or mult != 1 for mult, sampled, *_ in sub.probe_ops)
         return sub
 
-    def _rows_into(self, S: _Sub, D: _Sub, idx: np.ndarray, rows: np.ndarray) -> None:
-        """Block state of S's rows ``idx`` into the rows of ``D``, and the per-member
-        parameters of those rows' members (``rows``: S's members)."""
-        ms = self.ms
-        for sb, db in zip(S.order, D.order):
-            for f in sb.state_fields:
-                _take_rows(getattr(sb, f), idx, db, f)
-        if self.per_member:
-            members = rows[idx].tolist()
-            for j in self.per_member:
-                b = ms.blocks[0][j]
-                D.blocks[b.name].bind_member_parameters([ms.blocks[m][j] for m in members])
-
-    def _load(self, S: _Sub, J: _Sub, jk: np.ndarray, rows: np.ndarray) -> None:
-        """Job rows start as their members' snapshot: bus, continuous state, block state."""
-        S.values.take(jk, axis=0, out=J.values)
-        S.x.take(jk, axis=0, out=J.x)
-        self._rows_into(S, J, jk, rows)
-
     # ------------------------------------------------------------------ location
     def resolve(self, k: int, rows: np.ndarray, bus: np.ndarray, x: np.ndarray, n_ev: list[int]) -> None:
         """Locate the events of step k of the members ``rows``, as GroupLocator.resolve."""
         ms = self.ms
+        rows = np.ascontiguousarray(rows, dtype=np.int64)  # its address goes to sr_fill
         K = rows.size
         n_rows = _padded(K)
         S = self._state_sub(n_rows)
@@ -227,11 +292,14 @@ class SpeculativeLocator:
         tb = self.t0 + (k + 1) * H
         ta = np.full(K, ta0)
         lo = np.full(K, ta0)
-        hi = np.full(K, tb)
         commits = np.zeros(K, dtype=np.int64)
         phase = np.full(K, BISECT, dtype=np.int8)
-        bus_hi = np.zeros((K, S.values.shape[1]))
-        x_hi = np.zeros((K, S.x.shape[1]))
+        # the hi states (S's own arrays, so that the commits' row tables hold from one location to the next)
+        bus_hi, x_hi = S.bus_hi[:K], S.x_hi[:K]  # type: ignore[attr-defined]
+        bus_hi[:] = 0.0
+        x_hi[:] = 0.0
+        hi = S.hi[:K]  # type: ignore[attr-defined]
+        hi[:] = tb
         # per round: the job table and the walk's outcome (filled in C)
         cap = K * P
         jk = np.empty(cap, dtype=np.int64)
@@ -262,65 +330,92 @@ class SpeculativeLocator:
                      hi_slot.ctypes.data if jobs is not None else None,
                      pool.ctypes.data if jobs is not None else None, S.values.shape[1], S.x.shape[1])
         move_tail = (S.values.ctypes.data, S.x.ctypes.data, bus_hi.ctypes.data, x_hi.ctypes.data)
+        if jobs is not None:
+            jobs.buffers(cap)  # every round's jobs fit: the buffers' addresses hold for the location
+            fmu_args = (F, P + 2, jobs.job_m.ctypes.data, jobs.t.ctypes.data, jobs.h.ctypes.data,
+                        jobs.snap.ctypes.data, jobs.save.ctypes.data, jobs.job_src.ctypes.data,
+                        snap_cur.ctypes.data, pool.ctypes.data)
+        else:
+            fmu_args = (0, 0) + (None,) * 8
+        if not (ms.values.flags.c_contiguous and S.values.flags.c_contiguous):
+            raise ValueError("the bus rows move as C-contiguous rows")
+        head = (jk.ctypes.data, jc.ctypes.data, te.ctypes.data, ta.ctypes.data)
+        bus_args = (K, rows.ctypes.data, ms.values.ctypes.data, S.values.ctypes.data, S.values.shape[1])
+        fills: dict[int, tuple[_RowTable, tuple[Any, ...]]] = {}
+        tables, commit_tables = self._tables, self._commit_tables
         ms._label = "event location"
+        n_commit = 0
         try:
             while True:
                 if ms.errors:
                     phase[[m in ms.errors for m in rows.tolist()]] = DONE
-                c = np.flatnonzero(phase == COMMIT)
-                if c.size:
-                    if jobs is not None:
-                        new_hi = np.where(snap_slot[c] < 0, 2 * P + 1 - hi_slot[c], snap_slot[c])
-                        snap_slot[c] = hi_slot[c]
-                        hi_slot[c] = new_hi
-                        snap_cur[c] = pool[c, :, snap_slot[c]]
-                    self._commit(S, rows, c, hi, bus_hi, x_hi)
-                    ta[c] = hi[c]
-                    commits[c] += 1
-                    for j in c[commits[c] > self.max_events].tolist():
-                        ms._fail(int(rows[j]), SimulationError(
-                            f"more than {self.max_events} events inside the step "
-                            f"starting at t={ta0:.9g} s (Zeno behaviour?)"))
-                        phase[j] = DONE
-                    for j in c[commits[c] > STORM_EVENTS].tolist():
-                        if phase[j] != DONE:
-                            ms._fail(int(rows[j]), storm(STORM_EVENTS, ta0))
-                            phase[j] = DONE
-                    c = c[phase[c] == COMMIT]
-                    phase[c] = RECHECK
-                    lo[c] = ta[c]
-                    hi[c] = tb
+                if n_commit:
+                    self._commits(S, rows, phase, ta, lo, hi, tb, ta0, commits, bus_hi, x_hi,
+                                  None if jobs is None else (pool, snap_slot, hi_slot, snap_cur), commit_tables)
                 nj = lib.sr_jobs(*job_args)
                 if not nj:
                     return
                 n_rows = _padded(nj)
                 J = self._job_sub(n_rows)
-                jk_p = J.jk  # type: ignore[attr-defined]
-                jk_p[:nj] = jk[:nj]
-                jk_p[nj:] = jk[0]
-                te_p = J.te  # type: ignore[attr-defined]
-                te_p[:nj] = te[:nj]
-                te_p[nj:] = te[0]
-                self._load(S, J, jk_p, rows)
-                fired = self._run_jobs(S, J, rows, jk_p, jc[:nj], te_p, nj, ta, tb, k,
-                                       None if jobs is None else (pool, snap_cur))
+                fill = fills.get(n_rows)
+                if fill is None or not fill[0].valid():
+                    table = tables.get((S.values.shape[0], n_rows))
+                    if table is None or not table.valid():
+                        table = tables[S.values.shape[0], n_rows] = _RowTable(S, J, n_rows)
+                    fill = fills[n_rows] = (table, (n_rows, *head, *J.fill_head,  # type: ignore[attr-defined]
+                                                    *table.args, *bus_args, *fmu_args))
+                # job rows: padded table, each row's advance, its member's snapshot (C)
+                lib.sr_fill(nj, *fill[1])
+                if fill[0].slow:
+                    fill[0].take_slow(J.jk)  # type: ignore[attr-defined]
+                if self.per_member:
+                    self._bind_rows(J, rows[J.jk].tolist())  # type: ignore[attr-defined]
+                fired = self._run_jobs(S, J, rows, J.jk, jc[:nj], J.te, nj, k, jobs is not None)  # type: ignore[attr-defined]
                 fired8[:nj] = fired[:nj]
                 # ---- follow the paths (C), then move the states they chose
-                lib.sr_walk(*walk_args)
+                n_commit = lib.sr_walk(*walk_args)
                 lib.sr_move(*move_head, *J.addresses, *move_tail)  # type: ignore[attr-defined]
         finally:
             if jobs is not None:
                 jobs.pool[rows] = pool
 
+    def _commits(self, S: _Sub, rows: np.ndarray, phase: np.ndarray, ta: np.ndarray, lo: np.ndarray,
+                 hi: np.ndarray, tb: float, ta0: float, commits: np.ndarray, bus_hi: np.ndarray,
+                 x_hi: np.ndarray, fmu: Any, tables: dict[tuple[int, int], _RowTable]) -> None:
+        """The members in COMMIT (S rows) commit at their hi and go on to RECHECK (or fail)."""
+        ms, P = self.ms, self.P
+        c = np.flatnonzero(phase == COMMIT)
+        if not c.size:
+            return
+        if fmu is not None:
+            pool, snap_slot, hi_slot, snap_cur = fmu
+            new_hi = np.where(snap_slot[c] < 0, 2 * P + 1 - hi_slot[c], snap_slot[c])
+            snap_slot[c] = hi_slot[c]
+            hi_slot[c] = new_hi
+            snap_cur[c] = pool[c, :, snap_slot[c]]
+        self._commit(S, rows, c, hi, bus_hi, x_hi, tables)
+        ta[c] = hi[c]
+        commits[c] += 1
+        for j in c[commits[c] > self.max_events].tolist():
+            ms._fail(int(rows[j]), SimulationError(
+                f"more than {self.max_events} events inside the step "
+                f"starting at t={ta0:.9g} s (Zeno behaviour?)"))
+            phase[j] = DONE
+        for j in c[commits[c] > STORM_EVENTS].tolist():
+            if phase[j] != DONE:
+                ms._fail(int(rows[j]), storm(STORM_EVENTS, ta0))
+                phase[j] = DONE
+        c = c[phase[c] == COMMIT]
+        phase[c] = RECHECK
+        lo[c] = ta[c]
+        hi[c] = tb
+
     def _run_jobs(self, S: _Sub, J: _Sub, rows: np.ndarray, jk: np.ndarray, jc: np.ndarray, te: np.ndarray,
-                  nj: int, ta: np.ndarray, tb: float, k: int, fmu: Any) -> np.ndarray:
-        """Advance every job row from its member's ta to its te and probe it there."""
+                  nj: int, k: int, fmu: bool) -> np.ndarray:
+        """Advance every job row from its member's ta to its te and probe it there (the rows'
+        snapshot, their [t, t + h] and the FMU jobs' buffers are filled: ``sr_fill``)."""
         ms = self.ms
         t_col, h_col = J.t_col, J.h_col
-        t_col[:, 0] = ta[jk]
-        h_col[:, 0] = te - t_col[:, 0]
-        # the FMUs' inputs are (views of, or gathered from) the members' snapshot bus rows
-        ms.values[rows] = S.values[:rows.size]
         if self.any_member_gathers:
             for m in np.unique(rows[jk[:nj]]).tolist():
                 for g in self.member_gathers[m]:
@@ -333,25 +428,18 @@ class SpeculativeLocator:
             except Exception as exc:  # one call serves every member: all fail
                 for m in rows.tolist():
                     ms._fail(m, exc)
-        if fmu is not None:
-            pool, snap_cur = fmu
+        if fmu:
             jobs = self.jobs
-            jobs.buffers(nj)  # type: ignore[union-attr]
-            jkn = jk[:nj]
-            rows.take(jkn, out=jobs.job_m[:nj])  # type: ignore[union-attr]
-            jobs.t[:nj] = t_col[:nj, 0]  # type: ignore[union-attr]
-            jobs.h[:nj] = h_col[:nj, 0]  # type: ignore[union-attr]
-            jobs.snap[:nj] = snap_cur[jkn]  # type: ignore[union-attr]
-            jobs.save[:nj] = pool[jkn, :, jc]  # type: ignore[union-attr]
-            jobs.job_src[:nj] = jkn  # type: ignore[union-attr]
             for j, exc in jobs.run(nj, J.values, S.values):  # type: ignore[union-attr]
-                ms._fail(int(rows[jkn[j]]), exc)
+                ms._fail(int(rows[jk[j]]), exc)
         J.bus_adv[:] = J.values  # type: ignore[attr-defined]
         J.x_adv[:] = J.x  # type: ignore[attr-defined]
         t_col[:, 0] = te
-        grid_rows = jc[:nj] == self.P - 1
         # block state is reloaded every round and a probe's events go nowhere: nothing to put back
-        if not self._mixed or not grid_rows.any():
+        if not self._mixed:
+            return probe_pass(ms, J, rows, t_col, None)
+        grid_rows = jc[:nj] == self.P - 1
+        if not grid_rows.any():
             return probe_pass(ms, J, rows, t_col, None)
         saved = [b.snapshot() for b in J.order]
         fired = probe_pass(ms, J, rows, t_col, None)
@@ -364,12 +452,13 @@ class SpeculativeLocator:
         return fired
 
     def _commit(self, S: _Sub, rows: np.ndarray, c: np.ndarray, hi: np.ndarray, bus_hi: np.ndarray,
-                x_hi: np.ndarray) -> None:
+                x_hi: np.ndarray, tables: dict[tuple[int, int], _RowTable]) -> None:
         """COMMIT of the members ``c`` (S rows): from their hi state (bus and continuous state
         as the advance to hi left them, block state of the snapshot), the every-step outputs
         act at hi, each member at its own hi, in a compact sub-ensemble of those rows; what
-        they leave is the members' new snapshot in S (events go to the members' lists)."""
-        ms = self.ms
+        they leave is the members' new snapshot in S (events go to the members' lists).
+        ``tables``: the row tables of this location, by sub-ensemble size."""
+        ms, lib = self.ms, _library()
         n = c.size
         n_rows = _padded(n)
         C = self._commit_subs.get(n_rows)
@@ -379,22 +468,41 @@ class SpeculativeLocator:
         idx = C.jk  # type: ignore[attr-defined]
         idx[:n] = c
         idx[n:] = c[0]  # padding rows: copies of the first, whose results and events go nowhere
-        bus_hi.take(idx, axis=0, out=C.values)
-        x_hi.take(idx, axis=0, out=C.x)
+        key = (S.values.shape[0], n_rows)
+        table = tables.get(key)
+        if table is None or not table.valid():
+            table = tables[key] = _RowTable(S, C, n_rows, S.bus_hi, S.x_hi, ((S.hi, C.t_col),))  # type: ignore[attr-defined]
+        # bus and continuous state at hi, block state of the snapshot, each row's time hi (C)
+        lib.sr_rows(n_rows, idx.ctypes.data, *table.args, 0)
+        if table.slow:
+            table.take_slow(idx)
+        if self.per_member:
+            self._bind_rows(C, rows[idx].tolist())
         pad = [_discard] * (n_rows - n)
         cl = c.tolist()
-        self._rows_into(S, C, idx, rows)
         for sb, cb in zip(S.order, C.order):
             emits = sb._member_emits
             cb._member_emits = [emits[j] for j in cl] + pad
-        col = C.t_col
-        hi.take(idx, out=col[:, 0])
-        every_pass(ms, C, rows, col)
+        every_pass(ms, C, rows, C.t_col)
+        if table.valid():
+            c = np.ascontiguousarray(c, dtype=np.int64)
+            lib.sr_rows(n, c.ctypes.data, *table.back, 1)
+            if table.slow:
+                table.put_slow(c, n)
+            return
+        del tables[key]  # a block took new arrays for its state: moved back field by field
         S.values[c] = C.values[:n]
         S.x[c] = C.x[:n]
         for sb, cb in zip(S.order, C.order):
             for f in sb.state_fields:
                 getattr(sb, f)[c] = getattr(cb, f)[:n]
+
+    def _bind_rows(self, D: _Sub, members: list[int]) -> None:
+        """The per-member parameters of ``members`` into the rows of ``D``."""
+        ms = self.ms
+        for j in self.per_member:
+            b = ms.blocks[0][j]
+            D.blocks[b.name].bind_member_parameters([ms.blocks[m][j] for m in members])
 
 
 def group_locator(master: EnsembleMaster) -> Any:

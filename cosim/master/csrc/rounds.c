@@ -9,6 +9,7 @@
  * expression (compiled with -ffp-contract=off: no fused multiply-add).
  */
 #include <stdint.h>
+#include <string.h>
 
 enum { BISECT = 0, FINAL = 1, COMMIT = 2, RECHECK = 3, DONE = 4 };
 #define MAX_P 64
@@ -119,12 +120,12 @@ int sr_jobs(int K, int d, double tol, double tb, const int8_t *phase, const doub
  * there). A member at the grid point ends (ended 1: after its re-check probe, 2: FINAL), or
  * re-bisects when the re-check fired. hit_job / hit_col: the member's last node that fired
  * (its state is the new hi state), -1 none. A member whose bracket is done goes on to FINAL
- * (tb - hi <= tol) or COMMIT. Returns the number of members with a hit. */
+ * (tb - hi <= tol) or COMMIT. Returns the number of members that go on to COMMIT. */
 int sr_walk(int K, int d, double tol, double tb, int8_t *phase, double *lo, double *hi,
             const uint8_t *fired, const int64_t *ji, int64_t *hit_job, int64_t *hit_col, int8_t *ended)
 {
     const int P = 1 << d;
-    int j, i, hits = 0;
+    int j, i, commits = 0;
     for (j = 0; j < K; j++) {
         const int64_t *row = ji + (int64_t)j * P;
         hit_job[j] = -1;
@@ -148,11 +149,13 @@ int sr_walk(int K, int d, double tol, double tb, int8_t *phase, double *lo, doub
             }
             lo[j] = l;
             hi[j] = h;
-            if (hit_job[j] >= 0) hits++;
-            if (!(h - l > tol)) phase[j] = (tb - h <= tol) ? FINAL : COMMIT;
+            if (!(h - l > tol)) {
+                phase[j] = (tb - h <= tol) ? FINAL : COMMIT;
+                if (phase[j] == COMMIT) commits++;
+            }
         }
     }
-    return hits;
+    return commits;
 }
 
 /* After the walk, move the states the paths chose (rows of `size` / `nx` doubles):
@@ -187,6 +190,61 @@ void sr_move(int K, int P, int F, int slots, const int8_t *ended, const int64_t 
                     row[hi_slot[j]] = keep;
                 }
             }
+        }
+    }
+}
+
+/* Row copies of nf arrays (rows of bytes[f] bytes): dst_f[i] = src_f[idx[i]] for i < n
+ * (scatter 0), or dst_f[idx[i]] = src_f[i] (scatter 1). The sub-ensembles' block state,
+ * bus and continuous state move by this, one call for all their arrays. */
+void sr_rows(int n, const int64_t *idx, int nf, char *const *src, char *const *dst, const int64_t *bytes,
+             int scatter)
+{
+    int f, i;
+    for (f = 0; f < nf; f++) {
+        const int64_t b = bytes[f];
+        for (i = 0; i < n; i++) {
+            if (scatter) memcpy(dst[f] + idx[i] * b, src[f] + (int64_t)i * b, (size_t)b);
+            else memcpy(dst[f] + (int64_t)i * b, src[f] + idx[i] * b, (size_t)b);
+        }
+    }
+}
+
+/* A round's job rows from sr_jobs' table (nj jobs, n_rows >= nj rows; rows past nj repeat
+ * job 0, padding): jk_p, te_p the padded member and time of each row; t_col = ta[jk_p] and
+ * h_col = te_p - t_col (the advance of each row, s); the rows' snapshot (bus, continuous and
+ * block state: the nf arrays of the row table, from the members' rows) by sr_rows; the K
+ * members' snapshot bus rows into the master's bus rows (the FMUs' inputs read them); and,
+ * where job_m is not NULL, the FMU jobs' buffers: member rows[jk], start and length of the
+ * advance, per FMU the member's current snapshot handle and the save handle of the job's
+ * column (pool (K, F, slots)), and the source row of its outputs (jk). */
+void sr_fill(int nj, int n_rows, const int64_t *jk, const int64_t *jc, const double *te, const double *ta,
+             int64_t *jk_p, double *te_p, double *t_col, double *h_col,
+             int nf, char *const *src, char *const *dst, const int64_t *bytes,
+             int K, const int64_t *rows, double *M_bus, const double *S_bus, int64_t size,
+             int F, int slots, int64_t *job_m, double *jt, double *jh, uint64_t *snap, uint64_t *save,
+             int64_t *job_src, const uint64_t *snap_cur, const uint64_t *pool)
+{
+    int j, f;
+    for (j = 0; j < n_rows; j++) {
+        const int64_t src_j = j < nj ? j : 0;
+        jk_p[j] = jk[src_j];
+        te_p[j] = te[src_j];
+        t_col[j] = ta[jk_p[j]];
+        h_col[j] = te_p[j] - t_col[j];
+    }
+    sr_rows(n_rows, jk_p, nf, src, dst, bytes, 0);
+    for (j = 0; j < K; j++) memcpy(M_bus + rows[j] * size, S_bus + (int64_t)j * size, (size_t)size * sizeof(double));
+    if (!job_m) return;
+    for (j = 0; j < nj; j++) {
+        const int64_t m = jk[j];
+        job_m[j] = rows[m];
+        jt[j] = t_col[j];
+        jh[j] = h_col[j];
+        job_src[j] = m;
+        for (f = 0; f < F; f++) {
+            snap[(int64_t)j * F + f] = snap_cur[m * F + f];
+            save[(int64_t)j * F + f] = pool[(m * F + f) * slots + jc[j]];
         }
     }
 }
