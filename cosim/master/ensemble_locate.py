@@ -137,6 +137,10 @@ class _Sub:
         self.cont = [(self.blocks[b.name], sl) for b, sl in master.cont.vec]
         for b, sl in self.cont:
             b.x = self.x[:, sl]
+        # one block holding every state and integrating its members itself (integrate_members)
+        self._fused: Callable[[np.ndarray, np.ndarray, int, str], bool] | None = None
+        if len(self.cont) == 1 and self.cont[0][1].start == 0 and self.cont[0][1].stop == self.x.shape[1]:
+            self._fused = getattr(self.cont[0][0], "integrate_members", None)
         self.order = list(self.blocks.values())
         outs = master.schedules[0].outputs
         ct = master._ct_names
@@ -167,12 +171,9 @@ class _Sub:
         """Advance the K members' continuous states over their own [t, t + h] ((K, 1), s),
         inputs held: in one call of the block where a single block holds them all and
         integrates its members itself (``integrate_members``), else by :func:`integrate`."""
-        if len(self.cont) == 1:
-            b, sl = self.cont[0]
-            fused = getattr(b, "integrate_members", None)
-            if fused is not None and sl.start == 0 and sl.stop == self.x.shape[1] and \
-                    fused(self.x, h, substeps, scheme):
-                return
+        fused = self._fused
+        if fused is not None and fused(self.x, h, substeps, scheme):
+            return
         integrate(self.x, self.rhs, t, h, substeps, scheme)  # type: ignore[arg-type]
 
     def bind(self, master: EnsembleMaster, rows: np.ndarray) -> None:

@@ -85,9 +85,13 @@ def _library() -> ctypes.CDLL:
                                 ("sr_move", [c_int] * 4 + [c_void_p] * 6 + [c_int] * 2 + [c_void_p] * 8),
                                 ("sr_rows", [c_int, c_void_p, c_int] + [c_void_p] * 3 + [c_int]),
                                 ("sr_fill", [c_int, c_int] + [c_void_p] * 8 + [c_int] + [c_void_p] * 3
-                                 + [c_int] + [c_void_p] * 3 + [c_int64] + [c_int, c_int] + [c_void_p] * 8)):
+                                 + [c_int] + [c_void_p] * 3 + [c_int64] + [c_int, c_int] + [c_void_p] * 8),
+                                ("sr_commit", [c_int, c_void_p, c_int, c_int, c_int] + [c_void_p] * 9
+                                 + [c_double, c_int64, c_int64, c_void_p]),
+                                ("sr_jobs_p", [c_void_p] * 2), ("sr_fill_p", [c_int, c_void_p]),
+                                ("sr_end_p", [c_void_p] * 4)):
             fn = getattr(lib, name)
-            fn.restype = None if name in ("sr_move", "sr_rows", "sr_fill") else c_int
+            fn.restype = None if name in ("sr_move", "sr_rows", "sr_fill", "sr_fill_p") else c_int
             fn.argtypes = arg_types
         _LIB = lib
     return _LIB
@@ -113,6 +117,13 @@ def _take_rows(src: np.ndarray, idx: np.ndarray, block: Any, field: str) -> None
         src.take(idx, axis=0, out=dst)
     else:
         setattr(block, field, src[idx])
+
+
+def _packed(args: tuple[Any, ...]) -> tuple[np.ndarray, int]:
+    """Integer arguments and addresses (None: NULL) as one int64 array for the ``*_p`` calls of
+    csrc/rounds.c, and its address."""
+    a = np.array([0 if v is None else int(v) for v in args], dtype=np.int64)
+    return a, a.ctypes.data
 
 
 def _fast_rows(src: Any, dst: Any, rows: int) -> bool:
@@ -261,6 +272,7 @@ class SpeculativeLocator:
             # for sr_move: the bus and continuous states after the advance and after the probe
             sub.addresses = (sub.bus_adv.ctypes.data, sub.values.ctypes.data,  # type: ignore[attr-defined]
                              sub.x_adv.ctypes.data, sub.x.ctypes.data)
+            sub.packed = _packed(sub.addresses)  # type: ignore[attr-defined]
         if self._mixed is None:
             self._mixed = any(sampled or mult != 1 for mult, sampled, *_ in sub.probe_ops)
         return sub
@@ -311,10 +323,6 @@ class SpeculativeLocator:
         ended = np.empty(K, dtype=np.int8)
         fired8 = np.empty(cap, dtype=np.uint8)
         p_phase, p_lo, p_hi = phase.ctypes.data, lo.ctypes.data, hi.ctypes.data
-        job_args = (K, d, tol, tb, p_phase, p_lo, p_hi, jk.ctypes.data, jc.ctypes.data, te.ctypes.data,
-                    ji.ctypes.data, self.round_cost, self.recheck_levels)
-        walk_args = (K, d, tol, tb, p_phase, p_lo, p_hi, fired8.ctypes.data, ji.ctypes.data,
-                     hit_job.ctypes.data, hit_col.ctypes.data, ended.ctypes.data)
         if jobs is not None:
             for m, exc in jobs.ensure(rows):
                 ms._fail(m, exc)
@@ -322,8 +330,8 @@ class SpeculativeLocator:
             snap_loc = np.array([[ctypes.addressof(h) if h is not None else 0  # None: failed, never probed
                                   for h in ms.locators[m]._fmu_states]  # type: ignore[union-attr]
                                  for m in rows.tolist()], dtype=np.uint64).reshape(K, -1)
-            snap_slot = np.full(K, -1)
-            hi_slot = np.full(K, P)
+            snap_slot = np.full(K, -1, dtype=np.int64)
+            hi_slot = np.full(K, P, dtype=np.int64)
             snap_cur = snap_loc.copy()  # (K, F): the handles of each member's current snapshot
         F = pool.shape[1] if jobs is not None else 0
         move_head = (K, P, F, P + 2, ended.ctypes.data, hit_job.ctypes.data, hit_col.ctypes.data, ji.ctypes.data,
@@ -341,6 +349,21 @@ class SpeculativeLocator:
             raise ValueError("the bus rows move as C-contiguous rows")
         head = (jk.ctypes.data, jc.ctypes.data, te.ctypes.data, ta.ctypes.data)
         bus_args = (K, rows.ctypes.data, ms.values.ctypes.data, S.values.ctypes.data, S.values.shape[1])
+        # the per-round calls' arguments, packed
+        jobs_a, p_jobs = _packed((K, d, p_phase, p_lo, p_hi, jk.ctypes.data, jc.ctypes.data, te.ctypes.data,
+                                  ji.ctypes.data, self.recheck_levels))
+        jobs_d = np.array([tol, tb, self.round_cost])
+        walk_a, p_walk = _packed((K, d, p_phase, p_lo, p_hi, fired8.ctypes.data, ji.ctypes.data,
+                                  hit_job.ctypes.data, hit_col.ctypes.data, ended.ctypes.data))
+        walk_d = np.array([tol, tb])
+        move_a, p_move = _packed((*move_head, *move_tail))
+        p_jobs_d, p_walk_d = jobs_d.ctypes.data, walk_d.ctypes.data
+        sr_jobs_p, sr_fill_p, sr_end_p = lib.sr_jobs_p, lib.sr_fill_p, lib.sr_end_p
+        over = np.zeros(K, dtype=np.uint8)
+        commit_args = (P, F, P + 2, *((snap_slot.ctypes.data, hi_slot.ctypes.data, snap_cur.ctypes.data,
+                                       pool.ctypes.data) if jobs is not None else (None,) * 4),
+                       ta.ctypes.data, lo.ctypes.data, hi.ctypes.data, commits.ctypes.data, phase.ctypes.data,
+                       tb, self.max_events, STORM_EVENTS, over.ctypes.data)
         fills: dict[int, tuple[_RowTable, tuple[Any, ...]]] = {}
         tables, commit_tables = self._tables, self._commit_tables
         ms._label = "event location"
@@ -350,9 +373,8 @@ class SpeculativeLocator:
                 if ms.errors:
                     phase[[m in ms.errors for m in rows.tolist()]] = DONE
                 if n_commit:
-                    self._commits(S, rows, phase, ta, lo, hi, tb, ta0, commits, bus_hi, x_hi,
-                                  None if jobs is None else (pool, snap_slot, hi_slot, snap_cur), commit_tables)
-                nj = lib.sr_jobs(*job_args)
+                    self._commits(S, rows, phase, ta0, commits, commit_tables, over, commit_args)
+                nj = sr_jobs_p(p_jobs, p_jobs_d)
                 if not nj:
                     return
                 n_rows = _padded(nj)
@@ -362,10 +384,10 @@ class SpeculativeLocator:
                     table = tables.get((S.values.shape[0], n_rows))
                     if table is None or not table.valid():
                         table = tables[S.values.shape[0], n_rows] = _RowTable(S, J, n_rows)
-                    fill = fills[n_rows] = (table, (n_rows, *head, *J.fill_head,  # type: ignore[attr-defined]
-                                                    *table.args, *bus_args, *fmu_args))
+                    fill = fills[n_rows] = (table, _packed((n_rows, *head, *J.fill_head,  # type: ignore[attr-defined]
+                                                            *table.args, *bus_args, *fmu_args)))
                 # job rows: padded table, each row's advance, its member's snapshot (C)
-                lib.sr_fill(nj, *fill[1])
+                sr_fill_p(nj, fill[1][1])
                 if fill[0].slow:
                     fill[0].take_slow(J.jk)  # type: ignore[attr-defined]
                 if self.per_member:
@@ -373,29 +395,23 @@ class SpeculativeLocator:
                 fired = self._run_jobs(S, J, rows, J.jk, jc[:nj], J.te, nj, k, jobs is not None)  # type: ignore[attr-defined]
                 fired8[:nj] = fired[:nj]
                 # ---- follow the paths (C), then move the states they chose
-                n_commit = lib.sr_walk(*walk_args)
-                lib.sr_move(*move_head, *J.addresses, *move_tail)  # type: ignore[attr-defined]
+                n_commit = sr_end_p(p_walk, p_walk_d, p_move, J.packed[1])  # type: ignore[attr-defined]
         finally:
             if jobs is not None:
                 jobs.pool[rows] = pool
 
-    def _commits(self, S: _Sub, rows: np.ndarray, phase: np.ndarray, ta: np.ndarray, lo: np.ndarray,
-                 hi: np.ndarray, tb: float, ta0: float, commits: np.ndarray, bus_hi: np.ndarray,
-                 x_hi: np.ndarray, fmu: Any, tables: dict[tuple[int, int], _RowTable]) -> None:
-        """The members in COMMIT (S rows) commit at their hi and go on to RECHECK (or fail)."""
-        ms, P = self.ms, self.P
+    def _commits(self, S: _Sub, rows: np.ndarray, phase: np.ndarray, ta0: float, commits: np.ndarray,
+                 tables: dict[tuple[int, int], _RowTable], over: np.ndarray, args: tuple[Any, ...]) -> None:
+        """The members in COMMIT (S rows) commit at their hi and go on to RECHECK (``sr_commit``:
+        the FMU handles' roles, ta, the event count) or fail (too many events in the step)."""
+        ms = self.ms
         c = np.flatnonzero(phase == COMMIT)
         if not c.size:
             return
-        if fmu is not None:
-            pool, snap_slot, hi_slot, snap_cur = fmu
-            new_hi = np.where(snap_slot[c] < 0, 2 * P + 1 - hi_slot[c], snap_slot[c])
-            snap_slot[c] = hi_slot[c]
-            hi_slot[c] = new_hi
-            snap_cur[c] = pool[c, :, snap_slot[c]]
-        self._commit(S, rows, c, hi, bus_hi, x_hi, tables)
-        ta[c] = hi[c]
-        commits[c] += 1
+        self._commit(S, rows, c, S.hi, S.bus_hi, S.x_hi, tables)  # type: ignore[attr-defined]
+        if not _library().sr_commit(c.size, c.ctypes.data, *args):
+            return
+        c = c[over[:c.size] != 0]
         for j in c[commits[c] > self.max_events].tolist():
             ms._fail(int(rows[j]), SimulationError(
                 f"more than {self.max_events} events inside the step "
@@ -405,10 +421,6 @@ class SpeculativeLocator:
             if phase[j] != DONE:
                 ms._fail(int(rows[j]), storm(STORM_EVENTS, ta0))
                 phase[j] = DONE
-        c = c[phase[c] == COMMIT]
-        phase[c] = RECHECK
-        lo[c] = ta[c]
-        hi[c] = tb
 
     def _run_jobs(self, S: _Sub, J: _Sub, rows: np.ndarray, jk: np.ndarray, jc: np.ndarray, te: np.ndarray,
                   nj: int, k: int, fmu: bool) -> np.ndarray:

@@ -248,3 +248,67 @@ void sr_fill(int nj, int n_rows, const int64_t *jk, const int64_t *jc, const dou
         }
     }
 }
+
+/* After the commit of the members c[0..n-1] (S rows): the FMU state handles change roles
+ * (where pool is not NULL: the hi slot becomes the member's snapshot slot, the snapshot
+ * slot, or the spare one when the snapshot is the member's locator handle, the next hi
+ * slot; snap_cur the handles of the new snapshot), ta = hi, one more event. A member past
+ * max_events or storm events is left for the caller (over[i] = 1, its phase as it was);
+ * the others go on to RECHECK with the bracket [ta, tb]. Returns the number left over. */
+int sr_commit(int n, const int64_t *c, int P, int F, int slots, int64_t *snap_slot, int64_t *hi_slot,
+              uint64_t *snap_cur, const uint64_t *pool, double *ta, double *lo, double *hi, int64_t *commits,
+              int8_t *phase, double tb, int64_t max_events, int64_t storm, uint8_t *over)
+{
+    int i, f, left = 0;
+    for (i = 0; i < n; i++) {
+        const int64_t j = c[i];
+        if (pool) {
+            const int64_t new_hi = snap_slot[j] < 0 ? 2 * P + 1 - hi_slot[j] : snap_slot[j];
+            snap_slot[j] = hi_slot[j];
+            hi_slot[j] = new_hi;
+            for (f = 0; f < F; f++) snap_cur[j * F + f] = pool[(j * F + f) * slots + snap_slot[j]];
+        }
+        ta[j] = hi[j];
+        commits[j]++;
+        over[i] = commits[j] > max_events || commits[j] > storm;
+        if (over[i]) { left++; continue; }
+        phase[j] = RECHECK;
+        lo[j] = ta[j];
+        hi[j] = tb;
+    }
+    return left;
+}
+
+/* The calls of a round with their arguments packed (one pointer each instead of tens of
+ * converted arguments): integers and addresses in a[], doubles in d[], in the order of the
+ * unpacked function's parameters (without its first ones given here). */
+#define P_(i) ((void *)(intptr_t)a[i])
+
+int sr_jobs_p(const int64_t *a, const double *d)
+{   /* a: K, depth, phase, lo, hi, jk, jc, te, ji, recheck_levels; d: tol, tb, round_cost */
+    return sr_jobs((int)a[0], (int)a[1], d[0], d[1], P_(2), P_(3), P_(4), P_(5), P_(6), P_(7), P_(8), d[2],
+                   (int)a[9]);
+}
+
+void sr_fill_p(int nj, const int64_t *a)
+{   /* a: sr_fill's parameters from n_rows on */
+    sr_fill(nj, (int)a[0], P_(1), P_(2), P_(3), P_(4), P_(5), P_(6), P_(7), P_(8), (int)a[9], P_(10), P_(11),
+            P_(12), (int)a[13], P_(14), P_(15), P_(16), a[17], (int)a[18], (int)a[19], P_(20), P_(21), P_(22),
+            P_(23), P_(24), P_(25), P_(26), P_(27));
+}
+
+int sr_end_p(const int64_t *w, const double *d, const int64_t *a, const int64_t *j)
+{   /* w: K, depth, phase, lo, hi, fired, ji, hit_job, hit_col, ended (sr_walk, d: tol, tb);
+     * a: sr_move's K .. nx (12), then its S_bus, S_x, bus_hi, x_hi; j: the job rows' bus_adv,
+     * bus_post, x_adv, x_post. Walk, then move; returns sr_walk's commits. */
+    const int64_t *x = a + 12;
+    int commits = sr_walk((int)w[0], (int)w[1], d[0], d[1], (void *)(intptr_t)w[2], (void *)(intptr_t)w[3],
+                          (void *)(intptr_t)w[4], (void *)(intptr_t)w[5], (void *)(intptr_t)w[6],
+                          (void *)(intptr_t)w[7], (void *)(intptr_t)w[8], (void *)(intptr_t)w[9]);
+    sr_move((int)a[0], (int)a[1], (int)a[2], (int)a[3], P_(4), P_(5), P_(6), P_(7), P_(8), P_(9), (int)a[10],
+            (int)a[11], (void *)(intptr_t)j[0], (void *)(intptr_t)j[1], (void *)(intptr_t)j[2],
+            (void *)(intptr_t)j[3], (void *)(intptr_t)x[0], (void *)(intptr_t)x[1], (void *)(intptr_t)x[2],
+            (void *)(intptr_t)x[3]);
+    return commits;
+}
+#undef P_
