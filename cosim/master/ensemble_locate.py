@@ -54,13 +54,16 @@ if TYPE_CHECKING:
 BISECT, FINAL, COMMIT, RECHECK, DONE = 0, 1, 2, 3, 4
 
 
-def probe_pass(master: EnsembleMaster, sub: _Sub, rows: np.ndarray, t: Any, grid_k: int | None) -> np.ndarray:
+def probe_pass(master: EnsembleMaster, sub: _Sub, rows: np.ndarray, t: Any, grid_k: int | None,
+               values: np.ndarray | None = None) -> np.ndarray:
     """The output pass of the sub-ensemble ``sub`` (serving members ``rows``) up to its last
     continuous-time trigger at times ``t`` (float or (K, 1), s): which of its rows fire.
 
     ``grid_k`` is the grid index when t is a grid point, None between grid points (sampled
     components hold). The last trigger's output is not evaluated: its indicator is all a
     probe needs. An exception fails every member of ``rows`` (each is then run alone).
+    ``values`` (one per row, -inf on entry), where given, takes the largest indicator of each row
+    (>= 0 where it fired).
     """
     fired = np.zeros(sub.values.shape[0], dtype=bool)
     last = sub.probe_last
@@ -76,7 +79,10 @@ def probe_pass(master: EnsembleMaster, sub: _Sub, rows: np.ndarray, t: Any, grid
             if is_ct:
                 ind = block.event_indicator(t)
                 if ind is not None:
-                    fired |= np.asarray(ind) >= 0
+                    ind = np.asarray(ind)
+                    fired |= ind >= 0
+                    if values is not None:
+                        np.maximum(values, ind, out=values)
             if i != last:
                 block.output(t)
     except Exception as exc:  # one call serves every member: all fail (re-run alone)

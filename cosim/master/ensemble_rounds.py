@@ -66,6 +66,14 @@ ROUND_COST = 40.0
 #: bisection levels probed beside a re-check at most: most re-checks find no further event in
 #: the step (3 in 4 on et-nussbaum-example1), which makes the probes of a bisection after it waste
 RECHECK_LEVELS = 1
+#: guided rounds: a member whose bracket ends' indicators are known follows the secant's guess
+#: of its crossing down its tree, one node a level, ending in the full subtree of this many
+#: levels (the probe times are the bisection's midpoints whatever the guess); 0: off. Off by
+#: default: on et-nussbaum-example1 (100 seeds, stop 5 s) it takes 20 % fewer rounds with the
+#: same jobs, but the members then finish their brackets in different rounds and commit in 2.4x
+#: as many commit passes (each a pass of the every-step outputs): 3 % slower. On a smooth
+#: indicator (tests/master/test_ensemble_grouped.py) it halves the rounds.
+GUIDED_TAIL = 0
 _PAD = 8  # job rows: padded to one of a few sizes (fewer job sub-ensembles to build)
 CFLAGS = (*_NATIVE_FLAGS, "-ffp-contract=off", "-fno-fast-math")  # midpoints as Python computes them
 
@@ -81,13 +89,13 @@ def _library() -> ctypes.CDLL:
                               CFLAGS)
         lib = ctypes.CDLL(str(path))
         for name, arg_types in (("sr_jobs", [c_int, c_int, c_double, c_double] + [c_void_p] * 7 + [c_double, c_int]),
-                                ("sr_walk", [c_int, c_int, c_double, c_double] + [c_void_p] * 8),
+                                ("sr_walk", [c_int, c_int, c_double, c_double] + [c_void_p] * 9),
                                 ("sr_move", [c_int] * 4 + [c_void_p] * 6 + [c_int] * 2 + [c_void_p] * 8),
                                 ("sr_rows", [c_int, c_void_p, c_int] + [c_void_p] * 3 + [c_int]),
                                 ("sr_fill", [c_int, c_int] + [c_void_p] * 8 + [c_int] + [c_void_p] * 3
                                  + [c_int] + [c_void_p] * 3 + [c_int64] + [c_int, c_int] + [c_void_p] * 8),
                                 ("sr_commit", [c_int, c_void_p, c_int, c_int, c_int] + [c_void_p] * 9
-                                 + [c_double, c_int64, c_int64, c_void_p]),
+                                 + [c_double, c_int64, c_int64] + [c_void_p] * 3),
                                 ("sr_jobs_p", [c_void_p] * 2), ("sr_fill_p", [c_int, c_void_p]),
                                 ("sr_end_p", [c_void_p] * 4)):
             fn = getattr(lib, name)
@@ -218,11 +226,15 @@ class SpeculativeLocator:
     recheck_levels : int
         Levels of the bisection that follows a re-check probed beside it, at most (0: the
         re-check's grid job alone).
+    guided_tail : int
+        Guided rounds (``GUIDED_TAIL``): levels of the full subtree at the end of a guessed
+        path; 0: every round a full subtree. Only which nodes are probed depends on it.
     """
 
     def __init__(self, master: EnsembleMaster, depth: int = DEPTH, round_cost: float = ROUND_COST,
-                 recheck_levels: int = RECHECK_LEVELS) -> None:
+                 recheck_levels: int = RECHECK_LEVELS, guided_tail: int = GUIDED_TAIL) -> None:
         self.ms = ms = master
+        self.guided_tail = guided_tail
         self.round_cost = round_cost
         self.recheck_levels = recheck_levels
         exp = master.exp
@@ -273,6 +285,7 @@ class SpeculativeLocator:
             sub.addresses = (sub.bus_adv.ctypes.data, sub.values.ctypes.data,  # type: ignore[attr-defined]
                              sub.x_adv.ctypes.data, sub.x.ctypes.data)
             sub.packed = _packed(sub.addresses)  # type: ignore[attr-defined]
+            sub.g = np.zeros(rows)  # type: ignore[attr-defined]
         if self._mixed is None:
             self._mixed = any(sampled or mult != 1 for mult, sampled, *_ in sub.probe_ops)
         return sub
@@ -349,12 +362,19 @@ class SpeculativeLocator:
             raise ValueError("the bus rows move as C-contiguous rows")
         head = (jk.ctypes.data, jc.ctypes.data, te.ctypes.data, ta.ctypes.data)
         bus_args = (K, rows.ctypes.data, ms.values.ctypes.data, S.values.ctypes.data, S.values.shape[1])
+        # guided rounds: each member's indicator at its bracket's ends, each job's indicator
+        if self._mixed is None:
+            self._job_sub(_PAD)
+        guided = self.guided_tail > 0 and not self._mixed
+        g_lo, g_hi, g_job = np.full(K, np.nan), np.full(K, np.nan), np.full(cap, np.nan)
+        p_glo, p_ghi = (g_lo.ctypes.data, g_hi.ctypes.data) if guided else (None, None)
         # the per-round calls' arguments, packed
         jobs_a, p_jobs = _packed((K, d, p_phase, p_lo, p_hi, jk.ctypes.data, jc.ctypes.data, te.ctypes.data,
-                                  ji.ctypes.data, self.recheck_levels))
+                                  ji.ctypes.data, self.recheck_levels, p_glo, p_ghi, self.guided_tail))
         jobs_d = np.array([tol, tb, self.round_cost])
         walk_a, p_walk = _packed((K, d, p_phase, p_lo, p_hi, fired8.ctypes.data, ji.ctypes.data,
-                                  hit_job.ctypes.data, hit_col.ctypes.data, ended.ctypes.data))
+                                  hit_job.ctypes.data, hit_col.ctypes.data, ended.ctypes.data, te.ctypes.data,
+                                  g_job.ctypes.data if guided else None, p_glo, p_ghi))
         walk_d = np.array([tol, tb])
         move_a, p_move = _packed((*move_head, *move_tail))
         p_jobs_d, p_walk_d = jobs_d.ctypes.data, walk_d.ctypes.data
@@ -363,7 +383,7 @@ class SpeculativeLocator:
         commit_args = (P, F, P + 2, *((snap_slot.ctypes.data, hi_slot.ctypes.data, snap_cur.ctypes.data,
                                        pool.ctypes.data) if jobs is not None else (None,) * 4),
                        ta.ctypes.data, lo.ctypes.data, hi.ctypes.data, commits.ctypes.data, phase.ctypes.data,
-                       tb, self.max_events, STORM_EVENTS, over.ctypes.data)
+                       tb, self.max_events, STORM_EVENTS, over.ctypes.data, p_glo, p_ghi)
         fills: dict[int, tuple[_RowTable, tuple[Any, ...]]] = {}
         tables, commit_tables = self._tables, self._commit_tables
         ms._label = "event location"
@@ -392,8 +412,11 @@ class SpeculativeLocator:
                     fill[0].take_slow(J.jk)  # type: ignore[attr-defined]
                 if self.per_member:
                     self._bind_rows(J, rows[J.jk].tolist())  # type: ignore[attr-defined]
-                fired = self._run_jobs(S, J, rows, J.jk, jc[:nj], J.te, nj, k, jobs is not None)  # type: ignore[attr-defined]
+                fired = self._run_jobs(S, J, rows, J.jk, jc[:nj], J.te, nj, k, jobs is not None,  # type: ignore[attr-defined]
+                                       J.g if guided else None)  # type: ignore[attr-defined]
                 fired8[:nj] = fired[:nj]
+                if guided:
+                    g_job[:nj] = J.g[:nj]  # type: ignore[attr-defined]
                 # ---- follow the paths (C), then move the states they chose
                 n_commit = sr_end_p(p_walk, p_walk_d, p_move, J.packed[1])  # type: ignore[attr-defined]
         finally:
@@ -423,7 +446,7 @@ class SpeculativeLocator:
                 phase[j] = DONE
 
     def _run_jobs(self, S: _Sub, J: _Sub, rows: np.ndarray, jk: np.ndarray, jc: np.ndarray, te: np.ndarray,
-                  nj: int, k: int, fmu: bool) -> np.ndarray:
+                  nj: int, k: int, fmu: bool, values: np.ndarray | None = None) -> np.ndarray:
         """Advance every job row from its member's ta to its te and probe it there (the rows'
         snapshot, their [t, t + h] and the FMU jobs' buffers are filled: ``sr_fill``)."""
         ms = self.ms
@@ -449,7 +472,9 @@ class SpeculativeLocator:
         t_col[:, 0] = te
         # block state is reloaded every round and a probe's events go nowhere: nothing to put back
         if not self._mixed:
-            return probe_pass(ms, J, rows, t_col, None)
+            if values is not None:
+                values.fill(-np.inf)
+            return probe_pass(ms, J, rows, t_col, None, values)
         grid_rows = jc[:nj] == self.P - 1
         if not grid_rows.any():
             return probe_pass(ms, J, rows, t_col, None)

@@ -41,8 +41,10 @@ def _events(result):
 
 # the grouped locators: speculative with 1 to 4 bisection levels every round (one fewer beside
 # a re-check), the default (up to 4 levels a round, fewer where many members are bisected, 1
-# beside a re-check), and GroupLocator (one halving a round, the fallback)
-LOCATORS = ["speculative-1", "speculative-2", "speculative-3", "speculative-4", "speculative-default", "halving"]
+# beside a re-check), guided (down the path the secant guesses), and GroupLocator (one halving
+# a round, the fallback)
+LOCATORS = ["speculative-1", "speculative-2", "speculative-3", "speculative-4", "speculative-default",
+            "speculative-guided", "halving"]
 
 
 @pytest.fixture(params=LOCATORS)
@@ -60,6 +62,8 @@ def group_sizes(request, monkeypatch):
         monkeypatch.setattr(ensemble_module, "group_locator", GroupLocator)
     elif request.param == "speculative-default":
         monkeypatch.setattr(ensemble_module, "group_locator", SpeculativeLocator)
+    elif request.param == "speculative-guided":  # the secant's guess picks the nodes probed
+        monkeypatch.setattr(ensemble_module, "group_locator", lambda ms: SpeculativeLocator(ms, guided_tail=2))
     else:
         depth = int(request.param.split("-")[1])
         monkeypatch.setattr(ensemble_module, "group_locator", lambda ms: SpeculativeLocator(ms, depth, 0.0, depth - 1))

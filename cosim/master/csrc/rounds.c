@@ -10,6 +10,7 @@
  */
 #include <stdint.h>
 #include <string.h>
+#include <math.h>
 
 enum { BISECT = 0, FINAL = 1, COMMIT = 2, RECHECK = 3, DONE = 4 };
 #define MAX_P 64
@@ -73,39 +74,80 @@ static int round_levels(int K, int d, double tol, const int8_t *phase, const dou
     return best;
 }
 
+/* The nodes of one member's plain round: every node of the next l levels of its tree from
+ * [lo, hi] (heap order: node n has the children 2n + 1, [lo_n, mid_n], and 2n + 2), a node
+ * existing where its bracket is wider than tol. Columns from col on; returns the next column. */
+static int subtree(int j, int P, int l, double tol, double lo, double hi, int col, int *nj,
+                   int64_t *jk, int64_t *jc, double *te, int64_t *ji)
+{
+    double A[MAX_P], B[MAX_P];
+    int ok[MAX_P];
+    int n;
+    const int last = (1 << l) - 1;  /* nodes of those levels */
+    for (n = 0; n < P; n++) ok[n] = 0;
+    A[0] = lo;
+    B[0] = hi;
+    ok[0] = B[0] - A[0] > tol;
+    for (n = 0; n < last && col < P - 1; n++) {
+        double mid;
+        if (!ok[n]) continue;
+        mid = 0.5 * (A[n] + B[n]);
+        jk[*nj] = j; jc[*nj] = col; te[*nj] = mid;
+        ji[(int64_t)j * P + col++] = (*nj)++;
+        if (2 * n + 2 < P - 1) {
+            A[2 * n + 1] = A[n]; B[2 * n + 1] = mid; ok[2 * n + 1] = mid - A[n] > tol;
+            A[2 * n + 2] = mid; B[2 * n + 2] = B[n]; ok[2 * n + 2] = B[n] - mid > tol;
+        }
+    }
+    return col;
+}
+
+/* Where the member's crossing is likely: the secant of the indicator between the bracket's
+ * ends (g_lo < 0 <= g_hi, both known), else NaN. Only which nodes are probed depends on it. */
+static double guess(double lo, double hi, double g_lo, double g_hi)
+{
+    if (!(isfinite(g_lo) && isfinite(g_hi) && g_lo < 0.0 && g_hi >= 0.0 && g_hi > g_lo)) return NAN;
+    return lo + (hi - lo) * (-g_lo / (g_hi - g_lo));
+}
+
 /* The round's jobs, member-major, the grid job last: member jk, column jc, time te; ji[j * P + c]
  * the job of member j's column c, -1 none; at most d levels per member (P = 2^d columns), fewer
  * where round_levels() finds that cheaper (round_cost <= 0: always d), at most recheck_levels
- * beside a re-check (the bisection that follows it if it fires). Returns the number of jobs. */
-int sr_jobs(int K, int d, double tol, double tb, const int8_t *phase, const double *lo, const double *hi,
-            int64_t *jk, int64_t *jc, double *te, int64_t *ji, double round_cost, int recheck_levels)
+ * beside a re-check (the bisection that follows it if it fires). Where g_lo and g_hi are given
+ * (the indicator at each member's bracket ends, NaN unknown) and the member's secant guess
+ * exists, a member with more levels left than the plain round takes follows instead the guessed
+ * path down, one node a level, and ends in the full subtree of `tail` levels at its end (at most
+ * P - 1 nodes): where the guess is good the bisection ends in this round. The probe times are
+ * the bisection's midpoints either way. Returns the number of jobs. */
+int sr_jobs_g(int K, int d, double tol, double tb, const int8_t *phase, const double *lo, const double *hi,
+              int64_t *jk, int64_t *jc, double *te, int64_t *ji, double round_cost, int recheck_levels,
+              const double *g_lo, const double *g_hi, int tail)
 {
     const int P = 1 << d;
     const int dl = round_levels(K, d, tol, phase, lo, hi, round_cost);
     int j, n, nj = 0;
-    double A[MAX_P], B[MAX_P];
-    int ok[MAX_P];
     for (j = 0; j < K; j++) {
         const int8_t ph = phase[j];
         for (n = 0; n < P; n++) ji[(int64_t)j * P + n] = -1;
         if (ph == BISECT || ph == RECHECK) {
             int l = levels(dl, tol, lo[j], hi[j]);
+            const int L = left(tol, lo[j], hi[j]);
+            const double t = (ph == BISECT && g_lo && L > l) ? guess(lo[j], hi[j], g_lo[j], g_hi[j]) : NAN;
             if (ph == RECHECK && l > recheck_levels) l = recheck_levels;
-            const int last = (1 << l) - 1;  /* nodes of those levels */
-            for (n = 0; n < P; n++) ok[n] = 0;
-            A[0] = lo[j];
-            B[0] = hi[j];
-            ok[0] = B[0] - A[0] > tol;
-            for (n = 0; n < last; n++) {
-                double mid;
-                if (!ok[n]) continue;
-                mid = 0.5 * (A[n] + B[n]);
-                jk[nj] = j; jc[nj] = n; te[nj] = mid;
-                ji[(int64_t)j * P + n] = nj++;
-                if (2 * n + 2 < P - 1) {
-                    A[2 * n + 1] = A[n]; B[2 * n + 1] = mid; ok[2 * n + 1] = mid - A[n] > tol;
-                    A[2 * n + 2] = mid; B[2 * n + 2] = B[n]; ok[2 * n + 2] = B[n] - mid > tol;
+            if (isnan(t)) {
+                subtree(j, P, l, tol, lo[j], hi[j], 0, &nj, jk, jc, te, ji);
+            } else {
+                const int b = tail < L ? tail : L;
+                int col = 0, i;
+                const int a = L - b < P - (1 << b) ? L - b : P - (1 << b);  /* path nodes */
+                double A = lo[j], B = hi[j];
+                for (i = 0; i < a && B - A > tol; i++) {
+                    const double mid = 0.5 * (A + B);
+                    jk[nj] = j; jc[nj] = col; te[nj] = mid;
+                    ji[(int64_t)j * P + col++] = nj++;
+                    if (t <= mid) B = mid; else A = mid;
                 }
+                subtree(j, P, b, tol, A, B, col, &nj, jk, jc, te, ji);
             }
         }
         if (ph == RECHECK || ph == FINAL) {
@@ -116,16 +158,27 @@ int sr_jobs(int K, int d, double tol, double tb, const int8_t *phase, const doub
     return nj;
 }
 
+int sr_jobs(int K, int d, double tol, double tb, const int8_t *phase, const double *lo, const double *hi,
+            int64_t *jk, int64_t *jc, double *te, int64_t *ji, double round_cost, int recheck_levels)
+{
+    return sr_jobs_g(K, d, tol, tb, phase, lo, hi, jk, jc, te, ji, round_cost, recheck_levels, NULL, NULL, 0);
+}
+
 /* Follow every member's path through its probed nodes (fired[job] != 0: the trigger fired
- * there). A member at the grid point ends (ended 1: after its re-check probe, 2: FINAL), or
- * re-bisects when the re-check fired. hit_job / hit_col: the member's last node that fired
- * (its state is the new hi state), -1 none. A member whose bracket is done goes on to FINAL
- * (tb - hi <= tol) or COMMIT. Returns the number of members that go on to COMMIT. */
-int sr_walk(int K, int d, double tol, double tb, int8_t *phase, double *lo, double *hi,
-            const uint8_t *fired, const int64_t *ji, int64_t *hit_job, int64_t *hit_col, int8_t *ended)
+ * there): from its bracket, the node whose time is the midpoint (the member's columns are
+ * searched by time: the same time is the same probe), halve, until the bracket is done or the
+ * midpoint was not probed. A member at the grid point ends (ended 1: after its re-check probe,
+ * 2: FINAL), or re-bisects when the re-check fired. hit_job / hit_col: the member's last node
+ * that fired (its state is the new hi state), -1 none. Where g is given (the indicator of each
+ * job), g_lo / g_hi follow the bracket's ends (NaN where the end was not probed). A member
+ * whose bracket is done goes on to FINAL (tb - hi <= tol) or COMMIT. Returns the number of
+ * members that go on to COMMIT. */
+int sr_walk_g(int K, int d, double tol, double tb, int8_t *phase, double *lo, double *hi,
+              const uint8_t *fired, const int64_t *ji, int64_t *hit_job, int64_t *hit_col, int8_t *ended,
+              const double *te, const double *g, double *g_lo, double *g_hi)
 {
     const int P = 1 << d;
-    int j, i, commits = 0;
+    int j, c, commits = 0;
     for (j = 0; j < K; j++) {
         const int64_t *row = ji + (int64_t)j * P;
         hit_job[j] = -1;
@@ -135,17 +188,21 @@ int sr_walk(int K, int d, double tol, double tb, int8_t *phase, double *lo, doub
         if (phase[j] == RECHECK) {
             if (!fired[row[P - 1]]) { ended[j] = 1; phase[j] = DONE; continue; }
             phase[j] = BISECT;
+            if (g) { g_lo[j] = NAN; g_hi[j] = g[row[P - 1]]; }
         }
         if (phase[j] != BISECT) continue;
         {
-            int n = 0;
             double l = lo[j], h = hi[j];
-            for (i = 0; i < d; i++) {
+            for (;;) {
                 double mid;
-                if (!(h - l > tol) || row[n] < 0) break;
+                int64_t job = -1;
+                if (!(h - l > tol)) break;
                 mid = 0.5 * (l + h);
-                if (fired[row[n]]) { h = mid; hit_job[j] = row[n]; hit_col[j] = n; n = 2 * n + 1; }
-                else { l = mid; n = 2 * n + 2; }
+                for (c = 0; c < P - 1; c++)
+                    if (row[c] >= 0 && te[row[c]] == mid) { job = row[c]; break; }
+                if (job < 0) break;
+                if (fired[job]) { h = mid; hit_job[j] = job; hit_col[j] = c; if (g) g_hi[j] = g[job]; }
+                else { l = mid; if (g) g_lo[j] = g[job]; }
             }
             lo[j] = l;
             hi[j] = h;
@@ -156,6 +213,13 @@ int sr_walk(int K, int d, double tol, double tb, int8_t *phase, double *lo, doub
         }
     }
     return commits;
+}
+
+int sr_walk(int K, int d, double tol, double tb, int8_t *phase, double *lo, double *hi,
+            const uint8_t *fired, const int64_t *ji, int64_t *hit_job, int64_t *hit_col, int8_t *ended,
+            const double *te)
+{
+    return sr_walk_g(K, d, tol, tb, phase, lo, hi, fired, ji, hit_job, hit_col, ended, te, NULL, NULL, NULL);
 }
 
 /* After the walk, move the states the paths chose (rows of `size` / `nx` doubles):
@@ -254,10 +318,11 @@ void sr_fill(int nj, int n_rows, const int64_t *jk, const int64_t *jc, const dou
  * slot, or the spare one when the snapshot is the member's locator handle, the next hi
  * slot; snap_cur the handles of the new snapshot), ta = hi, one more event. A member past
  * max_events or storm events is left for the caller (over[i] = 1, its phase as it was);
- * the others go on to RECHECK with the bracket [ta, tb]. Returns the number left over. */
+ * the others go on to RECHECK with the bracket [ta, tb] (its ends' indicator g_lo, g_hi unknown,
+ * where given). Returns the number left over. */
 int sr_commit(int n, const int64_t *c, int P, int F, int slots, int64_t *snap_slot, int64_t *hi_slot,
               uint64_t *snap_cur, const uint64_t *pool, double *ta, double *lo, double *hi, int64_t *commits,
-              int8_t *phase, double tb, int64_t max_events, int64_t storm, uint8_t *over)
+              int8_t *phase, double tb, int64_t max_events, int64_t storm, uint8_t *over, double *g_lo, double *g_hi)
 {
     int i, f, left = 0;
     for (i = 0; i < n; i++) {
@@ -275,6 +340,7 @@ int sr_commit(int n, const int64_t *c, int P, int F, int slots, int64_t *snap_sl
         phase[j] = RECHECK;
         lo[j] = ta[j];
         hi[j] = tb;
+        if (g_lo) { g_lo[j] = NAN; g_hi[j] = NAN; }
     }
     return left;
 }
@@ -285,9 +351,9 @@ int sr_commit(int n, const int64_t *c, int P, int F, int slots, int64_t *snap_sl
 #define P_(i) ((void *)(intptr_t)a[i])
 
 int sr_jobs_p(const int64_t *a, const double *d)
-{   /* a: K, depth, phase, lo, hi, jk, jc, te, ji, recheck_levels; d: tol, tb, round_cost */
-    return sr_jobs((int)a[0], (int)a[1], d[0], d[1], P_(2), P_(3), P_(4), P_(5), P_(6), P_(7), P_(8), d[2],
-                   (int)a[9]);
+{   /* a: K, depth, phase, lo, hi, jk, jc, te, ji, recheck_levels, g_lo, g_hi, tail; d: tol, tb, round_cost */
+    return sr_jobs_g((int)a[0], (int)a[1], d[0], d[1], P_(2), P_(3), P_(4), P_(5), P_(6), P_(7), P_(8), d[2],
+                     (int)a[9], P_(10), P_(11), (int)a[12]);
 }
 
 void sr_fill_p(int nj, const int64_t *a)
@@ -298,13 +364,15 @@ void sr_fill_p(int nj, const int64_t *a)
 }
 
 int sr_end_p(const int64_t *w, const double *d, const int64_t *a, const int64_t *j)
-{   /* w: K, depth, phase, lo, hi, fired, ji, hit_job, hit_col, ended (sr_walk, d: tol, tb);
+{   /* w: K, depth, phase, lo, hi, fired, ji, hit_job, hit_col, ended, te, g, g_lo, g_hi (sr_walk_g, d: tol, tb);
      * a: sr_move's K .. nx (12), then its S_bus, S_x, bus_hi, x_hi; j: the job rows' bus_adv,
      * bus_post, x_adv, x_post. Walk, then move; returns sr_walk's commits. */
     const int64_t *x = a + 12;
-    int commits = sr_walk((int)w[0], (int)w[1], d[0], d[1], (void *)(intptr_t)w[2], (void *)(intptr_t)w[3],
-                          (void *)(intptr_t)w[4], (void *)(intptr_t)w[5], (void *)(intptr_t)w[6],
-                          (void *)(intptr_t)w[7], (void *)(intptr_t)w[8], (void *)(intptr_t)w[9]);
+    int commits = sr_walk_g((int)w[0], (int)w[1], d[0], d[1], (void *)(intptr_t)w[2], (void *)(intptr_t)w[3],
+                            (void *)(intptr_t)w[4], (void *)(intptr_t)w[5], (void *)(intptr_t)w[6],
+                            (void *)(intptr_t)w[7], (void *)(intptr_t)w[8], (void *)(intptr_t)w[9],
+                            (void *)(intptr_t)w[10], (void *)(intptr_t)w[11], (void *)(intptr_t)w[12],
+                            (void *)(intptr_t)w[13]);
     sr_move((int)a[0], (int)a[1], (int)a[2], (int)a[3], P_(4), P_(5), P_(6), P_(7), P_(8), P_(9), (int)a[10],
             (int)a[11], (void *)(intptr_t)j[0], (void *)(intptr_t)j[1], (void *)(intptr_t)j[2],
             (void *)(intptr_t)j[3], (void *)(intptr_t)x[0], (void *)(intptr_t)x[1], (void *)(intptr_t)x[2],
