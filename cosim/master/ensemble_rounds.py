@@ -431,7 +431,7 @@ class SpeculativeLocator:
         c = np.flatnonzero(phase == COMMIT)
         if not c.size:
             return
-        self._commit(S, rows, c, S.hi, S.bus_hi, S.x_hi, tables)  # type: ignore[attr-defined]
+        self._commit(S, rows, c, tables)
         if not _library().sr_commit(c.size, c.ctypes.data, *args):
             return
         c = c[over[:c.size] != 0]
@@ -488,13 +488,12 @@ class SpeculativeLocator:
         fired[g] = probe_pass(ms, J, rows, t_col, k + 1)[g]
         return fired
 
-    def _commit(self, S: _Sub, rows: np.ndarray, c: np.ndarray, hi: np.ndarray, bus_hi: np.ndarray,
-                x_hi: np.ndarray, tables: dict[tuple[int, int], _RowTable]) -> None:
-        """COMMIT of the members ``c`` (S rows): from their hi state (bus and continuous state
-        as the advance to hi left them, block state of the snapshot), the every-step outputs
-        act at hi, each member at its own hi, in a compact sub-ensemble of those rows; what
-        they leave is the members' new snapshot in S (events go to the members' lists).
-        ``tables``: the row tables of this location, by sub-ensemble size."""
+    def _commit(self, S: _Sub, rows: np.ndarray, c: np.ndarray, tables: dict[tuple[int, int], _RowTable]) -> None:
+        """COMMIT of the members ``c`` (S rows): from their hi state (``S.bus_hi``, ``S.x_hi``:
+        bus and continuous state as the advance to hi, ``S.hi``, left them; block state of the
+        snapshot), the every-step outputs act at hi, each member at its own hi, in a compact
+        sub-ensemble of those rows; what they leave is the members' new snapshot in S (events go
+        to the members' lists). ``tables``: the row tables, by (S rows, commit rows)."""
         ms, lib = self.ms, _library()
         n = c.size
         n_rows = _padded(n)
