@@ -205,6 +205,112 @@ class _RowTable:
             getattr(sb, f)[idx] = getattr(db, f)[:n]
 
 
+_FILL_K = 13  # where sr_fill_p's arguments hold the number of members
+
+
+class _Frame:
+    """The arrays of a location on one state sub-ensemble (its rows: up to that many members),
+    made once, and the packed arguments of the round calls that name them.
+
+    Parameters
+    ----------
+    loc : SpeculativeLocator
+    S : _Sub
+        The state sub-ensemble (its rows bound the members of a location).
+    """
+
+    def __init__(self, loc: SpeculativeLocator, S: _Sub) -> None:
+        lib, jobs = _library(), loc.jobs
+        R, P, d = S.values.shape[0], loc.P, loc.depth
+        self.S, self.loc, self.P = S, loc, P
+        cap = R * P
+        self.rows = np.zeros(R, dtype=np.int64)
+        self.ta, self.lo = np.zeros(R), np.zeros(R)
+        self.commits = np.zeros(R, dtype=np.int64)
+        self.phase = np.zeros(R, dtype=np.int8)
+        self.jk, self.jc, self.ji = (np.zeros(cap, dtype=np.int64) for _ in range(3))
+        self.te = np.zeros(cap)
+        self.hit_job, self.hit_col = np.zeros(R, dtype=np.int64), np.zeros(R, dtype=np.int64)
+        self.ended = np.zeros(R, dtype=np.int8)
+        self.fired8 = np.zeros(cap, dtype=np.uint8)
+        self.over = np.zeros(R, dtype=np.uint8)
+        self.guided = loc.guided_tail > 0 and not loc._mixed
+        self.g_lo, self.g_hi, self.g_job = np.full(R, np.nan), np.full(R, np.nan), np.full(cap, np.nan)
+        p_glo, p_ghi = (self.g_lo.ctypes.data, self.g_hi.ctypes.data) if self.guided else (None, None)
+        F = max(jobs.F, 1) if jobs is not None else 0
+        self.pool = np.zeros((R, max(F, 1), P + 2), dtype=np.uint64)
+        self.snap_cur = np.zeros((R, max(F, 1)), dtype=np.uint64)
+        self.snap_slot, self.hi_slot = np.zeros(R, dtype=np.int64), np.zeros(R, dtype=np.int64)
+        p_phase, p_lo, p_hi = self.phase.ctypes.data, self.lo.ctypes.data, S.hi.ctypes.data  # type: ignore[attr-defined]
+        self.jobs_a, self.p_jobs = _packed((0, d, p_phase, p_lo, p_hi, self.jk.ctypes.data, self.jc.ctypes.data,
+                                            self.te.ctypes.data, self.ji.ctypes.data, loc.recheck_levels, p_glo,
+                                            p_ghi, loc.guided_tail))
+        self.jobs_d = np.array([loc.tol, 0.0, loc.round_cost])
+        self.walk_a, self.p_walk = _packed((0, d, p_phase, p_lo, p_hi, self.fired8.ctypes.data, self.ji.ctypes.data,
+                                            self.hit_job.ctypes.data, self.hit_col.ctypes.data,
+                                            self.ended.ctypes.data, self.te.ctypes.data,
+                                            self.g_job.ctypes.data if self.guided else None, p_glo, p_ghi))
+        self.walk_d = np.array([loc.tol, 0.0])
+        fmu = jobs is not None
+        self.move_a, self.p_move = _packed((0, P, F, P + 2, self.ended.ctypes.data, self.hit_job.ctypes.data,
+                                            self.hit_col.ctypes.data, self.ji.ctypes.data,
+                                            self.hi_slot.ctypes.data if fmu else None,
+                                            self.pool.ctypes.data if fmu else None, S.values.shape[1],
+                                            S.x.shape[1], S.values.ctypes.data, S.x.ctypes.data,
+                                            S.bus_hi.ctypes.data, S.x_hi.ctypes.data))  # type: ignore[attr-defined]
+        self.p_jobs_d, self.p_walk_d = self.jobs_d.ctypes.data, self.walk_d.ctypes.data
+        self.sr_jobs_p, self.sr_fill_p, self.sr_end_p = lib.sr_jobs_p, lib.sr_fill_p, lib.sr_end_p
+        self.commit_head = (P, F, P + 2, *((self.snap_slot.ctypes.data, self.hi_slot.ctypes.data,
+                                             self.snap_cur.ctypes.data, self.pool.ctypes.data) if fmu
+                                           else (None,) * 4),
+                            self.ta.ctypes.data, self.lo.ctypes.data, p_hi, self.commits.ctypes.data, p_phase)
+        self.commit_tail = (self.over.ctypes.data, p_glo, p_ghi)
+        ms = loc.ms
+        if not (ms.values.flags.c_contiguous and S.values.flags.c_contiguous):
+            raise ValueError("the bus rows move as C-contiguous rows")
+        if fmu:
+            jobs.buffers(cap)  # type: ignore[union-attr]
+            self._fmu_args = (F, P + 2, jobs.job_m.ctypes.data, jobs.t.ctypes.data,  # type: ignore[union-attr]
+                              jobs.h.ctypes.data, jobs.snap.ctypes.data, jobs.save.ctypes.data,  # type: ignore[union-attr]
+                              jobs.job_src.ctypes.data, self.snap_cur.ctypes.data,  # type: ignore[union-attr]
+                              self.pool.ctypes.data)
+            self._job_bufs = jobs.job_m  # type: ignore[union-attr]
+        else:
+            self._fmu_args = (0, 0) + (None,) * 8
+            self._job_bufs = None
+        self._head = (self.jk.ctypes.data, self.jc.ctypes.data, self.te.ctypes.data, self.ta.ctypes.data)
+        self._bus = (0, self.rows.ctypes.data, ms.values.ctypes.data, S.values.ctypes.data, S.values.shape[1])
+        #: per job sub-ensemble size: (its row table, its packed sr_fill arguments)
+        self.fills: dict[int, tuple[_RowTable, tuple[np.ndarray, int]]] = {}
+
+    def fill_args(self, J: _Sub, table: _RowTable) -> tuple[np.ndarray, int]:
+        """sr_fill_p's arguments for the job sub-ensemble ``J`` (number of members: set per location)."""
+        out = _packed((J.values.shape[0], *self._head, *J.fill_head,  # type: ignore[attr-defined]
+                       *table.args, *self._bus, *self._fmu_args))
+        assert out[0][_FILL_K] == 0
+        return out
+
+    def start(self, K: int, ta0: float, tb: float) -> None:
+        """A location of K members over [ta0, tb] (s): the members' brackets, phases and counts."""
+        S, P = self.S, self.P
+        jobs = self.loc.jobs
+        if jobs is not None and jobs.job_m is not self._job_bufs:
+            raise RuntimeError("the FMU jobs' buffers moved")  # buffers() made room for every location first
+        self.jobs_a[0] = self.walk_a[0] = self.move_a[0] = K
+        self.jobs_d[1] = self.walk_d[1] = tb
+        self.ta[:K] = ta0
+        self.lo[:K] = ta0
+        S.hi[:K] = tb  # type: ignore[attr-defined]
+        S.bus_hi[:K] = 0.0  # type: ignore[attr-defined]
+        S.x_hi[:K] = 0.0  # type: ignore[attr-defined]
+        self.commits[:K] = 0
+        self.phase[:K] = BISECT
+        self.g_lo[:K] = np.nan
+        self.g_hi[:K] = np.nan
+        self.snap_slot[:K] = -1
+        self.hi_slot[:K] = P
+
+
 def _discard(component: str, kind: str, time: float, value: float) -> None:
     """Event sink of the job rows: a probe's events are undone anyway."""
 
@@ -249,6 +355,7 @@ class SpeculativeLocator:
         if ms.stepper is not None:
             self.jobs = MemberJobs(ms.stepper, [[f.slave for f in fmus] for fmus in ms.fmus], ms.values,
                                    self.P + 2)
+            self.jobs.buffers(_padded(ms.n) * self.P)  # room for any round: the buffers never move
         # vectorised blocks whose member-axis instance holds per-member parameters
         self.per_member = sorted(per_member_blocks(ms))
         self._states: dict[int, _Sub] = {}
@@ -310,81 +417,38 @@ class SpeculativeLocator:
         finally:
             S.unbind(ms, rows)
 
+    def _frame(self, S: _Sub) -> _Frame:
+        """The location arrays of the state sub-ensemble ``S`` (made on its first location)."""
+        fr = S.__dict__.get("frame")
+        if fr is None:
+            if self._mixed is None:
+                self._job_sub(_PAD)
+            fr = S.frame = _Frame(self, S)  # type: ignore[attr-defined]
+        return fr
+
     def _locate(self, S: _Sub, k: int, rows: np.ndarray) -> None:
-        ms, jobs, lib = self.ms, self.jobs, _library()
-        K, H, tol, d, P = rows.size, self.H, self.tol, self.depth, self.P
+        ms, jobs = self.ms, self.jobs
+        K, H = rows.size, self.H
         ta0 = self.t0 + k * H
         tb = self.t0 + (k + 1) * H
-        ta = np.full(K, ta0)
-        lo = np.full(K, ta0)
-        commits = np.zeros(K, dtype=np.int64)
-        phase = np.full(K, BISECT, dtype=np.int8)
-        # the hi states (S's own arrays, so that the commits' row tables hold from one location to the next)
-        bus_hi, x_hi = S.bus_hi[:K], S.x_hi[:K]  # type: ignore[attr-defined]
-        bus_hi[:] = 0.0
-        x_hi[:] = 0.0
-        hi = S.hi[:K]  # type: ignore[attr-defined]
-        hi[:] = tb
-        # per round: the job table and the walk's outcome (filled in C)
-        cap = K * P
-        jk = np.empty(cap, dtype=np.int64)
-        jc = np.empty(cap, dtype=np.int64)
-        te = np.empty(cap)
-        ji = np.empty(cap, dtype=np.int64)
-        hit_job = np.empty(K, dtype=np.int64)
-        hit_col = np.empty(K, dtype=np.int64)
-        ended = np.empty(K, dtype=np.int8)
-        fired8 = np.empty(cap, dtype=np.uint8)
-        p_phase, p_lo, p_hi = phase.ctypes.data, lo.ctypes.data, hi.ctypes.data
+        fr = self._frame(S)
+        fr.start(K, ta0, tb)
+        fr.rows[:K] = rows
+        rows = fr.rows[:K]  # the members, at an address the packed calls hold
+        phase, commits = fr.phase[:K], fr.commits[:K]
+        guided = fr.guided
+        jc, fired8, g_job = fr.jc, fr.fired8, fr.g_job
         if jobs is not None:
             for m, exc in jobs.ensure(rows):
                 ms._fail(m, exc)
-            pool = jobs.pool[rows]  # (K, F, P + 2): slots 0..P-1 the job columns', P and P+1 roles
-            snap_loc = np.array([[ctypes.addressof(h) if h is not None else 0  # None: failed, never probed
-                                  for h in ms.locators[m]._fmu_states]  # type: ignore[union-attr]
-                                 for m in rows.tolist()], dtype=np.uint64).reshape(K, -1)
-            snap_slot = np.full(K, -1, dtype=np.int64)
-            hi_slot = np.full(K, P, dtype=np.int64)
-            snap_cur = snap_loc.copy()  # (K, F): the handles of each member's current snapshot
-        F = pool.shape[1] if jobs is not None else 0
-        move_head = (K, P, F, P + 2, ended.ctypes.data, hit_job.ctypes.data, hit_col.ctypes.data, ji.ctypes.data,
-                     hi_slot.ctypes.data if jobs is not None else None,
-                     pool.ctypes.data if jobs is not None else None, S.values.shape[1], S.x.shape[1])
-        move_tail = (S.values.ctypes.data, S.x.ctypes.data, bus_hi.ctypes.data, x_hi.ctypes.data)
-        if jobs is not None:
-            jobs.buffers(cap)  # every round's jobs fit: the buffers' addresses hold for the location
-            fmu_args = (F, P + 2, jobs.job_m.ctypes.data, jobs.t.ctypes.data, jobs.h.ctypes.data,
-                        jobs.snap.ctypes.data, jobs.save.ctypes.data, jobs.job_src.ctypes.data,
-                        snap_cur.ctypes.data, pool.ctypes.data)
-        else:
-            fmu_args = (0, 0) + (None,) * 8
-        if not (ms.values.flags.c_contiguous and S.values.flags.c_contiguous):
-            raise ValueError("the bus rows move as C-contiguous rows")
-        head = (jk.ctypes.data, jc.ctypes.data, te.ctypes.data, ta.ctypes.data)
-        bus_args = (K, rows.ctypes.data, ms.values.ctypes.data, S.values.ctypes.data, S.values.shape[1])
-        # guided rounds: each member's indicator at its bracket's ends, each job's indicator
-        if self._mixed is None:
-            self._job_sub(_PAD)
-        guided = self.guided_tail > 0 and not self._mixed
-        g_lo, g_hi, g_job = np.full(K, np.nan), np.full(K, np.nan), np.full(cap, np.nan)
-        p_glo, p_ghi = (g_lo.ctypes.data, g_hi.ctypes.data) if guided else (None, None)
-        # the per-round calls' arguments, packed
-        jobs_a, p_jobs = _packed((K, d, p_phase, p_lo, p_hi, jk.ctypes.data, jc.ctypes.data, te.ctypes.data,
-                                  ji.ctypes.data, self.recheck_levels, p_glo, p_ghi, self.guided_tail))
-        jobs_d = np.array([tol, tb, self.round_cost])
-        walk_a, p_walk = _packed((K, d, p_phase, p_lo, p_hi, fired8.ctypes.data, ji.ctypes.data,
-                                  hit_job.ctypes.data, hit_col.ctypes.data, ended.ctypes.data, te.ctypes.data,
-                                  g_job.ctypes.data if guided else None, p_glo, p_ghi))
-        walk_d = np.array([tol, tb])
-        move_a, p_move = _packed((*move_head, *move_tail))
-        p_jobs_d, p_walk_d = jobs_d.ctypes.data, walk_d.ctypes.data
-        sr_jobs_p, sr_fill_p, sr_end_p = lib.sr_jobs_p, lib.sr_fill_p, lib.sr_end_p
-        over = np.zeros(K, dtype=np.uint8)
-        commit_args = (P, F, P + 2, *((snap_slot.ctypes.data, hi_slot.ctypes.data, snap_cur.ctypes.data,
-                                       pool.ctypes.data) if jobs is not None else (None,) * 4),
-                       ta.ctypes.data, lo.ctypes.data, hi.ctypes.data, commits.ctypes.data, phase.ctypes.data,
-                       tb, self.max_events, STORM_EVENTS, over.ctypes.data, p_glo, p_ghi)
-        fills: dict[int, tuple[_RowTable, tuple[Any, ...]]] = {}
+            pool = fr.pool[:K]  # (K, F, P + 2): slots 0..P-1 the job columns', P and P+1 roles
+            jobs.pool.take(rows, axis=0, out=pool)
+            fr.snap_cur[:K] = self._snap_addresses(rows)  # (K, F): the handles of each member's current snapshot
+        sr_jobs_p, sr_fill_p, sr_end_p = fr.sr_jobs_p, fr.sr_fill_p, fr.sr_end_p
+        p_jobs, p_jobs_d, p_walk, p_walk_d, p_move = fr.p_jobs, fr.p_jobs_d, fr.p_walk, fr.p_walk_d, fr.p_move
+        commit_args = (*fr.commit_head, tb, self.max_events, STORM_EVENTS, *fr.commit_tail)
+        over = fr.over
+        fills = fr.fills
         tables, commit_tables = self._tables, self._commit_tables
         ms._label = "event location"
         n_commit = 0
@@ -404,8 +468,8 @@ class SpeculativeLocator:
                     table = tables.get((S.values.shape[0], n_rows))
                     if table is None or not table.valid():
                         table = tables[S.values.shape[0], n_rows] = _RowTable(S, J, n_rows)
-                    fill = fills[n_rows] = (table, _packed((n_rows, *head, *J.fill_head,  # type: ignore[attr-defined]
-                                                            *table.args, *bus_args, *fmu_args)))
+                    fill = fills[n_rows] = (table, fr.fill_args(J, table))
+                fill[1][0][_FILL_K] = K
                 # job rows: padded table, each row's advance, its member's snapshot (C)
                 sr_fill_p(nj, fill[1][1])
                 if fill[0].slow:
@@ -421,7 +485,24 @@ class SpeculativeLocator:
                 n_commit = sr_end_p(p_walk, p_walk_d, p_move, J.packed[1])  # type: ignore[attr-defined]
         finally:
             if jobs is not None:
-                jobs.pool[rows] = pool
+                jobs.pool[rows] = fr.pool[:K]
+
+    def _snap_addresses(self, rows: np.ndarray) -> np.ndarray:
+        """(K, F) storage addresses of the members' locator handles (the snapshot at the step's
+        start; 0 where a member has none: it failed and is never probed). A live member's
+        handles stay the same objects, so each member's row is looked up once."""
+        ms = self.ms
+        table = self.__dict__.get("_snap_table")
+        if table is None:
+            table = self._snap_table = np.zeros((ms.n, max(self.jobs.F, 1)), dtype=np.uint64)  # type: ignore[union-attr]
+        got = table[rows]
+        for i in np.flatnonzero(~got.any(axis=1)).tolist():
+            m = int(rows[i])
+            states = ms.locators[m]._fmu_states  # type: ignore[union-attr]
+            got[i, :len(states)] = [ctypes.addressof(h) if h is not None else 0 for h in states]
+            if all(h is not None for h in states):
+                table[m] = got[i]
+        return got
 
     def _commits(self, S: _Sub, rows: np.ndarray, phase: np.ndarray, ta0: float, commits: np.ndarray,
                  tables: dict[tuple[int, int], _RowTable], over: np.ndarray, args: tuple[Any, ...]) -> None:
