@@ -234,3 +234,41 @@ def test_member_time_blocks_evaluate_each_row_at_its_own_time(kind):
     for m in range(n):
         for a, b in zip(vec.member_state(m), after[m] if m in (0, 2) else rows_before[m]):
             np.testing.assert_array_equal(np.asarray(a), np.asarray(b))
+
+
+def test_row_tables_move_rows_as_fancy_indexing_does(msd_fmu):
+    """The speculative locator's row tables (C row copies) give what ``dst = src[idx]`` gives, for
+    the bus, the continuous state and every block state field; a field that is no own array of
+    the right shape moves by numpy instead (and still lands), and a table notices a field that
+    took a new array."""
+    from cosim.master.ensemble_locate import _Sub
+    from cosim.master.ensemble_rounds import _library, _RowTable
+
+    ms = EnsembleMaster([_sine_trigger_plant(msd_fmu, 0.05, k) for k in (2.0, 3.0, 4.0)],
+                        Experiment(0.0, 0.5, 0.1, ("plant.x",)))
+    ms._setup()
+    try:
+        S, J = _Sub(ms, 3), _Sub(ms, 8)
+        rng = np.random.default_rng(1)
+        S.values[:] = rng.normal(size=S.values.shape)
+        trig_s, trig_j = S.blocks["trig"], J.blocks["trig"]
+        fields = trig_s.state_fields
+        assert fields
+        for f in fields:
+            a = getattr(trig_s, f)
+            setattr(trig_s, f, (rng.normal(size=a.shape) * 10).astype(a.dtype))
+        first = getattr(trig_j, fields[0])
+        setattr(trig_j, fields[0], np.zeros((4, *first.shape[1:]), dtype=first.dtype))  # 4 rows, not 8: numpy
+        table = _RowTable(S, J, 8)
+        assert table.slow and table.valid()
+        idx = np.array([2, 0, 1, 1, 2, 0, 0, 2], dtype=np.int64)
+        _library().sr_rows(8, idx.ctypes.data, *table.args, 0)
+        table.take_slow(idx)
+        assert np.array_equal(J.values, S.values[idx])
+        for f in fields:
+            assert np.array_equal(getattr(trig_j, f), getattr(trig_s, f)[idx])
+        setattr(trig_j, fields[-1], getattr(trig_j, fields[-1]).copy())
+        assert not table.valid()  # a new array: the table is made again before its next use
+    finally:
+        for m in range(ms.n):
+            ms._terminate_member(m)
