@@ -54,13 +54,16 @@ if TYPE_CHECKING:
 BISECT, FINAL, COMMIT, RECHECK, DONE = 0, 1, 2, 3, 4
 
 
-def probe_pass(master: EnsembleMaster, sub: _Sub, rows: np.ndarray, t: Any, grid_k: int | None) -> np.ndarray:
+def probe_pass(master: EnsembleMaster, sub: _Sub, rows: np.ndarray, t: Any, grid_k: int | None,
+               values: np.ndarray | None = None) -> np.ndarray:
     """The output pass of the sub-ensemble ``sub`` (serving members ``rows``) up to its last
     continuous-time trigger at times ``t`` (float or (K, 1), s): which of its rows fire.
 
     ``grid_k`` is the grid index when t is a grid point, None between grid points (sampled
     components hold). The last trigger's output is not evaluated: its indicator is all a
     probe needs. An exception fails every member of ``rows`` (each is then run alone).
+    ``values`` (one per row, -inf on entry), where given, takes the largest indicator of each row
+    (>= 0 where it fired).
     """
     fired = np.zeros(sub.values.shape[0], dtype=bool)
     last = sub.probe_last
@@ -76,7 +79,10 @@ def probe_pass(master: EnsembleMaster, sub: _Sub, rows: np.ndarray, t: Any, grid
             if is_ct:
                 ind = block.event_indicator(t)
                 if ind is not None:
-                    fired |= np.asarray(ind) >= 0
+                    ind = np.asarray(ind)
+                    fired |= ind >= 0
+                    if values is not None:
+                        np.maximum(values, ind, out=values)
             if i != last:
                 block.output(t)
     except Exception as exc:  # one call serves every member: all fail (re-run alone)
@@ -137,6 +143,10 @@ class _Sub:
         self.cont = [(self.blocks[b.name], sl) for b, sl in master.cont.vec]
         for b, sl in self.cont:
             b.x = self.x[:, sl]
+        # one block holding every state and integrating its members itself (integrate_members)
+        self._fused: Callable[[np.ndarray, np.ndarray, int, str], bool] | None = None
+        if len(self.cont) == 1 and self.cont[0][1].start == 0 and self.cont[0][1].stop == self.x.shape[1]:
+            self._fused = getattr(self.cont[0][0], "integrate_members", None)
         self.order = list(self.blocks.values())
         outs = master.schedules[0].outputs
         ct = master._ct_names
@@ -167,12 +177,9 @@ class _Sub:
         """Advance the K members' continuous states over their own [t, t + h] ((K, 1), s),
         inputs held: in one call of the block where a single block holds them all and
         integrates its members itself (``integrate_members``), else by :func:`integrate`."""
-        if len(self.cont) == 1:
-            b, sl = self.cont[0]
-            fused = getattr(b, "integrate_members", None)
-            if fused is not None and sl.start == 0 and sl.stop == self.x.shape[1] and \
-                    fused(self.x, h, substeps, scheme):
-                return
+        fused = self._fused
+        if fused is not None and fused(self.x, h, substeps, scheme):
+            return
         integrate(self.x, self.rhs, t, h, substeps, scheme)  # type: ignore[arg-type]
 
     def bind(self, master: EnsembleMaster, rows: np.ndarray) -> None:
@@ -186,7 +193,7 @@ class _Sub:
                 sub.bind_member_parameters([master.blocks[m][j] for m in rl])
             sub._member_emits = [vec._member_emits[m] for m in rl]
             for f in sub.state_fields:
-                setattr(sub, f, getattr(vec, f)[rows])
+                _rows_of(getattr(vec, f), rows, sub, f)
         self.values[:] = master.values[rows]
         self.x[:] = master.cont.x[rows]
 
@@ -200,6 +207,17 @@ class _Sub:
                 getattr(vec, f)[rows] = getattr(sub, f)[:n]
         master.values[rows] = self.values[:n]
         master.cont.x[rows] = self.x[:n]
+
+
+def _rows_of(src: Any, rows: np.ndarray, block: Block, field: str) -> None:
+    """``block.<field> = src[rows]``, into the block's own array where it has the shape and type
+    (its array stays the same one: row tables that name it hold)."""
+    dst = getattr(block, field)
+    if type(src) is np.ndarray and type(dst) is np.ndarray and dst.base is None and dst.dtype == src.dtype and \
+            dst.shape == (rows.size, *src.shape[1:]) and dst.flags.c_contiguous and dst.flags.writeable:
+        src.take(rows, axis=0, out=dst)
+    else:
+        setattr(block, field, src[rows])
 
 
 #: located events of one member inside one step beyond which it leaves the ensemble and is
