@@ -14,10 +14,16 @@ Part 1, the MassSpringDamper + gain loop of benchmarks/step_overhead.py, at N me
               (``ensemble_total_ns_per_member_step``)
 
 Part 2: ``et-nussbaum-example1`` with SEEDS seeds x 4 rules, ``--no-ensemble`` vs the
-ensemble path (local executor, same machine, same run), wall time in s.
+ensemble path (local executor, same machine, same run), wall time in s. ``--study-floor``
+also times the same study stopped after its first communication step, in both modes
+(``study_one_step_no_ensemble_s``, ``study_one_step_ensemble_s``): what is left with no
+stepping at all (loading and checking the pipeline, starting the workers, building the 400
+systems, encoding and writing the results), which bounds the study's ratio for any
+ensemble engine: ``study_no_ensemble_s / study_one_step_ensemble_s``.
 
 usage: python benchmarks/ensemble.py [--json] [--steps S] [--sizes 1,10,100,1000]
        [--study-seeds 100] [--study-stop T] [--no-study] [--no-members] [--study-batch B]
+       [--study-floor]
 """
 
 from __future__ import annotations
@@ -80,6 +86,14 @@ def study_wall(seeds: int, stop: float | None, enabled: bool) -> float:
         return time.perf_counter() - t0
 
 
+def study_step() -> float:
+    """The communication step H in s of et-nussbaum-example1."""
+    from cosim.pipeline.engine import prepare
+
+    _, runs = prepare(HERE.parent / "pipelines" / "et-nussbaum-example1.yaml", ["seeds=1"])
+    return runs[0].experiment.step
+
+
 def batch_location(members: int, stop: float | None) -> dict[str, float]:
     """CPU-process wall time in s of one batch of MEMBERS seeds of each threshold rule of
     et-nussbaum-example1, in this process: events located together (the default) and
@@ -118,6 +132,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--study-batch", type=int, default=0,
                     help="also time one batch of this many members per threshold rule in this process, "
                          "events located together and member by member")
+    ap.add_argument("--study-floor", action="store_true",
+                    help="also time the study stopped after one communication step, both modes")
     args = ap.parse_args(argv)
     from cosim.fmi import resolve_fmu
 
@@ -150,6 +166,10 @@ def main(argv: list[str] | None = None) -> int:
         report["study_stop_s"] = args.study_stop
         report["study_no_ensemble_s"] = round(study_wall(args.study_seeds, args.study_stop, False), 2)
         report["study_ensemble_s"] = round(study_wall(args.study_seeds, args.study_stop, True), 2)
+        if args.study_floor:
+            h = study_step()
+            report["study_one_step_no_ensemble_s"] = round(study_wall(args.study_seeds, h, False), 2)
+            report["study_one_step_ensemble_s"] = round(study_wall(args.study_seeds, h, True), 2)
         if args.study_batch:
             times = batch_location(args.study_batch, args.study_stop)
             report["study_batch_members"] = args.study_batch
@@ -171,6 +191,10 @@ def main(argv: list[str] | None = None) -> int:
         a, b = report["study_no_ensemble_s"], report["study_ensemble_s"]
         print(f"et-nussbaum-example1 ({args.study_seeds} seeds x 4): --no-ensemble {a:.1f} s, "
               f"ensemble {b:.1f} s ({a / b:.2f}x)")
+        if args.study_floor:
+            c, d = report["study_one_step_no_ensemble_s"], report["study_one_step_ensemble_s"]
+            print(f"  stopped after one step: --no-ensemble {c:.2f} s, ensemble {d:.2f} s; "
+                  f"bound on the ratio with free stepping: {a / d:.1f}x")
         if args.study_batch:
             g, p = report["study_batch_grouped_s"], report["study_batch_per_member_s"]
             print(f"  one batch of {args.study_batch} per threshold rule: events located together {g:.1f} s, "
