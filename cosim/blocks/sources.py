@@ -83,12 +83,27 @@ class Sine(Source):
         self._omega = self.p["omega"]
         self._set_output(n)
         self._arg = np.empty(n)  # scratch of the one-run output (s. output)
+        self._member_scratch: dict[int, tuple[np.ndarray, np.ndarray]] = {}  # by K, member times
         self._sin = np.empty(n)
         # a scalar sine's amplitude, phase and offset as floats (None: a vector)
         self._scalar = (float(self._amp[0]), float(self._phase[0]), float(self._offset[0])) if n == 1 else None
 
     def output(self, t: float) -> None:
         y = self.y.y
+        if type(t) is np.ndarray and t.ndim == 2 and t.shape[1] == 1 and y.ndim == 2 and y.shape[0] == t.shape[0]:
+            # member times (K, 1): np.sin(omega * t + phase, out=y); y *= amp; y += offset with
+            # the same ufuncs (the sine from the same C-contiguous (K, n) argument into y), the
+            # temporaries in scratch arrays kept per K instead of new arrays per call
+            got = self._member_scratch.get(t.shape[0])
+            if got is None:
+                got = self._scratch_for(t.shape[0], y.shape[1])
+            wt, arg = got
+            _multiply(t, self._omega, wt)  # omega t
+            _add(wt, self._phase, arg)  # omega t + phase, (K, n)
+            _sin(arg, y)
+            _multiply(y, self._amp, arg)
+            _add(arg, self._offset, y)
+            return
         if self.members is None and type(t) is float:
             arg, sin = self._arg, self._sin
             scalar = self._scalar
@@ -110,6 +125,12 @@ class Sine(Source):
         np.sin(self._omega * t + self._phase, out=y)
         y *= self._amp
         y += self._offset
+
+    def _scratch_for(self, k: int, n: int) -> tuple[np.ndarray, np.ndarray]:
+        """The scratch of the member-time output for K = ``k`` rows: omega t (K, 1) and the
+        (K, n) argument, C-contiguous (made once per K)."""
+        got = self._member_scratch[k] = (np.empty((k, 1)), np.empty((k, n)))
+        return got
 
 
 @register

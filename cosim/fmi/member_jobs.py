@@ -95,6 +95,8 @@ class MemberJobs:
         self._records = ctypes.addressof(stepper._array)
         self._stride = ctypes.sizeof(_stepper._CosimFmu)
         self._cap = 0
+        # by (id(dst), id(src)) of a run: (dst, src, their call arguments), see _io_args
+        self._io: dict[tuple[int, int], tuple[np.ndarray, np.ndarray, tuple[int, int, int, int]]] = {}
         self._grow(64)
 
     def ensure(self, members: np.ndarray) -> list[tuple[int, Exception]]:
@@ -135,6 +137,7 @@ class MemberJobs:
                       self.outp.ctypes.data, self.out_n.ctypes.data)
         self._dst_off = self.dst_off.ctypes.data
         self._job_src = self.job_src.ctypes.data
+        self._io = {}  # the offsets' address is one of the arguments
         self._tail = (self._where.ctypes.data, self._fmu.ctypes.data, ctypes.addressof(self._outs))
 
     def buffers(self, jobs: int) -> None:
@@ -161,10 +164,10 @@ class MemberJobs:
         """
         if not jobs or not self.F:
             return []
-        if src.strides != dst.strides or not (src.flags.c_contiguous and dst.flags.c_contiguous):
-            raise ValueError("src and dst need the same C-contiguous layout")
-        n_rep = self._fn(jobs, self.F, *self._head, dst.ctypes.data, dst.strides[0] // 8, self._dst_off,
-                         src.ctypes.data, self._job_src, *self._tail)
+        io = self._io.get((id(dst), id(src)))
+        if io is None or io[0] is not dst or io[1] is not src:
+            io = self._io[id(dst), id(src)] = self._io_args(dst, src)
+        n_rep = self._fn(jobs, self.F, *self._head, *io[2], self._job_src, *self._tail)
         if not n_rep:
             return []
         failed: list[tuple[int, CosimError]] = []
@@ -184,6 +187,16 @@ class MemberJobs:
             except CosimError as exc:
                 failed.append((j, exc))
         return failed
+
+
+    def _io_args(self, dst: np.ndarray, src: np.ndarray) -> tuple[np.ndarray, np.ndarray, tuple[int, int, int, int]]:
+        """(dst, src, their arguments of ``cosim_member_jobs``: dst address, row stride in doubles,
+        output offsets, src address), checked once per pair of arrays (the caller runs its rounds
+        on the same few arrays, its sub-ensembles' buses; holding them keeps their ids and
+        addresses valid)."""
+        if src.strides != dst.strides or not (src.flags.c_contiguous and dst.flags.c_contiguous):
+            raise ValueError("src and dst need the same C-contiguous layout")
+        return dst, src, (dst.ctypes.data, dst.strides[0] // 8, self._dst_off, src.ctypes.data)
 
 
 class MemberSnapshots:

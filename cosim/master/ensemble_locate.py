@@ -66,6 +66,9 @@ def probe_pass(master: EnsembleMaster, sub: _Sub, rows: np.ndarray, t: Any, grid
     (>= 0 where it fired).
     """
     fired = np.zeros(sub.values.shape[0], dtype=bool)
+    if grid_k is None:
+        _probe_between(master, sub, rows, t, values, fired)
+        return fired
     last = sub.probe_last
     try:
         for i, (mult, sampled, block, gather, is_ct) in enumerate(sub.probe_ops):
@@ -89,6 +92,28 @@ def probe_pass(master: EnsembleMaster, sub: _Sub, rows: np.ndarray, t: Any, grid
         for m in rows.tolist():
             master._fail(m, exc)
     return fired
+
+
+def _probe_between(master: EnsembleMaster, sub: _Sub, rows: np.ndarray, t: Any, values: np.ndarray | None,
+                   fired: np.ndarray) -> None:
+    """:func:`probe_pass` between grid points (the sampled ops hold): the same calls in the same
+    order, from the op list made once (``sub.probe_between``); ``fired`` takes the rows that fire."""
+    try:
+        for block, gather, is_ct, out in sub.probe_between:
+            if gather is not None:
+                gather()
+            if is_ct:
+                ind = block.event_indicator(t)
+                if ind is not None:
+                    ind = np.asarray(ind)
+                    fired |= ind >= 0
+                    if values is not None:
+                        np.maximum(values, ind, out=values)
+            if out:
+                block.output(t)
+    except Exception as exc:  # one call serves every member: all fail (re-run alone)
+        for m in rows.tolist():
+            master._fail(m, exc)
 
 
 def every_pass(master: EnsembleMaster, sub: _Sub, rows: np.ndarray, t: np.ndarray) -> None:
@@ -160,6 +185,10 @@ class _Sub:
         # (a transmission, events) would be undone at once (the one-run probe stops there
         # when it fires; when it does not, that output rewrites the held value unchanged)
         self.probe_last = last
+        # the probe between grid points (grid_k None: the sampled ops hold), in call order:
+        # (block, gather, indicator wanted, output wanted)
+        self.probe_between = [(b, g, is_ct, i != last) for i, (_, sampled, b, g, is_ct) in enumerate(self.probe_ops)
+                              if not sampled]
         self.every = [(self.blocks[op.component], self.gathers[op.component]) for op in master.schedules[0].every_step]
         self.adv_gathers = [g for b, g in ((self.blocks[n], self.gathers[n]) for n in self.blocks)
                             if g is not None and b.n_continuous]
@@ -173,12 +202,15 @@ class _Sub:
             out[:, sl] = b.derivatives(ti, x[:, sl])
         return out
 
-    def integrate(self, t: np.ndarray, h: np.ndarray, substeps: int, scheme: str) -> None:
+    def integrate(self, t: np.ndarray, h: np.ndarray, substeps: int, scheme: str, rows: int | None = None) -> None:
         """Advance the K members' continuous states over their own [t, t + h] ((K, 1), s),
         inputs held: in one call of the block where a single block holds them all and
-        integrates its members itself (``integrate_members``), else by :func:`integrate`."""
+        integrates its members itself (``integrate_members``), else by :func:`integrate`.
+        ``rows``: the fused call may advance only the first ``rows`` members (the rest are
+        padding whose state nothing reads); the generic integration advances all."""
         fused = self._fused
-        if fused is not None and fused(self.x, h, substeps, scheme):
+        if fused is not None and (fused(self.x, h, substeps, scheme) if rows is None
+                                  else fused(self.x, h, substeps, scheme, rows)):
             return
         integrate(self.x, self.rhs, t, h, substeps, scheme)  # type: ignore[arg-type]
 

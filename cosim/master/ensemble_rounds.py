@@ -540,7 +540,7 @@ class SpeculativeLocator:
             g()
         if J.cont:
             try:
-                J.integrate(t_col, h_col, ms.cont.substeps, ms.cont.scheme)
+                J.integrate(t_col, h_col, ms.cont.substeps, ms.cont.scheme, nj)  # padding rows: not advanced
             except Exception as exc:  # one call serves every member: all fail
                 for m in rows.tolist():
                     ms._fail(m, exc)

@@ -79,3 +79,23 @@ def test_output_into_bus_columns_equals_port_by_port_bitwise(opts):
     for p in a.outputs:
         np.testing.assert_array_equal(a.y[p.name].view(np.int64), b.y[p.name].view(np.int64), err_msg=p.name)
     assert np.isnan(bus[:, :2]).all() and np.isnan(bus[:, -1]).all()  # nothing outside its columns
+
+
+@pytest.mark.parametrize("scheme", ["rk4", "euler"])
+def test_integrate_members_rows_advances_only_the_first_rows(scheme):
+    """``rows``: the first rows advance as the full call advances them, the rest stay as they were."""
+    rng = np.random.default_rng(5)
+    b, _ = _block({}, 9, rng)
+    x0 = rng.normal(size=(9, b.n_continuous)) * 0.3
+    h = rng.uniform(0.001, 0.01, size=(9, 1))
+    full = x0.copy()
+    assert b.integrate_members(full, h, 2, scheme)
+    part = x0.copy()
+    assert b.integrate_members(part, h, 2, scheme, 6)
+    np.testing.assert_array_equal(part[:6].view(np.int64), full[:6].view(np.int64))
+    np.testing.assert_array_equal(part[6:].view(np.int64), x0[6:].view(np.int64))
+    none = x0.copy()
+    assert b.integrate_members(none, h, 2, scheme, 0)
+    np.testing.assert_array_equal(none.view(np.int64), x0.view(np.int64))
+    with pytest.raises(ValueError):
+        b.integrate_members(x0.copy(), h, 2, scheme, 10)  # more rows than the constants' members

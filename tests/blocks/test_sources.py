@@ -75,3 +75,32 @@ def test_bad_parameters_name_block_and_parameter(kind, params, bad):
         make(kind, **params)
     assert "src" in str(info.value) and bad in str(info.value)
     assert info.value.key == f"src.parameters.{bad}"
+
+
+@pytest.mark.parametrize("params", [
+    {"amplitude": [2.0, -1.0, 0.5], "omega": 3.0, "phase": [0.5, -1.0, 2.0], "offset": [1.0, 0.0, -3.0]},
+    {"amplitude": 1.5, "omega": 40.0, "phase": 0.3, "offset": -0.2},
+])
+def test_sine_member_times_equal_the_numpy_expression_bitwise(params):
+    """Member axis, (K, 1) member times: the output equals ``np.sin(omega t + phase) * amp + offset``
+    as numpy evaluates it, bit for bit, into a strided bus column, with NaN / inf times and for
+    several K on the same block (its scratch is kept per K)."""
+    b = make("sine", **params)
+    n = b.outputs[0].size
+    rng = np.random.default_rng(3)
+    for k in (5, 9, 5):
+        b.members = k
+        bus = np.full((k, n + 3), 7.0)
+        y = bus[:, 1:1 + n]
+        b.bind({}, {"y": y})
+        t = rng.uniform(-50.0, 50.0, size=(k, 1))
+        t[0, 0], t[1, 0], t[2, 0] = np.nan, np.inf, -np.inf
+        with np.errstate(invalid="ignore"):
+            want = np.sin(b._omega * t + b._phase)
+            want *= b._amp
+            want += b._offset
+            b.output(t)
+        np.testing.assert_array_equal(y.view(np.int64), want.view(np.int64))
+        np.testing.assert_array_equal(bus[:, 0], 7.0)  # the neighbouring columns untouched
+        np.testing.assert_array_equal(bus[:, 1 + n:], 7.0)
+    assert set(b._member_scratch) == {5, 9}  # the scratch path served

@@ -217,17 +217,19 @@ static int nb_derivatives(const NbConst *C, long N, const double *xp, long sxp, 
  * with `substeps` steps, the inputs held: the same operations in the same order per element
  * (dt = h / substeps; RK4: x + (0.5 * dt) * k1, ..., x + (dt / 6.0) * (((k1 + 2.0 * k2) + 2.0 * k3) + k4);
  * Euler: x + dt * f(x)). The law does not depend on t.
+ * Only the first n_adv <= N rows are advanced (the rest are left as they are); N is the
+ * member count the constants' per-member gains are laid out for.
  * strict (the one-run law): at the first stage whose law has an error, return it at once with
  * that member's row as it was before the substep, as the one-run integrator is left when a
  * derivative raises (each substep writes x only at its end). Otherwise every member is
  * advanced and the first error returned (the member-axis law goes on with inf / NaN). */
-static int nb_integrate(const NbConst *C, long N, const double *xp, long sxp, double *x, long sx,
+static int nb_integrate(const NbConst *C, long N, long n_adv, const double *xp, long sxp, double *x, long sx,
                         const double *yd, long syd, const double *h, long sh, long substeps, int euler, int strict) {
     long w = 3L * C->n;
     double k1[3 * NB_MAX], k2[3 * NB_MAX], k3[3 * NB_MAX], k4[3 * NB_MAX], y[3 * NB_MAX];
     int err = 0, e;
 #define NB_STAGE(call) do { e = (call); if (e) { if (strict) return e; if (!err) err = e; } } while (0)
-    for (long m = 0; m < N; m++) {
+    for (long m = 0; m < n_adv; m++) {
         double *xm = x + m * sx;
         const double *xpm = xp + m * sxp;
         double ydm = yd[m * syd];
@@ -344,20 +346,23 @@ static PyObject *py_nb_law(PyObject *self, PyObject *args) {
     return PyLong_FromLong(err);
 }
 
-/* nb_integrate(consts, N, xp, x, yd, h, substeps, euler, strict) -> int: x (N, 3n) advanced in
- * place; the law's first error, else 0 (strict: see nb_integrate). With N = 1 x may be 1-D. */
+/* nb_integrate(consts, N, xp, x, yd, h, substeps, euler, strict[, n_adv]) -> int: x (N, 3n)
+ * advanced in place, its first n_adv rows only where n_adv is given (0 <= n_adv <= N; default N);
+ * the law's first error, else 0 (strict: see nb_integrate). With N = 1 x may be 1-D. */
 static PyObject *py_nb_integrate(PyObject *self, PyObject *args) {
-    long N, substeps, sxp, sx, syd, sh;
+    long N, substeps, sxp, sx, syd, sh, n_adv = -1;
     int euler, strict, err = 0;
     Py_buffer cst, bxp, bx, byd, bh;
     PyObject *oxp, *ox, *oyd, *oh;
     const double *xp, *x, *yd, *h;
-    if (!PyArg_ParseTuple(args, "y*lOOOOlii", &cst, &N, &oxp, &ox, &oyd, &oh, &substeps, &euler, &strict))
+    if (!PyArg_ParseTuple(args, "y*lOOOOlii|l", &cst, &N, &oxp, &ox, &oyd, &oh, &substeps, &euler, &strict,
+                          &n_adv))
         return NULL;
+    if (n_adv < 0) n_adv = N;
     if (cst.len != (Py_ssize_t)sizeof(NbConst) || ((const NbConst *)cst.buf)->n < 1
-        || ((const NbConst *)cst.buf)->n > NB_MAX || substeps < 1) {
+        || ((const NbConst *)cst.buf)->n > NB_MAX || substeps < 1 || n_adv > N) {
         PyBuffer_Release(&cst);
-        PyErr_SetString(PyExc_ValueError, "member_math.nb_integrate: bad constants or substeps");
+        PyErr_SetString(PyExc_ValueError, "member_math.nb_integrate: bad constants, substeps or row count");
         return NULL;
     }
     const NbConst *C = (const NbConst *)cst.buf;
@@ -373,7 +378,7 @@ static PyObject *py_nb_integrate(PyObject *self, PyObject *args) {
     if ((bx.ndim == 2 && bx.shape[1] != 3L * C->n) || (bx.ndim == 1 && sx != 3L * C->n)) {
         PyErr_SetString(PyExc_ValueError, "member_math.nb_integrate: x must be (N, 3n)");
     } else {
-        err = nb_integrate(C, N, xp, sxp, (double *)x, sx, yd, syd, h, sh, substeps, euler, strict);
+        err = nb_integrate(C, N, n_adv, xp, sxp, (double *)x, sx, yd, syd, h, sh, substeps, euler, strict);
     }
     PyBuffer_Release(&cst); PyBuffer_Release(&bxp); PyBuffer_Release(&bx); PyBuffer_Release(&byd);
     PyBuffer_Release(&bh);
@@ -461,7 +466,7 @@ static PyMethodDef methods[] = {
     {"power", py_power, METH_VARARGS, "power(a, p, out): a ** p of every element (a >= 0)"},
     {"nb_law", py_nb_law, METH_VARARGS, "nb_law(which, consts, N, xp, s, yd, out) -> error code: paper-000 law"},
     {"nb_integrate", py_nb_integrate, METH_VARARGS,
-     "nb_integrate(consts, N, xp, x, yd, h, substeps, euler, strict) -> error code: the law's states advanced in place"},
+     "nb_integrate(consts, N, xp, x, yd, h, substeps, euler, strict[, n_adv]) -> error code: the law's states (the first n_adv rows) advanced in place"},
     {"threshold_condition", py_threshold_condition, METH_VARARGS,
      "threshold_condition(relative, u, held, a, b, out): send_on_delta / relative_threshold, scalar signal"},
     {"csch_condition", py_csch_condition, METH_VARARGS,

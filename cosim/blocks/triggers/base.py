@@ -132,16 +132,16 @@ class Trigger(Block):
 
     def transmit_members(self, t: float, fire: np.ndarray) -> None:
         """:meth:`transmit` for the members where ``fire`` (shape (N,), bool) is True."""
-        if not fire.any():
+        idx = fire.nonzero()[0]  # np.flatnonzero of the (N,) mask
+        if not idx.size:
             return
-        idx = np.flatnonzero(fire)
         held = self.u.u[idx]
         self._held[idx] = held
         self.count[idx] += 1  # type: ignore[index]
         self._started[idx] = True  # type: ignore[index]
         # what emit_member(m, member_t(t, m), ...) gives, without two calls per event
         members = idx.tolist()
-        times = [float(t)] * len(members) if np.ndim(t) == 0 else t[idx, 0].tolist()
+        times = [float(t)] * len(members) if type(t) is not np.ndarray or t.ndim == 0 else t[idx, 0].tolist()
         emits, name = self._member_emits, self.name
         for m, tm, value in zip(members, times, self.norm_members(held).tolist()):
             emits[m](name, "transmit", tm, value)

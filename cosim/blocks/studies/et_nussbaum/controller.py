@@ -292,10 +292,12 @@ class NussbaumDSC(Block):
             d[self._i_th + 1 + i] = self._gamma[i] * v3[i] * drive[i]
         return np.array(d)
 
-    def integrate_members(self, x: np.ndarray, h: np.ndarray, substeps: int, scheme: str) -> bool:
+    def integrate_members(self, x: np.ndarray, h: np.ndarray, substeps: int, scheme: str,
+                          rows: int | None = None) -> bool:
         """Member axis: advance ``x`` (N, 3n) over ``h`` ((N, 1), s) in place, inputs held, as
-        the master's integrator does with :meth:`derivatives`; False where not served."""
-        return self.members is not None and members.integrate(self, x, h, substeps, scheme)
+        the master's integrator does with :meth:`derivatives`; False where not served.
+        ``rows``: only the first ``rows`` members are advanced (None: all)."""
+        return self.members is not None and members.integrate(self, x, h, substeps, scheme, rows)
 
     def exposed(self) -> dict[str, str]:
         return {"xi": "xi", "N(xi)": "N", "theta_hat": "theta", "varpi": "varpi", "z": "z"}

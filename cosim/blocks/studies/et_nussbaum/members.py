@@ -188,8 +188,9 @@ def output(b: "NussbaumDSC") -> None:
         return
     n = b.n
     yd = b.u.yd
-    pending = ~b._filters_set  # type: ignore[operator]
-    if pending.any():
+    filters = b._filters_set
+    if not filters.all():  # type: ignore[union-attr]
+        pending = ~filters  # type: ignore[operator]
         for i in range(1, n):
             alpha = _c_outputs(b, const, b.x, yd)[:, 1 + 4 * n + i - 1]
             b.x[pending, i - 1] = alpha[pending]
@@ -250,14 +251,18 @@ def derivatives(b: "NussbaumDSC", x: Array) -> Array:
     return d
 
 
-def integrate(b: "NussbaumDSC", x: Array, h: Array, substeps: int, scheme: str) -> bool:
+def integrate(b: "NussbaumDSC", x: Array, h: Array, substeps: int, scheme: str, rows: int | None = None) -> bool:
     """Advance every member's state ``x`` (N, 3n) in place over ``h`` ((N, 1), s) as
     :func:`cosim.master.integrate.integrate` does with :func:`derivatives` (inputs held),
-    in one C call; False (nothing done) where the C law does not serve."""
+    in one C call; False (nothing done) where the C law does not serve. ``rows``, where
+    given (0 <= rows <= N), advances only the first ``rows`` members (the others are left
+    as they are: padding rows whose results nothing reads)."""
     const = _constants(b, x.shape[0])
     if const is None or scheme not in ("rk4", "euler") or not x.flags.c_contiguous:
         return False
-    library().nb_integrate(const, x.shape[0], b.u.x, x, b.u.yd, h, substeps, int(scheme == "euler"), 0)
+    n = x.shape[0]
+    library().nb_integrate(const, n, b.u.x, x, b.u.yd, h, substeps, int(scheme == "euler"), 0,
+                           n if rows is None else rows)
     return True
 
 
@@ -424,8 +429,9 @@ class HeldIntegrator:
 def _output_numpy(b: "NussbaumDSC") -> None:
     """``output`` of every member with the numpy law."""
     yd = b.u.yd[:, 0]
-    pending = ~b._filters_set  # type: ignore[operator]
-    if pending.any():
+    filters = b._filters_set
+    if not filters.all():  # type: ignore[union-attr]
+        pending = ~filters  # type: ignore[operator]
         for i in range(1, b.n):
             alpha = law(b, b.u.x, b.x, yd)["alpha"][i - 1]
             b.x[pending, i - 1] = alpha[pending]
