@@ -40,6 +40,8 @@ def _library() -> ctypes.CDLL:
         lib.cosim_member_jobs.restype = c_int
         lib.cosim_member_jobs.argtypes = [c_int, c_int] + [c_void_p] * 3 + [c_void_p, c_int64, c_void_p] \
             + [c_void_p] * 7 + [c_void_p, c_int64, c_void_p, c_void_p, c_void_p] + [c_void_p] * 3
+        lib.cosim_member_jobs_p.restype = c_int
+        lib.cosim_member_jobs_p.argtypes = [c_void_p]
         lib.cosim_get_states.restype = c_int
         lib.cosim_get_states.argtypes = [c_int, c_int] + [c_void_p] * 5
         _LIB = lib
@@ -90,13 +92,13 @@ class MemberJobs:
         #: per member, FMU and slot: the address of a handle's storage (0: not allocated yet)
         self.pool = np.zeros((n, max(F, 1), slots), dtype=np.uint64)
         self._handles: list[list[c_void_p]] = [[] for _ in range(n)]
-        self._fn = _library().cosim_member_jobs
+        self._fn_p = _library().cosim_member_jobs_p  # cosim_member_jobs, its arguments packed (_io_args)
         self._advance = _stepper._fn_address(_stepper._library().cosim_advance)
         self._records = ctypes.addressof(stepper._array)
         self._stride = ctypes.sizeof(_stepper._CosimFmu)
         self._cap = 0
         # by (id(dst), id(src)) of a run: (dst, src, their call arguments), see _io_args
-        self._io: dict[tuple[int, int], tuple[np.ndarray, np.ndarray, tuple[int, int, int, int]]] = {}
+        self._io: dict[tuple[int, int], tuple[np.ndarray, np.ndarray, np.ndarray, int]] = {}
         self._grow(64)
 
     def ensure(self, members: np.ndarray) -> list[tuple[int, Exception]]:
@@ -167,7 +169,9 @@ class MemberJobs:
         io = self._io.get((id(dst), id(src)))
         if io is None or io[0] is not dst or io[1] is not src:
             io = self._io[id(dst), id(src)] = self._io_args(dst, src)
-        n_rep = self._fn(jobs, self.F, *self._head, *io[2], self._job_src, *self._tail)
+        packed = io[2]
+        packed[0] = jobs
+        n_rep = self._fn_p(io[3])
         if not n_rep:
             return []
         failed: list[tuple[int, CosimError]] = []
@@ -188,15 +192,17 @@ class MemberJobs:
                 failed.append((j, exc))
         return failed
 
-
-    def _io_args(self, dst: np.ndarray, src: np.ndarray) -> tuple[np.ndarray, np.ndarray, tuple[int, int, int, int]]:
-        """(dst, src, their arguments of ``cosim_member_jobs``: dst address, row stride in doubles,
-        output offsets, src address), checked once per pair of arrays (the caller runs its rounds
-        on the same few arrays, its sub-ensembles' buses; holding them keeps their ids and
-        addresses valid)."""
+    def _io_args(self, dst: np.ndarray, src: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
+        """(dst, src, the packed arguments of ``cosim_member_jobs_p`` for them (int64; element 0,
+        the number of jobs, set per call), the packed array's address), checked and made once
+        per pair of arrays (the caller runs its rounds on the same few arrays, its sub-ensembles'
+        buses; holding them keeps their ids and addresses valid)."""
         if src.strides != dst.strides or not (src.flags.c_contiguous and dst.flags.c_contiguous):
             raise ValueError("src and dst need the same C-contiguous layout")
-        return dst, src, (dst.ctypes.data, dst.strides[0] // 8, self._dst_off, src.ctypes.data)
+        args = (0, self.F, *self._head, dst.ctypes.data, dst.strides[0] // 8, self._dst_off,
+                src.ctypes.data, self._job_src, *self._tail)
+        packed = np.array([int(a) for a in args], dtype=np.uint64).view(np.int64)
+        return dst, src, packed, packed.ctypes.data
 
 
 class MemberSnapshots:

@@ -248,6 +248,13 @@ class EnsembleProbe:
         last = max((i for i, o in enumerate(ops) if (o[3] is not None and o[3][3]) or
                     (o[2] is not None and o[2][1][0] is not None)), default=-1)
         self.ops = ops[:last + 1]
+        if last >= 0 and self.ops[last][3] is not None:
+            # the last op is a vectorised trigger whose indicator is all the probe needs: its
+            # output (transmissions, events, held values) would be put back at once, as
+            # ensemble_locate.probe_pass skips it (where it does not fire, it writes the bus
+            # column with the held value the column already has)
+            mult, sampled, _, (block, gather, _, is_ct) = self.ops[last]
+            self.ops[last] = (mult, sampled, None, (block, gather, None, is_ct))
         self.vec = [b for b, _ in vectorised.values()]
         self.plain, self.events, self.on_error = plain, events, on_error
         self.any_plain = any(plain)
@@ -274,7 +281,8 @@ class EnsembleProbe:
                         ind = block.event_indicator(t)
                         if ind is not None:
                             fired |= np.asarray(ind) >= 0
-                    call(t)
+                    if call is not None:
+                        call(t)
                 except Exception as exc:  # one call serves every member: all fail (re-run alone)
                     for m in live:
                         self.on_error(m, exc)

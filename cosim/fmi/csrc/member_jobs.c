@@ -86,6 +86,22 @@ int cosim_member_jobs(int n_jobs, int per_member, const int64_t *job_m, const do
     return reported;
 }
 
+/* cosim_member_jobs with its arguments packed in one int64 array, in the order of its
+ * parameters (integers as they are, pointers as their addresses): a call from Python then
+ * converts one argument instead of 24. */
+int cosim_member_jobs_p(const int64_t *a)
+{
+    return cosim_member_jobs((int)a[0], (int)a[1], (const int64_t *)(intptr_t)a[2], (const double *)(intptr_t)a[3],
+                             (const double *)(intptr_t)a[4], (char *)(intptr_t)a[5], a[6], (void *)(intptr_t)a[7],
+                             (void *const *)(intptr_t)a[8], (void *const *)(intptr_t)a[9],
+                             (void *const *)(intptr_t)a[10], (void **const *)(intptr_t)a[11],
+                             (void **const *)(intptr_t)a[12], (double *const *)(intptr_t)a[13],
+                             (const int64_t *)(intptr_t)a[14], (double *)(intptr_t)a[15], a[16],
+                             (const int64_t *)(intptr_t)a[17], (const double *)(intptr_t)a[18],
+                             (const int64_t *)(intptr_t)a[19], (int32_t *)(intptr_t)a[20],
+                             (int32_t *)(intptr_t)a[21], (CosimOutcome *)(intptr_t)a[22]);
+}
+
 /* The per-step snapshot of many members: GetFMUState of each FMU of each member m with
  * take[m] set, into its handle (*handles[m * F + f], allocated: overwritten in place), in
  * member order, FMU order. status[m * F + f] gets each call's status (0 where not called);
