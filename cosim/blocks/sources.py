@@ -98,7 +98,7 @@ class Sine(Source):
             if got is None:
                 got = self._scratch_for(t.shape[0], y.shape[1])
             wt, arg = got
-            _multiply(t, self._omega, wt)  # omega t
+            _multiply(self._omega, t, wt)  # omega t (the operands in the order of omega * t)
             _add(wt, self._phase, arg)  # omega t + phase, (K, n)
             _sin(arg, y)
             _multiply(y, self._amp, arg)

@@ -104,3 +104,22 @@ def test_sine_member_times_equal_the_numpy_expression_bitwise(params):
         np.testing.assert_array_equal(bus[:, 0], 7.0)  # the neighbouring columns untouched
         np.testing.assert_array_equal(bus[:, 1 + n:], 7.0)
     assert set(b._member_scratch) == {5, 9}  # the scratch path served
+
+
+def test_sine_member_times_keep_the_operand_order_of_nan_payloads():
+    """omega * t multiplies (omega, t) in that order: with NaN omega and NaN times the result's
+    payload is omega's, on the member-time path as in the expression it replaces."""
+    b = make("sine", amplitude=1.0, omega=1.0)
+    nan_a = np.array([0x7FF8000000000001], dtype=np.uint64).view(np.float64)[0]
+    nan_b = np.array([0x7FF8000000000002], dtype=np.uint64).view(np.float64)[0]
+    b._omega = float(nan_a)
+    b.members = 3
+    y = np.zeros((3, 1))
+    b.bind({}, {"y": y})
+    t = np.array([[nan_b], [1.0], [np.inf]])
+    with np.errstate(invalid="ignore"):
+        want = np.sin(b._omega * t + b._phase)
+        want *= b._amp
+        want += b._offset
+        b.output(t)
+    np.testing.assert_array_equal(y.view(np.uint64), want.view(np.uint64))
