@@ -358,6 +358,9 @@ class SpeculativeLocator:
             self.jobs.buffers(_padded(ms.n) * self.P)  # room for any round: the buffers never move
         # vectorised blocks whose member-axis instance holds per-member parameters
         self.per_member = sorted(per_member_blocks(ms))
+        # the S rows of a commit pass, at an address made once (sr_commit and sr_rows read them)
+        self._commit_rows = np.zeros(_padded(ms.n), dtype=np.int64)
+        self._commit_rows_p = self._commit_rows.ctypes.data
         self._states: dict[int, _Sub] = {}
         self._job_subs: dict[int, _Sub] = {}
         self._commit_subs: dict[int, _Sub] = {}
@@ -513,7 +516,7 @@ class SpeculativeLocator:
         if not c.size:
             return
         self._commit(S, rows, c, tables)
-        if not _library().sr_commit(c.size, c.ctypes.data, *args):
+        if not _library().sr_commit(c.size, self._commit_rows_p, *args):  # c, as _commit put it there
             return
         c = c[over[:c.size] != 0]
         for j in c[commits[c] > self.max_events].tolist():
@@ -577,11 +580,13 @@ class SpeculativeLocator:
         to the members' lists). ``tables``: the row tables, by (S rows, commit rows)."""
         ms, lib = self.ms, _library()
         n = c.size
+        self._commit_rows[:n] = c  # for the C calls (here and in _commits)
         n_rows = _padded(n)
         C = self._commit_subs.get(n_rows)
         if C is None:
             C = self._commit_subs[n_rows] = _Sub(ms, n_rows)
             C.jk = np.zeros(n_rows, dtype=np.int64)  # type: ignore[attr-defined]
+            C.jk_p = C.jk.ctypes.data  # type: ignore[attr-defined]
         idx = C.jk  # type: ignore[attr-defined]
         idx[:n] = c
         idx[n:] = c[0]  # padding rows: copies of the first, whose results and events go nowhere
@@ -590,7 +595,7 @@ class SpeculativeLocator:
         if table is None or not table.valid():
             table = tables[key] = _RowTable(S, C, n_rows, S.bus_hi, S.x_hi, ((S.hi, C.t_col),))  # type: ignore[attr-defined]
         # bus and continuous state at hi, block state of the snapshot, each row's time hi (C)
-        lib.sr_rows(n_rows, idx.ctypes.data, *table.args, 0)
+        lib.sr_rows(n_rows, C.jk_p, *table.args, 0)  # type: ignore[attr-defined]
         if table.slow:
             table.take_slow(idx)
         if self.per_member:
@@ -603,7 +608,7 @@ class SpeculativeLocator:
         every_pass(ms, C, rows, C.t_col)
         if table.valid():
             c = np.ascontiguousarray(c, dtype=np.int64)
-            lib.sr_rows(n, c.ctypes.data, *table.back, 1)
+            lib.sr_rows(n, self._commit_rows_p, *table.back, 1)
             if table.slow:
                 table.put_slow(c, n)
             return
