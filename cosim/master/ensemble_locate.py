@@ -71,27 +71,35 @@ def probe_pass(master: EnsembleMaster, sub: _Sub, rows: np.ndarray, t: Any, grid
         return fired
     last = sub.probe_last
     try:
-        for i, (mult, sampled, block, gather, is_ct) in enumerate(sub.probe_ops):
-            if grid_k is None:
-                if sampled:
-                    continue
-            elif grid_k % mult:
+        for i, (mult, _sampled, block, gather, is_ct) in enumerate(sub.probe_ops):
+            if grid_k % mult:
                 continue
             if gather is not None:
                 gather()
             if is_ct:
-                ind = block.event_indicator(t)
-                if ind is not None:
-                    ind = np.asarray(ind)
-                    fired |= ind >= 0
-                    if values is not None:
-                        np.maximum(values, ind, out=values)
+                _indicate(block, t, fired, values)
             if i != last:
                 block.output(t)
     except Exception as exc:  # one call serves every member: all fail (re-run alone)
-        for m in rows.tolist():
-            master._fail(m, exc)
+        _fail_all(master, rows, exc)
     return fired
+
+
+def _indicate(block: Any, t: Any, fired: np.ndarray, values: np.ndarray | None) -> None:
+    """A continuous-time trigger's indicator at ``t``: ``fired`` takes its rows >= 0,
+    ``values`` (where given) the largest indicator of each row."""
+    ind = block.event_indicator(t)
+    if ind is not None:
+        ind = np.asarray(ind)
+        fired |= ind >= 0
+        if values is not None:
+            np.maximum(values, ind, out=values)
+
+
+def _fail_all(master: EnsembleMaster, rows: np.ndarray, exc: Exception) -> None:
+    """Fail every member of ``rows`` with ``exc`` (one call served them all: each is re-run alone)."""
+    for m in rows.tolist():
+        master._fail(m, exc)
 
 
 def _probe_between(master: EnsembleMaster, sub: _Sub, rows: np.ndarray, t: Any, values: np.ndarray | None,
@@ -103,17 +111,11 @@ def _probe_between(master: EnsembleMaster, sub: _Sub, rows: np.ndarray, t: Any, 
             if gather is not None:
                 gather()
             if is_ct:
-                ind = block.event_indicator(t)
-                if ind is not None:
-                    ind = np.asarray(ind)
-                    fired |= ind >= 0
-                    if values is not None:
-                        np.maximum(values, ind, out=values)
+                _indicate(block, t, fired, values)
             if out:
                 block.output(t)
     except Exception as exc:  # one call serves every member: all fail (re-run alone)
-        for m in rows.tolist():
-            master._fail(m, exc)
+        _fail_all(master, rows, exc)
 
 
 def every_pass(master: EnsembleMaster, sub: _Sub, rows: np.ndarray, t: np.ndarray) -> None:
@@ -125,8 +127,7 @@ def every_pass(master: EnsembleMaster, sub: _Sub, rows: np.ndarray, t: np.ndarra
                 gather()
             block.output(t)
     except Exception as exc:  # one call serves every member: all fail (re-run alone)
-        for m in rows.tolist():
-            master._fail(m, exc)
+        _fail_all(master, rows, exc)
 
 
 def can_group(master: EnsembleMaster) -> bool:
@@ -357,8 +358,7 @@ class GroupLocator:
             try:
                 integrate(sub.x, sub.rhs, t, h, ms.cont.substeps, ms.cont.scheme)  # type: ignore[arg-type]
             except Exception as exc:  # one call serves every member: all fail
-                for m in rows.tolist():
-                    ms._fail(m, exc)
+                _fail_all(ms, rows, exc)
             others = np.ones(rows.size, dtype=bool)
             others[local] = False
             sub.x[others] = keep[others]

@@ -77,6 +77,15 @@ def test_bad_parameters_name_block_and_parameter(kind, params, bad):
     assert info.value.key == f"src.parameters.{bad}"
 
 
+def _sine_expression(b, t: np.ndarray) -> np.ndarray:
+    """The expression the sine's member-time path replaces: np.sin(omega t + phase), then
+    * amplitude, + offset (in place), on member times t of shape (K, 1)."""
+    want = np.sin(b._omega * t + b._phase)
+    want *= b._amp
+    want += b._offset
+    return want
+
+
 @pytest.mark.parametrize("params", [
     {"amplitude": [2.0, -1.0, 0.5], "omega": 3.0, "phase": [0.5, -1.0, 2.0], "offset": [1.0, 0.0, -3.0]},
     {"amplitude": 1.5, "omega": 40.0, "phase": 0.3, "offset": -0.2},
@@ -96,9 +105,7 @@ def test_sine_member_times_equal_the_numpy_expression_bitwise(params):
         t = rng.uniform(-50.0, 50.0, size=(k, 1))
         t[0, 0], t[1, 0], t[2, 0] = np.nan, np.inf, -np.inf
         with np.errstate(invalid="ignore"):
-            want = np.sin(b._omega * t + b._phase)
-            want *= b._amp
-            want += b._offset
+            want = _sine_expression(b, t)
             b.output(t)
         np.testing.assert_array_equal(y.view(np.int64), want.view(np.int64))
         np.testing.assert_array_equal(bus[:, 0], 7.0)  # the neighbouring columns untouched
@@ -118,8 +125,6 @@ def test_sine_member_times_keep_the_operand_order_of_nan_payloads():
     b.bind({}, {"y": y})
     t = np.array([[nan_b], [1.0], [np.inf]])
     with np.errstate(invalid="ignore"):
-        want = np.sin(b._omega * t + b._phase)
-        want *= b._amp
-        want += b._offset
+        want = _sine_expression(b, t)
         b.output(t)
     np.testing.assert_array_equal(y.view(np.uint64), want.view(np.uint64))
