@@ -17,7 +17,7 @@ one role to another by swapping addresses (:attr:`pool`).
 from __future__ import annotations
 
 import ctypes
-from ctypes import c_int, c_int64, c_void_p
+from ctypes import c_int, c_void_p
 from pathlib import Path
 from typing import Any
 
@@ -37,9 +37,7 @@ def _library() -> ctypes.CDLL:
     global _LIB
     if _LIB is None:
         lib = ctypes.CDLL(str(cached_library(_SOURCE, "member_jobs", "cosim member jobs", error=FmuError)))
-        lib.cosim_member_jobs.restype = c_int
-        lib.cosim_member_jobs.argtypes = [c_int, c_int] + [c_void_p] * 3 + [c_void_p, c_int64, c_void_p] \
-            + [c_void_p] * 7 + [c_void_p, c_int64, c_void_p, c_void_p, c_void_p] + [c_void_p] * 3
+        # cosim_member_jobs is called through its packed form (MemberJobs._io_args)
         lib.cosim_member_jobs_p.restype = c_int
         lib.cosim_member_jobs_p.argtypes = [c_void_p]
         lib.cosim_get_states.restype = c_int

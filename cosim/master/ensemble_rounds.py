@@ -88,18 +88,15 @@ def _library() -> ctypes.CDLL:
         path = cached_library(Path(__file__).with_name("csrc") / "rounds.c", "rounds", "cosim event rounds",
                               CFLAGS)
         lib = ctypes.CDLL(str(path))
+        # sr_walk, sr_move and sr_fill are reached through their packed forms (sr_end_p, sr_fill_p)
         for name, arg_types in (("sr_jobs", [c_int, c_int, c_double, c_double] + [c_void_p] * 7 + [c_double, c_int]),
-                                ("sr_walk", [c_int, c_int, c_double, c_double] + [c_void_p] * 9),
-                                ("sr_move", [c_int] * 4 + [c_void_p] * 6 + [c_int] * 2 + [c_void_p] * 8),
                                 ("sr_rows", [c_int, c_void_p, c_int] + [c_void_p] * 3 + [c_int]),
-                                ("sr_fill", [c_int, c_int] + [c_void_p] * 8 + [c_int] + [c_void_p] * 3
-                                 + [c_int] + [c_void_p] * 3 + [c_int64] + [c_int, c_int] + [c_void_p] * 8),
                                 ("sr_commit", [c_int, c_void_p, c_int, c_int, c_int] + [c_void_p] * 9
                                  + [c_double, c_int64, c_int64] + [c_void_p] * 3),
                                 ("sr_jobs_p", [c_void_p] * 2), ("sr_fill_p", [c_int, c_void_p]),
                                 ("sr_end_p", [c_void_p] * 4)):
             fn = getattr(lib, name)
-            fn.restype = None if name in ("sr_move", "sr_rows", "sr_fill", "sr_fill_p") else c_int
+            fn.restype = None if name in ("sr_rows", "sr_fill_p") else c_int
             fn.argtypes = arg_types
         _LIB = lib
     return _LIB
