@@ -176,9 +176,8 @@ class ThresholdTrigger(Trigger):
     def output_is_idle(self, indicator: float | None = None) -> bool:
         """True where :meth:`output_keeps_state` is and the output port already holds the
         held value bit for bit: ``output(t)`` would then only write ``y`` over itself."""
-        return (indicator is not None and indicator < 0.0 and self.members is None
-                and type(self).output_keeps_state is ThresholdTrigger.output_keeps_state
-                and _holds_below_zero(type(self)) and self.y.y.tobytes() == self._held.tobytes())
+        return (type(self).output_keeps_state is ThresholdTrigger.output_keeps_state
+                and self.output_keeps_state(indicator) and self.y.y.tobytes() == self._held.tobytes())
 
     def event_indicator(self, t: float) -> float | None:
         if not self.has_event_indicator:
